@@ -17,3 +17,10 @@ add_library(latctl_hal STATIC
 add_library(latctl::hal ALIAS latctl_hal)
 target_include_directories(latctl_hal PUBLIC include)
 target_link_libraries(latctl_hal PUBLIC Threads::Threads PRIVATE latctl::warnings)
+# The candump parser clears and copies small fixed-size structs per line. GCC's generic x86-64 tuning expands those
+# as `rep stos` / `rep movs`, whose start-up cost measured as a quarter of the replay's parse time; plain unrolled
+# word stores are what the data sizes (<= 128 bytes) want.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set_source_files_properties(src/candump_line.cpp src/candump_file.cpp PROPERTIES
+    COMPILE_OPTIONS "-mstringop-strategy=unrolled_loop")
+endif()

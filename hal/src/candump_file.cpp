@@ -1,5 +1,12 @@
-// Streaming candump file reader and writer: chunked stdio reads into one reused line buffer, so reading a log
-// costs no allocation per line; every bad line is reported with file, line number and text.
+// candump file reader and writer. The reader maps a regular file and hands out lines as views into the mapping
+// (streams: large read() chunks, only a line crossing a chunk end is moved), so reading costs no copy and no
+// allocation per line; every bad line is reported with file, line number and text. The writer formats into one
+// large buffer and writes it in big chunks.
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -57,52 +64,109 @@ CandumpError::CandumpError(const std::string& file, std::size_t line, const std:
     : std::runtime_error(compose(file, line, what_went_wrong, text)), file_(file), line_(line) {}
 
 struct LogReader::Impl {
+  static constexpr std::size_t kChunk = std::size_t{1} << 18;  // read() size for streams
+
   std::string name;
-  std::FILE* file = nullptr;
-  bool owns_file = false;
+  int fd = -1;
+  bool owns_fd = false;
   BadLinePolicy policy = BadLinePolicy::kThrow;
-  std::array<char, 1 << 16> buffer{};
+  // Mapped file, or the stream buffer: bytes [begin, end) of `data` are not yet consumed.
+  const char* data = nullptr;
+  void* map = nullptr;
+  std::size_t map_size = 0;
+  std::unique_ptr<char[]> stream;  // kChunk + kMaxLineLength + 1 bytes when streaming
   std::size_t begin = 0;
   std::size_t end = 0;
   bool eof = false;
-  std::string line;  // reused; grows once to the longest line
+  std::string long_line;  // an overlong line, cut at kMaxLineLength + 1 (the parser then reports it)
+  std::string_view line;
   std::size_t line_number = 0;
   ReaderStats stats;
+  ParsedLine parsed;  // reused: a fresh one per call cost a 128-byte clear
 
   ~Impl() {
-    if (owns_file && file != nullptr) std::fclose(file);
+    if (map != nullptr) ::munmap(map, map_size);
+    if (owns_fd && fd >= 0) ::close(fd);
   }
 
-  bool fill() {
-    if (eof) return false;
-    begin = 0;
-    end = std::fread(buffer.data(), 1, buffer.size(), file);
-    if (end == 0) {
-      if (std::ferror(file) != 0) {
-        throw CandumpError(name, line_number + 1, std::string("read error: ") + std::strerror(errno), "");
-      }
-      eof = true;
-      return false;
-    }
+  // Maps a regular, non-empty file whole; false (and nothing changed) when that is not possible.
+  bool try_map() {
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size <= 0) return false;
+    const auto size = static_cast<std::size_t>(st.st_size);
+    void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (m == MAP_FAILED) return false;
+    (void)::madvise(m, size, MADV_SEQUENTIAL);
+    map = m;
+    map_size = size;
+    data = static_cast<const char*>(m);
+    end = size;
+    eof = true;  // nothing more to read
     return true;
   }
 
-  // Next raw line into `line`; false at end of file. A line longer than the parser accepts is cut at one byte
-  // past the limit (the parser then reports it) and the rest is discarded.
-  bool read_line() {
-    line.clear();
-    bool any = false;
+  // Stream mode: keeps the unconsumed tail, moved to the front, and appends one read. False at end of input.
+  bool fill() {
+    if (eof) return false;
+    if (!stream) stream = std::make_unique<char[]>(kChunk + kMaxLineLength + 1);
+    const std::size_t tail = end - begin;
+    if (tail > 0 && begin > 0) std::memmove(stream.get(), stream.get() + begin, tail);
+    begin = 0;
+    end = tail;
+    data = stream.get();
     for (;;) {
-      if (begin == end && !fill()) return any;
-      any = true;
-      const char* start = buffer.data() + begin;
-      const auto* nl = static_cast<const char*>(std::memchr(start, '\n', end - begin));
-      const std::size_t chunk = nl != nullptr ? static_cast<std::size_t>(nl - start) : end - begin;
-      const std::size_t room = kMaxLineLength + 1 > line.size() ? kMaxLineLength + 1 - line.size() : 0;
-      line.append(start, std::min(chunk, room));
-      begin += chunk;
+      const ::ssize_t n = ::read(fd, stream.get() + end, kChunk);
+      if (n > 0) {
+        end += static_cast<std::size_t>(n);
+        return true;
+      }
+      if (n == 0) {
+        eof = true;
+        return false;
+      }
+      if (errno == EINTR) continue;
+      throw CandumpError(name, line_number + 1, std::string("read error: ") + std::strerror(errno), "");
+    }
+  }
+
+  // Skips past the next '\n' of an overlong line (stream mode); the cut text is already in long_line.
+  void discard_to_newline() {
+    for (;;) {
+      const auto* nl = static_cast<const char*>(std::memchr(data + begin, '\n', end - begin));
       if (nl != nullptr) {
-        ++begin;
+        begin = static_cast<std::size_t>(nl - data) + 1;
+        return;
+      }
+      begin = end;
+      if (!fill()) return;
+    }
+  }
+
+  // Next raw line (without its '\n') into `line`; false at end of input. A line longer than the parser accepts
+  // is cut at one byte past the limit (the parser then reports it) and the rest is discarded.
+  bool read_line() {
+    for (;;) {
+      const std::size_t avail = end - begin;
+      const char* start = data + begin;
+      const auto* nl = avail > 0 ? static_cast<const char*>(std::memchr(start, '\n', avail)) : nullptr;
+      if (nl != nullptr) {
+        const auto len = static_cast<std::size_t>(nl - start);
+        begin += len + 1;
+        line = std::string_view(start, len > kMaxLineLength + 1 ? kMaxLineLength + 1 : len);
+        return true;
+      }
+      if (avail > kMaxLineLength) {
+        // Overlong: keep the cut text where the next read cannot overwrite it.
+        long_line.assign(start, kMaxLineLength + 1);
+        line = long_line;
+        begin = end;
+        if (map == nullptr) discard_to_newline();
+        return true;
+      }
+      if (map != nullptr || !fill()) {
+        if (begin == end) return false;
+        line = std::string_view(data + begin, end - begin);  // last line without a trailing newline
+        begin = end;
         return true;
       }
     }
@@ -116,8 +180,47 @@ struct LogReader::Impl {
       what.append(")");
     }
     ++stats.bad_lines;
-    if (policy == BadLinePolicy::kThrow) throw CandumpError(name, line_number, what, line);
-    if (stats.first_bad_line.empty()) stats.first_bad_line = compose(name, line_number, what, line);
+    const std::string text(line);
+    if (policy == BadLinePolicy::kThrow) throw CandumpError(name, line_number, what, text);
+    if (stats.first_bad_line.empty()) stats.first_bad_line = compose(name, line_number, what, text);
+  }
+
+  // The next frame line, parsed into `parsed`; false at end of input.
+  bool next_frame() {
+    // Dominant lines: one pass parses the line and finds its end. A line that runs to the end of the stream
+    // buffer may continue in the next read, so it is taken only from a mapping; else the general path below.
+    if (begin < end) {
+      const std::size_t len = detail::parse_fast_prefix(data + begin, end - begin, parsed);
+      if (len != detail::kNotFast && (begin + len < end || map != nullptr)) {
+        begin += len + 1;
+        if (begin > end) begin = end;  // the last line had no newline
+        ++line_number;
+        ++stats.lines;
+        ++stats.frames;
+        return true;
+      }
+    }
+    while (read_line()) {
+      ++line_number;
+      ++stats.lines;
+      const ParseResult result = parse_line(line, parsed);
+      if (!result.ok()) {
+        bad_line(result);
+        continue;
+      }
+      switch (parsed.kind) {
+        case LineKind::kBlank: ++stats.blank_lines; continue;
+        case LineKind::kCanXl: ++stats.can_xl_lines; continue;
+        case LineKind::kDropCount:
+          ++stats.dropcount_lines;
+          stats.dropped_frames += parsed.dropped_frames;
+          continue;
+        case LineKind::kFrame: break;
+      }
+      ++stats.frames;
+      return true;
+    }
+    return false;
   }
 };
 
@@ -125,16 +228,17 @@ LogReader::LogReader(const std::filesystem::path& path, BadLinePolicy policy) : 
   impl_->policy = policy;
   if (path == "-") {
     impl_->name = "<stdin>";
-    impl_->file = stdin;
-    return;
+    impl_->fd = STDIN_FILENO;
+    return;  // streamed even when stdin is a file: its offset belongs to whoever opened it
   }
   impl_->name = path.string();
   if (std::filesystem::is_directory(path)) throw CandumpError(impl_->name, 0, "is a directory, not a log file", "");
-  impl_->file = std::fopen(impl_->name.c_str(), "rb");
-  if (impl_->file == nullptr) {
+  impl_->fd = ::open(impl_->name.c_str(), O_RDONLY | O_CLOEXEC);
+  if (impl_->fd < 0) {
     throw CandumpError(impl_->name, 0, std::string("cannot open: ") + std::strerror(errno), "");
   }
-  impl_->owns_file = true;
+  impl_->owns_fd = true;
+  (void)impl_->try_map();
 }
 
 LogReader::~LogReader() = default;
@@ -142,39 +246,34 @@ LogReader::LogReader(LogReader&&) noexcept = default;
 LogReader& LogReader::operator=(LogReader&&) noexcept = default;
 
 bool LogReader::next(LogRecord& out) {
-  Impl& r = *impl_;
-  ParsedLine parsed;
-  while (r.read_line()) {
-    ++r.line_number;
-    ++r.stats.lines;
-    const ParseResult result = parse_line(r.line, parsed);
-    if (!result.ok()) {
-      r.bad_line(result);
-      continue;
-    }
-    switch (parsed.kind) {
-      case LineKind::kBlank: ++r.stats.blank_lines; continue;
-      case LineKind::kCanXl: ++r.stats.can_xl_lines; continue;
-      case LineKind::kDropCount:
-        ++r.stats.dropcount_lines;
-        r.stats.dropped_frames += parsed.dropped_frames;
-        continue;
-      case LineKind::kFrame: break;
-    }
-    out.frame = parsed.frame;
-    out.interface_name.assign(parsed.interface_name);
-    out.direction = parsed.direction;
-    out.line = r.line_number;
-    ++r.stats.frames;
-    return true;
-  }
-  return false;
+  if (!impl_->next_frame()) return false;
+  const ParsedLine& parsed = impl_->parsed;
+  out.frame = parsed.frame;
+  out.interface_name.assign(parsed.interface_name);
+  out.direction = parsed.direction;
+  out.line = impl_->line_number;
+  return true;
+}
+
+bool LogReader::next(LogView& out) {
+  if (!impl_->next_frame()) return false;
+  const ParsedLine& parsed = impl_->parsed;
+  out.frame = parsed.frame;
+  out.interface_name = parsed.interface_name;
+  out.direction = parsed.direction;
+  out.line = impl_->line_number;
+  return true;
 }
 
 const ReaderStats& LogReader::stats() const noexcept { return impl_->stats; }
 const std::string& LogReader::file_name() const noexcept { return impl_->name; }
 
-LogWriter::LogWriter(const std::filesystem::path& path, FormatOptions options) : options_(options) {
+namespace {
+constexpr std::size_t kWriteBuffer = std::size_t{1} << 16;
+}  // namespace
+
+LogWriter::LogWriter(const std::filesystem::path& path, FormatOptions options)
+    : options_(options), buffer_(std::make_unique<char[]>(kWriteBuffer)) {
   if (path == "-") {
     path_ = "<stdout>";
     file_ = stdout;
@@ -187,25 +286,47 @@ LogWriter::LogWriter(const std::filesystem::path& path, FormatOptions options) :
 }
 
 LogWriter::~LogWriter() {
+  // Errors here have no one to report to; callers that care call flush() first.
+  if (file_ != nullptr && used_ > 0) (void)std::fwrite(buffer_.get(), 1, used_, file_);
   if (owns_file_ && file_ != nullptr) std::fclose(file_);
 }
 
+void LogWriter::drain() {
+  if (used_ == 0) return;
+  const std::size_t n = used_;
+  used_ = 0;
+  if (std::fwrite(buffer_.get(), 1, n, file_) != n) {
+    throw CandumpError(path_, lines_ + 1, std::string("write error: ") + std::strerror(errno), "");
+  }
+}
+
 void LogWriter::write(const CanFrame& frame, std::string_view interface_name) {
-  std::array<char, kMaxFormattedLine> buf{};
-  const std::size_t n = format_line(frame, interface_name, buf, options_);
+  // The interface padding is the only unbounded part of a line: a line that would not fit even an empty buffer
+  // goes through a temporary of its own size.
+  const std::size_t need = kMaxFormattedLine + options_.interface_width;
+  if (kWriteBuffer - used_ < need) drain();
+  std::size_t n = 0;
+  if (need <= kWriteBuffer) {
+    n = format_line(frame, interface_name, std::span<char>(buffer_.get() + used_, kWriteBuffer - used_), options_);
+    used_ += n;
+  } else {
+    std::string big(need, '\0');
+    n = format_line(frame, interface_name, std::span<char>(big.data(), big.size()), options_);
+    if (n > 0 && std::fwrite(big.data(), 1, n, file_) != n) {
+      throw CandumpError(path_, lines_ + 1, std::string("write error: ") + std::strerror(errno), "");
+    }
+  }
   if (n == 0) {
     throw CandumpError(path_, lines_ + 1,
                        "frame cannot be written in candump form (negative time, id or length out of range, "
                        "or bad interface name)",
                        std::string(interface_name));
   }
-  if (std::fwrite(buf.data(), 1, n, file_) != n) {
-    throw CandumpError(path_, lines_ + 1, std::string("write error: ") + std::strerror(errno), "");
-  }
   ++lines_;
 }
 
 void LogWriter::write_dropcount(std::string_view interface_name, std::uint32_t dropped, std::uint32_t total) {
+  drain();
   const std::string name(interface_name);
   if (std::fprintf(file_, "DROPCOUNT: dropped %u CAN frame%s on '%s' socket (total drops %u)\n", dropped,
                    dropped > 1 ? "s" : "", name.c_str(), total) < 0) {
@@ -215,6 +336,7 @@ void LogWriter::write_dropcount(std::string_view interface_name, std::uint32_t d
 }
 
 void LogWriter::flush() {
+  drain();
   if (std::fflush(file_) != 0) throw CandumpError(path_, 0, std::string("write error: ") + std::strerror(errno), "");
 }
 

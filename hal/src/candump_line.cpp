@@ -1,7 +1,9 @@
 // candump line parser and formatter: pure functions over string views and caller buffers, no allocation.
 // The accepted and written forms follow can-utils lib.c (parse_canframe / sprint_canframe) and candump.c.
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <string_view>
@@ -251,9 +253,152 @@ ParseResult parse_timestamp(std::string_view s, std::size_t& i, ParsedLine& out)
   return {};
 }
 
+// 256-entry tables: one load per character instead of a chain of range compares.
+struct CharTables {
+  std::int8_t hex[256];      // 0..15, or -1
+  bool interface[256];       // is_interface_char
+};
+constexpr CharTables make_tables() noexcept {
+  CharTables t{};
+  for (int c = 0; c < 256; ++c) {
+    t.hex[c] = static_cast<std::int8_t>(hex_value(static_cast<char>(c)));
+    t.interface[c] = is_interface_char(static_cast<char>(c));
+  }
+  return t;
+}
+constexpr CharTables kTables = make_tables();
+
+constexpr int hex_at(const char* p) noexcept { return kTables.hex[static_cast<unsigned char>(*p)]; }
+
+// Eight ASCII digits at p, little-endian SWAR (the digit check and the pairwise multiply-add are the well-known
+// 8-digits-at-once scheme); false when any byte is not a digit.
+inline bool eight_digits(std::uint64_t v, std::uint64_t& value) noexcept {
+  if ((((v & 0xF0F0F0F0F0F0F0F0ULL) | (((v + 0x0606060606060606ULL) & 0xF0F0F0F0F0F0F0F0ULL) >> 4U)) !=
+       0x3333333333333333ULL)) {
+    return false;
+  }
+  v -= 0x3030303030303030ULL;
+  v = v * 10U + (v >> 8U);  // byte pairs -> 0..99 in every other byte
+  value = (((v & 0x000000FF000000FFULL) * (100U + (1000000ULL << 32U))) +
+           (((v >> 16U) & 0x000000FF000000FFULL) * (1U + (10000ULL << 32U)))) >>
+          32U;
+  return true;
+}
+
+inline std::uint64_t load8(const char* p) noexcept {
+  std::uint64_t v = 0;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
 }  // namespace
 
-ParseResult parse_line(std::string_view line, ParsedLine& out) noexcept {
+namespace detail {
+
+// "(SSSSSSSSSS.FFFFFF) NAME III#DD..." or "... IIIIIIII#DD..." at the start of [p, p + n), ending at the first
+// '\n' (optionally after one '\r') or at n: exactly the lines the general parser accepts as a classic data frame
+// in candump -l form. Returns the line's length up to its '\n', or kNotFast before `out` means anything.
+std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noexcept {
+  // '(' 10 '.' 6 ')' ' ' name(>=1) ' ' III '#'
+  if (n < 26 || p[0] != '(' || p[11] != '.' || p[18] != ')' || p[19] != ' ') return kNotFast;
+  std::int64_t seconds = 0;
+  std::int64_t fraction_ns = 0;
+  if constexpr (std::endian::native == std::endian::little) {
+    std::uint64_t hi8 = 0;
+    std::uint64_t frac = 0;
+    // Fraction: bytes 12..19 are 6 digits, ')' and ' '; the last two become '0', so the value is fraction * 100.
+    if (!eight_digits(load8(p + 1), hi8) ||
+        !eight_digits((load8(p + 12) & 0x0000FFFFFFFFFFFFULL) | 0x3030000000000000ULL, frac)) {
+      return kNotFast;
+    }
+    const auto d9 = static_cast<unsigned>(p[9] - '0');
+    const auto d10 = static_cast<unsigned>(p[10] - '0');
+    if (d9 > 9 || d10 > 9) return kNotFast;
+    seconds = static_cast<std::int64_t>(hi8 * 100U + d9 * 10U + d10);
+    fraction_ns = static_cast<std::int64_t>(frac * 10U);
+  } else {
+    for (std::size_t k = 1; k <= 10; ++k) {
+      const auto d = static_cast<unsigned>(p[k] - '0');
+      if (d > 9) return kNotFast;
+      seconds = seconds * 10 + d;
+    }
+    for (std::size_t k = 12; k <= 17; ++k) {
+      const auto d = static_cast<unsigned>(p[k] - '0');
+      if (d > 9) return kNotFast;
+      fraction_ns = fraction_ns * 10 + d;
+    }
+    fraction_ns *= 1000;
+  }
+  if (seconds > kMaxSeconds) return kNotFast;
+  std::size_t i = 20;
+  const std::size_t name_limit = n < 20 + kMaxInterfaceName ? n : 20 + kMaxInterfaceName;
+  while (i < name_limit && kTables.interface[static_cast<unsigned char>(p[i])]) ++i;
+  if (i == 20 || i >= n || p[i] != ' ') return kNotFast;  // empty, too long, bad character or not one blank
+  const std::size_t name_end = i;
+  ++i;
+  std::size_t id_digits = 0;
+  if (i + 3 < n && p[i + 3] == '#') {
+    id_digits = 3;
+  } else if (i + 8 < n && p[i + 8] == '#') {
+    id_digits = 8;
+  } else {
+    return kNotFast;
+  }
+  std::uint32_t id = 0;
+  for (std::size_t k = 0; k < id_digits; ++k) {
+    const int v = hex_at(p + i + k);
+    if (v < 0) return kNotFast;
+    id = (id << 4) | static_cast<std::uint32_t>(v);
+  }
+  i += id_digits + 1;
+  std::size_t j = i;
+  while (j < n && j - i <= 16 && hex_at(p + j) >= 0) ++j;
+  const std::size_t data_chars = j - i;
+  if (data_chars > 16 || (data_chars & 1U) != 0) return kNotFast;
+  std::size_t length = 0;
+  if (j == n || p[j] == '\n') {
+    length = j;
+  } else if (p[j] == '\r' && (j + 1 == n || p[j + 1] == '\n')) {
+    length = j + 1;
+  } else {
+    return kNotFast;
+  }
+  if (id_digits == 3 ? id > kMaxStandardId : (id & (kCanIdFlagBits | kCanErrFlag)) != 0) return kNotFast;
+
+  // Field by field rather than `out = ParsedLine{}`: GCC turns that 128-byte copy into `rep stos` + `rep movs`,
+  // whose start-up cost was a quarter of the whole parse.
+  CanFrame& f = out.frame;
+  std::uint8_t bytes[8] = {};
+  for (std::size_t b = 0; b < data_chars / 2; ++b) {
+    bytes[b] = static_cast<std::uint8_t>((hex_at(p + i + 2 * b) << 4) | hex_at(p + i + 2 * b + 1));
+  }
+  std::memcpy(f.data.data(), bytes, sizeof bytes);
+  std::memset(f.data.data() + sizeof bytes, 0, f.data.size() - sizeof bytes);
+  f.timestamp_ns = seconds * kNsPerS + fraction_ns;
+  f.id = id;
+  f.extended = id_digits == 8;
+  f.remote = false;
+  f.error = false;
+  f.fd = false;
+  f.fd_flags = 0;
+  f.len = static_cast<std::uint8_t>(data_chars / 2);
+  f.len8_dlc = 0;
+  out.kind = LineKind::kFrame;
+  out.interface_name = std::string_view(p + 20, name_end - 20);
+  out.direction = Direction::kUnknown;
+  out.fraction_digits = 6;
+  out.dropped_frames = 0;
+  out.total_drops = 0;
+  return length;
+}
+
+bool parse_line_fast(std::string_view line, ParsedLine& out) noexcept {
+  const std::size_t len = parse_fast_prefix(line.data(), line.size(), out);
+  // The prefix ends at the first '\n': the whole of `line` must be that one line (plus at most its '\n').
+  return len != kNotFast && (len == line.size() || len + 1 == line.size());
+}
+
+ParseResult parse_line_general(std::string_view line, ParsedLine& out) noexcept {
   out = ParsedLine{};
   if (!line.empty() && line.back() == '\n') line.remove_suffix(1);
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
@@ -305,6 +450,13 @@ ParseResult parse_line(std::string_view line, ParsedLine& out) noexcept {
     if (i < line.size()) return fail(ParseError::kTrailingText, i);
   }
   return {};
+}
+
+}  // namespace detail
+
+ParseResult parse_line(std::string_view line, ParsedLine& out) noexcept {
+  if (detail::parse_line_fast(line, out)) return {};
+  return detail::parse_line_general(line, out);
 }
 
 const char* describe(ParseError error) noexcept {

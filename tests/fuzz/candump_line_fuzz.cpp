@@ -1,6 +1,8 @@
 // libFuzzer harness for the candump line parser: the input is split into lines and each is parsed. Beyond "no
-// crash, no sanitizer report", it checks two properties and traps when one fails: a parsed frame is always well
-// formed, and writing it back in candump -l form and parsing that gives the same frame and interface.
+// crash, no sanitizer report", it checks three properties and traps when one fails: a parsed frame is always well
+// formed; writing it back in candump -l form and parsing that gives the same frame and interface; and the fast
+// path (parse_line, and the reader's parse_fast_prefix on the raw buffer) gives exactly the general parser's
+// result, field by field, errors and columns included.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -18,9 +20,36 @@ bool same(const latctl::hal::CanFrame& a, const latctl::hal::CanFrame& b) {
          a.len8_dlc == b.len8_dlc && a.data == b.data;
 }
 
+bool identical(const cd::ParsedLine& a, const cd::ParsedLine& b) {
+  const auto& f = a.frame;
+  const auto& g = b.frame;
+  return a.kind == b.kind && a.interface_name.data() == b.interface_name.data() &&
+         a.interface_name.size() == b.interface_name.size() && a.direction == b.direction &&
+         a.fraction_digits == b.fraction_digits && a.dropped_frames == b.dropped_frames &&
+         a.total_drops == b.total_drops && f.timestamp_ns == g.timestamp_ns && f.id == g.id &&
+         f.extended == g.extended && f.remote == g.remote && f.error == g.error && f.fd == g.fd &&
+         f.fd_flags == g.fd_flags && f.len == g.len && f.len8_dlc == g.len8_dlc && f.data == g.data;
+}
+
+// The reader's one-pass path on a buffer starting at a line: when it claims a line of length L, that line must
+// end at the buffer's first '\n' (or the buffer's end) and the general parser must accept it the same way.
+void check_prefix(std::string_view buffer) {
+  cd::ParsedLine fast;
+  const std::size_t len = cd::detail::parse_fast_prefix(buffer.data(), buffer.size(), fast);
+  if (len == cd::detail::kNotFast) return;
+  const std::size_t nl = buffer.find('\n');
+  if (len != (nl == std::string_view::npos ? buffer.size() : nl)) __builtin_trap();
+  cd::ParsedLine general;
+  if (!cd::detail::parse_line_general(buffer.substr(0, len), general).ok()) __builtin_trap();
+  if (!identical(fast, general)) __builtin_trap();
+}
+
 void check_line(std::string_view line) {
   cd::ParsedLine p;
   const cd::ParseResult r = cd::parse_line(line, p);
+  cd::ParsedLine g;
+  const cd::ParseResult rg = cd::detail::parse_line_general(line, g);
+  if (r.error != rg.error || r.column != rg.column || !identical(p, g)) __builtin_trap();
   if (!r.ok()) {
     if (r.column > line.size() + 1 && r.error != cd::ParseError::kLineTooLong) __builtin_trap();
     return;
@@ -45,6 +74,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::size_t nl = all.find('\n', start);
     const std::size_t end = nl == std::string_view::npos ? all.size() : nl;
     check_line(all.substr(start, end - start));
+    check_prefix(all.substr(start));
     if (nl == std::string_view::npos) break;
     start = nl + 1;
   }

@@ -1,7 +1,7 @@
 # Tests of the hal layer; each helper appends its own latctl_add_gtest block.
 
 latctl_add_gtest(hal_candump_test LABEL hal
-  SOURCES candump_line_test.cpp candump_file_test.cpp
+  SOURCES candump_line_test.cpp candump_file_test.cpp candump_fast_path_test.cpp candump_stream_test.cpp
   LIBS latctl::hal)
 
 latctl_add_gtest(hal_socketcan_test LABEL hal

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string_view>
 
 #include "latctl/app/fw_report.hpp"
 #include "latctl/hal/candump.hpp"
@@ -30,7 +31,8 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
     s.frames_out += 2;
   };
 
-  cd::LogRecord rec;
+  cd::LogView rec;  // zero-copy: the interface name points into the reader's buffer
+  const std::string_view filter = o.interface_filter;
   bool started = false;
   std::int64_t tick = 0;
   std::int64_t previous_ns = 0;
@@ -56,7 +58,7 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
       emit(fw.step(tick, loop));
       tick += o.period_ns;
     }
-    if (!o.interface_filter.empty() && rec.interface_name != o.interface_filter) {
+    if (!filter.empty() && rec.interface_name != filter) {
       ++s.frames_other_interface;
       continue;
     }

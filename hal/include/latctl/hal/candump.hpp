@@ -83,7 +83,21 @@ struct ParseResult {
 };
 
 // One line, with or without its trailing "\n" / "\r\n". Pure, allocation-free, never throws.
+// The dominant `candump -l` form (10.6-digit time, one space, name, one space, 3- or 8-digit data frame) takes a
+// fast path; anything else goes to the general parser, so every result (errors and columns included) is the
+// general parser's.
 [[nodiscard]] ParseResult parse_line(std::string_view line, ParsedLine& out) noexcept;
+
+namespace detail {
+// The general parser alone, and the fast path alone (false: not recognised, `out` unspecified). Exposed so tests
+// and the fuzz harness can prove parse_line == parse_line_general on any input.
+[[nodiscard]] ParseResult parse_line_general(std::string_view line, ParsedLine& out) noexcept;
+[[nodiscard]] bool parse_line_fast(std::string_view line, ParsedLine& out) noexcept;
+// The fast path on a buffer that starts with a line: the length of that line up to (not including) its '\n', or
+// kNotFast. The reader uses it to parse and find the line end in one pass.
+inline constexpr std::size_t kNotFast = ~std::size_t{0};
+[[nodiscard]] std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noexcept;
+}  // namespace detail
 
 [[nodiscard]] const char* describe(ParseError error) noexcept;
 
@@ -134,6 +148,15 @@ struct LogRecord {
   std::size_t line = 0;        // 1-based line number in the file
 };
 
+// The same as LogRecord without a copy of the interface name: the view points into the reader's buffer (or the
+// mapped file) and is valid until the next call to next() or the reader's destruction.
+struct LogView {
+  CanFrame frame{};
+  std::string_view interface_name;
+  Direction direction = Direction::kUnknown;
+  std::size_t line = 0;
+};
+
 enum class BadLinePolicy : std::uint8_t {
   kThrow,          // the first bad line throws CandumpError
   kSkipAndCount,   // bad lines are counted (and the first one remembered), reading goes on
@@ -150,8 +173,9 @@ struct ReaderStats {
   std::string first_bad_line;        // "FILE:LINE: message: 'text'" for the first bad line, empty if none
 };
 
-// Streams a candump log without loading it whole: one read buffer, one reused line buffer.
-// A path of "-" reads standard input.
+// Reads a candump log without copying lines: a regular file is mapped whole and lines are views into the mapping;
+// standard input, pipes and anything that cannot be mapped are read in large chunks, and only a line that
+// crosses a chunk boundary is moved. A path of "-" reads standard input.
 class LogReader {
  public:
   explicit LogReader(const std::filesystem::path& path, BadLinePolicy policy = BadLinePolicy::kThrow);
@@ -164,6 +188,8 @@ class LogReader {
   // The next frame; false at the end of the file. DROPCOUNT, blank and CAN XL lines are counted, not returned.
   // Throws CandumpError on a bad line (kThrow) or a read error.
   bool next(LogRecord& out);
+  // The same, zero-copy: out.interface_name is valid until the next call.
+  bool next(LogView& out);
 
   [[nodiscard]] const ReaderStats& stats() const noexcept;
   [[nodiscard]] const std::string& file_name() const noexcept;
@@ -173,7 +199,8 @@ class LogReader {
   std::unique_ptr<Impl> impl_;
 };
 
-// Writes `candump -l` lines. A path of "-" writes standard output.
+// Writes `candump -l` lines. A path of "-" writes standard output. Lines are formatted into an internal buffer
+// that goes to the file in large chunks (on flush(), when full, and at destruction).
 class LogWriter {
  public:
   explicit LogWriter(const std::filesystem::path& path, FormatOptions options = {});
@@ -188,11 +215,15 @@ class LogWriter {
   [[nodiscard]] std::size_t lines_written() const noexcept { return lines_; }
 
  private:
+  void drain();  // buffered bytes -> file_; throws CandumpError on a write error
+
   std::string path_;
   std::FILE* file_ = nullptr;
   bool owns_file_ = false;
   FormatOptions options_;
   std::size_t lines_ = 0;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t used_ = 0;
 };
 
 }  // namespace latctl::hal::candump
