@@ -65,6 +65,7 @@ CandumpError::CandumpError(const std::string& file, std::size_t line, const std:
 
 struct LogReader::Impl {
   static constexpr std::size_t kChunk = std::size_t{1} << 18;  // read() size for streams
+  static constexpr std::size_t kPrefetchAhead = 512;
 
   std::string name;
   int fd = -1;
@@ -185,21 +186,31 @@ struct LogReader::Impl {
     if (stats.first_bad_line.empty()) stats.first_bad_line = compose(name, line_number, what, text);
   }
 
-  // The next frame line, parsed into `parsed`; false at end of input.
-  bool next_frame() {
+  enum class Got : std::uint8_t { kEnd, kFast, kGeneral };
+
+  // The next frame line. kFast: parsed straight into (frame, iface), so no copy of a just-written frame follows
+  // (that copy stalled on store forwarding); kGeneral: parsed into `parsed`.
+  Got next_frame(CanFrame& frame, std::string_view& iface) {
     // Dominant lines: one pass parses the line and finds its end. A line that runs to the end of the stream
     // buffer may continue in the next read, so it is taken only from a mapping; else the general path below.
     if (begin < end) {
-      const std::size_t len = detail::parse_fast_prefix(data + begin, end - begin, parsed);
+      // The mapping is read once, front to back; the hardware prefetcher stops at each 4 KiB page, and the first
+      // touch of each line was a quarter of the parse. A few lines ahead is far enough to hide it.
+      if (end - begin > kPrefetchAhead) __builtin_prefetch(data + begin + kPrefetchAhead);
+      const std::size_t len = detail::parse_fast_frame(data + begin, end - begin, frame, iface);
       if (len != detail::kNotFast && (begin + len < end || map != nullptr)) {
         begin += len + 1;
         if (begin > end) begin = end;  // the last line had no newline
         ++line_number;
         ++stats.lines;
         ++stats.frames;
-        return true;
+        return Got::kFast;
       }
     }
+    return next_general() ? Got::kGeneral : Got::kEnd;
+  }
+
+  bool next_general() {
     while (read_line()) {
       ++line_number;
       ++stats.lines;
@@ -246,21 +257,31 @@ LogReader::LogReader(LogReader&&) noexcept = default;
 LogReader& LogReader::operator=(LogReader&&) noexcept = default;
 
 bool LogReader::next(LogRecord& out) {
-  if (!impl_->next_frame()) return false;
-  const ParsedLine& parsed = impl_->parsed;
-  out.frame = parsed.frame;
-  out.interface_name.assign(parsed.interface_name);
-  out.direction = parsed.direction;
+  std::string_view name;
+  switch (impl_->next_frame(out.frame, name)) {
+    case Impl::Got::kEnd: return false;
+    case Impl::Got::kFast: out.direction = Direction::kUnknown; break;
+    case Impl::Got::kGeneral:
+      out.frame = impl_->parsed.frame;
+      name = impl_->parsed.interface_name;
+      out.direction = impl_->parsed.direction;
+      break;
+  }
+  out.interface_name.assign(name);
   out.line = impl_->line_number;
   return true;
 }
 
 bool LogReader::next(LogView& out) {
-  if (!impl_->next_frame()) return false;
-  const ParsedLine& parsed = impl_->parsed;
-  out.frame = parsed.frame;
-  out.interface_name = parsed.interface_name;
-  out.direction = parsed.direction;
+  switch (impl_->next_frame(out.frame, out.interface_name)) {
+    case Impl::Got::kEnd: return false;
+    case Impl::Got::kFast: out.direction = Direction::kUnknown; break;
+    case Impl::Got::kGeneral:
+      out.frame = impl_->parsed.frame;
+      out.interface_name = impl_->parsed.interface_name;
+      out.direction = impl_->parsed.direction;
+      break;
+  }
   out.line = impl_->line_number;
   return true;
 }

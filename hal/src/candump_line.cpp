@@ -298,7 +298,7 @@ namespace detail {
 // "(SSSSSSSSSS.FFFFFF) NAME III#DD..." or "... IIIIIIII#DD..." at the start of [p, p + n), ending at the first
 // '\n' (optionally after one '\r') or at n: exactly the lines the general parser accepts as a classic data frame
 // in candump -l form. Returns the line's length up to its '\n', or kNotFast before `out` means anything.
-std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noexcept {
+std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& f, std::string_view& name) noexcept {
   // '(' 10 '.' 6 ')' ' ' name(>=1) ' ' III '#'
   if (n < 26 || p[0] != '(' || p[11] != '.' || p[18] != ')' || p[19] != ' ') return kNotFast;
   std::int64_t seconds = 0;
@@ -351,10 +351,19 @@ std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noe
     id = (id << 4) | static_cast<std::uint32_t>(v);
   }
   i += id_digits + 1;
+  // Data: hex pairs up to the first non-hex character, decoded as they are checked.
+  std::uint8_t bytes[8] = {};
+  std::size_t count = 0;
   std::size_t j = i;
-  while (j < n && j - i <= 16 && hex_at(p + j) >= 0) ++j;
-  const std::size_t data_chars = j - i;
-  if (data_chars > 16 || (data_chars & 1U) != 0) return kNotFast;
+  while (j < n) {
+    const int hi = hex_at(p + j);
+    if (hi < 0) break;
+    if (j + 1 >= n || count == 8) return kNotFast;  // odd digit count, or more than 8 bytes
+    const int lo = hex_at(p + j + 1);
+    if (lo < 0) return kNotFast;
+    bytes[count++] = static_cast<std::uint8_t>((hi << 4) | lo);
+    j += 2;
+  }
   std::size_t length = 0;
   if (j == n || p[j] == '\n') {
     length = j;
@@ -365,13 +374,8 @@ std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noe
   }
   if (id_digits == 3 ? id > kMaxStandardId : (id & (kCanIdFlagBits | kCanErrFlag)) != 0) return kNotFast;
 
-  // Field by field rather than `out = ParsedLine{}`: GCC turns that 128-byte copy into `rep stos` + `rep movs`,
-  // whose start-up cost was a quarter of the whole parse.
-  CanFrame& f = out.frame;
-  std::uint8_t bytes[8] = {};
-  for (std::size_t b = 0; b < data_chars / 2; ++b) {
-    bytes[b] = static_cast<std::uint8_t>((hex_at(p + i + 2 * b) << 4) | hex_at(p + i + 2 * b + 1));
-  }
+  // Field by field rather than `f = CanFrame{}`: GCC turns such a copy into `rep stos` + `rep movs`, whose
+  // start-up cost was a quarter of the whole parse.
   std::memcpy(f.data.data(), bytes, sizeof bytes);
   std::memset(f.data.data() + sizeof bytes, 0, f.data.size() - sizeof bytes);
   f.timestamp_ns = seconds * kNsPerS + fraction_ns;
@@ -381,10 +385,16 @@ std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noe
   f.error = false;
   f.fd = false;
   f.fd_flags = 0;
-  f.len = static_cast<std::uint8_t>(data_chars / 2);
+  f.len = static_cast<std::uint8_t>(count);
   f.len8_dlc = 0;
+  name = std::string_view(p + 20, name_end - 20);
+  return length;
+}
+
+std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noexcept {
+  const std::size_t length = parse_fast_frame(p, n, out.frame, out.interface_name);
+  if (length == kNotFast) return kNotFast;
   out.kind = LineKind::kFrame;
-  out.interface_name = std::string_view(p + 20, name_end - 20);
   out.direction = Direction::kUnknown;
   out.fraction_digits = 6;
   out.dropped_frames = 0;
@@ -569,10 +579,81 @@ std::size_t format_frame(const CanFrame& frame, std::span<char> out) noexcept {
   return o.size();
 }
 
+namespace {
+
+// "00".."99": two digits per table read instead of a divide-and-store per digit.
+struct DigitPairs {
+  char text[200];
+};
+constexpr DigitPairs make_digit_pairs() noexcept {
+  DigitPairs d{};
+  for (int k = 0; k < 100; ++k) {
+    d.text[2 * k] = static_cast<char>('0' + k / 10);
+    d.text[2 * k + 1] = static_cast<char>('0' + k % 10);
+  }
+  return d;
+}
+constexpr DigitPairs kDigitPairs = make_digit_pairs();
+
+// `digits` (even) decimal digits of v, zero-padded, at o.
+char* put_pairs(char* o, std::uint64_t v, int digits) noexcept {
+  for (int k = digits - 2; k >= 0; k -= 2) {
+    std::memcpy(o + k, kDigitPairs.text + 2 * (v % 100), 2);
+    v /= 100;
+  }
+  return o + digits;
+}
+
+// The common line (classic data frame, 10-digit seconds, microseconds, name padding within the name limit)
+// written without per-character bounds checks; the caller has checked that `o` holds kMaxFormattedLine.
+std::size_t format_classic_line(const CanFrame& f, std::string_view name, char* const start,
+                                const FormatOptions& options, std::uint64_t seconds, std::uint64_t micros) noexcept {
+  char* o = start;
+  *o++ = '(';
+  o = put_pairs(o, seconds, 10);
+  *o++ = '.';
+  o = put_pairs(o, micros, 6);
+  *o++ = ')';
+  *o++ = ' ';
+  for (std::size_t pad = name.size(); pad < options.interface_width; ++pad) *o++ = ' ';
+  std::memcpy(o, name.data(), name.size());
+  o += name.size();
+  *o++ = ' ';
+  const int id_digits = f.extended ? 8 : 3;
+  for (int k = id_digits - 1; k >= 0; --k) *o++ = kHexUpper[(f.id >> (4 * k)) & 0xFU];
+  *o++ = '#';
+  for (std::size_t b = 0; b < f.len; ++b) {
+    *o++ = kHexUpper[f.data[b] >> 4];
+    *o++ = kHexUpper[f.data[b] & 0xFU];
+  }
+  if (options.direction == Direction::kReceived) {
+    *o++ = ' ';
+    *o++ = 'R';
+  } else if (options.direction == Direction::kSent) {
+    *o++ = ' ';
+    *o++ = 'T';
+  }
+  *o++ = '\n';
+  return static_cast<std::size_t>(o - start);
+}
+
+}  // namespace
+
 std::size_t format_line(const CanFrame& frame, std::string_view interface_name, std::span<char> out,
                         const FormatOptions& options) noexcept {
   if (frame.timestamp_ns < 0 || !valid_interface_name(interface_name)) return 0;
   if (options.fraction_digits != 6 && options.fraction_digits != 9) return 0;
+  {
+    const auto ns = static_cast<std::uint64_t>(frame.timestamp_ns);
+    const std::uint64_t seconds = ns / 1'000'000'000ULL;
+    const bool classic = !frame.fd && !frame.remote && !frame.error && frame.len <= 8 && frame.len8_dlc == 0 &&
+                         frame.id <= (frame.extended ? kMaxExtendedId : kMaxStandardId);
+    if (classic && options.fraction_digits == 6 && seconds < 10'000'000'000ULL &&
+        options.interface_width <= kMaxInterfaceName && out.size() >= kMaxFormattedLine) {
+      return format_classic_line(frame, interface_name, out.data(), options, seconds,
+                                 (ns % 1'000'000'000ULL) / 1000);
+    }
+  }
   Out o(out);
   const auto ns = static_cast<std::uint64_t>(frame.timestamp_ns);
   const std::uint64_t seconds = ns / 1'000'000'000ULL;

@@ -12,6 +12,15 @@
 
 #include "latctl/dbc/signal_desc.hpp"
 
+// The generated wrappers call the encode chain with compile-time descriptors (constexpr MessageDesc, constant
+// signal index). Forced inlining lets the compiler fold every layout / range check and the raw bounds into
+// constants, which halved the TX encoding cost of a cycle; a real call per signal kept all of them at run time.
+#if defined(__GNUC__) || defined(__clang__)
+#define LATCTL_CODEC_INLINE [[gnu::always_inline]] inline
+#else
+#define LATCTL_CODEC_INLINE inline
+#endif
+
 namespace latctl::dbc {
 
 namespace detail {
@@ -29,13 +38,13 @@ inline constexpr double kTwoPow63 = 9223372036854775808.0;
 inline constexpr double kTwoPow64 = 18446744073709551616.0;
 
 // floor/ceil/round without <cmath> (not constexpr before C++23). Doubles of magnitude >= 2^52 are integers.
-[[nodiscard]] constexpr double floor_small(double x) noexcept {
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr double floor_small(double x) noexcept {
   if (abs(x) >= 4503599627370496.0 || x != x) return x;
   const auto t = static_cast<double>(static_cast<std::int64_t>(x));
   return x < t ? t - 1.0 : t;
 }
 [[nodiscard]] constexpr double ceil_small(double x) noexcept { return -floor_small(-x); }
-[[nodiscard]] constexpr double round_half_away(double x) noexcept {
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr double round_half_away(double x) noexcept {
   if (abs(x) >= 4503599627370496.0 || x != x) return x;
   return x >= 0.0 ? floor_small(x + 0.5) : -floor_small(-x + 0.5);
 }
@@ -46,7 +55,7 @@ inline constexpr double kTwoPow64 = 18446744073709551616.0;
 }  // namespace detail
 
 // Number of payload bytes a layout reaches (1 + index of its last byte); 0 if no payload could hold it.
-[[nodiscard]] constexpr std::size_t bytes_needed(const SignalLayout& l) noexcept {
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr std::size_t bytes_needed(const SignalLayout& l) noexcept {
   if (l.length == 0 || l.length > kMaxSignalBits || l.start_bit >= 8 * kMaxPayloadBytes) return 0;
   std::size_t bytes = 0;
   if (l.order == ByteOrder::kIntel) {
@@ -63,7 +72,7 @@ inline constexpr double kTwoPow64 = 18446744073709551616.0;
 }
 
 // Length and value type agree (float needs 32 bits, double 64) and the bits fit some payload.
-[[nodiscard]] constexpr bool layout_is_valid(const SignalLayout& l) noexcept {
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr bool layout_is_valid(const SignalLayout& l) noexcept {
   if (bytes_needed(l) == 0) return false;
   switch (l.value_type) {
     case ValueType::kInteger: return true;
@@ -73,7 +82,7 @@ inline constexpr double kTwoPow64 = 18446744073709551616.0;
   return false;
 }
 
-[[nodiscard]] constexpr bool scaling_is_valid(const SignalDesc& d) noexcept {
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr bool scaling_is_valid(const SignalDesc& d) noexcept {
   return detail::is_finite(d.factor) && d.factor != 0.0 && detail::is_finite(d.offset);
 }
 
@@ -110,7 +119,7 @@ inline constexpr double kTwoPow64 = 18446744073709551616.0;
 
 // Writes the low `length` bits of raw into the payload, leaving every other bit as it was.
 // Precondition as for extract_bits.
-constexpr void insert_bits(const SignalLayout& l, std::uint64_t raw, std::span<std::uint8_t> payload) noexcept {
+LATCTL_CODEC_INLINE constexpr void insert_bits(const SignalLayout& l, std::uint64_t raw, std::span<std::uint8_t> payload) noexcept {
   raw &= detail::low_mask(l.length);
   unsigned remaining = l.length;
   if (l.order == ByteOrder::kIntel) {
@@ -169,7 +178,7 @@ struct DecodeResult {
 };
 
 // True when value lies in the DBC range, allowing for the rounding of raw * factor (e.g. 32767 * 0.1).
-[[nodiscard]] constexpr bool in_range(const SignalDesc& d, double value) noexcept {
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr bool in_range(const SignalDesc& d, double value) noexcept {
   if (!d.has_range()) return true;
   const double tol = 1e-9 * (detail::abs(d.factor) + detail::abs(d.minimum) + detail::abs(d.maximum));
   return value >= d.minimum - tol && value <= d.maximum + tol;
@@ -198,7 +207,7 @@ struct EncodeResult {
 };
 
 // Physical value -> raw bits, saturating. Integers round half away from zero.
-[[nodiscard]] constexpr EncodeResult physical_to_raw(const SignalDesc& d, double value) noexcept {
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr EncodeResult physical_to_raw(const SignalDesc& d, double value) noexcept {
   if (!layout_is_valid(d.layout) || !scaling_is_valid(d)) return {EncodeStatus::kBadLayout, false, 0};
   if (!detail::is_finite(value)) return {EncodeStatus::kNotFinite, false, 0};
   const SignalLayout& l = d.layout;
@@ -269,7 +278,7 @@ struct EncodeResult {
   return {EncodeStatus::kOk, saturated, raw & detail::low_mask(l.length)};
 }
 
-[[nodiscard]] constexpr EncodeResult encode_signal(const SignalDesc& d, double value,
+[[nodiscard]] LATCTL_CODEC_INLINE constexpr EncodeResult encode_signal(const SignalDesc& d, double value,
                                                    std::span<std::uint8_t> payload) noexcept {
   EncodeResult r = physical_to_raw(d, value);
   if (!r.ok()) return r;

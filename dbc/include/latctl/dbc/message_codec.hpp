@@ -45,7 +45,7 @@ inline constexpr std::size_t kMaxReportedSignals = 32;
   return r;
 }
 
-constexpr void encode_field(const MessageDesc& d, std::size_t index, double value,
+LATCTL_CODEC_INLINE constexpr void encode_field(const MessageDesc& d, std::size_t index, double value,
                             std::span<std::uint8_t> payload, EncodeReport& r) noexcept {
   const auto bit = index < kMaxReportedSignals ? (std::uint32_t{1} << index) : 0U;
   if (index >= d.signals.size()) {

@@ -97,6 +97,11 @@ namespace detail {
 // kNotFast. The reader uses it to parse and find the line end in one pass.
 inline constexpr std::size_t kNotFast = ~std::size_t{0};
 [[nodiscard]] std::size_t parse_fast_prefix(const char* p, std::size_t n, ParsedLine& out) noexcept;
+// The same, writing only the frame and the interface name (the rest of a fast line is fixed: kind kFrame, no
+// direction, 6 fraction digits), so the reader can parse straight into its caller's record. On kNotFast nothing
+// has been written.
+[[nodiscard]] std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& frame,
+                                           std::string_view& name) noexcept;
 }  // namespace detail
 
 [[nodiscard]] const char* describe(ParseError error) noexcept;
@@ -188,7 +193,8 @@ class LogReader {
   // The next frame; false at the end of the file. DROPCOUNT, blank and CAN XL lines are counted, not returned.
   // Throws CandumpError on a bad line (kThrow) or a read error.
   bool next(LogRecord& out);
-  // The same, zero-copy: out.interface_name is valid until the next call.
+  // The same, zero-copy: out.interface_name is valid until the next call. (Either form: after false, `out`
+  // holds nothing meaningful.)
   bool next(LogView& out);
 
   [[nodiscard]] const ReaderStats& stats() const noexcept;
