@@ -1,6 +1,7 @@
-// candump parse throughput on the real RAV4 log (49,404 lines): latctl's line parser (file already in memory),
-// latctl's streaming LogReader (from the file), and python-can's CanutilsLogReader (Debian python3-can) on the
-// same file in the same run. Prints the lines/s ratios at the end. Measures only; asserts nothing.
+// candump parse throughput on the real RAV4 log (49,404 lines): latctl's line parser (file already in memory; with
+// its fast path, and the general parser alone), the LogReader from the file (LogRecord copies, zero-copy LogView)
+// and through a pipe (the stream path), and python-can's CanutilsLogReader (Debian python3-can) on the same file
+// in the same run. Prints the lines/s ratios at the end. Measures only; asserts nothing.
 //   bench_hal_candump [--log FILE] [google-benchmark flags]
 #include <benchmark/benchmark.h>
 
@@ -73,6 +74,61 @@ void BM_LogReaderFromFile(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(frames);
 }
 
+// The general parser alone (what every line cost before the fast path), for the breakdown in docs/hal.md.
+void BM_ParseLineGeneralInMemory(benchmark::State& state) {
+  std::ifstream in(g_log, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const auto lines = split_lines(text);
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    frames = 0;
+    for (std::string_view l : lines) {
+      cd::ParsedLine p;
+      if (cd::detail::parse_line_general(l, p).ok() && p.kind == cd::LineKind::kFrame) ++frames;
+    }
+    benchmark::DoNotOptimize(frames);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * lines.size()));
+  state.counters["frames"] = static_cast<double>(frames);
+}
+
+// The zero-copy view API on the mapped file: what `latctl replay` reads with.
+void BM_LogReaderViewsFromFile(benchmark::State& state) {
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    cd::LogReader reader(g_log);
+    cd::LogView v;
+    frames = 0;
+    while (reader.next(v)) ++frames;
+    benchmark::DoNotOptimize(frames);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * frames));
+  state.counters["frames"] = static_cast<double>(frames);
+}
+
+// The stream path (pipes, stdin): the same file through a FIFO-like non-mappable descriptor, /dev/stdin of a
+// `cat` child, so the chunked read() path is what is measured.
+void BM_LogReaderViewsFromPipe(benchmark::State& state) {
+  std::size_t frames = 0;
+  for (auto _ : state) {
+    FILE* pipe = ::popen(("cat '" + g_log + "'").c_str(), "r");
+    if (pipe == nullptr) {
+      state.SkipWithError("cannot start cat");
+      return;
+    }
+    cd::LogReader reader("/dev/fd/" + std::to_string(::fileno(pipe)));
+    cd::LogView v;
+    frames = 0;
+    while (reader.next(v)) ++frames;
+    ::pclose(pipe);
+    benchmark::DoNotOptimize(frames);
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * frames));
+  state.counters["frames"] = static_cast<double>(frames);
+}
+
 // python-can reports the CPU time it spent iterating its reader; that is this benchmark's (manual) time. The C++
 // rates are CPU-time rates too (Google Benchmark's default), so the ratio compares work, not machine load.
 void BM_PythonCanCanutilsLogReader(benchmark::State& state) {
@@ -126,6 +182,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
 BENCHMARK(BM_ParseLineInMemory)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LogReaderFromFile)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ParseLineGeneralInMemory)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LogReaderViewsFromFile)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LogReaderViewsFromPipe)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PythonCanCanutilsLogReader)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {

@@ -285,6 +285,36 @@ inline bool eight_digits(std::uint64_t v, std::uint64_t& value) noexcept {
   return true;
 }
 
+constexpr std::uint64_t kHigh = 0x8080808080808080ULL;  // bit 7 of every byte
+constexpr std::uint64_t kOnes = 0x0101010101010101ULL;
+
+// Bit 7 of each byte set where (byte & 0x7F) >= k, for k <= 0x80: OR-ing in bit 7 keeps the subtraction from
+// borrowing across bytes.
+constexpr std::uint64_t bytes_at_least(std::uint64_t x, std::uint64_t k) noexcept {
+  return ((x | kHigh) - k * kOnes) & kHigh;
+}
+
+// Bit 7 of each byte set where the byte is an ASCII hex digit: '0'..'9', or 'A'..'F' / 'a'..'f' (| 0x20 folds
+// the upper-case letters, and maps nothing else into 'a'..'f').
+constexpr std::uint64_t hex_bytes(std::uint64_t x) noexcept {
+  const std::uint64_t ascii = ~x & kHigh;
+  const std::uint64_t digit = bytes_at_least(x, 0x30) & ~bytes_at_least(x, 0x3A);
+  const std::uint64_t folded = x | (0x20 * kOnes);
+  const std::uint64_t letter = bytes_at_least(folded, 0x61) & ~bytes_at_least(folded, 0x67);
+  return ascii & (digit | letter);
+}
+
+// Eight hex characters (little-endian word, first character lowest) -> their four bytes in the low 32 bits.
+// Non-hex bytes give garbage that the caller masks off.
+constexpr std::uint64_t pack_hex_pairs(std::uint64_t x) noexcept {
+  // '0'..'9' -> low nibble; letters have bit 6 set and low nibble 1..6: + 9.
+  const std::uint64_t v = (x & (0x0F * kOnes)) + ((x >> 6U) & kOnes) * 9U;
+  std::uint64_t t = ((v << 4U) | (v >> 8U)) & 0x00FF00FF00FF00FFULL;  // (first << 4) | second in even bytes
+  t = (t | (t >> 8U)) & 0x0000FFFF0000FFFFULL;
+  t = (t | (t >> 16U)) & 0x00000000FFFFFFFFULL;
+  return t;
+}
+
 inline std::uint64_t load8(const char* p) noexcept {
   std::uint64_t v = 0;
   std::memcpy(&v, p, sizeof v);
@@ -351,18 +381,42 @@ std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& f, std::str
     id = (id << 4) | static_cast<std::uint32_t>(v);
   }
   i += id_digits + 1;
-  // Data: hex pairs up to the first non-hex character, decoded as they are checked.
+  // Data: hex pairs up to the first non-hex character.
   std::uint8_t bytes[8] = {};
   std::size_t count = 0;
   std::size_t j = i;
-  while (j < n) {
-    const int hi = hex_at(p + j);
-    if (hi < 0) break;
-    if (j + 1 >= n || count == 8) return kNotFast;  // odd digit count, or more than 8 bytes
-    const int lo = hex_at(p + j + 1);
-    if (lo < 0) return kNotFast;
-    bytes[count++] = static_cast<std::uint8_t>((hi << 4) | lo);
-    j += 2;
+  if (std::endian::native == std::endian::little && n - i > 16) {
+    // 16 characters at once, without a branch per byte (the varying length mispredicted the byte loop's exit).
+    const std::uint64_t a = load8(p + i);
+    const std::uint64_t b = load8(p + i + 8);
+    const std::uint64_t not_hex_a = ~hex_bytes(a) & kHigh;
+    const std::uint64_t not_hex_b = ~hex_bytes(b) & kHigh;
+    std::size_t digits = 0;
+    if (not_hex_a != 0) {
+      digits = static_cast<std::size_t>(std::countr_zero(not_hex_a)) / 8;
+    } else if (not_hex_b != 0) {
+      digits = 8 + static_cast<std::size_t>(std::countr_zero(not_hex_b)) / 8;
+    } else {
+      digits = 16;
+      if (hex_at(p + i + 16) >= 0) return kNotFast;  // more than 8 bytes
+    }
+    if ((digits & 1U) != 0) return kNotFast;
+    count = digits / 2;
+    const std::uint64_t packed = pack_hex_pairs(a) | (pack_hex_pairs(b) << 32U);
+    const std::uint64_t keep = count == 8 ? ~std::uint64_t{0} : (std::uint64_t{1} << (8 * count)) - 1U;
+    const std::uint64_t kept = packed & keep;
+    std::memcpy(bytes, &kept, sizeof bytes);
+    j = i + digits;
+  } else {
+    while (j < n) {
+      const int hi = hex_at(p + j);
+      if (hi < 0) break;
+      if (j + 1 >= n || count == 8) return kNotFast;  // odd digit count, or more than 8 bytes
+      const int lo = hex_at(p + j + 1);
+      if (lo < 0) return kNotFast;
+      bytes[count++] = static_cast<std::uint8_t>((hi << 4) | lo);
+      j += 2;
+    }
   }
   std::size_t length = 0;
   if (j == n || p[j] == '\n') {

@@ -4,6 +4,8 @@
 // general parser's by construction: that parser is specified and tested on its own in candump_line_test.cpp.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <string_view>
@@ -156,4 +158,50 @@ TEST(CandumpFastPath, FastPathDeclinesWhatTheGeneralParserRejects) {
     EXPECT_FALSE(cd::detail::parse_line_fast(line, p)) << line;
     EXPECT_FALSE(cd::parse_line(line, p).ok()) << line;
   }
+}
+
+TEST(CandumpFastPath, ClassicLineFormatterWritesWhatPrintfWrites) {
+  // The reference is can-utils' own format ("(%010lu.%06lu) %*s %03X#%02X..."), built here with snprintf.
+  const auto reference = [](const latctl::hal::CanFrame& f, const char* name, const cd::FormatOptions& o) {
+    char buf[256];
+    const auto sec = static_cast<unsigned long long>(f.timestamp_ns / 1'000'000'000);
+    const auto usec = static_cast<unsigned long long>((f.timestamp_ns % 1'000'000'000) / 1000);
+    int n = std::snprintf(buf, sizeof buf, "(%010llu.%06llu) %*s ", sec, usec, static_cast<int>(o.interface_width),
+                          name);
+    n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), f.extended ? "%08X#" : "%03X#", f.id);
+    for (std::size_t b = 0; b < f.len; ++b) {
+      n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[b]);
+    }
+    std::string s(buf, static_cast<std::size_t>(n));
+    if (o.direction == cd::Direction::kReceived) s += " R";
+    if (o.direction == cd::Direction::kSent) s += " T";
+    return s + "\n";
+  };
+  std::size_t checked = 0;
+  std::uint32_t seed = 12345;
+  const auto next = [&] {
+    seed = seed * 1664525U + 1013904223U;
+    return seed >> 8;
+  };
+  for (const std::int64_t t : {0LL, 1LL, 999LL, 999'999'999LL, 1'533'226'487'584'930'123LL,
+                               9'000'000'000'000'000'000LL, 9'223'372'035'000'000'000LL}) {
+    for (int k = 0; k < 40; ++k) {
+      latctl::hal::CanFrame f;
+      f.timestamp_ns = t + (k == 0 ? 0 : static_cast<std::int64_t>(next()));
+      f.extended = (k % 3) == 0;
+      f.id = f.extended ? next() & 0x1FFFFFFFU : next() & 0x7FFU;
+      f.len = static_cast<std::uint8_t>(k % 9);
+      for (std::size_t b = 0; b < 8; ++b) f.data[b] = static_cast<std::uint8_t>(next());
+      for (const char* name : {"can0", "v", "abcdefghijklmno"}) {
+        cd::FormatOptions o;
+        o.interface_width = static_cast<std::size_t>(k % 17);
+        o.direction = static_cast<cd::Direction>(k % 3);
+        std::array<char, cd::kMaxFormattedLine> buf{};
+        const std::size_t n = cd::format_line(f, name, buf, o);
+        ++checked;
+        ASSERT_EQ(std::string(buf.data(), n), reference(f, name, o)) << "k=" << k << " t=" << f.timestamp_ns;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 7U * 40U * 3U);
 }
