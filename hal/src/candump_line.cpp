@@ -8,6 +8,10 @@
 #include <span>
 #include <string_view>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "latctl/hal/candump.hpp"
 
 namespace latctl::hal::candump {
@@ -325,6 +329,51 @@ inline std::uint64_t load8(const char* p) noexcept {
 
 namespace detail {
 
+std::size_t decode_hex16_swar(const char* q, std::uint64_t& packed) noexcept {
+  if constexpr (std::endian::native == std::endian::little) {
+    const std::uint64_t a = load8(q);
+    const std::uint64_t b = load8(q + 8);
+    const std::uint64_t not_hex_a = ~hex_bytes(a) & kHigh;
+    const std::uint64_t not_hex_b = ~hex_bytes(b) & kHigh;
+    packed = pack_hex_pairs(a) | (pack_hex_pairs(b) << 32U);
+    if (not_hex_a != 0) return static_cast<std::size_t>(std::countr_zero(not_hex_a)) / 8;
+    if (not_hex_b != 0) return 8 + static_cast<std::size_t>(std::countr_zero(not_hex_b)) / 8;
+    return 16;
+  } else {
+    std::size_t k = 0;
+    packed = 0;
+    for (; k < 16 && hex_at(q + k) >= 0; ++k) {
+      packed |= static_cast<std::uint64_t>(hex_at(q + k)) << (8 * (k / 2) + ((k & 1U) != 0 ? 0 : 4));
+    }
+    return k;
+  }
+}
+
+std::size_t decode_hex16(const char* q, std::uint64_t& packed) noexcept {
+#if defined(__SSE2__)
+  // The same in SSE2 (baseline on x86-64): range compares on all 16 bytes, one mask, one pack. Signed compares
+  // leave bytes >= 0x80 out of every range, as the scalar table does.
+  const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
+  const __m128i digit = _mm_and_si128(_mm_cmpgt_epi8(x, _mm_set1_epi8('0' - 1)), _mm_cmplt_epi8(x, _mm_set1_epi8('9' + 1)));
+  const __m128i folded = _mm_or_si128(x, _mm_set1_epi8(0x20));
+  const __m128i letter =
+      _mm_and_si128(_mm_cmpgt_epi8(folded, _mm_set1_epi8('a' - 1)), _mm_cmplt_epi8(folded, _mm_set1_epi8('f' + 1)));
+  const auto hex = static_cast<unsigned>(_mm_movemask_epi8(_mm_or_si128(digit, letter)));
+  // Nibble value: low four bits, + 9 for letters (bit 6 set); 16-bit shifts keep each byte's bits in its byte
+  // after the masks.
+  const __m128i alpha = _mm_and_si128(_mm_srli_epi16(x, 6), _mm_set1_epi8(1));
+  const __m128i v = _mm_add_epi8(_mm_and_si128(x, _mm_set1_epi8(0x0F)), _mm_add_epi8(alpha, _mm_slli_epi16(alpha, 3)));
+  // Each 16-bit lane holds (first, second) characters: (first << 4) | second in its low byte, then pack.
+  const __m128i pairs =
+      _mm_and_si128(_mm_or_si128(_mm_slli_epi16(v, 4), _mm_srli_epi16(v, 8)), _mm_set1_epi16(0x00FF));
+  packed = static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_packus_epi16(pairs, pairs)));
+  const unsigned not_hex = ~hex & 0xFFFFU;
+  return not_hex != 0 ? static_cast<std::size_t>(std::countr_zero(not_hex)) : 16;
+#else
+  return decode_hex16_swar(q, packed);
+#endif
+}
+
 // "(SSSSSSSSSS.FFFFFF) NAME III#DD..." or "... IIIIIIII#DD..." at the start of [p, p + n), ending at the first
 // '\n' (optionally after one '\r') or at n: exactly the lines the general parser accepts as a classic data frame
 // in candump -l form. Returns the line's length up to its '\n', or kNotFast before `out` means anything.
@@ -385,27 +434,16 @@ std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& f, std::str
   std::uint8_t bytes[8] = {};
   std::size_t count = 0;
   std::size_t j = i;
-  if (std::endian::native == std::endian::little && n - i > 16) {
+  if (n - i > 16) {
     // 16 characters at once, without a branch per byte (the varying length mispredicted the byte loop's exit).
-    const std::uint64_t a = load8(p + i);
-    const std::uint64_t b = load8(p + i + 8);
-    const std::uint64_t not_hex_a = ~hex_bytes(a) & kHigh;
-    const std::uint64_t not_hex_b = ~hex_bytes(b) & kHigh;
-    std::size_t digits = 0;
-    if (not_hex_a != 0) {
-      digits = static_cast<std::size_t>(std::countr_zero(not_hex_a)) / 8;
-    } else if (not_hex_b != 0) {
-      digits = 8 + static_cast<std::size_t>(std::countr_zero(not_hex_b)) / 8;
-    } else {
-      digits = 16;
-      if (hex_at(p + i + 16) >= 0) return kNotFast;  // more than 8 bytes
-    }
+    std::uint64_t packed = 0;
+    const std::size_t digits = decode_hex16(p + i, packed);
+    if (digits == 16 && hex_at(p + i + 16) >= 0) return kNotFast;  // more than 8 bytes
     if ((digits & 1U) != 0) return kNotFast;
     count = digits / 2;
-    const std::uint64_t packed = pack_hex_pairs(a) | (pack_hex_pairs(b) << 32U);
     const std::uint64_t keep = count == 8 ? ~std::uint64_t{0} : (std::uint64_t{1} << (8 * count)) - 1U;
     const std::uint64_t kept = packed & keep;
-    std::memcpy(bytes, &kept, sizeof bytes);
+    for (std::size_t b = 0; b < sizeof bytes; ++b) bytes[b] = static_cast<std::uint8_t>(kept >> (8 * b));
     j = i + digits;
   } else {
     while (j < n) {

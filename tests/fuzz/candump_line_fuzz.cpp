@@ -2,7 +2,7 @@
 // crash, no sanitizer report", it checks three properties and traps when one fails: a parsed frame is always well
 // formed; writing it back in candump -l form and parsing that gives the same frame and interface; and the fast
 // path (parse_line, and the reader's parse_fast_prefix on the raw buffer) gives exactly the general parser's
-// result, field by field, errors and columns included.
+// result, field by field, errors and columns included; its SSE2 and portable hex decoders agree.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -44,6 +44,19 @@ void check_prefix(std::string_view buffer) {
   if (!identical(fast, general)) __builtin_trap();
 }
 
+// The fast path's two data decoders (SSE2 where built with it, and the portable one) agree on any 16 bytes.
+void check_hex16(std::string_view buffer) {
+  for (std::size_t at = 0; at + 16 <= buffer.size() && at < 64; ++at) {
+    std::uint64_t a = 0;
+    std::uint64_t b = 0;
+    const std::size_t da = cd::detail::decode_hex16(buffer.data() + at, a);
+    const std::size_t db = cd::detail::decode_hex16_swar(buffer.data() + at, b);
+    if (da != db || da > 16) __builtin_trap();
+    const std::uint64_t keep = da >= 16 ? ~std::uint64_t{0} : (std::uint64_t{1} << (8 * (da / 2))) - 1U;
+    if ((a & keep) != (b & keep)) __builtin_trap();
+  }
+}
+
 void check_line(std::string_view line) {
   cd::ParsedLine p;
   const cd::ParseResult r = cd::parse_line(line, p);
@@ -68,6 +81,7 @@ void check_line(std::string_view line) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view all(reinterpret_cast<const char*>(data), size);
+  check_hex16(all);
   check_line(all);  // the whole input as one line (embedded newlines and all)
   std::size_t start = 0;
   while (start <= all.size()) {

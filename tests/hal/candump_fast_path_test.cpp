@@ -1,4 +1,4 @@
-// parse_line's fast path against the general parser: on every line of the real RAV4 log and on thousands of
+// parse_line's fast path against the general parser: on every line of the real RAV4 log and on 57 615
 // lines made by editing, deleting and inserting single characters of hand-written lines of every form, the
 // result (error, column, every field of ParsedLine) must be the general parser's. The expected values are the
 // general parser's by construction: that parser is specified and tested on its own in candump_line_test.cpp.
@@ -204,4 +204,43 @@ TEST(CandumpFastPath, ClassicLineFormatterWritesWhatPrintfWrites) {
     }
   }
   EXPECT_EQ(checked, 7U * 40U * 3U);
+}
+
+TEST(CandumpFastPath, Hex16DecodersAgreeWithTheByteTable) {
+  // Every 16-character window of hex-heavy random text: the digit count and the decoded pairs of both the build's
+  // decoder (SSE2 on x86-64) and the portable one must match a plain per-character decode.
+  const std::string alphabet = std::string("0123456789abcdefABCDEFgG@`/:#\n\r .") + '\0' + "\x7f\x80\xc1\xff";
+  std::uint32_t seed = 777;
+  std::size_t checked = 0;
+  for (int round = 0; round < 20000; ++round) {
+    char q[16];
+    for (char& c : q) {
+      seed = seed * 1664525U + 1013904223U;
+      const std::uint32_t r = seed >> 8;
+      c = (r % 4 != 0) ? "0123456789abcdefABCDEF"[r % 22] : alphabet[(r / 4) % alphabet.size()];
+    }
+    std::size_t want_digits = 0;
+    std::uint8_t want[8] = {};
+    const auto nibble = [](char c) {
+      if (c >= '0' && c <= '9') return c - '0';
+      if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+      if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+      return -1;
+    };
+    while (want_digits < 16 && nibble(q[want_digits]) >= 0) ++want_digits;
+    for (std::size_t b = 0; 2 * b + 1 < want_digits; ++b) {
+      want[b] = static_cast<std::uint8_t>((nibble(q[2 * b]) << 4) | nibble(q[2 * b + 1]));
+    }
+    for (const bool portable : {false, true}) {
+      std::uint64_t packed = 0;
+      const std::size_t digits =
+          portable ? cd::detail::decode_hex16_swar(q, packed) : cd::detail::decode_hex16(q, packed);
+      ASSERT_EQ(digits, want_digits) << "round " << round << (portable ? " (portable)" : "");
+      for (std::size_t b = 0; 2 * b + 1 < want_digits; ++b) {
+        ASSERT_EQ(static_cast<std::uint8_t>(packed >> (8 * b)), want[b]) << "round " << round << " byte " << b;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 40000U);
 }

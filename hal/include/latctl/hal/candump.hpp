@@ -102,6 +102,12 @@ inline constexpr std::size_t kNotFast = ~std::size_t{0};
 // has been written.
 [[nodiscard]] std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& frame,
                                            std::string_view& name) noexcept;
+// The fast path's data step: how many of the 16 characters at q are hex digits before the first that is not (16:
+// all), and the bytes of the first pairs (byte k from characters 2k, 2k+1; bytes past the digits are garbage).
+// decode_hex16 uses SSE2 where the target has it, else decode_hex16_swar (8 bytes at a time, portable); tests
+// and the fuzz harness check the two agree.
+[[nodiscard]] std::size_t decode_hex16(const char* q, std::uint64_t& packed) noexcept;
+[[nodiscard]] std::size_t decode_hex16_swar(const char* q, std::uint64_t& packed) noexcept;
 }  // namespace detail
 
 [[nodiscard]] const char* describe(ParseError error) noexcept;
