@@ -39,7 +39,8 @@ VehicleParams rajamani() {
   return p;
 }
 
-// Closed form of the ISO limits at speed v (steering wheel, degrees): min(actuator, ratio x (L + Kv v^2) / v^2).
+// Closed form of the ISO limits at speed v (steering wheel, degrees): min(actuator, ratio x (L + Kv v^2) / v^2),
+// and for the rate also the front axle's direct jerk bound ratio x m x j / Cf.
 struct Limits {
   double angle_deg;
   double rate_deg_s;
@@ -51,7 +52,8 @@ Limits closed_form_limits(const VehicleParams& p, const ControllerParams& c, dou
   const double kv = p.mass_kg / l * (p.lr_m / p.cf_axle_n_per_rad - p.lf_m / p.cr_axle_n_per_rad);
   const double per_curvature = p.steering_ratio * (l + kv * v * v) * kDegPerRad;
   return {std::min(act_a, per_curvature * c.max_lateral_accel_mps2 / (v * v)),
-          std::min(act_r, per_curvature * c.max_lateral_jerk_mps3 / (v * v))};
+          std::min({act_r, per_curvature * c.max_lateral_jerk_mps3 / (v * v),
+                    p.steering_ratio * p.mass_kg * c.max_lateral_jerk_mps3 / p.cf_axle_n_per_rad * kDegPerRad})};
 }
 
 class Garbage {

@@ -59,9 +59,22 @@ TEST(SteeringLimits, ActuatorCapsAtLowSpeedStandstillAndGarbageSpeed) {
   for (double v : {4.0, 1.0, 0.05, 0.0, -3.0, static_cast<double>(NAN), static_cast<double>(INFINITY)}) {
     const SteeringLimits l = steering_limits(mkz(), ControllerParams{}, v);
     EXPECT_DOUBLE_EQ(l.angle_rad, 470.0 * kRadPerDeg) << v;
-    EXPECT_DOUBLE_EQ(l.rate_rad_s, 490.0 * kRadPerDeg) << v;
+  }
+  // Without a usable speed only the actuator's own rate limit is known.
+  for (double v : {0.05, 0.0, -3.0, static_cast<double>(NAN), static_cast<double>(INFINITY)}) {
+    EXPECT_DOUBLE_EQ(steering_limits(mkz(), ControllerParams{}, v).rate_rad_s, 490.0 * kRadPerDeg) << v;
   }
   EXPECT_LT(steering_limits(mkz(), ControllerParams{}, 4.2).angle_rad, 470.0 * kRadPerDeg);
+}
+
+TEST(SteeringLimits, LowSpeedRateIsBoundByTheFrontAxlesDirectJerk) {
+  // a_y answers the front wheel at once with Cf / m per radian: j 5 -> 16 * 2080 * 5 / 155494.663 = 1.0701332 rad/s
+  // at the steering wheel, whatever the speed. It is the tighter bound below sqrt(L Cf / m) = 14.58 m/s; at 10 m/s
+  // the steady-state one would allow 45.5168 * 5 / 100 = 2.27584 rad/s, at 20 m/s it is the tighter (0.56896).
+  for (double v : {1.0, 4.0, 10.0, 14.5}) {
+    EXPECT_NEAR(steering_limits(mkz(), ControllerParams{}, v).rate_rad_s, 1.0701331916, 1e-9) << v;
+  }
+  EXPECT_NEAR(steering_limits(mkz(), ControllerParams{}, 14.7).rate_rad_s, 45.5168 * 5.0 / (14.7 * 14.7), 1e-9);
 }
 
 TEST(SteeringLimits, FollowTheConfiguredAccelerationAndJerk) {

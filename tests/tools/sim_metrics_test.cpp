@@ -57,7 +57,8 @@ TEST(LimitModel, UndersteerRaisesTheLimitAndTheActuatorCapsIt) {
   EXPECT_NEAR(m.angle_deg(v), 16.0 * (2.68 + kv * v * v) * 3.0 / (v * v) * 180.0 / kPi, 1e-9);
   // At 2 m/s the ISO angle (16 * 2.68 * 0.75 rad) is far beyond the 500 deg end stop.
   EXPECT_DOUBLE_EQ(m.angle_deg(2.0), 500.0);
-  EXPECT_DOUBLE_EQ(m.rate_deg_s(2.0), 400.0);
+  // The rate there is the front axle's direct jerk bound, ratio m j / Cf = 16 * 1573 * 5 / 160000 rad/s.
+  EXPECT_NEAR(m.rate_deg_s(2.0), 16.0 * 1573.0 * 5.0 / 160000.0 * 180.0 / kPi, 1e-9);
   EXPECT_DOUBLE_EQ(m.angle_deg(0.0), 500.0);  // below 0.1 m/s: actuator only
 }
 

@@ -30,7 +30,10 @@ double LimitModel::angle_deg(double v) const noexcept {
 double LimitModel::rate_deg_s(double v) const noexcept {
   const double actuator = vehicle.max_swa_rate_rad_s * 180.0 / kPi;
   if (!(v >= 0.1)) return actuator;
-  return std::min(actuator, swa_per_curvature_rad(vehicle, v) * max_lateral_jerk_mps3 / (v * v) * 180.0 / kPi);
+  const double steady = swa_per_curvature_rad(vehicle, v) * max_lateral_jerk_mps3 / (v * v);
+  // The front axle's force answers the wheel at once: d(a_y)/d(delta) = Cf / m before any yaw or sideslip builds.
+  const double direct = vehicle.steering_ratio * vehicle.mass_kg * max_lateral_jerk_mps3 / vehicle.cf_axle_n_per_rad;
+  return std::min({actuator, steady * 180.0 / kPi, direct * 180.0 / kPi});
 }
 
 Summary summarize(const std::vector<TraceRow>& rows, const MetricsSpec& spec, const LimitModel& limits) {
