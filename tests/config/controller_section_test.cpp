@@ -59,7 +59,7 @@ TEST_F(ControllerSection, AbsentSectionGivesTheDocumentedDefaults) {
   const core::ControllerParams p = load("", false).controller;
   EXPECT_EQ(p.nominal_period_s, 0.01);
   EXPECT_EQ(p.max_dt_s, 0.05);
-  EXPECT_EQ(p.preview_time_s, 0.1);
+  EXPECT_EQ(p.preview_time_s, 0.2);
   EXPECT_TRUE(p.feedforward_enabled);
   EXPECT_EQ(p.engage_speed_min_mps, 4.0);
   EXPECT_EQ(p.speed_max_mps, 40.0);
@@ -67,7 +67,10 @@ TEST_F(ControllerSection, AbsentSectionGivesTheDocumentedDefaults) {
   EXPECT_EQ(p.return_path_max_speed_mps, 0.5);
   EXPECT_EQ(p.return_path_max_accel_mps2, 1.0);
   EXPECT_EQ(p.return_path_max_jerk_mps3, 1.5);
-  EXPECT_EQ(p.return_path_reanchor_m, 0.25);
+  EXPECT_EQ(p.return_path_reanchor_m, 1.0);
+  EXPECT_EQ(p.integral_time_s, 4.0);
+  EXPECT_NEAR(p.integral_limit_rad, 0.5 * kDeg, 1e-15);
+  EXPECT_EQ(p.integral_band_m, 0.5);
   EXPECT_EQ(p.max_lateral_accel_mps2, 3.0);
   EXPECT_EQ(p.max_lateral_jerk_mps3, 5.0);
   EXPECT_EQ(p.angle_loop_kp, 0.1);
@@ -75,6 +78,7 @@ TEST_F(ControllerSection, AbsentSectionGivesTheDocumentedDefaults) {
   EXPECT_NEAR(p.angle_loop_integrator_limit_rad, 10.0 * kDeg, 1e-15);
   EXPECT_EQ(p.driver_override_torque_nm, 2.0);
   EXPECT_EQ(p.driver_override_time_s, 0.2);
+  EXPECT_EQ(p.engage_max_driver_torque_nm, 1.0);
   EXPECT_EQ(p.lane_hold_time_s, 1.0);
   EXPECT_EQ(p.ramp_out_time_s, 1.0);
   EXPECT_NEAR(p.ramp_out_rate_rad_s, 90.0 * kDeg, 1e-15);
@@ -90,6 +94,9 @@ TEST_F(ControllerSection, AbsentSectionGivesTheDocumentedDefaults) {
   EXPECT_EQ(p.lane_max_abs_c2_per_m, 0.1);
   EXPECT_EQ(p.lane_max_abs_c3_per_m2, 0.01);
   EXPECT_EQ(p.dead_reckoning_max_heading_change_rad, 0.5);
+  EXPECT_EQ(p.camera_latency_s, 0.06);
+  EXPECT_EQ(p.lane_filter_gain, 0.3);
+  EXPECT_EQ(p.lane_filter_reset_m, 0.5);
   EXPECT_EQ(p.max_plausible_speed_mps, 100.0);
   EXPECT_EQ(p.max_plausible_yaw_rate_rps, 2.0);
   EXPECT_NEAR(p.max_plausible_swa_rate_rad_s, 2000.0 * kDeg, 1e-12);
@@ -112,6 +119,9 @@ return_path_max_speed_mps = 0.4
 return_path_max_accel_mps2 = 0.8
 return_path_max_jerk_mps3 = 1.2
 return_path_reanchor_m = 0.5
+integral_time_s = 6.0
+integral_limit_deg = 0.25
+integral_band_m = 0.2
 max_lateral_accel_mps2 = 2.5
 max_lateral_jerk_mps3 = 4.0
 angle_loop_kp = 0.0
@@ -119,6 +129,7 @@ angle_loop_ki_per_s = 0.5
 angle_loop_integrator_limit_deg = 5.0
 driver_override_torque_nm = 3.0
 driver_override_time_s = 0.5
+engage_max_driver_torque_nm = 0.5
 lane_hold_time_s = 0.0
 ramp_out_time_s = 2.0
 ramp_out_rate_deg_s = 45.0
@@ -134,6 +145,9 @@ lane_max_abs_c1_rad = 0.5
 lane_max_abs_c2_per_m = 0.05
 lane_max_abs_c3_per_m2 = 0.001
 dead_reckoning_max_heading_change_rad = 0.3
+camera_latency_s = 0.08
+lane_filter_gain = 0.5
+lane_filter_reset_m = 0.4
 max_plausible_speed_mps = 70.0
 max_plausible_yaw_rate_rps = 1.5
 max_plausible_swa_rate_deg_s = 1000.0
@@ -152,6 +166,9 @@ swa_meas_margin_deg = 0.0
   EXPECT_EQ(p.return_path_max_accel_mps2, 0.8);
   EXPECT_EQ(p.return_path_max_jerk_mps3, 1.2);
   EXPECT_EQ(p.return_path_reanchor_m, 0.5);
+  EXPECT_EQ(p.integral_time_s, 6.0);
+  EXPECT_NEAR(p.integral_limit_rad, 0.25 * kDeg, 1e-15);
+  EXPECT_EQ(p.integral_band_m, 0.2);
   EXPECT_EQ(p.max_lateral_accel_mps2, 2.5);
   EXPECT_EQ(p.max_lateral_jerk_mps3, 4.0);
   EXPECT_EQ(p.angle_loop_kp, 0.0);
@@ -159,6 +176,7 @@ swa_meas_margin_deg = 0.0
   EXPECT_NEAR(p.angle_loop_integrator_limit_rad, 5.0 * kDeg, 1e-15);
   EXPECT_EQ(p.driver_override_torque_nm, 3.0);
   EXPECT_EQ(p.driver_override_time_s, 0.5);
+  EXPECT_EQ(p.engage_max_driver_torque_nm, 0.5);
   EXPECT_EQ(p.lane_hold_time_s, 0.0);
   EXPECT_EQ(p.ramp_out_time_s, 2.0);
   EXPECT_NEAR(p.ramp_out_rate_rad_s, 45.0 * kDeg, 1e-15);
@@ -174,6 +192,9 @@ swa_meas_margin_deg = 0.0
   EXPECT_EQ(p.lane_max_abs_c2_per_m, 0.05);
   EXPECT_EQ(p.lane_max_abs_c3_per_m2, 0.001);
   EXPECT_EQ(p.dead_reckoning_max_heading_change_rad, 0.3);
+  EXPECT_EQ(p.camera_latency_s, 0.08);
+  EXPECT_EQ(p.lane_filter_gain, 0.5);
+  EXPECT_EQ(p.lane_filter_reset_m, 0.4);
   EXPECT_EQ(p.max_plausible_speed_mps, 70.0);
   EXPECT_EQ(p.max_plausible_yaw_rate_rps, 1.5);
   EXPECT_NEAR(p.max_plausible_swa_rate_rad_s, 1000.0 * kDeg, 1e-12);
@@ -189,10 +210,13 @@ const std::vector<std::string> kPositive{
     "ramp_out_agree_deg", "lane_max_age_s", "lane_width_default_m", "lane_width_min_m", "lane_width_max_m",
     "lane_max_abs_c0_m", "lane_max_abs_c1_rad", "lane_max_abs_c2_per_m", "lane_max_abs_c3_per_m2",
     "dead_reckoning_max_heading_change_rad", "max_plausible_speed_mps", "max_plausible_yaw_rate_rps",
-    "max_plausible_swa_rate_deg_s", "max_plausible_driver_torque_nm"};
+    "max_plausible_swa_rate_deg_s", "max_plausible_driver_torque_nm", "integral_band_m", "lane_filter_gain",
+    "lane_filter_reset_m"};
 const std::vector<std::string> kNonNegative{"preview_time_s",        "angle_loop_kp",      "angle_loop_ki_per_s",
                                             "angle_loop_integrator_limit_deg", "driver_override_time_s",
-                                            "lane_hold_time_s",      "lane_min_view_range_m", "swa_meas_margin_deg"};
+                                            "lane_hold_time_s",      "lane_min_view_range_m", "swa_meas_margin_deg",
+                                            "integral_time_s", "integral_limit_deg", "camera_latency_s",
+                                            "engage_max_driver_torque_nm"};
 
 TEST_F(ControllerSection, NonFiniteWrongTypeAndNegativeValuesAreRejected) {
   for (const auto& keys : {kPositive, kNonNegative}) {
@@ -221,6 +245,11 @@ TEST_F(ControllerSection, OrderedRangesAreChecked) {
   expect_error("dead_reckoning_max_heading_change_rad = 1.6", "dead_reckoning_max_heading_change_rad", "1.6");
   expect_error("max_plausible_speed_mps = 30.0", "max_plausible_speed_mps", "30");
   expect_error("max_plausible_driver_torque_nm = 1.5", "max_plausible_driver_torque_nm", "1.5");
+  expect_error("engage_max_driver_torque_nm = 2.0", "engage_max_driver_torque_nm", "2");  // not below override
+  expect_error("lane_filter_gain = 1.5", "lane_filter_gain", "1.5");
+  // The pose history covers 0.6 s: latency + lane age (default 0.3 s) beyond it could never be placed.
+  expect_error("camera_latency_s = 0.35", "camera_latency_s", "0.35");
+  EXPECT_NO_THROW((void)load("camera_latency_s = 0.3"));
 }
 
 TEST_F(ControllerSection, QualityIsAnIntegerZeroToThree) {

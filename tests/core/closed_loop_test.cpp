@@ -13,6 +13,7 @@
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/controller.hpp"
 #include "latctl/core/feedforward.hpp"
+#include "latctl/core/model.hpp"
 #include "latctl/lqr/lqr.hpp"
 #include "linear_plant.hpp"
 #include "support/test_paths.hpp"
@@ -80,8 +81,11 @@ struct LoopResult {
 
 // Runs the loop for duration_s. Ideal EPS: the wheel reaches the command at the start of the next period.
 // camera_period_cycles / latency_cycles emulate a late, slow camera (1 / 0 = a fresh frame every cycle).
-LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const ControllerParams& params, const GainTable& table,
+LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const ControllerParams& params_in, const GainTable& table,
              double duration_s, double tail_s, int camera_period_cycles = 1, int latency_cycles = 0) {
+  // The emulated camera stamps each frame with the time it was taken, not the time it arrives.
+  ControllerParams params = params_in;
+  params.camera_latency_s = 0.0;
   Controller ctl;
   EXPECT_EQ(ctl.configure(v, params, table), ConfigureStatus::ok);
   LoopResult r;
@@ -232,6 +236,9 @@ TEST_P(Feedforward, WholeControllerSettlesOnTheCentreOfAConstantCurveAndNotWitho
   // The return path re-anchors while a no-feedforward offset exceeds return_path_reanchor_m and would never let
   // that case settle; it plays no part in the steady state, so both runs go without it.
   p.return_path_enabled = false;
+  // Integral action would remove the no-feedforward offset too (slowly): the comparison is of the LQR and the
+  // feedforward alone. The integral has its own tests.
+  p.integral_time_s = 0.0;
 
   LinearLanePlant with(veh.file.vehicle, c.speed_mps, c.curvature_per_m, kT);
   const LoopResult r = run_loop(with, veh.file.vehicle, p, veh.table, 60.0, 5.0);
@@ -244,6 +251,54 @@ TEST_P(Feedforward, WholeControllerSettlesOnTheCentreOfAConstantCurveAndNotWitho
   const double expected = offset_without_feedforward(veh.file.vehicle, veh.table, c.speed_mps, c.curvature_per_m);
   EXPECT_GT(std::fabs(expected), 0.05);
   EXPECT_NEAR(w.final_e1, expected, 0.02 * std::fabs(expected)) << "the simulated offset is the model's equilibrium";
+}
+
+// Integral action: a steering misalignment of 0.2 deg (front wheel) on a straight road leaves the LQR alone
+// with the equilibrium offset e_ss = (A - B1 K)^-1 (-B1 bias), taken from the linear model (0.23 m at 25 m/s);
+// with the integral (default time constant and band) it is driven out. 25 m/s, both vehicles.
+TEST(IntegralAction, RemovesTheOffsetASteeringMisalignmentLeaves) {
+  for (const char* name : {"lincoln_mkz", "rajamani_sedan"}) {
+    const Vehicle& veh = vehicle(name);
+    const double speed = 25.0;
+    const double bias = 0.2 * kRadPerDeg;
+    const ErrorModel m = error_model(veh.file.vehicle, speed);
+    const Mat4 acl = m.a - m.b1 * veh.table.lookup(speed);
+    const double expected = acl.fullPivLu().solve(-(m.b1 * bias))(0);
+    ASSERT_GT(std::fabs(expected), 0.01) << name;  // the case must be one the LQR alone visibly loses
+
+    ControllerParams p;
+    p.integral_time_s = 0.0;
+    LinearLanePlant without(veh.file.vehicle, speed, 0.0, kT);
+    without.steer_bias_rad = bias;
+    const LoopResult w = run_loop(without, veh.file.vehicle, p, veh.table, 60.0, 5.0);
+    EXPECT_NEAR(w.final_e1, expected, 0.02 * std::fabs(expected)) << name;
+
+    p.integral_time_s = 4.0;
+    LinearLanePlant with(veh.file.vehicle, speed, 0.0, kT);
+    with.steer_bias_rad = bias;
+    const LoopResult r = run_loop(with, veh.file.vehicle, p, veh.table, 60.0, 5.0);
+    EXPECT_FALSE(r.left_active);
+    EXPECT_LT(r.max_abs_e1_tail, 0.02 * std::fabs(expected)) << name << " final e1 " << r.final_e1;
+  }
+}
+
+TEST(IntegralAction, IsClampedSoABiasBeyondItsLimitStaysPartlyUncorrected) {
+  // 0.7 deg of misalignment against a 0.5 deg limit: the integral can take out 0.5 deg of it, never more, so the
+  // offset left is the LQR's equilibrium for the other 0.2 deg. (0.7 deg stays inside the 0.78 deg front-wheel
+  // angle limit of 25 m/s, so the controller can still hold the car.)
+  const Vehicle& veh = vehicle("lincoln_mkz");
+  const double speed = 25.0;
+  const double bias_deg = 0.7;
+  const ErrorModel m = error_model(veh.file.vehicle, speed);
+  const Mat4 acl = m.a - m.b1 * veh.table.lookup(speed);
+  const double expected = acl.fullPivLu().solve(-(m.b1 * (bias_deg - 0.5) * kRadPerDeg))(0);
+  ControllerParams p;
+  p.integral_band_m = 10.0;  // integrate whatever the offset, to reach the clamp
+  LinearLanePlant plant(veh.file.vehicle, speed, 0.0, kT);
+  plant.steer_bias_rad = bias_deg * kRadPerDeg;
+  const LoopResult r = run_loop(plant, veh.file.vehicle, p, veh.table, 90.0, 5.0);
+  EXPECT_FALSE(r.left_active);
+  EXPECT_NEAR(r.final_e1, expected, 0.02 * std::fabs(expected));
 }
 
 INSTANTIATE_TEST_SUITE_P(ClosedLoop, Feedforward,

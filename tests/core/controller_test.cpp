@@ -19,7 +19,12 @@ constexpr double kDt = 0.01;
 
 class ControllerTest : public ::testing::Test {
  protected:
-  void SetUp() override { ASSERT_EQ(ctl.configure(mkz(), params, constant_table()), ConfigureStatus::ok); }
+  void SetUp() override {
+    // Lane steps in these tests are the point: each frame is taken as it is (the filter has its own tests).
+    params.lane_filter_gain = 1.0;
+    params.camera_latency_s = 0.0;  // the hand-made frames carry the time they were taken
+    ASSERT_EQ(ctl.configure(mkz(), params, constant_table()), ConfigureStatus::ok);
+  }
 
   // Runs n cycles of `make(t)`; the EPS follows the command perfectly with one cycle of delay while requested.
   template <typename Make>
@@ -122,7 +127,18 @@ TEST_F(ControllerTest, DoesNotEngageOutsideTheSpeedRangeOrWithDriverTorque) {
     return in;
   });
   EXPECT_EQ(out.mode, Mode::standby);
-  run(1, [&](double tt) { return straight_inputs(tt, 20.0, 0.0, 0.0); });
+  // Below the override threshold but above the engage threshold (1 N*m): the driver is still steering.
+  run(5, [&](double tt) {
+    Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
+    in.driver_torque_nm = 1.5;
+    return in;
+  });
+  EXPECT_EQ(out.mode, Mode::standby);
+  run(1, [&](double tt) {
+    Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
+    in.driver_torque_nm = -0.8;
+    return in;
+  });
   EXPECT_EQ(out.mode, Mode::active);
 }
 
@@ -203,6 +219,42 @@ TEST_F(ControllerTest, DriverOverrideRampsOut) {
   });
   EXPECT_EQ(out.mode, Mode::ramp_out);
   EXPECT_TRUE(out.fault_bits & fault_bit::driver_override);
+}
+
+TEST_F(ControllerTest, RampOutAfterAnOverrideEndsAtTheWheelAngleItBeganAtInsteadOfFollowingTheDriver) {
+  // The driver keeps turning: the wheel is where the EPS holds the command plus a deflection that grows by
+  // 0.5 deg per cycle. RAMP_OUT must take the command to the angle measured when it began and hand back there.
+  // Following the measured angle instead would chase the driver (the gap never closes) until ramp_out_time_s.
+  engage();
+  const double rate_step_deg = 0.56896 * kDegPerRad * kDt;  // MKZ at 20 m/s, 0.326 deg per cycle
+  double deflection_deg = 0.0;
+  int ramp_cycles = 0;
+  double target_deg = 0.0;
+  double last_cmd_deg = swa_deg;
+  for (int i = 0; i < 300 && out.mode != Mode::standby; ++i) {
+    deflection_deg += 0.5;
+    Inputs in = straight_inputs(t, 20.0, 0.0, 0.0);
+    in.driver_torque_nm = 3.0;
+    in.swa_meas_deg = swa_deg + deflection_deg;
+    const bool was_ramping = out.mode == Mode::ramp_out;
+    ctl.step(in, out);
+    t += kDt;
+    if (out.mode == Mode::ramp_out) {
+      if (!was_ramping) target_deg = in.swa_meas_deg;
+      ++ramp_cycles;
+      EXPECT_TRUE(out.steer_request);
+      EXPECT_LE(out.swa_cmd_deg, target_deg + 1e-9) << "never past where the ramp began";
+      EXPECT_GE(out.swa_cmd_deg, last_cmd_deg - 1e-9) << "moving towards it, not away";
+    }
+    if (out.steer_request) swa_deg = out.swa_cmd_deg;
+    last_cmd_deg = out.swa_cmd_deg;
+  }
+  ASSERT_EQ(out.mode, Mode::standby);
+  EXPECT_FALSE(out.steer_request);
+  ASSERT_GT(target_deg, 5.0);  // the override took 0.2 s = 20 cycles of 0.5 deg to be seen
+  // The gap closes at the rate limit, and agreement (1 deg) ends the ramp one step short of the target at most.
+  EXPECT_LE(ramp_cycles, static_cast<int>(std::ceil(target_deg / rate_step_deg)) + 2);
+  EXPECT_LT(ramp_cycles, 100) << "ended by agreement, not by ramp_out_time_s";
 }
 
 TEST_F(ControllerTest, StaleSpeedRampsOut) {
@@ -293,6 +345,7 @@ TEST_F(ControllerTest, InternalNonFiniteFaultsWithFiniteOutputs) {
   v.mass_kg = 2.6e305;
   ControllerParams p;
   p.return_path_enabled = false;
+  p.camera_latency_s = 0.0;  // the hand-made frames carry the time they were taken
   Controller c;
   ASSERT_EQ(c.configure(v, p, constant_table({0.1, 1e6, 0.5, 0.03})), ConfigureStatus::ok);
   Outputs o;

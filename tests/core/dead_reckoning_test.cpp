@@ -126,6 +126,8 @@ CheckedLane checked(double c0, double c1, double t) {
   return l;
 }
 
+constexpr LaneFilterParams kNoFilter{1.0, 0.5, 0.5};
+
 TEST(LaneTrack, LateFrameIsPlacedAtThePoseItWasTakenIn) {
   // 20 m/s straight. The frame taken at t = 0.0 arrives at t = 0.1 saying: line 1 m left, slope 0.05. By then the car
   // has moved 2 m, so the line is 1 + 0.05 * 2 = 1.1 m left.
@@ -134,12 +136,12 @@ TEST(LaneTrack, LateFrameIsPlacedAtThePoseItWasTakenIn) {
   for (int i = 1; i <= 10; ++i) odo.advance(0.01 * i, 0.01, 20.0, 0.0);
   LaneTrack track;
   LanePolynomial now;
-  ASSERT_TRUE(track.update(checked(1.0, 0.05, 0.0), odo, 0.5, now));
+  ASSERT_TRUE(track.update(checked(1.0, 0.05, 0.0), odo, kNoFilter, now));
   EXPECT_NEAR(now.c0, 1.1, 1e-12);
   EXPECT_NEAR(now.c1, 0.05, 1e-12);
   // Same frame again one cycle later: still held, moved 0.2 m further.
   odo.advance(0.11, 0.01, 20.0, 0.0);
-  ASSERT_TRUE(track.update(checked(1.0, 0.05, 0.0), odo, 0.5, now));
+  ASSERT_TRUE(track.update(checked(1.0, 0.05, 0.0), odo, kNoFilter, now));
   EXPECT_NEAR(now.c0, 1.11, 1e-12);
 }
 
@@ -149,8 +151,8 @@ TEST(LaneTrack, OlderFrameDoesNotReplaceANewerOne) {
   for (int i = 1; i <= 10; ++i) odo.advance(0.01 * i, 0.01, 10.0, 0.0);
   LaneTrack track;
   LanePolynomial now;
-  ASSERT_TRUE(track.update(checked(1.0, 0.0, 0.08), odo, 0.5, now));
-  ASSERT_TRUE(track.update(checked(2.0, 0.0, 0.05), odo, 0.5, now));
+  ASSERT_TRUE(track.update(checked(1.0, 0.0, 0.08), odo, kNoFilter, now));
+  ASSERT_TRUE(track.update(checked(2.0, 0.0, 0.05), odo, kNoFilter, now));
   EXPECT_NEAR(now.c0, 1.0, 1e-12);
   EXPECT_DOUBLE_EQ(track.frame_time_s(), 0.08);
 }
@@ -162,9 +164,48 @@ TEST(LaneTrack, RejectedInputOrUnplaceableFrameIsNotUsable) {
   LanePolynomial now;
   CheckedLane bad = checked(1.0, 0.0, 1.0);
   bad.ok = false;
-  EXPECT_FALSE(track.update(bad, odo, 0.5, now));
-  EXPECT_FALSE(track.update(checked(1.0, 0.0, 0.5), odo, 0.5, now));  // before the pose history
+  EXPECT_FALSE(track.update(bad, odo, kNoFilter, now));
+  EXPECT_FALSE(track.update(checked(1.0, 0.0, 0.5), odo, kNoFilter, now));  // before the pose history
   EXPECT_FALSE(track.has_frame());
+}
+
+TEST(LaneTrack, FilterLeavesAFixedLineAloneWhileTheCarMoves) {
+  // The line y = 1 + 0.05 x of the road, seen at 20 m/s straight ahead: a frame taken at x reports
+  // c0 = 1 + 0.05 x, c1 = 0.05. Dead reckoning predicts each new frame exactly, so even a heavy filter (gain 0.2)
+  // follows the motion without lag.
+  const LaneFilterParams filter{0.2, 0.5, 0.5};
+  Odometry odo;
+  odo.advance(0.0, 0.0, 20.0, 0.0);
+  LaneTrack track;
+  LanePolynomial now;
+  for (int i = 1; i <= 30; ++i) {
+    const double t = 0.01 * i;
+    odo.advance(t, 0.01, 20.0, 0.0);
+    if (i % 5 == 0) {
+      const double x = 20.0 * t;
+      ASSERT_TRUE(track.update(checked(1.0 + 0.05 * x, 0.05, t), odo, filter, now));
+      EXPECT_NEAR(now.c0, 1.0 + 0.05 * x, 1e-9) << "t = " << t;
+      EXPECT_NEAR(now.c1, 0.05, 1e-12);
+    }
+  }
+}
+
+TEST(LaneTrack, FilterAveragesFrameNoiseAndRestartsOnAJump) {
+  // Standing still: every frame is taken at the same pose, so the filter is the plain recursion
+  // c <- c + g (z - c). Frames 1.0, 1.2 with g = 0.25: 1.0, then 1.0 + 0.25 * 0.2 = 1.05.
+  const LaneFilterParams filter{0.25, 0.5, 0.5};
+  Odometry odo;
+  odo.advance(0.0, 0.0, 0.0, 0.0);
+  for (int i = 1; i <= 20; ++i) odo.advance(0.01 * i, 0.01, 0.0, 0.0);
+  LaneTrack track;
+  LanePolynomial now;
+  ASSERT_TRUE(track.update(checked(1.0, 0.0, 0.05), odo, filter, now));
+  EXPECT_NEAR(now.c0, 1.0, 1e-12);
+  ASSERT_TRUE(track.update(checked(1.2, 0.0, 0.10), odo, filter, now));
+  EXPECT_NEAR(now.c0, 1.05, 1e-12);
+  // 0.6 m away from the estimate (more than reset_m = 0.5): another line; the frame is taken as it is.
+  ASSERT_TRUE(track.update(checked(1.65, 0.0, 0.15), odo, filter, now));
+  EXPECT_NEAR(now.c0, 1.65, 1e-12);
 }
 
 }  // namespace

@@ -60,7 +60,13 @@ Inputs good() {
   return in;
 }
 
-const ControllerParams kParams{};
+// Frames taken as current on arrival unless a test says otherwise.
+ControllerParams no_latency() {
+  ControllerParams p;
+  p.camera_latency_s = 0.0;
+  return p;
+}
+const ControllerParams kParams = no_latency();
 
 TEST(InputValidation, GoodInputsPassUnchanged) {
   const CheckedInputs c = check_inputs(good(), vehicle(), kParams);
@@ -168,6 +174,22 @@ TEST(InputValidation, RequestCountsAsOffUnlessFresh) {
   c = check_inputs(in, vehicle(), kParams);
   EXPECT_FALSE(c.request_on);
   EXPECT_EQ(c.fault_bits, 0);
+}
+
+TEST(InputValidation, CameraLatencyDatesEachLaneFrameBackToWhenItWasTaken) {
+  // A frame that arrived at t = 9.95 s from a camera 60 ms late was taken at 9.89 s; age is still judged on arrival.
+  ControllerParams p;
+  p.camera_latency_s = 0.06;
+  Inputs in = good();
+  in.left_lane.frame_time_s = 9.95;
+  in.right_lane.frame_time_s = 9.95;
+  const CheckedInputs c = check_inputs(in, vehicle(), p);
+  ASSERT_TRUE(c.left.ok);
+  ASSERT_TRUE(c.right.ok);
+  EXPECT_NEAR(c.left.frame_time_s, 9.89, 1e-12);
+  EXPECT_NEAR(c.right.frame_time_s, 9.89, 1e-12);
+  in.left_lane.frame_time_s = 10.0 - 0.29;  // 0.29 s after arrival: still within the 0.3 s age limit
+  EXPECT_TRUE(check_inputs(in, vehicle(), p).left.ok);
 }
 
 TEST(InputValidation, LaneLineRejections) {

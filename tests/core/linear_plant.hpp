@@ -29,7 +29,11 @@ class LinearLanePlant {
   }
 
   // Advances one period with front-wheel angle delta held constant over it.
-  void step(double delta_front_rad) { e = ad_ * e + bd1_ * delta_front_rad + bd2_ * (speed_ * curvature_); }
+  void step(double delta_front_rad) {
+    e = ad_ * e + bd1_ * (delta_front_rad + steer_bias_rad) + bd2_ * (speed_ * curvature_);
+  }
+  // A steering misalignment the controller's model does not know (the wheels point this far off the command).
+  double steer_bias_rad = 0.0;
 
   // Yaw rate psi_dot = e2_dot + psi_dot_des.
   [[nodiscard]] double yaw_rate_rps() const { return e(3) + speed_ * curvature_; }

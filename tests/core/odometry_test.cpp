@@ -29,6 +29,32 @@ TEST(Odometry, ConstantYawRateFollowsTheExactCircle) {
   EXPECT_NEAR(odo.pose().yaw_rad, 1.0, 1e-12);
 }
 
+TEST(Odometry, LateralVelocityMovesThePoseSideways) {
+  // Sliding sideways only: 1 m/s to the left for 1 s.
+  Odometry slide;
+  slide.advance(0.0, 0.0, 0.0, 0.0, 1.0);
+  for (int i = 1; i <= 100; ++i) slide.advance(0.01 * i, 0.01, 0.0, 0.0, 1.0);
+  EXPECT_NEAR(slide.pose().x_m, 0.0, 1e-12);
+  EXPECT_NEAR(slide.pose().y_m, 1.0, 1e-12);
+
+  // Body velocity (20, -0.5) m/s and r = 0.1 rad/s for 2 s against the kinematics x' = vx cos psi - vy sin psi,
+  // y' = vx sin psi + vy cos psi integrated in 2e5 small steps (midpoint rule).
+  Odometry odo;
+  odo.advance(0.0, 0.0, 20.0, 0.1, -0.5);
+  for (int i = 1; i <= 200; ++i) odo.advance(0.01 * i, 0.01, 20.0, 0.1, -0.5);
+  double x = 0.0, y = 0.0;
+  const int n = 200000;
+  const double h = 2.0 / n;
+  for (int i = 0; i < n; ++i) {
+    const double psi = 0.1 * (i + 0.5) * h;
+    x += h * (20.0 * std::cos(psi) + 0.5 * std::sin(psi));
+    y += h * (20.0 * std::sin(psi) - 0.5 * std::cos(psi));
+  }
+  EXPECT_NEAR(odo.pose().x_m, x, 1e-7);
+  EXPECT_NEAR(odo.pose().y_m, y, 1e-7);
+  EXPECT_NEAR(odo.pose().yaw_rad, 0.2, 1e-12);
+}
+
 TEST(Odometry, YawIsWrapped) {
   Odometry odo;
   odo.advance(0.0, 0.0, 5.0, 1.0);

@@ -122,6 +122,7 @@ TEST(BaselineController, WiringIsTheFirmwaresStepForStep) {
   p.return_path_enabled = false;
   p.angle_loop_kp = 0.0;
   p.angle_loop_ki_per_s = 0.0;
+  p.integral_time_s = 0.0;  // latctl's integral action is part of its law, not of the wiring both share
 
   std::size_t active_cycles = 0;
   std::size_t ramp_cycles = 0;

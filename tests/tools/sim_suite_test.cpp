@@ -107,19 +107,19 @@ TEST(Suite, LqrFollowsTheSupervisorsModeSequenceInTheFaultScenarios) {
     EXPECT_EQ(names(got), names(expected(name))) << name;
     EXPECT_EQ(r->summary.command_jumps, 0u) << name;
   }
-  // Timing of the driver override: detected 0.2 s after the torque crossed 2 N m (t = 5.033 s on the 50 ms ramp
-  // to 3 N m), so RAMP_OUT starts within [5.2, 5.3] s; re-engage only after the torque fell below 2 N m
-  // (t = 5.983 s).
+  // Timing of the driver override: detected 0.2 s after the torque crossed 2 N m (t = 5.133 s on the 0.2 s ramp
+  // to 3 N m), so RAMP_OUT starts within [5.33, 5.36] s (the torque reaches the bus with the EPS frames);
+  // re-engage only after the torque fell to the 1 N m engage threshold (t = 5.933 s on the ramp down).
   const RunResult* r = suite().find("driver_override", ControllerKind::lqr);
   ASSERT_NE(r, nullptr);
   const auto& tr = r->summary.mode_transitions;
   for (std::size_t i = 0; i < tr.size(); ++i) {
     if (tr[i].mode == Mode::ramp_out) {
-      EXPECT_GE(tr[i].t_s, 5.2);
-      EXPECT_LE(tr[i].t_s, 5.3);
+      EXPECT_GE(tr[i].t_s, 5.33);
+      EXPECT_LE(tr[i].t_s, 5.36);
     }
     if (tr[i].mode == Mode::active && i > 1) {
-      EXPECT_GE(tr[i].t_s, 5.98);
+      EXPECT_GE(tr[i].t_s, 5.933);
     }
   }
   // The EPS fault comes at t = 5 s; the status frame of that very cycle already says FAULT.

@@ -44,6 +44,9 @@ core::ControllerParams parse_controller_section(const TomlSection& s) {
   p.return_path_max_accel_mps2 = pos(s, "return_path_max_accel_mps2", d.return_path_max_accel_mps2);
   p.return_path_max_jerk_mps3 = pos(s, "return_path_max_jerk_mps3", d.return_path_max_jerk_mps3);
   p.return_path_reanchor_m = pos(s, "return_path_reanchor_m", d.return_path_reanchor_m);
+  p.integral_time_s = non_neg(s, "integral_time_s", d.integral_time_s);
+  p.integral_limit_rad = non_neg(s, "integral_limit_deg", d.integral_limit_rad * r2d) * d2r;
+  p.integral_band_m = pos(s, "integral_band_m", d.integral_band_m);
 
   p.max_lateral_accel_mps2 = pos(s, "max_lateral_accel_mps2", d.max_lateral_accel_mps2);
   p.max_lateral_jerk_mps3 = pos(s, "max_lateral_jerk_mps3", d.max_lateral_jerk_mps3);
@@ -55,6 +58,11 @@ core::ControllerParams parse_controller_section(const TomlSection& s) {
 
   p.driver_override_torque_nm = pos(s, "driver_override_torque_nm", d.driver_override_torque_nm);
   p.driver_override_time_s = non_neg(s, "driver_override_time_s", d.driver_override_time_s);
+  p.engage_max_driver_torque_nm = non_neg(s, "engage_max_driver_torque_nm", d.engage_max_driver_torque_nm);
+  if (!(p.engage_max_driver_torque_nm < p.driver_override_torque_nm)) {
+    s.fail_value("engage_max_driver_torque_nm",
+                 "must be < driver_override_torque_nm = " + std::to_string(p.driver_override_torque_nm));
+  }
   p.lane_hold_time_s = non_neg(s, "lane_hold_time_s", d.lane_hold_time_s);
   p.ramp_out_time_s = pos(s, "ramp_out_time_s", d.ramp_out_time_s);
   p.ramp_out_rate_rad_s = pos(s, "ramp_out_rate_deg_s", d.ramp_out_rate_rad_s * r2d) * d2r;
@@ -83,6 +91,16 @@ core::ControllerParams parse_controller_section(const TomlSection& s) {
   if (!(p.dead_reckoning_max_heading_change_rad < 1.5)) {
     s.fail_value("dead_reckoning_max_heading_change_rad", "must be < 1.5 (a lane line must stay a function y(x))");
   }
+  p.camera_latency_s = non_neg(s, "camera_latency_s", d.camera_latency_s);
+  if (!(p.camera_latency_s + p.lane_max_age_s <= core::kMaxLaneLookBack_s)) {
+    s.fail_value("camera_latency_s", "camera_latency_s + lane_max_age_s = " +
+                                         std::to_string(p.camera_latency_s + p.lane_max_age_s) +
+                                         " s: must be <= " + std::to_string(core::kMaxLaneLookBack_s) +
+                                         " s (the pose history the controller keeps)");
+  }
+  p.lane_filter_gain = pos(s, "lane_filter_gain", d.lane_filter_gain);
+  if (p.lane_filter_gain > 1.0) s.fail_value("lane_filter_gain", "must be in (0, 1] (1 = no filtering)");
+  p.lane_filter_reset_m = pos(s, "lane_filter_reset_m", d.lane_filter_reset_m);
 
   p.max_plausible_speed_mps = pos(s, "max_plausible_speed_mps", d.max_plausible_speed_mps);
   if (p.max_plausible_speed_mps < p.speed_max_mps) {

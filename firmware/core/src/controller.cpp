@@ -80,6 +80,9 @@ void Controller::reset() noexcept {
   return_path_.start(0.0, 0.0, 0.0);
   supervisor_.reset();
   prev_cmd_rad_ = 0.0;
+  integral_rad_ = 0.0;
+  ramping_ = false;
+  ramp_target_rad_ = 0.0;
 }
 
 double Controller::update_time(double time_s, bool& time_ok) noexcept {
@@ -136,11 +139,17 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   if (c.eps_ok) swa_meas_rad_ = c.swa_meas_rad;
 
   // 2. Dead reckoning: pose from speed and yaw rate; each line moved from its frame's pose to the current one.
-  if (std::isfinite(in.time_s)) odometry_.advance(in.time_s, dt, speed_mps_, yaw_rate_rps_);
+  // The body slides sideways in a turn (steady-state sideslip at the curvature r / v, written without the division
+  // so that it holds down to standstill): dead reckoning along the x axis alone drifts a held line by v dt beta.
+  if (std::isfinite(in.time_s)) {
+    const double vy = steady_state_sideslip_factor_m(vehicle_, speed_mps_) * yaw_rate_rps_;
+    odometry_.advance(in.time_s, dt, speed_mps_, yaw_rate_rps_, vy);
+  }
   LanePolynomial left_now;
   LanePolynomial right_now;
-  const bool left_ok = left_track_.update(c.left, odometry_, p.dead_reckoning_max_heading_change_rad, left_now);
-  const bool right_ok = right_track_.update(c.right, odometry_, p.dead_reckoning_max_heading_change_rad, right_now);
+  const LaneFilterParams filter{p.lane_filter_gain, p.lane_filter_reset_m, p.dead_reckoning_max_heading_change_rad};
+  const bool left_ok = left_track_.update(c.left, odometry_, filter, left_now);
+  const bool right_ok = right_track_.update(c.right, odometry_, filter, right_now);
   if (!left_ok) bits |= fault_bit::lane_left_invalid;
   if (!right_ok) bits |= fault_bit::lane_right_invalid;
 
@@ -180,6 +189,7 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   const Gain k = table_.lookup(speed_mps_);
   double delta_fb = 0.0;
   double delta_ff = 0.0;
+  double tracking_offset_m = 0.0;
   if (target_valid) {
     // The LQR tracks the return path, not the centre itself: outside ACTIVE (so also on the engage cycle) and after
     // a jump of the error the path restarts where the vehicle is. Path heading r'/v and curvature r''/v^2 (small
@@ -196,6 +206,7 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
     tracking(1) -= return_path_.rate_mps();
     tracking(2) -= return_path_.rate_mps() / v_ref;
     tracking(3) -= return_path_.accel_mps2() / v_ref;
+    tracking_offset_m = tracking(0);
     delta_fb = -(k * tracking).value();
     const double kappa = err.curvature_per_m + return_path_.accel_mps2() / (v_ref * v_ref);
     if (p.feedforward_enabled) delta_ff = feedforward_front_angle_rad(vehicle_, k, speed_mps_, kappa);
@@ -215,8 +226,9 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   s.lane_hold_expired = hold_expired;
   s.target_valid = target_valid;
   s.driver_torque_high = c.eps_ok && std::fabs(c.driver_torque_nm) >= p.driver_override_torque_nm;
+  s.driver_hands_light = c.eps_ok && std::fabs(c.driver_torque_nm) <= p.engage_max_driver_torque_nm;
   s.swa_within_limit = c.eps_ok && std::fabs(c.swa_meas_rad) <= lim.angle_rad;
-  s.ramp_agrees = std::fabs(prev_cmd_rad_ - swa_meas_rad_) <= p.ramp_out_agree_rad;
+  s.ramp_agrees = std::fabs(prev_cmd_rad_ - (ramping_ ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
   s.dt_s = dt;
   Mode mode = supervisor_.step(s);
   if (supervisor_.override_detected()) bits |= fault_bit::driver_override;
@@ -224,17 +236,21 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   // 7. Steering chain. Outside ACTIVE/RAMP_OUT the command is the measured angle (clamped, so that no frame on the
   // bus ever carries an out-of-limit command) and the request bit is off.
   const double meas_clamped = std::clamp(swa_meas_rad_, -lim.angle_rad, lim.angle_rad);
-  const double swa_ref = (delta_fb + delta_ff) * vehicle_.steering_ratio;
+  // RAMP_OUT takes the command to the angle the wheel had when it began, not to the angle measured each cycle: a
+  // driver who keeps turning would otherwise be followed (the EPS moves the wheel to the command plus whatever the
+  // driver adds, the command follows the wheel, and so on until the angle limit).
+  if (mode == Mode::ramp_out && !ramping_) ramp_target_rad_ = meas_clamped;
+  const double swa_ref = (delta_fb + delta_ff + (target_valid ? integral_rad_ : 0.0)) * vehicle_.steering_ratio;
   double cmd = meas_clamped;
   bool request = false;
   if (mode == Mode::active || mode == Mode::ramp_out) {
-    if (supervisor_.engaged()) {  // bumpless: start from where the wheel is, with an empty integral
+    if (supervisor_.engaged()) {  // bumpless: start from where the wheel is, with empty integrals
       prev_cmd_rad_ = meas_clamped;
       angle_loop_.reset();
     }
     const double u = mode == Mode::active
                          ? angle_loop_.command(swa_ref, swa_meas_rad_)
-                         : rate_limit(prev_cmd_rad_, swa_meas_rad_, p.ramp_out_rate_rad_s * dt);
+                         : rate_limit(prev_cmd_rad_, ramp_target_rad_, p.ramp_out_rate_rad_s * dt);
     const LimitedCommand lc = limit_command(u, prev_cmd_rad_, lim, dt);
     if (lc.angle_limited || lc.rate_limited) bits |= fault_bit::limit_active;
     if (!std::isfinite(lc.swa_rad)) {
@@ -249,10 +265,19 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
       if (mode == Mode::active) angle_loop_.update(swa_ref, swa_meas_rad_, u, lc.swa_rad, dt);
       cmd = lc.swa_rad;
       request = true;
+      // Integral action: only while tracking (inside the band, so transients and return paths are the LQR's own)
+      // and while neither limit is cutting the command (it would only wind up).
+      if (mode == Mode::active && p.integral_time_s > 0.0 && target_valid && !lc.angle_limited &&
+          !lc.rate_limited && std::fabs(tracking_offset_m) <= p.integral_band_m) {
+        const double next = integral_rad_ - k(0) * tracking_offset_m * dt / p.integral_time_s;
+        if (std::isfinite(next)) integral_rad_ = std::clamp(next, -p.integral_limit_rad, p.integral_limit_rad);
+      }
     }
     mode = supervisor_.mode();
   }
+  if (mode != Mode::active) integral_rad_ = 0.0;  // each engagement starts from the model alone
   prev_cmd_rad_ = cmd;
+  ramping_ = mode == Mode::ramp_out;
   if (mode == Mode::active && p.return_path_enabled) return_path_.step(dt);
 
   if (mode == Mode::fault) bits |= fault_bit::fault_latched;
@@ -271,6 +296,7 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   }
   d.delta_fb_rad = internal_ok ? delta_fb : 0.0;
   d.delta_ff_rad = internal_ok ? delta_ff : 0.0;
+  d.delta_int_rad = integral_rad_;
   if (k.allFinite()) {
     for (int i = 0; i < 4; ++i) d.k[static_cast<std::size_t>(i)] = k(i);
   }

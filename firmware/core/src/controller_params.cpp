@@ -21,6 +21,9 @@ const char* first_invalid_field(const ControllerParams& p) noexcept {
   if (!pos(p.return_path_max_accel_mps2)) return "return_path_max_accel_mps2";
   if (!pos(p.return_path_max_jerk_mps3)) return "return_path_max_jerk_mps3";
   if (!pos(p.return_path_reanchor_m)) return "return_path_reanchor_m";
+  if (!non_neg(p.integral_time_s)) return "integral_time_s";
+  if (!non_neg(p.integral_limit_rad)) return "integral_limit_rad";
+  if (!pos(p.integral_band_m)) return "integral_band_m";
   if (!pos(p.max_lateral_accel_mps2)) return "max_lateral_accel_mps2";
   if (!pos(p.max_lateral_jerk_mps3)) return "max_lateral_jerk_mps3";
   if (!non_neg(p.angle_loop_kp)) return "angle_loop_kp";
@@ -28,6 +31,9 @@ const char* first_invalid_field(const ControllerParams& p) noexcept {
   if (!non_neg(p.angle_loop_integrator_limit_rad)) return "angle_loop_integrator_limit_rad";
   if (!pos(p.driver_override_torque_nm)) return "driver_override_torque_nm";
   if (!non_neg(p.driver_override_time_s)) return "driver_override_time_s";
+  if (!non_neg(p.engage_max_driver_torque_nm) || p.engage_max_driver_torque_nm >= p.driver_override_torque_nm) {
+    return "engage_max_driver_torque_nm";
+  }
   if (!non_neg(p.lane_hold_time_s)) return "lane_hold_time_s";
   if (!pos(p.ramp_out_time_s)) return "ramp_out_time_s";
   if (!pos(p.ramp_out_rate_rad_s)) return "ramp_out_rate_rad_s";
@@ -45,6 +51,11 @@ const char* first_invalid_field(const ControllerParams& p) noexcept {
   if (!pos(p.lane_max_abs_c1_rad)) return "lane_max_abs_c1_rad";
   if (!pos(p.lane_max_abs_c2_per_m)) return "lane_max_abs_c2_per_m";
   if (!pos(p.lane_max_abs_c3_per_m2)) return "lane_max_abs_c3_per_m2";
+  if (!non_neg(p.camera_latency_s) || !(p.camera_latency_s + p.lane_max_age_s <= kMaxLaneLookBack_s)) {
+    return "camera_latency_s";
+  }
+  if (!pos(p.lane_filter_gain) || p.lane_filter_gain > 1.0) return "lane_filter_gain";
+  if (!pos(p.lane_filter_reset_m)) return "lane_filter_reset_m";
   if (!pos(p.dead_reckoning_max_heading_change_rad) || p.dead_reckoning_max_heading_change_rad >= 1.5) {
     return "dead_reckoning_max_heading_change_rad";
   }

@@ -31,12 +31,14 @@ void Odometry::clear_history() noexcept {
   count_ = 0;
 }
 
-void Odometry::advance(double t_s, double dt_s, double speed_mps, double yaw_rate_rps) noexcept {
+void Odometry::advance(double t_s, double dt_s, double speed_mps, double yaw_rate_rps,
+                       double lateral_velocity_mps) noexcept {
   if (dt_s > 0.0) {
-    // Constant v and r over dt is a circular arc: chord v dt sinc(r dt / 2) along the mean heading.
+    // A constant body velocity (vx, vy) and yaw rate r over dt is a circular arc: chord |v| dt sinc(r dt / 2)
+    // along the mean heading turned by the sideslip atan2(vy, vx).
     const double half = 0.5 * yaw_rate_rps * dt_s;
-    const double chord = speed_mps * dt_s * sinc(half);
-    const double heading = pose_.yaw_rad + half;
+    const double chord = std::hypot(speed_mps, lateral_velocity_mps) * dt_s * sinc(half);
+    const double heading = pose_.yaw_rad + half + std::atan2(lateral_velocity_mps, speed_mps);
     pose_.x_m += chord * std::cos(heading);
     pose_.y_m += chord * std::sin(heading);
     pose_.yaw_rad = wrap_angle(pose_.yaw_rad + 2.0 * half);

@@ -2,21 +2,16 @@
 #include "latctl/core/steady_state.hpp"
 
 namespace latctl::core {
-namespace {
-
-// lr - lf m v^2 / (C_r L): the factor that turns curvature into sideslip.
-double sideslip_factor_m(const VehicleParams& p, double v) noexcept {
+double steady_state_sideslip_factor_m(const VehicleParams& p, double v) noexcept {
   return p.lr_m - p.lf_m * p.mass_kg * v * v / (p.cr_axle_n_per_rad * p.wheelbase_m());
 }
-
-}  // namespace
 
 double steady_state_front_angle_rad(const VehicleParams& p, double curvature_per_m, double speed_mps) noexcept {
   return curvature_per_m * (p.wheelbase_m() + p.understeer_gradient() * speed_mps * speed_mps);
 }
 
 double steady_state_sideslip_rad(const VehicleParams& p, double curvature_per_m, double speed_mps) noexcept {
-  return sideslip_factor_m(p, speed_mps) * curvature_per_m;
+  return steady_state_sideslip_factor_m(p, speed_mps) * curvature_per_m;
 }
 
 double steady_state_lateral_velocity_mps(const VehicleParams& p, double curvature_per_m, double speed_mps) noexcept {

@@ -9,6 +9,7 @@
 #include "latctl/core/command_limiter.hpp"
 #include "latctl/core/dead_reckoning.hpp"
 #include "latctl/core/input_validation.hpp"
+#include "latctl/core/steady_state.hpp"
 #include "latctl/core/steering_limits.hpp"
 #include "latctl/core/types.hpp"
 
@@ -51,6 +52,8 @@ void BaselineController::reset() noexcept {
   swa_meas_rad_ = 0.0;
   supervisor_.reset();
   prev_cmd_rad_ = 0.0;
+  ramping_ = false;
+  ramp_target_rad_ = 0.0;
   if (law_) law_->reset();
 }
 
@@ -107,11 +110,16 @@ void BaselineController::step(const core::Inputs& in, core::Outputs& out) {
   if (c.yaw_rate_ok) yaw_rate_rps_ = c.yaw_rate_rps;
   if (c.eps_ok) swa_meas_rad_ = c.swa_meas_rad;
 
-  if (std::isfinite(in.time_s)) odometry_.advance(in.time_s, dt, speed_mps_, yaw_rate_rps_);
+  if (std::isfinite(in.time_s)) {
+    const double vy = core::steady_state_sideslip_factor_m(vehicle_, speed_mps_) * yaw_rate_rps_;
+    odometry_.advance(in.time_s, dt, speed_mps_, yaw_rate_rps_, vy);
+  }
   core::LanePolynomial left_now;
   core::LanePolynomial right_now;
-  const bool left_ok = left_track_.update(c.left, odometry_, p.dead_reckoning_max_heading_change_rad, left_now);
-  const bool right_ok = right_track_.update(c.right, odometry_, p.dead_reckoning_max_heading_change_rad, right_now);
+  // The same lane filter as latctl's controller: every law sees the same lane input.
+  const core::LaneFilterParams filter{p.lane_filter_gain, p.lane_filter_reset_m, p.dead_reckoning_max_heading_change_rad};
+  const bool left_ok = left_track_.update(c.left, odometry_, filter, left_now);
+  const bool right_ok = right_track_.update(c.right, odometry_, filter, right_now);
   if (!left_ok) bits |= fb::lane_left_invalid;
   if (!right_ok) bits |= fb::lane_right_invalid;
 
@@ -158,13 +166,15 @@ void BaselineController::step(const core::Inputs& in, core::Outputs& out) {
   s.lane_hold_expired = hold_expired;
   s.target_valid = target_valid;
   s.driver_torque_high = c.eps_ok && std::fabs(c.driver_torque_nm) >= p.driver_override_torque_nm;
+  s.driver_hands_light = c.eps_ok && std::fabs(c.driver_torque_nm) <= p.engage_max_driver_torque_nm;
   s.swa_within_limit = c.eps_ok && std::fabs(c.swa_meas_rad) <= lim.angle_rad;
-  s.ramp_agrees = std::fabs(prev_cmd_rad_ - swa_meas_rad_) <= p.ramp_out_agree_rad;
+  s.ramp_agrees = std::fabs(prev_cmd_rad_ - (ramping_ ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
   s.dt_s = dt;
   Mode mode = supervisor_.step(s);
   if (supervisor_.override_detected()) bits |= driver_override;
 
   const double meas_clamped = std::clamp(swa_meas_rad_, -lim.angle_rad, lim.angle_rad);
+  if (mode == Mode::ramp_out && !ramping_) ramp_target_rad_ = meas_clamped;  // as the firmware: see controller.cpp
   const double swa_ref = delta * vehicle_.steering_ratio;
   double cmd = meas_clamped;
   bool request = false;
@@ -174,7 +184,7 @@ void BaselineController::step(const core::Inputs& in, core::Outputs& out) {
       law_->reset();
     }
     const double u =
-        mode == Mode::active ? swa_ref : core::rate_limit(prev_cmd_rad_, swa_meas_rad_, p.ramp_out_rate_rad_s * dt);
+        mode == Mode::active ? swa_ref : core::rate_limit(prev_cmd_rad_, ramp_target_rad_, p.ramp_out_rate_rad_s * dt);
     const core::LimitedCommand lc = core::limit_command(u, prev_cmd_rad_, lim, dt);
     if (lc.angle_limited || lc.rate_limited) bits |= fb::limit_active;
     if (!std::isfinite(lc.swa_rad)) {
@@ -190,6 +200,7 @@ void BaselineController::step(const core::Inputs& in, core::Outputs& out) {
     mode = supervisor_.mode();
   }
   prev_cmd_rad_ = cmd;
+  ramping_ = mode == Mode::ramp_out;
 
   if (mode == Mode::fault) bits |= fb::fault_latched;
   out.swa_cmd_deg = cmd * core::kDegPerRad;

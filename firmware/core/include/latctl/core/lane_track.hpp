@@ -1,5 +1,6 @@
-// One lane line over time: the last accepted camera frame, anchored at the pose the vehicle had when the frame was
-// taken, dead-reckoned into the current pose every cycle.
+// One lane line over time: an estimate anchored at the pose the vehicle had when the last camera frame was taken,
+// dead-reckoned into the current pose every cycle. Each new frame moves the estimate (first carried to the new
+// frame's pose) by a fraction `gain` of the difference; gain 1 takes every frame as it is.
 #pragma once
 
 #include "latctl/core/input_validation.hpp"
@@ -8,6 +9,12 @@
 
 namespace latctl::core {
 
+struct LaneFilterParams {
+  double gain = 1.0;                   // (0, 1]
+  double reset_m = 0.5;                // |c0 innovation| beyond this replaces the estimate
+  double max_heading_change_rad = 0.5; // dead-reckoning limit (move_polynomial)
+};
+
 class LaneTrack {
  public:
   void reset() noexcept { has_frame_ = false; }
@@ -15,7 +22,7 @@ class LaneTrack {
   // A checked line with a newer frame time replaces the held frame. True, with the line in the current vehicle
   // frame in `out`, when the line is usable this cycle: the input passed its checks, a frame is held, and dead
   // reckoning succeeded.
-  [[nodiscard]] bool update(const CheckedLane& in, const Odometry& odo, double max_heading_change_rad,
+  [[nodiscard]] bool update(const CheckedLane& in, const Odometry& odo, const LaneFilterParams& params,
                             LanePolynomial& out) noexcept;
 
   [[nodiscard]] bool has_frame() const noexcept { return has_frame_; }

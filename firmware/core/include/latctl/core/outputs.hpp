@@ -50,8 +50,9 @@ struct Diagnostics {
   double curvature_per_m = 0.0;  // of the centre line at the preview point
   double delta_fb_rad = 0.0;     // -K e, front-wheel angle
   double delta_ff_rad = 0.0;     // curvature feedforward, front-wheel angle
+  double delta_int_rad = 0.0;    // integral action on the tracking offset, front-wheel angle
   std::array<double, 4> k{};     // gain used this cycle
-  double swa_ref_deg = 0.0;      // (delta_fb + delta_ff) * steering ratio, before the inner loop
+  double swa_ref_deg = 0.0;      // (delta_fb + delta_ff + delta_int) * steering ratio, before the inner loop
   double swa_limit_deg = 0.0;    // active angle limit (ISO 11270 via the steady-state model, actuator-capped)
   double swa_rate_limit_deg_s = 0.0;  // active rate limit
   double speed_used_mps = 0.0;   // the validated speed the limits and gains were taken at

@@ -10,6 +10,10 @@ namespace latctl::core {
 [[nodiscard]] double steady_state_front_angle_rad(const VehicleParams& p, double curvature_per_m,
                                                   double speed_mps) noexcept;
 
+// lr - lf m v^2 / (C_r L): the factor that turns curvature into sideslip (beta_ss = factor * kappa), and the yaw
+// rate into the steady lateral velocity (Vy = factor * r).
+[[nodiscard]] double steady_state_sideslip_factor_m(const VehicleParams& p, double speed_mps) noexcept;
+
 // beta_ss = lr kappa - lf m v^2 kappa / (C_r L), the body sideslip angle (velocity direction minus heading) while
 // cornering steadily; the steady-state heading error e2 of the error model is -beta_ss.
 [[nodiscard]] double steady_state_sideslip_rad(const VehicleParams& p, double curvature_per_m,

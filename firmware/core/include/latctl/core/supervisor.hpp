@@ -19,6 +19,7 @@ struct SupervisorInputs {
   bool lane_hold_expired = false; // no current line for longer than lane_hold_time_s
   bool target_valid = false;      // an error could be computed (current or dead-reckoned centre)
   bool driver_torque_high = false;  // |driver torque| >= threshold this cycle
+  bool driver_hands_light = true;   // |driver torque| <= the (lower) engage threshold: the driver is not steering
   bool swa_within_limit = false;  // |measured angle| <= angle limit: a bumpless engage is possible
   bool ramp_agrees = false;       // |last sent command - measured| <= ramp_out_agree
   double dt_s = 0.0;
