@@ -136,7 +136,7 @@ TEST(Plant, FaultAndOverrideEventsReachTheEpsStatus) {
   d.advance_to(7.0);
   for (const SensorMessage& m : d.take_messages()) {
     if (const auto* e = std::get_if<EpsSample>(&m)) {
-      const bool inside = e->time_s >= 5.05 && e->time_s <= 5.95;
+      const bool inside = e->time_s >= 5.2 && e->time_s <= 5.8;  // past the 0.2 s ramps up and down
       const bool outside = e->time_s < 5.0 || e->time_s >= 6.0;
       if (inside) {
         EXPECT_NEAR(e->driver_torque_nm, 3.0, 1e-12) << e->time_s;

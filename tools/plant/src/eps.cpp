@@ -30,7 +30,9 @@ void EpsActuator::step(double t_s, double dt_s, double driver_torque_nm, EpsStat
     pending_.pop_front();
   }
   const bool follow = request_ && state == EpsState::ready;
-  if (following_ && !follow) hold_ = angle_;  // hands take over where the wheel is
+  // Hands take over where the wheel is: the hold is the hands' own position, so the driver's deflection (added
+  // below, as while following) is not counted twice.
+  if (following_ && !follow) hold_ = angle_ - params_.driver_compliance_rad_per_nm * driver_torque_nm;
   following_ = follow;
   const double limit = params_.max_swa_rad;
   const double target = following_ ? std::clamp(cmd_, -limit, limit) : hold_;
