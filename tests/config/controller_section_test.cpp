@@ -78,7 +78,7 @@ TEST_F(ControllerSection, AbsentSectionGivesTheDocumentedDefaults) {
   EXPECT_NEAR(p.angle_loop_integrator_limit_rad, 10.0 * kDeg, 1e-15);
   EXPECT_EQ(p.driver_override_torque_nm, 2.0);
   EXPECT_EQ(p.driver_override_time_s, 0.2);
-  EXPECT_EQ(p.engage_max_driver_torque_nm, 1.0);
+  EXPECT_EQ(p.engage_max_driver_torque_nm, 0.5);
   EXPECT_EQ(p.lane_hold_time_s, 1.0);
   EXPECT_EQ(p.ramp_out_time_s, 1.0);
   EXPECT_NEAR(p.ramp_out_rate_rad_s, 90.0 * kDeg, 1e-15);
@@ -129,7 +129,7 @@ angle_loop_ki_per_s = 0.5
 angle_loop_integrator_limit_deg = 5.0
 driver_override_torque_nm = 3.0
 driver_override_time_s = 0.5
-engage_max_driver_torque_nm = 0.5
+engage_max_driver_torque_nm = 0.8
 lane_hold_time_s = 0.0
 ramp_out_time_s = 2.0
 ramp_out_rate_deg_s = 45.0
@@ -176,7 +176,7 @@ swa_meas_margin_deg = 0.0
   EXPECT_NEAR(p.angle_loop_integrator_limit_rad, 5.0 * kDeg, 1e-15);
   EXPECT_EQ(p.driver_override_torque_nm, 3.0);
   EXPECT_EQ(p.driver_override_time_s, 0.5);
-  EXPECT_EQ(p.engage_max_driver_torque_nm, 0.5);
+  EXPECT_EQ(p.engage_max_driver_torque_nm, 0.8);
   EXPECT_EQ(p.lane_hold_time_s, 0.0);
   EXPECT_EQ(p.ramp_out_time_s, 2.0);
   EXPECT_NEAR(p.ramp_out_rate_rad_s, 45.0 * kDeg, 1e-15);

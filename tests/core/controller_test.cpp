@@ -127,7 +127,7 @@ TEST_F(ControllerTest, DoesNotEngageOutsideTheSpeedRangeOrWithDriverTorque) {
     return in;
   });
   EXPECT_EQ(out.mode, Mode::standby);
-  // Below the override threshold but above the engage threshold (1 N*m): the driver is still steering.
+  // Below the override threshold but above the engage threshold (0.5 N*m): the driver is still steering.
   run(5, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
     in.driver_torque_nm = 1.5;
@@ -136,7 +136,7 @@ TEST_F(ControllerTest, DoesNotEngageOutsideTheSpeedRangeOrWithDriverTorque) {
   EXPECT_EQ(out.mode, Mode::standby);
   run(1, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
-    in.driver_torque_nm = -0.8;
+    in.driver_torque_nm = -0.4;
     return in;
   });
   EXPECT_EQ(out.mode, Mode::active);

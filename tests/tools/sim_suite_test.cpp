@@ -109,7 +109,7 @@ TEST(Suite, LqrFollowsTheSupervisorsModeSequenceInTheFaultScenarios) {
   }
   // Timing of the driver override: detected 0.2 s after the torque crossed 2 N m (t = 5.133 s on the 0.2 s ramp
   // to 3 N m), so RAMP_OUT starts within [5.33, 5.36] s (the torque reaches the bus with the EPS frames);
-  // re-engage only after the torque fell to the 1 N m engage threshold (t = 5.933 s on the ramp down).
+  // re-engage only after the torque fell to the 0.5 N m engage threshold (t = 5.967 s on the ramp down).
   const RunResult* r = suite().find("driver_override", ControllerKind::lqr);
   ASSERT_NE(r, nullptr);
   const auto& tr = r->summary.mode_transitions;
@@ -119,7 +119,7 @@ TEST(Suite, LqrFollowsTheSupervisorsModeSequenceInTheFaultScenarios) {
       EXPECT_LE(tr[i].t_s, 5.36);
     }
     if (tr[i].mode == Mode::active && i > 1) {
-      EXPECT_GE(tr[i].t_s, 5.933);
+      EXPECT_GE(tr[i].t_s, 5.966);
     }
   }
   // The EPS fault comes at t = 5 s; the status frame of that very cycle already says FAULT.

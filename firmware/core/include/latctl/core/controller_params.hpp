@@ -55,7 +55,7 @@ struct ControllerParams {
   double driver_override_time_s = 0.2;
   // Engaging needs the driver's torque at or below this (hysteresis below the override threshold): taking the
   // wheel while the driver is still letting go of it would fight the last of the driver's input.
-  double engage_max_driver_torque_nm = 1.0;
+  double engage_max_driver_torque_nm = 0.5;
   double lane_hold_time_s = 1.0;       // dead-reckoning hold after the lane is lost, then RAMP_OUT
   double ramp_out_time_s = 1.0;        // the request bit drops at the latest after this
   double ramp_out_rate_rad_s = 90.0 * 3.14159265358979323846 / 180.0;
