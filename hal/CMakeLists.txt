@@ -22,5 +22,5 @@ target_link_libraries(latctl_hal PUBLIC Threads::Threads PRIVATE latctl::warning
 # word stores are what the data sizes (<= 128 bytes) want.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set_source_files_properties(src/candump_line.cpp src/candump_file.cpp PROPERTIES
-    COMPILE_OPTIONS "-mstringop-strategy=unrolled_loop")
+    COMPILE_OPTIONS "-mstringop-strategy=unrolled_loop;-mmemset-strategy=unrolled_loop:256:noalign,libcall:-1:noalign")
 endif()

@@ -349,7 +349,12 @@ std::size_t decode_hex16_swar(const char* q, std::uint64_t& packed) noexcept {
   }
 }
 
-std::size_t decode_hex16(const char* q, std::uint64_t& packed) noexcept {
+namespace {
+// Inlined into the fast path (a call there cost a tenth of the decode); detail::decode_hex16 is its tested face.
+#if defined(__GNUC__)
+[[gnu::always_inline]]
+#endif
+inline std::size_t decode_hex16_inline(const char* q, std::uint64_t& packed) noexcept {
 #if defined(__SSE2__)
   // The same in SSE2 (baseline on x86-64): range compares on all 16 bytes, one mask, one pack. Signed compares
   // leave bytes >= 0x80 out of every range, as the scalar table does.
@@ -373,6 +378,40 @@ std::size_t decode_hex16(const char* q, std::uint64_t& packed) noexcept {
   return decode_hex16_swar(q, packed);
 #endif
 }
+}  // namespace
+
+std::size_t decode_hex16(const char* q, std::uint64_t& packed) noexcept { return decode_hex16_inline(q, packed); }
+
+#if defined(__SSE2__)
+namespace {
+// "(SSSSSSSSSS.FFFFFF": p[1..10] seconds, p[12..17] fraction (p[11] == '.' is the caller's check). Sixteen bytes
+// from p + 1 hold s1..s10, '.', f1..f5: one digit check for all (the '.' lane zeroed), then two multiply-add
+// steps turn digit pairs into 2- and 4-digit groups; f1 and f6 come from single bytes.
+[[gnu::always_inline]] inline bool timestamp_sse2(const char* p, std::int64_t& seconds,
+                                                  std::int64_t& fraction_ns) noexcept {
+  __m128i x = _mm_sub_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 1)), _mm_set1_epi8('0'));
+  x = _mm_and_si128(x, _mm_setr_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, -1, -1, -1, -1, -1));
+  const __m128i nine = _mm_set1_epi8(9);
+  const auto f6 = static_cast<unsigned>(p[17] - '0');
+  if (_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(x, nine), nine)) != 0xFFFF || f6 > 9) return false;
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i tens = _mm_setr_epi16(10, 1, 10, 1, 10, 1, 10, 1);
+  // 32-bit lanes: s1s2 s3s4 s5s6 s7s8 | s9s10 f1 f2f3 f4f5, packed to 16 bits.
+  const __m128i pairs = _mm_packs_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(x, zero), tens),
+                                        _mm_madd_epi16(_mm_unpackhi_epi8(x, zero), tens));
+  // s1..s4, s5..s8, s9s10 alone (f1 weighted 0), f2..f5.
+  const __m128i groups = _mm_madd_epi16(pairs, _mm_setr_epi16(100, 1, 100, 1, 1, 0, 100, 1));
+  const auto g0 = static_cast<std::int64_t>(_mm_cvtsi128_si32(groups));
+  const auto g1 = static_cast<std::int64_t>(_mm_cvtsi128_si32(_mm_shuffle_epi32(groups, 1)));
+  const auto g2 = static_cast<std::int64_t>(_mm_cvtsi128_si32(_mm_shuffle_epi32(groups, 2)));
+  const auto g3 = static_cast<std::int64_t>(_mm_cvtsi128_si32(_mm_shuffle_epi32(groups, 3)));
+  seconds = g0 * 1'000'000 + g1 * 100 + g2;
+  const auto f1 = static_cast<std::int64_t>(p[12] - '0');
+  fraction_ns = (f1 * 100'000 + g3 * 10 + static_cast<std::int64_t>(f6)) * 1000;
+  return true;
+}
+}  // namespace
+#endif
 
 // "(SSSSSSSSSS.FFFFFF) NAME III#DD..." or "... IIIIIIII#DD..." at the start of [p, p + n), ending at the first
 // '\n' (optionally after one '\r') or at n: exactly the lines the general parser accepts as a classic data frame
@@ -382,6 +421,9 @@ std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& f, std::str
   if (n < 26 || p[0] != '(' || p[11] != '.' || p[18] != ')' || p[19] != ' ') return kNotFast;
   std::int64_t seconds = 0;
   std::int64_t fraction_ns = 0;
+#if defined(__SSE2__)
+  if (!timestamp_sse2(p, seconds, fraction_ns)) return kNotFast;
+#else
   if constexpr (std::endian::native == std::endian::little) {
     std::uint64_t hi8 = 0;
     std::uint64_t frac = 0;
@@ -408,6 +450,7 @@ std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& f, std::str
     }
     fraction_ns *= 1000;
   }
+#endif
   if (seconds > kMaxSeconds) return kNotFast;
   std::size_t i = 20;
   const std::size_t name_limit = n < 20 + kMaxInterfaceName ? n : 20 + kMaxInterfaceName;
@@ -437,7 +480,7 @@ std::size_t parse_fast_frame(const char* p, std::size_t n, CanFrame& f, std::str
   if (n - i > 16) {
     // 16 characters at once, without a branch per byte (the varying length mispredicted the byte loop's exit).
     std::uint64_t packed = 0;
-    const std::size_t digits = decode_hex16(p + i, packed);
+    const std::size_t digits = decode_hex16_inline(p + i, packed);
     if (digits == 16 && hex_at(p + i + 16) >= 0) return kNotFast;  // more than 8 bytes
     if ((digits & 1U) != 0) return kNotFast;
     count = digits / 2;
