@@ -4,6 +4,7 @@
 add_library(latctl_sim STATIC
   src/vehicle_frames.cpp
   src/trace.cpp
+  src/trace_row.cpp
   src/metrics.cpp
   src/control_laws.cpp
   src/baseline_controller.cpp

@@ -15,6 +15,7 @@
 #include "latctl/plant/plant.hpp"
 #include "latctl/sim/metrics.hpp"
 #include "latctl/sim/trace.hpp"
+#include "latctl/sim/trace_row.hpp"
 
 namespace latctl::hil {
 
@@ -49,33 +50,6 @@ void drain(hal::CanBus& bus, std::vector<Received>& out) {
     }
     if (n < batch.size()) break;
   }
-}
-
-sim::TraceRow make_row(double t, const plant::Truth& truth, const sim::EcuFrameDecoder& decoder,
-                       const sim::VehicleFrameEncoder& encoder) {
-  // The same columns with the same meaning as sim_run.cpp fills them (docs/sim.md).
-  const sim::SteeringCommandRx& cmd = decoder.command();
-  sim::TraceRow row;
-  row.t_s = t;
-  row.x_m = truth.state.x_m;
-  row.y_m = truth.state.y_m;
-  row.psi_rad = truth.state.psi_rad;
-  row.e_lat_true_m = truth.lateral_error_m;
-  row.e_heading_true_rad = truth.heading_error_rad;
-  row.swa_cmd_deg = cmd.swa_cmd_deg;
-  row.swa_meas_deg = truth.swa_rad * core::kDegPerRad;
-  row.speed_mps = truth.state.vx_mps;
-  row.a_y_mps2 = truth.lateral_accel_mps2;
-  row.mode = decoder.status().mode;
-  row.steer_request = cmd.request;
-  row.fault_bits = decoder.status().fault_bits;
-  row.s_m = truth.s_m;
-  row.road_curvature_1pm = truth.road_curvature_1pm;
-  row.swa_rate_deg_s = truth.swa_rate_rad_s * core::kDegPerRad;
-  row.speed_bus_mps = encoder.sent().speed_mps;
-  row.swa_meas_bus_deg = encoder.sent().swa_deg;
-  row.e_lat_ctrl_m = decoder.status().lateral_error_m;
-  return row;
 }
 
 bool stopping(const volatile std::sig_atomic_t* stop) { return stop != nullptr && *stop != 0; }
@@ -228,7 +202,7 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
           lateness_ns.push_back(hal::monotonic_now_ns() - publish_ns);
         }
       }
-      sim::TraceRow row = make_row(t, plant.truth(), decoder, encoder);
+      sim::TraceRow row = sim::make_trace_row(t, plant.truth(), decoder, encoder);
       sim::fill_jerk(run.trace.empty() ? nullptr : &run.trace.back(), row);
       run.trace.push_back(row);
     }

@@ -11,6 +11,7 @@
 #include "latctl/hal/memory_bus.hpp"
 #include "latctl/lqr/lqr.hpp"
 #include "latctl/plant/plant.hpp"
+#include "latctl/sim/trace_row.hpp"
 
 namespace latctl::sim {
 
@@ -149,27 +150,7 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     const SteeringCommandRx& cmd = decoder.command();
     if (cmd.valid && cmd.time_ns == now_ns) plant.command_steering(cmd.swa_cmd_deg * core::kRadPerDeg, cmd.request);
 
-    const plant::Truth truth = plant.truth();
-    TraceRow row;
-    row.t_s = t;
-    row.x_m = truth.state.x_m;
-    row.y_m = truth.state.y_m;
-    row.psi_rad = truth.state.psi_rad;
-    row.e_lat_true_m = truth.lateral_error_m;
-    row.e_heading_true_rad = truth.heading_error_rad;
-    row.swa_cmd_deg = cmd.swa_cmd_deg;
-    row.swa_meas_deg = truth.swa_rad * core::kDegPerRad;
-    row.speed_mps = truth.state.vx_mps;
-    row.a_y_mps2 = truth.lateral_accel_mps2;
-    row.mode = decoder.status().mode;
-    row.steer_request = cmd.request;
-    row.fault_bits = decoder.status().fault_bits;
-    row.s_m = truth.s_m;
-    row.road_curvature_1pm = truth.road_curvature_1pm;
-    row.swa_rate_deg_s = truth.swa_rate_rad_s * core::kDegPerRad;
-    row.speed_bus_mps = encoder.sent().speed_mps;
-    row.swa_meas_bus_deg = encoder.sent().swa_deg;
-    row.e_lat_ctrl_m = decoder.status().lateral_error_m;
+    TraceRow row = make_trace_row(t, plant.truth(), decoder, encoder);
     fill_jerk(res.trace.empty() ? nullptr : &res.trace.back(), row);
     res.trace.push_back(row);
   }
