@@ -9,9 +9,9 @@ latctl_add_gtest(app_fw_cycle_test LABEL app
   SOURCES fw_cycle_test.cpp
   LIBS latctl::fwcycle latctl::config latctl::builtin_gains)
 
-# Own binary: it replaces malloc and operator new to count allocations.
+# Own binary: the allocation counter replaces malloc and operator new.
 latctl_add_gtest(app_fw_cycle_alloc_test LABEL app
-  SOURCES fw_cycle_alloc_test.cpp
+  SOURCES fw_cycle_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS latctl::fwcycle latctl::config latctl::builtin_gains)
 
 # Replay in-process and through `latctl replay` (the CLI is built with the test).

@@ -1,12 +1,10 @@
 // The cycle function allocates nothing after start-up: malloc/calloc/realloc and every operator new are counted
-// (this binary replaces them; under AddressSanitizer its allocator hooks count instead), around 10 000 full
+// (tests/support/alloc_counter.cpp replaces them; under AddressSanitizer its allocator hooks count instead), around 10 000 full
 // cycles on the memory bus with real traffic, rejections, timeouts, engage and ramp-out included.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
 #include <memory>
-#include <new>
 
 #include "latctl/app/fw_cycle.hpp"
 #include "latctl/builtin_gains/builtin_gains.hpp"
@@ -14,56 +12,11 @@
 #include "scripted_car.hpp"
 #include "support/test_paths.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
+#include "support/alloc_counter.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-// Under AddressSanitizer its allocator serves malloc and operator new alike; its hooks see every allocation.
-// (Declared here: GCC does not install sanitizer/allocator_interface.h.)
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
-                                                         void (*)(const volatile void*));
 namespace {
-void on_malloc(const volatile void*, std::size_t) { ++g_allocations; }
-void on_free(const volatile void*) {}
-const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+long allocations_so_far() { return static_cast<long>(latctl::test::allocation_count()); }
 }  // namespace
-#else
-// glibc's own entry points, so that the replacements below can count and forward.
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void __libc_free(void*);
-
-extern "C" void* malloc(std::size_t n) {
-  ++g_allocations;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t s) {
-  ++g_allocations;
-  return __libc_calloc(n, s);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  ++g_allocations;
-  return __libc_realloc(p, n);
-}
-extern "C" void free(void* p) { __libc_free(p); }
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = __libc_malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_allocations;
-  if (void* p = __libc_malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { __libc_free(p); }
-void operator delete[](void* p) noexcept { __libc_free(p); }
-void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
-#endif
 
 namespace app = latctl::app;
 namespace hf = latctl::apptest;
@@ -71,12 +24,12 @@ namespace hf = latctl::apptest;
 namespace {
 
 TEST(CycleAllocations, CounterSeesBothKinds) {
-  const long before = g_allocations.load();
+  const long before = allocations_so_far();
   int* volatile p = new int(3);
   delete p;
   void* volatile m = std::malloc(16);
   std::free(m);
-  EXPECT_EQ(g_allocations.load() - before, 2);
+  EXPECT_EQ(allocations_so_far() - before, 2);
 }
 
 TEST(CycleAllocations, TenThousandCyclesAllocateNothing) {
@@ -97,7 +50,7 @@ TEST(CycleAllocations, TenThousandCyclesAllocateNothing) {
   corrupt.data[3] ^= 0x40;
   const latctl::hal::CanFrame foreign = hf::base(0x25, 8, 0);
 
-  const long before = g_allocations.load();
+  const long before = allocations_so_far();
   std::uint64_t active_cycles = 0;
   for (std::uint64_t tick = 0; tick < 10'000; ++tick) {
     const std::uint64_t phase = tick % 2000;
@@ -115,7 +68,7 @@ TEST(CycleAllocations, TenThousandCyclesAllocateNothing) {
     clock.advance_ns(9'000'000);
   }
   fw->send_release(*endpoint, clock.now_ns());
-  const long allocations = g_allocations.load() - before;
+  const long allocations = allocations_so_far() - before;
 
   EXPECT_EQ(allocations, 0);
   // The run exercised what it claims to.

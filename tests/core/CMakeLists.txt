@@ -12,7 +12,7 @@ latctl_add_gtest(latctl_gain_table_tests LABEL core
   SOURCES model_test.cpp gain_table_test.cpp gain_table_blob_test.cpp
   LIBS latctl::core)
 latctl_add_gtest(latctl_gain_table_alloc_tests LABEL core
-  SOURCES gain_table_alloc_test.cpp
+  SOURCES gain_table_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS latctl::core)
 
 # Controller closed loop on the linear error model, with the real LQR gain tables (needs the offline LQR library).
@@ -22,7 +22,8 @@ if(TARGET latctl::lqr)
     LIBS latctl::core latctl::config latctl::lqr)
 endif()
 
-# Controller step allocates nothing after configure() (its own binary: it replaces malloc and operator new).
+# Controller step allocates nothing after configure() (its own binary: the allocation counter replaces malloc and
+# operator new).
 latctl_add_gtest(latctl_controller_alloc_tests LABEL core
-  SOURCES controller_alloc_test.cpp
+  SOURCES controller_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS latctl::core)

@@ -1,83 +1,21 @@
 // After configure(), 10 000 controller steps through every path (engage, limits, late camera frames, lane loss
 // and dead-reckoning hold, ramp-out, override, faults, garbage inputs, time jumps) make no heap allocation:
 // malloc/calloc/realloc and every operator new are replaced in this test binary and counted.
-// Under AddressSanitizer the sanitizer owns malloc, so only operator new is counted there.
+// (tests/support/alloc_counter.cpp; under AddressSanitizer its allocator hooks count.)
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <new>
 
 #include "controller_test_support.hpp"
 #include "latctl/core/controller.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define LATCTL_COUNT_MALLOC 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define LATCTL_COUNT_MALLOC 0
-#endif
-#endif
-#ifndef LATCTL_COUNT_MALLOC
-#define LATCTL_COUNT_MALLOC 1
-#endif
+#include "support/alloc_counter.hpp"
 
 namespace {
-std::atomic<long> g_allocations{0};
-}
-
-#if LATCTL_COUNT_MALLOC
-// glibc's own allocator entry points, so the replacements below can forward to them.
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void __libc_free(void*);
-extern "C" void* malloc(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t s) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, s);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-extern "C" void free(void* p) { __libc_free(p); }
-#endif
-
-namespace {
-// operator new counts once, then takes the memory from the allocator underneath without counting again.
-void* counted(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-#if LATCTL_COUNT_MALLOC
-  return __libc_malloc(n ? n : 1);
-#else
-  return std::malloc(n ? n : 1);
-#endif
-}
-// Out of line so GCC does not pair an inlined free() with the new-expression and warn (-Wmismatched-new-delete):
-// the pairing is right, operator new above takes its memory from malloc.
-[[gnu::noinline]] void release(void* p) noexcept { std::free(p); }
+long allocations_so_far() { return static_cast<long>(latctl::test::allocation_count()); }
 }  // namespace
-
-void* operator new(std::size_t n) {
-  if (void* p = counted(n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (void* p = counted(n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted(n); }
-void operator delete(void* p) noexcept { release(p); }
-void operator delete[](void* p) noexcept { release(p); }
-void operator delete(void* p, std::size_t) noexcept { release(p); }
-void operator delete[](void* p, std::size_t) noexcept { release(p); }
 
 namespace latctl::core {
 namespace {
@@ -86,15 +24,13 @@ using testing::constant_table;
 using testing::mkz;
 
 TEST(ControllerAllocations, TheCounterSeesAllocations) {
-  const long before = g_allocations.load();
+  const long before = allocations_so_far();
   int* volatile p = new int(3);
   delete p;
-  EXPECT_EQ(g_allocations.load() - before, 1);
-#if LATCTL_COUNT_MALLOC
+  EXPECT_EQ(allocations_so_far() - before, 1);
   void* volatile m = std::malloc(16);
   std::free(m);
-  EXPECT_EQ(g_allocations.load() - before, 2);
-#endif
+  EXPECT_EQ(allocations_so_far() - before, 2);
 }
 
 // Deterministic inputs for cycle k, walking through every mode and failure class; pure arithmetic (no heap).
@@ -131,20 +67,20 @@ Inputs scenario(int k, double swa_meas_deg) {
 TEST(ControllerAllocations, TenThousandStepsAfterConfigureAllocateNothing) {
   static Controller ctl;  // static: ~45 KB is not for the test's stack
   static GainTable table = constant_table();
-  const long before_configure = g_allocations.load();
+  const long before_configure = allocations_so_far();
   ASSERT_EQ(ctl.configure(mkz(), ControllerParams{}, table), ConfigureStatus::ok);
-  EXPECT_EQ(g_allocations.load() - before_configure, 0) << "configure() allocates too";
+  EXPECT_EQ(allocations_so_far() - before_configure, 0) << "configure() allocates too";
 
   Outputs out;
   double swa = 0.0;
   int modes[5] = {0, 0, 0, 0, 0};
-  const long before = g_allocations.load();
+  const long before = allocations_so_far();
   for (int k = 0; k < 10000; ++k) {
     ctl.step(scenario(k, swa), out);
     if (out.steer_request) swa = out.swa_cmd_deg;
     ++modes[static_cast<int>(out.mode)];
   }
-  const long allocations = g_allocations.load() - before;
+  const long allocations = allocations_so_far() - before;
   EXPECT_EQ(allocations, 0);
   // Every mode was visited, so every path ran.
   for (int m = 0; m < 5; ++m) EXPECT_GT(modes[m], 0) << to_string(static_cast<Mode>(m));

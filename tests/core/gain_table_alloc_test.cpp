@@ -1,26 +1,18 @@
-// The per-cycle and start-up paths of the gain table allocate nothing: counted by replacing operator new in this
-// test binary (EIGEN_NO_MALLOC only covers Eigen; this covers everything).
+// The per-cycle and start-up paths of the gain table allocate nothing: counted by the allocation counter linked into
+// this test binary (tests/support/alloc_counter.cpp) (EIGEN_NO_MALLOC only covers Eigen; this covers everything).
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "latctl/core/gain_table.hpp"
 #include "latctl/core/gain_table_blob.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
+#include "support/alloc_counter.hpp"
 
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+namespace {
+long allocations_so_far() { return static_cast<long>(latctl::test::allocation_count()); }
+}  // namespace
 
 namespace latctl::core {
 namespace {
@@ -36,11 +28,11 @@ TEST(GainTableAllocations, DecodeAndTenThousandLookupsAllocateNothing) {
   std::vector<std::byte> blob(gain_blob_size(speeds.size()));
   ASSERT_TRUE(encode_gain_table(speeds, rows, 7, blob).ok());
 
-  const long before = g_allocations.load();
+  const long before = allocations_so_far();
   const BlobResult r = decode_gain_table(blob, table);
   double sink = 0.0;
   for (int i = 0; i < 10000; ++i) sink += table.lookup(0.5 + 0.0045 * i)(2);
-  const long after = g_allocations.load();
+  const long after = allocations_so_far();
   ASSERT_TRUE(r.ok());
   EXPECT_GT(sink, 0.0);
   EXPECT_EQ(after - before, 0);

@@ -8,9 +8,9 @@ latctl_add_gtest(dbc_parser_test LABEL dbc
   SOURCES parser_files_test.cpp parser_errors_test.cpp
   LIBS latctl::dbc)
 
-# Own binary: it replaces the global operator new to count allocations.
+# Own binary: the allocation counter replaces malloc and operator new.
 latctl_add_gtest(dbc_latctl_messages_test LABEL dbc
-  SOURCES latctl_messages_test.cpp alloc_counter.cpp
+  SOURCES latctl_messages_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS latctl::dbc_latctl latctl::dbc)
 
 # Runs the real `latctl` binary.

@@ -14,7 +14,7 @@
 #include "latctl/dbc/lane_convention.hpp"
 #include "latctl/dbc/latctl_messages.hpp"
 #include "latctl/dbc/parser.hpp"
-#include "alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 #include "reference_bits.hpp"
 #include "support/test_paths.hpp"
 
