@@ -1,9 +1,9 @@
-// candump file reader and writer. The reader maps a regular file and hands out lines as views into the mapping
-// (streams: large read() chunks, only a line crossing a chunk end is moved), so reading costs no copy and no
-// allocation per line; every bad line is reported with file, line number and text. The writer formats into one
+// candump file reader and writer. The reader reads any input (file, pipe, stdin) in large read() chunks and hands
+// out lines as views into its buffer (only a line crossing a chunk end is moved), so reading costs no copy and no
+// allocation per line; every bad line is reported with file, line number and text. (Not mmap: a mapped file that
+// another process truncates raises SIGBUS, a crash on external input; the chunked reads measured as fast.) The writer formats into one
 // large buffer and writes it in big chunks.
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -64,18 +64,16 @@ CandumpError::CandumpError(const std::string& file, std::size_t line, const std:
     : std::runtime_error(compose(file, line, what_went_wrong, text)), file_(file), line_(line) {}
 
 struct LogReader::Impl {
-  static constexpr std::size_t kChunk = std::size_t{1} << 18;  // read() size for streams
+  static constexpr std::size_t kChunk = std::size_t{1} << 18;  // read() size
   static constexpr std::size_t kPrefetchAhead = 512;
 
   std::string name;
   int fd = -1;
   bool owns_fd = false;
   BadLinePolicy policy = BadLinePolicy::kThrow;
-  // Mapped file, or the stream buffer: bytes [begin, end) of `data` are not yet consumed.
+  // The read buffer: bytes [begin, end) of `data` are not yet consumed.
   const char* data = nullptr;
-  void* map = nullptr;
-  std::size_t map_size = 0;
-  std::unique_ptr<char[]> stream;  // kChunk + kMaxLineLength + 1 bytes when streaming
+  std::unique_ptr<char[]> stream;  // kChunk + kMaxLineLength + 1 bytes
   std::size_t begin = 0;
   std::size_t end = 0;
   bool eof = false;
@@ -86,30 +84,12 @@ struct LogReader::Impl {
   ParsedLine parsed;  // reused: a fresh one per call cost a 128-byte clear
 
   ~Impl() {
-    if (map != nullptr) ::munmap(map, map_size);
     if (owns_fd && fd >= 0) ::close(fd);
   }
 
-  // Maps a regular, non-empty file whole; false (and nothing changed) when that is not possible.
-  bool try_map() {
-    struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size <= 0) return false;
-    const auto size = static_cast<std::size_t>(st.st_size);
-    void* m = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-    if (m == MAP_FAILED) return false;
-    (void)::madvise(m, size, MADV_SEQUENTIAL);
-    map = m;
-    map_size = size;
-    data = static_cast<const char*>(m);
-    end = size;
-    eof = true;  // nothing more to read
-    return true;
-  }
-
-  // Stream mode: keeps the unconsumed tail, moved to the front, and appends one read. False at end of input.
+  // Keeps the unconsumed tail, moved to the front, and appends one read. False at end of input.
   bool fill() {
     if (eof) return false;
-    if (!stream) stream = std::make_unique<char[]>(kChunk + kMaxLineLength + 1);
     const std::size_t tail = end - begin;
     if (tail > 0 && begin > 0) std::memmove(stream.get(), stream.get() + begin, tail);
     begin = 0;
@@ -161,10 +141,10 @@ struct LogReader::Impl {
         long_line.assign(start, kMaxLineLength + 1);
         line = long_line;
         begin = end;
-        if (map == nullptr) discard_to_newline();
+        discard_to_newline();
         return true;
       }
-      if (map != nullptr || !fill()) {
+      if (!fill()) {
         if (begin == end) return false;
         line = std::string_view(data + begin, end - begin);  // last line without a trailing newline
         begin = end;
@@ -191,14 +171,14 @@ struct LogReader::Impl {
   // The next frame line. kFast: parsed straight into (frame, iface), so no copy of a just-written frame follows
   // (that copy stalled on store forwarding); kGeneral: parsed into `parsed`.
   Got next_frame(CanFrame& frame, std::string_view& iface) {
-    // Dominant lines: one pass parses the line and finds its end. A line that runs to the end of the stream
-    // buffer may continue in the next read, so it is taken only from a mapping; else the general path below.
+    // Dominant lines: one pass parses the line and finds its end. A line that runs to the end of the buffer may
+    // continue in the next read, so it is taken only at the end of the input; else the general path below.
     if (begin < end) {
-      // The mapping is read once, front to back; the hardware prefetcher stops at each 4 KiB page, and the first
-      // touch of each line was a quarter of the parse. A few lines ahead is far enough to hide it.
+      // The buffer is read once, front to back; the hardware prefetcher stops at each 4 KiB page, and the first
+      // touch of each line was a quarter of the parse (measured on a mapping). A few lines ahead hides it.
       if (end - begin > kPrefetchAhead) __builtin_prefetch(data + begin + kPrefetchAhead);
       const std::size_t len = detail::parse_fast_frame(data + begin, end - begin, frame, iface);
-      if (len != detail::kNotFast && (begin + len < end || map != nullptr)) {
+      if (len != detail::kNotFast && (begin + len < end || eof)) {
         begin += len + 1;
         if (begin > end) begin = end;  // the last line had no newline
         ++line_number;
@@ -237,10 +217,12 @@ struct LogReader::Impl {
 
 LogReader::LogReader(const std::filesystem::path& path, BadLinePolicy policy) : impl_(std::make_unique<Impl>()) {
   impl_->policy = policy;
+  // The one read buffer, taken here so that reading allocates nothing.
+  impl_->stream = std::make_unique<char[]>(Impl::kChunk + kMaxLineLength + 1);
   if (path == "-") {
     impl_->name = "<stdin>";
     impl_->fd = STDIN_FILENO;
-    return;  // streamed even when stdin is a file: its offset belongs to whoever opened it
+    return;  // its offset belongs to whoever opened it
   }
   impl_->name = path.string();
   if (std::filesystem::is_directory(path)) throw CandumpError(impl_->name, 0, "is a directory, not a log file", "");
@@ -249,7 +231,6 @@ LogReader::LogReader(const std::filesystem::path& path, BadLinePolicy policy) : 
     throw CandumpError(impl_->name, 0, std::string("cannot open: ") + std::strerror(errno), "");
   }
   impl_->owns_fd = true;
-  (void)impl_->try_map();
 }
 
 LogReader::~LogReader() = default;

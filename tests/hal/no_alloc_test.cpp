@@ -137,7 +137,7 @@ TEST(NoAllocation, LogReaderViewsInSteadyState) {
   if (!dir) GTEST_SKIP() << latctl::test::can_data_missing_message();
   cd::LogReader reader(*dir / "comma2k19_rav4" / "toyota_rav4_comma2k19.log");
   cd::LogView v;
-  Allocations a;  // the file is mapped at construction; lines are views into it
+  Allocations a;  // the read buffer is taken at construction; lines are views into it
   std::size_t n = 0;
   while (reader.next(v)) ++n;
   EXPECT_EQ(n, 49404U);

@@ -159,8 +159,8 @@ struct LogRecord {
   std::size_t line = 0;        // 1-based line number in the file
 };
 
-// The same as LogRecord without a copy of the interface name: the view points into the reader's buffer (or the
-// mapped file) and is valid until the next call to next() or the reader's destruction.
+// The same as LogRecord without a copy of the interface name: the view points into the reader's buffer and is
+// valid until the next call to next() or the reader's destruction.
 struct LogView {
   CanFrame frame{};
   std::string_view interface_name;
@@ -184,9 +184,9 @@ struct ReaderStats {
   std::string first_bad_line;        // "FILE:LINE: message: 'text'" for the first bad line, empty if none
 };
 
-// Reads a candump log without copying lines: a regular file is mapped whole and lines are views into the mapping;
-// standard input, pipes and anything that cannot be mapped are read in large chunks, and only a line that
-// crosses a chunk boundary is moved. A path of "-" reads standard input.
+// Reads a candump log without copying lines: files, pipes and standard input alike are read in large chunks and
+// lines are views into the buffer; only a line that crosses a chunk boundary is moved. A path of "-" reads
+// standard input.
 class LogReader {
  public:
   explicit LogReader(const std::filesystem::path& path, BadLinePolicy policy = BadLinePolicy::kThrow);
