@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -105,6 +106,25 @@ TEST(CandumpReader, AgreesWithCanUtilsAsc2logOnTheFirstFiveSeconds) {
   const auto res = latctl::test::run_command("asc2log -I '" + (rav4_dir() / "toyota_rav4_comma2k19_first5s.asc").string() +
                                              "' -O '" + converted.string() + "'");
   ASSERT_EQ(res.exit_code, 0) << res.output;
+  {
+    // asc2log takes its epoch from the clock, and when a frame's microseconds round up to a whole second it
+    // prints the fraction as 1000000 (seven digits: "(1797199167.1000000)"), which is not a candump line; about
+    // one run in twenty hits it. Carry that second over before comparing (a can-utils quirk, not our parser's).
+    std::ifstream in(converted);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string s = text.str();
+    std::ostringstream fixed;
+    const std::regex seven(R"(\((\d+)\.1000000\))");
+    std::size_t last = 0;
+    for (auto it = std::sregex_iterator(s.begin(), s.end(), seven); it != std::sregex_iterator(); ++it) {
+      fixed << s.substr(last, static_cast<std::size_t>(it->position()) - last) << '('
+            << std::stoll((*it)[1].str()) + 1 << ".000000)";
+      last = static_cast<std::size_t>(it->position() + it->length());
+    }
+    fixed << s.substr(last);
+    std::ofstream(converted, std::ios::trunc) << fixed.str();
+  }
   const auto from_asc = read_records(converted);
   fs::remove(converted);
 
