@@ -12,9 +12,9 @@ latctl_add_gtest(hal_bus_test LABEL hal
   SOURCES buses_test.cpp timer_rt_test.cpp
   LIBS latctl::hal)
 
-# Own binary: it replaces the global operator new to count allocations.
+# Own binary: the allocation counter replaces malloc and operator new.
 latctl_add_gtest(hal_no_alloc_test LABEL hal
-  SOURCES no_alloc_test.cpp
+  SOURCES no_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS latctl::hal)
 
 # Needs a kernel with vcan (label hil: run inside the VM by scripts/hil-vm.sh, or on any Linux with vcan0, as

@@ -1,45 +1,28 @@
-// The HAL's hot paths allocate nothing: a global operator new that counts, around each path in steady state.
+// The HAL's hot paths allocate nothing: the allocation counter (malloc and operator new, tests/support) around
+// each path in steady state.
 #include <gtest/gtest.h>
 
 #include <array>
-#include <atomic>
 #include <cstdlib>
-#include <new>
 #include <string_view>
 
 #include "latctl/hal/candump.hpp"
 #include "latctl/hal/memory_bus.hpp"
 #include "latctl/hal/periodic_timer.hpp"
 #include "latctl/hal/socketcan_logic.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/test_paths.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace latctl::hal;
 namespace cd = latctl::hal::candump;
 
 namespace {
+long now() { return static_cast<long>(latctl::test::allocation_count()); }
+
 class Allocations {
  public:
-  Allocations() : start_(g_allocations.load()) {}
-  [[nodiscard]] long count() const { return g_allocations.load() - start_; }
+  Allocations() : start_(now()) {}
+  [[nodiscard]] long count() const { return now() - start_; }
 
  private:
   long start_;
@@ -51,6 +34,9 @@ TEST(NoAllocation, CounterSeesAllocations) {
   int* volatile p = new int(3);  // volatile: the compiler may not elide the new/delete pair
   delete p;
   EXPECT_EQ(a.count(), 1);  // the harness itself works
+  void* volatile m = std::malloc(16);
+  std::free(m);
+  EXPECT_EQ(a.count(), 2);
 }
 
 TEST(NoAllocation, CandumpParseAndFormat) {
