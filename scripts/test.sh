@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # Runs every test: installs what is missing, then
 #   1. release build + the whole ctest suite (every layer; the SciPy cross-check and the real-data tests included),
-#   2. a short libFuzzer smoke run of every harness (scripts/fuzz.sh),
-#   3. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh),
-#   and on request (LATCTL_TEST_STAGES="... dev"): the firmware-side suites again under ASan + UBSan.
+#   2. the firmware-side suites (core, config, dbc, hal, app) again under ASan + UBSan (dev preset),
+#   3. a short libFuzzer smoke run of every harness (scripts/fuzz.sh),
+#   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh).
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release fuzz hil") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release fuzz hil}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
@@ -28,7 +28,9 @@ fi
 if has_stage dev; then
   echo "== [dev] ASan + UBSan build of the firmware-side suites"
   cmake --preset dev >/dev/null
-  cmake --build --preset dev -j "$(nproc)"
+  # Only the firmware-side test folders (and what they need): the tools' suites are the release stage's.
+  cmake --build --preset dev -j "$(nproc)" --target tests/core/all tests/config/all tests/dbc/all tests/hal/all \
+    tests/app/all
   echo "== [dev] ctest -L 'core|config|dbc|hal|app'"
   ctest --preset dev -L 'core|config|dbc|hal|app'
   echo "== [dev] done after $(( $(stamp) - t0 )) s"
