@@ -81,7 +81,6 @@ void Controller::reset() noexcept {
   supervisor_.reset();
   prev_cmd_rad_ = 0.0;
   integral_rad_ = 0.0;
-  ramping_ = false;
   ramp_target_rad_ = 0.0;
 }
 
@@ -228,7 +227,9 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   s.driver_torque_high = c.eps_ok && std::fabs(c.driver_torque_nm) >= p.driver_override_torque_nm;
   s.driver_hands_light = c.eps_ok && std::fabs(c.driver_torque_nm) <= p.engage_max_driver_torque_nm;
   s.swa_within_limit = c.eps_ok && std::fabs(c.swa_meas_rad) <= lim.angle_rad;
-  s.ramp_agrees = std::fabs(prev_cmd_rad_ - (ramping_ ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
+  // The supervisor's mode is still last cycle's final one here: RAMP_OUT already running compares with its target.
+  const bool was_ramping = supervisor_.mode() == Mode::ramp_out;
+  s.ramp_agrees = std::fabs(prev_cmd_rad_ - (was_ramping ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
   s.dt_s = dt;
   Mode mode = supervisor_.step(s);
   if (supervisor_.override_detected()) bits |= fault_bit::driver_override;
@@ -239,7 +240,7 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   // RAMP_OUT takes the command to the angle the wheel had when it began, not to the angle measured each cycle: a
   // driver who keeps turning would otherwise be followed (the EPS moves the wheel to the command plus whatever the
   // driver adds, the command follows the wheel, and so on until the angle limit).
-  if (mode == Mode::ramp_out && !ramping_) ramp_target_rad_ = meas_clamped;
+  if (mode == Mode::ramp_out && !was_ramping) ramp_target_rad_ = meas_clamped;
   const double swa_ref = (delta_fb + delta_ff + (target_valid ? integral_rad_ : 0.0)) * vehicle_.steering_ratio;
   double cmd = meas_clamped;
   bool request = false;
@@ -277,7 +278,6 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   }
   if (mode != Mode::active) integral_rad_ = 0.0;  // each engagement starts from the model alone
   prev_cmd_rad_ = cmd;
-  ramping_ = mode == Mode::ramp_out;
   if (mode == Mode::active && p.return_path_enabled) return_path_.step(dt);
 
   if (mode == Mode::fault) bits |= fault_bit::fault_latched;

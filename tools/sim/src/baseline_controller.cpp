@@ -52,7 +52,6 @@ void BaselineController::reset() noexcept {
   swa_meas_rad_ = 0.0;
   supervisor_.reset();
   prev_cmd_rad_ = 0.0;
-  ramping_ = false;
   ramp_target_rad_ = 0.0;
   if (law_) law_->reset();
 }
@@ -168,13 +167,15 @@ void BaselineController::step(const core::Inputs& in, core::Outputs& out) {
   s.driver_torque_high = c.eps_ok && std::fabs(c.driver_torque_nm) >= p.driver_override_torque_nm;
   s.driver_hands_light = c.eps_ok && std::fabs(c.driver_torque_nm) <= p.engage_max_driver_torque_nm;
   s.swa_within_limit = c.eps_ok && std::fabs(c.swa_meas_rad) <= lim.angle_rad;
-  s.ramp_agrees = std::fabs(prev_cmd_rad_ - (ramping_ ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
+  // The supervisor's mode is still last cycle's final one here: RAMP_OUT already running compares with its target.
+  const bool was_ramping = supervisor_.mode() == Mode::ramp_out;
+  s.ramp_agrees = std::fabs(prev_cmd_rad_ - (was_ramping ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
   s.dt_s = dt;
   Mode mode = supervisor_.step(s);
   if (supervisor_.override_detected()) bits |= driver_override;
 
   const double meas_clamped = std::clamp(swa_meas_rad_, -lim.angle_rad, lim.angle_rad);
-  if (mode == Mode::ramp_out && !ramping_) ramp_target_rad_ = meas_clamped;  // as the firmware: see controller.cpp
+  if (mode == Mode::ramp_out && !was_ramping) ramp_target_rad_ = meas_clamped;  // as the firmware: see controller.cpp
   const double swa_ref = delta * vehicle_.steering_ratio;
   double cmd = meas_clamped;
   bool request = false;
@@ -200,7 +201,6 @@ void BaselineController::step(const core::Inputs& in, core::Outputs& out) {
     mode = supervisor_.mode();
   }
   prev_cmd_rad_ = cmd;
-  ramping_ = mode == Mode::ramp_out;
 
   if (mode == Mode::fault) bits |= fb::fault_latched;
   out.swa_cmd_deg = cmd * core::kDegPerRad;

@@ -72,7 +72,6 @@ class Controller {
   Supervisor supervisor_;
   double prev_cmd_rad_ = 0.0;    // the command sent last cycle
   double integral_rad_ = 0.0;
-  bool ramping_ = false;         // RAMP_OUT last cycle
   double ramp_target_rad_ = 0.0; // where RAMP_OUT takes the command: the wheel's angle when it began    // integral action, front-wheel angle (see ControllerParams::integral_time_s)
 };
 

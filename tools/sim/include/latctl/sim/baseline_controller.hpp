@@ -58,7 +58,6 @@ class BaselineController {
   double swa_meas_rad_ = 0.0;
   core::Supervisor supervisor_;
   double prev_cmd_rad_ = 0.0;
-  bool ramping_ = false;
   double ramp_target_rad_ = 0.0;
 };
 
