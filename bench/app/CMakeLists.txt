@@ -4,6 +4,7 @@
 # bench_app_cycle: one full firmware cycle (drain a typical cycle's frames from the memory bus, RX checks, step,
 #   encode, send): Google Benchmark, then 10^6 individually timed cycles with median / p99 / p99.99 / max.
 add_executable(bench_app_replay replay_bench.cpp)
+target_include_directories(bench_app_replay PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 target_link_libraries(bench_app_replay PRIVATE latctl::fwhost benchmark::benchmark latctl::test_warnings)
 target_compile_definitions(bench_app_replay PRIVATE
   LATCTL_BENCH_PYTHON="${LATCTL_PYTHON}"

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "latctl/hal/candump.hpp"
+#include "support/python_can_reference.hpp"
 
 namespace cd = latctl::hal::candump;
 
@@ -23,12 +24,6 @@ namespace {
 
 std::string g_log;
 
-std::string default_log() {
-  if (const char* env = std::getenv("LATCTL_CAN_DATA"); env != nullptr && *env != '\0') {
-    return std::string(env) + "/comma2k19_rav4/toyota_rav4_comma2k19.log";
-  }
-  return std::string(LATCTL_BENCH_CAN_DATA) + "/comma2k19_rav4/toyota_rav4_comma2k19.log";
-}
 
 std::vector<std::string_view> split_lines(const std::string& text) {
   std::vector<std::string_view> lines;
@@ -129,54 +124,9 @@ void BM_LogReaderViewsFromPipe(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(frames);
 }
 
-// python-can reports the CPU time it spent iterating its reader; that is this benchmark's (manual) time. The C++
-// rates are CPU-time rates too (Google Benchmark's default), so the ratio compares work, not machine load.
 void BM_PythonCanCanutilsLogReader(benchmark::State& state) {
-  const std::string cmd = std::string(LATCTL_BENCH_PYTHON) + " " + LATCTL_BENCH_PY_SCRIPT + " '" + g_log + "' 1";
-  double frames = 0;
-  for (auto _ : state) {
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    if (pipe == nullptr) {
-      state.SkipWithError("cannot start python");
-      return;
-    }
-    char buf[512] = {};
-    const std::size_t n = std::fread(buf, 1, sizeof(buf) - 1, pipe);
-    if (::pclose(pipe) != 0 || n == 0) {
-      state.SkipWithError("python-can reference failed (is python3-can installed?)");
-      return;
-    }
-    const std::string out(buf, n);
-    const auto num = [&](const char* key) {
-      const std::size_t k = out.find(key);
-      return k == std::string::npos ? -1.0 : std::strtod(out.c_str() + k + std::strlen(key), nullptr);
-    };
-    frames = num("\"frames\": ");
-    const double seconds = num("\"seconds\": ");
-    if (frames <= 0 || seconds <= 0) {
-      state.SkipWithError(("unexpected python output: " + out).c_str());
-      return;
-    }
-    state.SetIterationTime(seconds);
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(static_cast<double>(state.iterations()) * frames));
-  state.counters["frames"] = frames;
+  latctl::bench::time_python_can(state, LATCTL_BENCH_PYTHON, LATCTL_BENCH_PY_SCRIPT, g_log);
 }
-
-// Keeps items/s per benchmark so main() can print the ratios measured in this run.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  std::map<std::string, double> items_per_second;
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) {
-      const auto it = r.counters.find("items_per_second");
-      if (it != r.counters.end() && r.run_type == Run::RT_Iteration) {
-        items_per_second[r.benchmark_name()] = it->second.value;
-      }
-    }
-    ConsoleReporter::ReportRuns(runs);
-  }
-};
 
 }  // namespace
 
@@ -188,7 +138,7 @@ BENCHMARK(BM_LogReaderViewsFromPipe)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PythonCanCanutilsLogReader)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
-  g_log = default_log();
+  g_log = latctl::bench::rav4_log(LATCTL_BENCH_CAN_DATA);
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--log") == 0 && i + 1 < argc) {
@@ -201,7 +151,7 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
   std::printf("log: %s\n", g_log.c_str());
-  RatioReporter reporter;
+  latctl::bench::RateReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const auto& ips = reporter.items_per_second;
   const auto py = ips.find("BM_PythonCanCanutilsLogReader/iterations:3/manual_time");
