@@ -5,6 +5,7 @@ add_library(latctl_hal STATIC
   src/can_bus.cpp
   src/candump_bus.cpp
   src/candump_file.cpp
+  src/candump_format.cpp
   src/candump_line.cpp
   src/clock.cpp
   src/memory_bus.cpp
@@ -21,6 +22,6 @@ target_link_libraries(latctl_hal PUBLIC Threads::Threads PRIVATE latctl::warning
 # as `rep stos` / `rep movs`, whose start-up cost measured as a quarter of the replay's parse time; plain unrolled
 # word stores are what the data sizes (<= 128 bytes) want.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  set_source_files_properties(src/candump_line.cpp src/candump_file.cpp PROPERTIES
+  set_source_files_properties(src/candump_line.cpp src/candump_format.cpp src/candump_file.cpp PROPERTIES
     COMPILE_OPTIONS "-mstringop-strategy=unrolled_loop;-mmemset-strategy=unrolled_loop:256:noalign,libcall:-1:noalign")
 endif()

@@ -20,6 +20,7 @@ endfunction()
 # line that parses to the same frame.
 latctl_add_fuzzer(fuzz_candump_line
   SOURCES candump_line_fuzz.cpp ${PROJECT_SOURCE_DIR}/hal/src/candump_line.cpp
+    ${PROJECT_SOURCE_DIR}/hal/src/candump_format.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/hal/include)
 
 # DBC parser (dbc): any bytes parse or throw DbcError; a parsed database is consistent, its messages decode and
