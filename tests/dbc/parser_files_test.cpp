@@ -47,12 +47,15 @@ struct Expected {
 
 // SOURCES.md: tesla 44 msgs / 38 mux / 172 VAL_; vw_mqbevo 136 msgs / 16 FD / 12 extended / 22 mux;
 // ESR 80 msgs / 280 signed Motorola; vehicle.dbc 217 msgs all extended / 462 SG_; _toyota_2017 50 msgs;
+// toyota_tnga_k_pt_generated 57 msgs; toyota_nodsu_pt_generated 60 msgs;
 // abs 18 msgs / 39 mux; msxii 73 mux. The rest by grep (tr -d '\r' first for the CRLF files).
 const Expected kFiles[] = {
     {"opendbc/ESR.dbc", 80, 868, 5, 0, 0, 0, 0, 280, 0, 0},
     {"opendbc/_toyota_2017.dbc", 50, 310, 51, 0, 0, 0, 0, 23, 0, 0},
     {"opendbc/tesla_can.dbc", 44, 572, 172, 0, 0, 0, 38, 0, 0, 0},
     {"opendbc/toyota_adas.dbc", 33, 179, 2, 0, 0, 0, 0, 48, 0, 0},
+    {"opendbc/toyota_nodsu_pt_generated.dbc", 60, 380, 57, 0, 0, 0, 0, 33, 0, 0},
+    {"opendbc/toyota_tnga_k_pt_generated.dbc", 57, 353, 55, 0, 0, 0, 0, 30, 0, 0},
     {"opendbc/vw_mqbevo.dbc", 136, 1198, 99, 12, 10, 16, 22, 0, 0, 0},
     {"cantools/abs.dbc", 18, 89, 5, 0, 0, 0, 39, 0, 0, 0},
     {"cantools/big_numbers.dbc", 2, 2, 0, 1, 0, 0, 0, 0, 0, 0},
