@@ -1,7 +1,7 @@
 # latctl: lane-keeping lateral controller for an ECU-class Linux board.
 # Top level only wires the layers together; each folder owns its targets.
 cmake_minimum_required(VERSION 3.25)
-project(latctl VERSION 0.1.0 LANGUAGES CXX)
+project(latctl VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -23,6 +23,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
 include(Warnings)
 include(Sanitizers)
+include(Version)
 
 # Shared data (real DBCs, the RAV4 trace) is read in place, never copied.
 set(LATCTL_CAN_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/can")

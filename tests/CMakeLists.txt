@@ -15,7 +15,7 @@ target_compile_definitions(latctl_test_support PRIVATE
   LATCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LATCTL_CAN_DATA_FALLBACK="${LATCTL_CAN_DATA_DIR}"
   LATCTL_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" LATCTL_PYTHON="${LATCTL_PYTHON}")
 
-foreach(layer core config dbc hal tools app)
+foreach(layer core config dbc hal tools app deploy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

@@ -34,4 +34,4 @@ add_executable(latctl-fw
   src/fw/fw_stats.cpp
   src/fw/tx_log.cpp
 )
-target_link_libraries(latctl-fw PRIVATE latctl::fwhost latctl::hal CLI11::CLI11 latctl::warnings)
+target_link_libraries(latctl-fw PRIVATE latctl::fwhost latctl::hal latctl::version CLI11::CLI11 latctl::warnings)

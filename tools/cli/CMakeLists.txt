@@ -1,6 +1,6 @@
 # Command sources shared by both executables. A command that needs generated code goes in LATCTL_CLI_FULL.
 set(LATCTL_CLI_BOOTSTRAP_SOURCES)
-set(LATCTL_CLI_BOOTSTRAP_LIBS latctl::config)
+set(LATCTL_CLI_BOOTSTRAP_LIBS latctl::config latctl::version)
 # gaingen / gains (issue 2): the offline LQR library; the plot goes through Debian's python.
 list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_gaingen.cpp cmd_gains.cpp)
 list(APPEND LATCTL_CLI_BOOTSTRAP_LIBS latctl::lqr)

@@ -1,12 +1,14 @@
 // `latctl`: the offline tool suite (gain tables, DBC tools, replay, simulation, HIL plant).
 #include <iostream>
+#include <string>
 
 #include "commands.hpp"
+#include "latctl/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"latctl: lane-keeping lateral controller tools", "latctl"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "latctl 0.1.0");
+  app.set_version_flag("--version", std::string("latctl ") + latctl::version::kText);
   latctl::cli::CommandContext ctx;
   // Bootstrap commands (see commands.hpp):
   latctl::cli::add_gaingen_command(app, ctx);

@@ -15,6 +15,7 @@
 #include "latctl/hal/bus_factory.hpp"
 #include "latctl/hal/clock.hpp"
 #include "latctl/hal/periodic_timer.hpp"
+#include "latctl/version.hpp"
 #include "tx_log.hpp"
 
 namespace latctl::app::fw {
@@ -100,7 +101,8 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     return 2;
   }
   FwCycle& fwc = *cc.cycle;
-  err << "latctl-fw: config " << cfg.path << "; vehicle '" << cfg.vehicle.name << "' (" << cfg.vehicle_path
+  err << "latctl-fw: " << version::kText << "\n"
+      << "latctl-fw: config " << cfg.path << "; vehicle '" << cfg.vehicle.name << "' (" << cfg.vehicle_path
       << "); [controller] from " << cfg.controller_source << "\n"
       << "latctl-fw: " << cc.gains.description << "\n"
       << "latctl-fw: bus " << spec.text << "; 100 Hz; "

@@ -1,11 +1,14 @@
 // latctl-fw: the lane-keeping controller firmware (docs/firmware.md).
+//   latctl-fw --version
 //   latctl-fw --config FILE.toml [--bus SPEC] [--duration S] [--rt-priority N] [--cpu N] [--no-mlock]
 //             [--timer-slack-ns N] [--stats-json FILE] [--tx-log FILE]
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <string>
 
 #include "fw_run.hpp"
+#include "latctl/version.hpp"
 
 int main(int argc, char** argv) {
   namespace fw = latctl::app::fw;
@@ -15,6 +18,7 @@ int main(int argc, char** argv) {
   int cpu = -1;
   std::int64_t slack = 0;
   bool no_mlock = false;
+  app.set_version_flag("--version", std::string("latctl-fw ") + latctl::version::kText);
   app.add_option("--config", o.config_path, "firmware configuration TOML (e.g. firmware/config/latctl-fw.toml)")
       ->required();
   app.add_option("--bus", o.bus, "bus spec, overrides [firmware] bus: socketcan:IFACE, candump:FILE, memory:NAME, null");
@@ -28,6 +32,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
