@@ -10,7 +10,7 @@ PY=/usr/bin/python3
 # Build and test dependencies. Kept in one list so that a fresh machine and CI install the same set.
 LATCTL_PACKAGES=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev libtomlplusplus-dev libcli11-dev
+  libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev libtomlplusplus-dev libcli11-dev libsystemd-dev
   python3 python3-scipy python3-matplotlib python3-can
   clang-14 libclang-rt-14-dev
   can-utils iproute2

@@ -22,3 +22,8 @@ latctl_add_gtest(hal_no_alloc_test LABEL hal
 latctl_add_gtest(hal_socketcan_kernel_test LABEL hil
   SOURCES socketcan_kernel_test.cpp
   LIBS latctl::hal)
+
+# The service manager's notifications against a real AF_UNIX socket; own binary for the allocation counter.
+latctl_add_gtest(hal_service_notify_test LABEL hal
+  SOURCES service_notify_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+  LIBS latctl::hal)
