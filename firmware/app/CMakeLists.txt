@@ -7,6 +7,7 @@ add_library(latctl_fwcycle STATIC
   src/tx_encoder.cpp
   src/fw_cycle.cpp
   src/latency_histogram.cpp
+  src/loop_health.cpp
 )
 add_library(latctl::fwcycle ALIAS latctl_fwcycle)
 target_include_directories(latctl_fwcycle PUBLIC include)
@@ -33,5 +34,6 @@ add_executable(latctl-fw
   src/fw/fw_run.cpp
   src/fw/fw_stats.cpp
   src/fw/tx_log.cpp
+  src/fw/service_link.cpp
 )
 target_link_libraries(latctl-fw PRIVATE latctl::fwhost latctl::hal latctl::version CLI11::CLI11 latctl::warnings)

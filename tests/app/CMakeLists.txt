@@ -29,3 +29,14 @@ add_dependencies(app_fw_process_test latctl-fw)
 latctl_add_gtest(app_tx_stats_config_test LABEL app
   SOURCES tx_and_stats_test.cpp
   LIBS latctl::fwhost)
+
+# When latctl-fw feeds the service watchdog; own binary for the allocation counter.
+latctl_add_gtest(app_loop_health_test LABEL app
+  SOURCES loop_health_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+  LIBS latctl::fwcycle)
+
+# latctl-fw under a service manager's notification socket (the executable is built with the test).
+latctl_add_gtest(app_fw_service_test LABEL app
+  SOURCES fw_service_test.cpp
+  LIBS latctl::hal)
+add_dependencies(app_fw_service_test latctl-fw)

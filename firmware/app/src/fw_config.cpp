@@ -77,6 +77,23 @@ RtOptions parse_rt(const TomlSection& s) {
   return o;
 }
 
+// [watchdog]: when the loop counts as healthy for the service watchdog (latctl/app/loop_health.hpp). The ranges
+// here are the ones LoopHealth::configure accepts.
+WatchdogParams parse_watchdog(const TomlSection& s) {
+  WatchdogParams w;
+  w.window_s = s.positive_or("window_s", w.window_s);
+  if (w.window_s < 0.01 || w.window_s > 60.0) s.fail_value("window_s", "must be 0.01..60 s");
+  const std::int64_t missed = s.integer_or("max_missed_deadlines", w.max_missed_deadlines);
+  if (missed < 0 || missed > kMaxMissedDeadlinesLimit) {
+    s.fail_value("max_missed_deadlines", "must be an integer in 0.." + std::to_string(kMaxMissedDeadlinesLimit));
+  }
+  w.max_missed_deadlines = static_cast<std::uint32_t>(missed);
+  w.bus_fault_s = s.positive_or("bus_fault_s", w.bus_fault_s);
+  if (w.bus_fault_s < 0.01 || w.bus_fault_s > 3600.0) s.fail_value("bus_fault_s", "must be 0.01..3600 s");
+  s.finish();
+  return w;
+}
+
 // [controller] lives in the vehicle file or in the firmware file, never both (no silent merging of two sets).
 void load_controller_section(FwConfig& cfg, const toml::table& fw_root) {
   const bool in_fw = fw_root.get("controller") != nullptr;
@@ -101,7 +118,7 @@ FwConfig load_fw_config(const std::string& path) {
   FwConfig cfg;
   cfg.path = path;
   const toml::table root = config::parse_toml_file(path);
-  config::check_top_level(path, root, {"firmware", "rx", "rt", "controller"});
+  config::check_top_level(path, root, {"firmware", "rx", "rt", "controller", "watchdog"});
 
   const TomlSection fw = section_of(path, root, "firmware");
   if (!fw.present()) throw ConfigError(path + ": missing section [firmware] (it names at least the vehicle file)");
@@ -121,6 +138,7 @@ FwConfig load_fw_config(const std::string& path) {
 
   cfg.cycle = parse_rx(section_of(path, root, "rx"));
   cfg.rt = parse_rt(section_of(path, root, "rt"));
+  cfg.watchdog = parse_watchdog(section_of(path, root, "watchdog"));
 
   // The vehicle file is validated by its own loader; a problem there names that file.
   cfg.vehicle = config::load_vehicle_file(cfg.vehicle_path);

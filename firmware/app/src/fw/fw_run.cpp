@@ -15,6 +15,7 @@
 #include "latctl/hal/bus_factory.hpp"
 #include "latctl/hal/clock.hpp"
 #include "latctl/hal/periodic_timer.hpp"
+#include "latctl/hal/service_notify.hpp"
 #include "latctl/version.hpp"
 #include "tx_log.hpp"
 
@@ -67,6 +68,9 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   std::unique_ptr<hal::CanBus> bus;
   TxLog txlog;
   auto stats = std::make_unique<RunStats>();
+  auto health = std::make_unique<LoopHealth>();
+  hal::ServiceNotifier notifier;  // NOTIFY_SOCKET, WATCHDOG_USEC: read once, here
+  std::unique_ptr<ServiceLink> service;
 
   // ---- Start-up: everything is validated before the loop starts; any problem is exit code 2. ----
   try {
@@ -96,6 +100,11 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
                                hal::to_string(bus->health().state) + ")");
     }
     if (!o.tx_log.empty()) txlog.open(o.tx_log, spec.kind == hal::BusSpec::Kind::kSocketCan ? spec.target : "latctl");
+    if (!health->configure(cfg.watchdog)) throw std::runtime_error(cfg.path + ": [watchdog] values out of range");
+    // Before the real-time set-up, so that the notification thread keeps the default policy and CPU set.
+    service = std::make_unique<ServiceLink>(notifier, cfg.watchdog);
+    std::string why;
+    if (!service->start(why)) throw std::runtime_error("cannot start the service notification thread: " + why);
   } catch (const std::exception& e) {
     err << "latctl-fw: " << e.what() << "\n";
     return 2;
@@ -108,6 +117,17 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       << "latctl-fw: bus " << spec.text << "; 100 Hz; "
       << (o.duration_s > 0 ? "for " + std::to_string(o.duration_s) + " s" : std::string("until SIGINT/SIGTERM"))
       << "\n";
+  if (notifier.enabled()) {
+    err << "latctl-fw: service manager: notifications on";
+    if (notifier.watchdog_timeout_ns() > 0) {
+      err << "; watchdog " << notifier.watchdog_timeout_ns() / 1'000'000 << " ms, fed while at most "
+          << cfg.watchdog.max_missed_deadlines << " deadlines are missed in " << cfg.watchdog.window_s
+          << " s and no bus fault lasts more than " << cfg.watchdog.bus_fault_s << " s";
+    } else {
+      err << "; no watchdog requested";
+    }
+    err << "\n";
+  }
 
   // ---- Real-time set-up: each step optional, each reported, none fatal. Memory is locked last, once
   // everything the loop touches exists. ----
@@ -132,6 +152,12 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   fwc.start(start_ns);
   timer.start(start_ns + kPeriodNs);
   stats->stop_reason = "duration";
+  const auto service_state = [&] {
+    return ServiceState{core::to_string(fwc.outputs().mode), hal::to_string(bus->health().state), health->reasons(),
+                        health->bus_fault_ns()};
+  };
+  // Start-up is complete, the bus is open and transmitting: READY=1.
+  service->ready(service_state());
   while (true) {
     if (g_stop != 0) {
       stats->stop_reason = "signal";
@@ -145,6 +171,8 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     if (w.deadline_ns > end_ns) break;
     const std::int64_t rt_offset = realtime_minus_monotonic();
     fwc.run(*bus, w.wake_ns, LoopReport{timer.overruns(), timer.max_latency_ns()}, realtime_stamps ? rt_offset : 0);
+    health->update(w.wake_ns, w.missed, bus->health().can_transmit());
+    service->publish(service_state());
     if (txlog.is_open()) {
       txlog.record(fwc.tx_frames().steering_command, fwc.tx_frames().steering_command.timestamp_ns + rt_offset);
       txlog.record(fwc.tx_frames().status, fwc.tx_frames().status.timestamp_ns + rt_offset);
@@ -161,11 +189,20 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     txlog.record(fwc.tx_frames().steering_command, now + realtime_minus_monotonic());
     txlog.close();
   }
+  service->stopping(stats->stop_reason == "signal" ? "stopping on a signal; release frame sent"
+                                                   : "stopping after --duration; release frame sent");
+  if (service->stuck()) {
+    err << "latctl-fw: service manager: the notification socket does not take messages; exiting without STOPPING=1\n";
+    (void)service.release();  // deliberately kept: its stuck thread still uses it until the process exits
+  }
   bus->deactivate();
   stats->cycles = fwc.counters().cycles;
   stats->overruns = timer.overruns();
   stats->missed_deadlines = timer.missed_deadlines();
   stats->duration_s = static_cast<double>(now - start_ns) / 1e9;
+  if (service) stats->service = service->report();
+  stats->unhealthy_cycles = health->unhealthy_cycles();
+  stats->unhealthy_episodes = health->unhealthy_episodes();
 
   print_human(out, *stats, fwc);
   const std::string json = stats_json(*stats, fwc, *bus, spec.text, txlog);

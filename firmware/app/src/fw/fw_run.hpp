@@ -1,5 +1,5 @@
 // latctl-fw's run: start-up (config, bus, RT set-up), the 100 Hz loop on absolute CLOCK_MONOTONIC deadlines, the
-// release on SIGINT/SIGTERM, and the exit statistics.
+// release on SIGINT/SIGTERM, the service manager's notifications (service_link.hpp), and the exit statistics.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +10,7 @@
 #include "latctl/app/fw_config.hpp"
 #include "latctl/app/latency_histogram.hpp"
 #include "latctl/hal/rt_setup.hpp"
+#include "service_link.hpp"
 
 namespace latctl::app::fw {
 
@@ -39,6 +40,9 @@ struct RunStats {
   LatencyHistogram wakeup;
   LatencyHistogram compute;
   RtReport priority, cpu, mlock, slack;
+  ServiceReport service;
+  std::uint64_t unhealthy_cycles = 0;    // cycles LoopHealth called unhealthy (the watchdog was not fed)
+  std::uint64_t unhealthy_episodes = 0;  // times the loop became unhealthy
 };
 
 // Everything latctl-fw does; returns its exit code (0 ok, 2 start-up problem). `out` gets the exit statistics,

@@ -70,6 +70,16 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   rt.add("mlockall", rt_json(s.mlock));
   rt.add("timer_slack", rt_json(s.slack));
   o.add("rt", rt);
+  JsonObject sv;
+  sv.add("notify", s.service.notify);
+  sv.add("watchdog_timeout_ns", s.service.watchdog_timeout_ns);
+  sv.add("ping_interval_ns", s.service.ping_interval_ns);
+  sv.add("watchdog_pings", s.service.watchdog_pings);
+  sv.add("status_updates", s.service.status_updates);
+  sv.add("notify_failures", s.service.notify_failures);
+  sv.add("unhealthy_cycles", s.unhealthy_cycles);
+  sv.add("unhealthy_episodes", s.unhealthy_episodes);
+  o.add("service", sv);
 
   const RxChecker& rx = fw.rx();
   JsonObject rxo;

@@ -6,6 +6,7 @@
 //   [firmware]  vehicle (path, relative to this file), gain_table (optional override), gain_table_required, bus
 //   [rx]        *_timeout_periods, lane_pair_window_s, e2e_error_weight, e2e_threshold, max_frames_per_cycle
 //   [rt]        priority, cpu, lock_memory, timer_slack_ns
+//   [watchdog]  window_s, max_missed_deadlines, bus_fault_s (when the loop feeds the service watchdog)
 //   [controller] optional here; otherwise the vehicle file's [controller] (not both)
 // docs/firmware.md lists every key with its default.
 #pragma once
@@ -17,6 +18,7 @@
 #include <string>
 
 #include "latctl/app/fw_cycle.hpp"
+#include "latctl/app/loop_health.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/controller_params.hpp"
@@ -42,6 +44,7 @@ struct FwConfig {
   std::string bus;                   // bus spec; empty: must come from --bus
   FwCycleParams cycle;
   RtOptions rt;
+  WatchdogParams watchdog;
 };
 
 // Throws config::ConfigError naming the file, key and value.
