@@ -36,6 +36,7 @@ add_subdirectory(dbc)
 add_subdirectory(hal)
 add_subdirectory(tools)
 add_subdirectory(firmware/app)
+add_subdirectory(deploy)
 
 if(LATCTL_BUILD_TESTS)
   enable_testing()

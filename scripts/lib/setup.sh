@@ -14,6 +14,7 @@ LATCTL_PACKAGES=(
   python3 python3-scipy python3-matplotlib python3-can
   clang-14 libclang-rt-14-dev
   can-utils iproute2
+  systemd
 )
 
 latctl_install_packages() {
