@@ -3,12 +3,19 @@
 #include <string>
 
 #include "commands.hpp"
+#ifndef LATCTL_BOOTSTRAP
 #include "latctl/version.hpp"
+#endif
 
 int main(int argc, char** argv) {
   CLI::App app{"latctl: lane-keeping lateral controller tools", "latctl"};
   app.require_subcommand(1);
+#ifndef LATCTL_BOOTSTRAP
   app.set_version_flag("--version", std::string("latctl ") + latctl::version::kText);
+#else
+  // The build-time generator: no commit stamp, so that a new commit does not rerun the code generation.
+  app.set_version_flag("--version", "latctl-bootstrap " LATCTL_PROJECT_VERSION);
+#endif
   latctl::cli::CommandContext ctx;
   // Bootstrap commands (see commands.hpp):
   latctl::cli::add_gaingen_command(app, ctx);
