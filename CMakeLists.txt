@@ -23,6 +23,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
 include(Warnings)
 include(Sanitizers)
+include(Hardening)
 include(Version)
 
 # Shared data (real DBCs, the RAV4 trace) is read in place, never copied.
