@@ -3,14 +3,16 @@
 #   1. release build + the whole ctest suite (every layer; the SciPy cross-check and the real-data tests included),
 #   2. the firmware-side suites (core, config, dbc, hal, app) again under ASan + UBSan (dev preset),
 #   3. a short libFuzzer smoke run of every harness (scripts/fuzz.sh),
-#   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh).
+#   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh),
+#   5. the Debian package (scripts/package.sh, lintian) installed and its service checked on a booted Debian 12
+#      with systemd (scripts/service-vm.sh).
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil service") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil service}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
@@ -46,5 +48,16 @@ if has_stage hil; then
   echo "== [hil] HIL in a VM (Debian kernel under QEMU/TCG, real vcan)"
   ./scripts/hil-vm.sh --bin-dir build/bin --out out/hil-vm
   echo "== [hil] done after $(( $(stamp) - t0 )) s"
+fi
+
+if has_stage service; then
+  # The arm64 package too when the cross build is part of this run (it needs build-aarch64/).
+  package_archs=(--arch amd64)
+  if has_stage aarch64; then package_archs+=(--arch arm64); fi
+  echo "== [service] Debian package(s): ${package_archs[*]}"
+  ./scripts/package.sh "${package_archs[@]}"
+  echo "== [service] the package and its service on a booted Debian 12 (QEMU/TCG, systemd as PID 1)"
+  ./scripts/service-vm.sh --out out/service-vm
+  echo "== [service] done after $(( $(stamp) - t0 )) s"
 fi
 echo "== all stages passed ($stages) in $(( $(stamp) - t0 )) s"
