@@ -37,7 +37,7 @@ fs::path dir() {
   return d;
 }
 
-std::string fw_bin() { return (latctl::test::bin_dir() / "latctl-fw").string(); }
+std::string fw_bin() { return latctl::test::program("latctl-fw"); }
 std::string vehicle(const char* name) { return latctl::test::vehicle_config(name).string(); }
 
 std::string slurp(const fs::path& p) {
@@ -196,9 +196,10 @@ TEST(FwRun, SigtermWhileSteeringSendsOneReleaseAndExitsZero) {
   const fs::path cfg = config("sigterm", "vehicle = \"" + vehicle("lincoln_mkz") + "\"");
   const fs::path txlog = dir() / "sigterm_tx.log";
   const fs::path output = dir() / "sigterm_out.txt";
-  const pid_t pid = spawn({fw_bin(), "--config", cfg.string(), "--bus", "candump:" + trace.string(), "--no-mlock",
-                           "--tx-log", txlog.string()},
-                          output);
+  std::vector<std::string> args = latctl::test::program_argv("latctl-fw");
+  args.insert(args.end(), {"--config", cfg.string(), "--bus", "candump:" + trace.string(), "--no-mlock", "--tx-log",
+                           txlog.string()});
+  const pid_t pid = spawn(args, output);
   ASSERT_GT(pid, 0);
   // Wait (bounded) until the firmware steers: a command with the request bit set.
   bool steering = false;

@@ -110,7 +110,7 @@ TEST(Replay, CommandLineWritesTheSameBytesAndTheSummary) {
   const fs::path dir = temp_dir("cli");
   hf::write_driving_trace((dir / "in.log").string());
   const app::ReplaySummary s = replay(dir / "in.log", dir / "lib.log");
-  const std::string cmd = (latctl::test::bin_dir() / "latctl").string() + " replay --config " + fw_config().string() +
+  const std::string cmd = latctl::test::program("latctl") + " replay --config " + fw_config().string() +
                           " --in " + (dir / "in.log").string() + " --out " + (dir / "cli.log").string() +
                           " --summary " + (dir / "s.json").string();
   const auto r = run_command(cmd);
@@ -171,7 +171,7 @@ TEST(Replay, BadInputIsAnErrorNamingTheLine) {
     std::ofstream f(dir / "bad.log");
     f << "(1.000000) can0 100#00\n(1.010000) can0 10G#00\n";
   }
-  const std::string base = (latctl::test::bin_dir() / "latctl").string() + " replay --config " +
+  const std::string base = latctl::test::program("latctl") + " replay --config " +
                            fw_config().string() + " --out " + (dir / "o.log").string() + " --in ";
   auto r = run_command(base + (dir / "bad.log").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;

@@ -20,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using latctl::test::run_command;
 
-std::string latctl_bin() { return (latctl::test::bin_dir() / "latctl").string(); }
+std::string latctl_bin() { return latctl::test::program("latctl"); }
 
 fs::path temp_path(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("latctl_dbc_cli_test_" + std::to_string(::getpid()));

@@ -3,12 +3,27 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 #include <sys/wait.h>
 
 namespace latctl::test {
 
 std::filesystem::path source_dir() { return LATCTL_SOURCE_DIR; }
 std::filesystem::path bin_dir() { return LATCTL_BIN_DIR; }
+
+std::vector<std::string> program_argv(const std::string& name) {
+  std::vector<std::string> argv;
+  std::istringstream emulator(LATCTL_TEST_EMULATOR);  // space-separated words; empty in a native build
+  for (std::string word; emulator >> word;) argv.push_back(word);
+  argv.push_back((bin_dir() / name).string());
+  return argv;
+}
+
+std::string program(const std::string& name) {
+  std::string command;
+  for (const std::string& word : program_argv(name)) command += (command.empty() ? "" : " ") + word;
+  return command;
+}
 std::string python() { return LATCTL_PYTHON; }
 
 std::filesystem::path vehicle_config(const std::string& name) {

@@ -4,11 +4,18 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace latctl::test {
 
 [[nodiscard]] std::filesystem::path source_dir();
 [[nodiscard]] std::filesystem::path bin_dir();
+// How to start the project binary NAME of bin_dir(): its path, preceded in a cross build by the emulator that runs
+// target binaries on the build machine (CMAKE_CROSSCOMPILING_EMULATOR: qemu-user for aarch64), since a test that
+// runs under the emulator starts its children natively. program() is the shell form for run_command,
+// program_argv() the argument vector for posix_spawn.
+[[nodiscard]] std::string program(const std::string& name);
+[[nodiscard]] std::vector<std::string> program_argv(const std::string& name);
 [[nodiscard]] std::string python();  // /usr/bin/python3 unless configured otherwise
 [[nodiscard]] std::filesystem::path vehicle_config(const std::string& name);  // firmware/config/vehicles/NAME.toml
 
