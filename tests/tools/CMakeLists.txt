@@ -20,6 +20,7 @@ latctl_add_gtest(latctl_plant_tests LABEL tools
 # invariants, determinism and the CLI (issue 5).
 latctl_add_gtest(latctl_sim_tests LABEL tools
   SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_baseline_test.cpp sim_suite_test.cpp
+          sim_can_log_test.cpp
   LIBS latctl::sim latctl::lqr)
 add_dependencies(latctl_sim_tests latctl)
 
