@@ -22,6 +22,7 @@ option(LATCTL_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
 include(Warnings)
+include(FloatingPoint)
 include(Sanitizers)
 
 # Shared data (real DBCs, the RAV4 trace) is read in place, never copied.
