@@ -24,6 +24,7 @@ include(Dependencies)
 include(Warnings)
 include(FloatingPoint)
 include(Sanitizers)
+include(HostTools)
 
 # Shared data (real DBCs, the RAV4 trace) is read in place, never copied.
 set(LATCTL_CAN_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/can")

@@ -21,15 +21,16 @@ target_include_directories(latctl_dbc PUBLIC include)
 target_link_libraries(latctl_dbc PUBLIC latctl::dbc_codec PRIVATE latctl::warnings)
 
 # The controller's CAN interface, generated at build time from the DBC by the bootstrap CLI (the same parser
-# that reads foreign DBCs at run time), so the tables can never drift from dbc/latctl.dbc.
+# that reads foreign DBCs at run time; a host build of it when cross-compiling, cmake/HostTools.cmake), so the
+# tables can never drift from dbc/latctl.dbc.
 set(LATCTL_DBC_FILE ${CMAKE_CURRENT_SOURCE_DIR}/latctl.dbc CACHE INTERNAL "the controller's DBC")
 set(LATCTL_DBC_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 set(LATCTL_DBC_GENERATED_HEADER ${LATCTL_DBC_GENERATED_DIR}/latctl/dbc/latctl_messages.hpp)
 add_custom_command(
   OUTPUT ${LATCTL_DBC_GENERATED_HEADER}
-  COMMAND latctl-bootstrap dbc codegen --dbc ${LATCTL_DBC_FILE} --out ${LATCTL_DBC_GENERATED_HEADER}
+  COMMAND ${LATCTL_BOOTSTRAP_COMMAND} dbc codegen --dbc ${LATCTL_DBC_FILE} --out ${LATCTL_DBC_GENERATED_HEADER}
           --namespace latctl::dbc::latctl_if --node LATCTL
-  DEPENDS latctl-bootstrap ${LATCTL_DBC_FILE}
+  DEPENDS ${LATCTL_BOOTSTRAP_DEPENDS} ${LATCTL_DBC_FILE}
   COMMENT "Generating latctl/dbc/latctl_messages.hpp from dbc/latctl.dbc"
   VERBATIM)
 add_custom_target(latctl_dbc_generate DEPENDS ${LATCTL_DBC_GENERATED_HEADER})

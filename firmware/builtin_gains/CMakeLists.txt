@@ -1,14 +1,14 @@
 # latctl_builtin_gains: the gain table of LATCTL_DEFAULT_VEHICLE, generated at build time by
-# `latctl-bootstrap gaingen --header` and compiled in as constexpr data, so the firmware always has a table
-# even when no override file is given (or the override is rejected).
+# `latctl-bootstrap gaingen --header` (the build machine's, cmake/HostTools.cmake) and compiled in as constexpr
+# data, so the firmware always has a table even when no override file is given (or the override is rejected).
 set(LATCTL_BUILTIN_GAINS_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/latctl/builtin_gains)
 set(LATCTL_BUILTIN_GAINS_HEADER ${LATCTL_BUILTIN_GAINS_DIR}/table_data.hpp)
 add_custom_command(
   OUTPUT ${LATCTL_BUILTIN_GAINS_HEADER}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${LATCTL_BUILTIN_GAINS_DIR}
-  COMMAND $<TARGET_FILE:latctl-bootstrap> gaingen --vehicle ${LATCTL_DEFAULT_VEHICLE}
+  COMMAND ${LATCTL_BOOTSTRAP_COMMAND} gaingen --vehicle ${LATCTL_DEFAULT_VEHICLE}
           --header ${LATCTL_BUILTIN_GAINS_HEADER}
-  DEPENDS latctl-bootstrap ${LATCTL_DEFAULT_VEHICLE}
+  DEPENDS ${LATCTL_BOOTSTRAP_DEPENDS} ${LATCTL_DEFAULT_VEHICLE}
   COMMENT "Generating the built-in gain table from ${LATCTL_DEFAULT_VEHICLE}"
   VERBATIM)
 
