@@ -1,7 +1,8 @@
 # deploy: what the Debian package installs besides the executables (scripts/package.sh assembles the package from
-# build/bin, this folder and build/share). Built here: the gain table of every shipped vehicle file, by
-# `latctl gaingen` at build time, into build/share/latctl/<vehicle>.gains.bin (installed in /usr/share/latctl/;
-# the shipped /etc/latctl/latctl-fw.toml names the one of its vehicle).
+# <build>/bin, this folder and <build>/share). Built here: the gain table of every shipped vehicle file, by
+# `latctl gaingen` at build time, into <build>/share/latctl/<vehicle>.gains.bin (installed in /usr/share/latctl/;
+# the shipped /etc/latctl/latctl-fw.toml names the one of its vehicle). The generator is the build machine's
+# (cmake/HostTools.cmake), in a cross build too: the tables are the same bit for bit on every target.
 file(GLOB LATCTL_SHIPPED_VEHICLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/config/vehicles/*.toml)
 set(LATCTL_SHARE_DIR ${CMAKE_BINARY_DIR}/share/latctl)
 set(tables)
@@ -11,8 +12,8 @@ foreach(vehicle IN LISTS LATCTL_SHIPPED_VEHICLES)
   add_custom_command(
     OUTPUT ${table}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${LATCTL_SHARE_DIR}
-    COMMAND $<TARGET_FILE:latctl-bootstrap> gaingen --vehicle ${vehicle} --table ${table}
-    DEPENDS latctl-bootstrap ${vehicle}
+    COMMAND ${LATCTL_BOOTSTRAP_COMMAND} gaingen --vehicle ${vehicle} --table ${table}
+    DEPENDS ${LATCTL_BOOTSTRAP_DEPENDS} ${vehicle}
     COMMENT "Generating the shipped gain table of ${name}"
     VERBATIM)
   list(APPEND tables ${table})

@@ -46,7 +46,8 @@ arch_preset() { case "$1" in amd64) echo release ;; arm64) echo aarch64 ;; esac;
 arch_dir() { case "$1" in amd64) echo build ;; arm64) echo build-aarch64 ;; esac; }
 arch_machine() { case "$1" in amd64) echo "Advanced Micro Devices X86-64" ;; arm64) echo AArch64 ;; esac; }
 arch_strip() { case "$1" in amd64) echo strip ;; arm64) echo aarch64-linux-gnu-strip ;; esac; }
-arch_runner() { case "$1" in amd64) echo "" ;; arm64) echo "qemu-aarch64-static -L /usr/aarch64-linux-gnu" ;; esac; }
+# The arm64 binaries run under qemu-user with the multiarch :arm64 run-time (as the aarch64 preset runs its tests).
+arch_runner() { case "$1" in amd64) echo "" ;; arm64) echo "qemu-aarch64-static" ;; esac; }
 
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"

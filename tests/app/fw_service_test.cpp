@@ -139,9 +139,11 @@ int wait_exit(pid_t pid, std::chrono::seconds limit, Manager* manager = nullptr)
   return -1;
 }
 
+// latctl-fw's command line (behind the cross build's emulator, when there is one).
 std::vector<std::string> fw_args(const fs::path& cfg, const std::string& stats) {
-  return {(latctl::test::bin_dir() / "latctl-fw").string(), "--config", cfg.string(), "--bus", "null", "--no-mlock",
-          "--stats-json", stats};
+  std::vector<std::string> args = latctl::test::program_argv("latctl-fw");
+  args.insert(args.end(), {"--config", cfg.string(), "--bus", "null", "--no-mlock", "--stats-json", stats});
+  return args;
 }
 
 std::uint64_t json_uint(const std::string& json, const std::string& key) {
@@ -276,20 +278,19 @@ TEST(FwService, WatchdogKeysAreCheckedLikeEveryOtherKey) {
            {"bus_fault_s = 4000.0", "watchdog.bus_fault_s"},
            {"bus_fault_after_s = 1.0", "bus_fault_after_s"}}) {
     const fs::path cfg = config("bad_watchdog", "[watchdog]\n" + body + "\n");
-    const auto r = latctl::test::run_command((latctl::test::bin_dir() / "latctl-fw").string() + " --config " +
-                                             cfg.string() + " --bus null --duration 0.05 --no-mlock");
+    const auto r = latctl::test::run_command(latctl::test::program("latctl-fw") + " --config " + cfg.string() +
+                                             " --bus null --duration 0.05 --no-mlock");
     EXPECT_EQ(r.exit_code, 2) << body << ": " << r.output;
     EXPECT_NE(r.output.find(key), std::string::npos) << body << ": " << r.output;
     EXPECT_NE(r.output.find("bad_watchdog.toml"), std::string::npos) << r.output;
   }
 }
 
-TEST(FwService, WithoutNotifySocketNoThreadAndNothingSent) {
-  const fs::path stats = dir() / "plain.json";
-  const fs::path out = dir() / "plain.txt";
-  const pid_t pid = spawn(fw_args(config("plain"), stats.string()), {"WATCHDOG_USEC=200000"}, out);
-  ASSERT_GT(pid, 0);
-  // Once the loop runs (the start-up report is complete), the process has its one thread.
+// Threads of a running latctl-fw, counted once its start-up report is complete.
+std::size_t threads_while_running(const std::vector<std::string>& env, const std::string& name) {
+  const fs::path out = dir() / (name + ".txt");
+  const pid_t pid = spawn(fw_args(config(name), (dir() / (name + ".json")).string()), env, out);
+  EXPECT_GT(pid, 0);
   const auto until = Clock::now() + std::chrono::seconds(20);
   while (slurp(out).find("latctl-fw: rt:") == std::string::npos && Clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -298,11 +299,19 @@ TEST(FwService, WithoutNotifySocketNoThreadAndNothingSent) {
   std::size_t threads = 0;
   for ([[maybe_unused]] const auto& t : fs::directory_iterator("/proc/" + std::to_string(pid) + "/task")) ++threads;
   ::kill(pid, SIGTERM);
-  ASSERT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0) << slurp(out);
-  EXPECT_EQ(threads, 1u);
-  const std::string json = slurp(stats);
+  EXPECT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0) << slurp(out);
+  return threads;
+}
+
+TEST(FwService, WithoutNotifySocketNoThreadAndNothingSent) {
+  // Relative to a run under a manager, so that an emulator's own threads (qemu-user in the cross build) cancel out.
+  Manager manager("threads");
+  const std::size_t with_manager = threads_while_running({"NOTIFY_SOCKET=" + manager.path()}, "threads_notify");
+  const std::size_t plain = threads_while_running({"WATCHDOG_USEC=200000"}, "plain");
+  EXPECT_EQ(with_manager, plain + 1) << "the notification thread, and only with NOTIFY_SOCKET";
+  const std::string json = slurp(dir() / "plain.json");
   EXPECT_NE(json.find("\"notify\": false"), std::string::npos) << json;
   EXPECT_EQ(json_uint(json, "watchdog_pings"), 0u) << json;
   EXPECT_EQ(json_uint(json, "status_updates"), 0u) << json;
-  EXPECT_EQ(slurp(out).find("service manager"), std::string::npos) << slurp(out);
+  EXPECT_EQ(slurp(dir() / "plain.txt").find("service manager"), std::string::npos) << slurp(dir() / "plain.txt");
 }

@@ -61,7 +61,7 @@ TEST(Version, BothExecutablesPrintTheProjectVersionAndTheCommit) {
   ASSERT_FALSE(v.empty()) << "no project(latctl VERSION x.y.z) in CMakeLists.txt";
   const auto head = run_command("git -C " + latctl::test::source_dir().string() + " rev-parse --short=12 HEAD", false);
   for (const std::string prog : {"latctl", "latctl-fw"}) {
-    const auto r = run_command((latctl::test::bin_dir() / prog).string() + " --version", false);
+    const auto r = run_command(latctl::test::program(prog) + " --version", false);
     EXPECT_EQ(r.exit_code, 0) << r.output;
     const std::string out = trim(r.output);
     EXPECT_EQ(out.rfind(prog + " " + v + " (", 0), 0u) << out;
