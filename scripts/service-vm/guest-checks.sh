@@ -57,6 +57,9 @@ wait_until() {
     sleep 0.2
   done
 }
+# The checks start the service more often than StartLimitBurst=5 allows within 60 s; before each start by hand the
+# rate counter is cleared, as an operator would (the automatic restarts under test are not affected).
+manual() { systemctl reset-failed latctl-fw.service; systemctl "$1" latctl-fw.service; }
 is_running() { [ "$(prop ActiveState)" = active ] && [ "$(prop SubState)" = running ]; }
 main_pid() { prop MainPID; }
 # kill SIGNAL PID, only for a real process: "kill -KILL 0" would kill this script's own process group.
@@ -205,7 +208,7 @@ fi
 wait_until 30 is_running
 
 # ---- 8. SIGTERM while steering: the last STEERING_COMMAND has the request bit off (decoded on the host). ----
-systemctl restart latctl-fw.service
+manual restart
 wait_until 30 is_running
 candump -L can0 >"$OUT/sigterm-candump.log" 2>"$OUT/sigterm-candump.err" &
 candump_pid=$!
@@ -239,7 +242,7 @@ fi
 # ---- 9. The configuration in /etc/latctl is the one used; a broken one keeps the service from starting. ----
 cp /etc/latctl/latctl-fw.toml "$OUT/latctl-fw.toml.orig"
 sed -i 's/^priority = 80 /priority = 41 /' /etc/latctl/latctl-fw.toml
-systemctl restart latctl-fw.service
+manual restart
 if wait_until 30 is_running && read -r prio policy <<<"$(rt_of "$(main_pid)")" && [ "$prio" = 41 ] && [ "$policy" = 1 ]; then
   result PASS config-used "[rt] priority = 41 in /etc/latctl/latctl-fw.toml: the restarted firmware runs SCHED_FIFO $prio"
 else
@@ -247,6 +250,7 @@ else
 fi
 sed -i 's/^priority = 41 /priority = 500 /' /etc/latctl/latctl-fw.toml
 t0="$(date +%s.%N)"
+systemctl reset-failed latctl-fw.service
 systemctl restart latctl-fw.service >"$OUT/broken-restart.txt" 2>&1
 restart_rc=$?
 sleep 3   # long enough for RestartSec=500ms to bring it back, were it restarted
@@ -258,8 +262,7 @@ else
   result FAIL broken-config "restart rc $restart_rc, $(prop ActiveState), exit $(prop ExecMainStatus), NRestarts $(prop NRestarts), journal line '$line'"
 fi
 cp "$OUT/latctl-fw.toml.orig" /etc/latctl/latctl-fw.toml
-systemctl reset-failed latctl-fw.service
-systemctl start latctl-fw.service
+manual start
 wait_until 30 is_running
 
 # ---- 10. Upgrade in place (the same package again): a local edit of a conffile survives, the service restarts. ----
