@@ -8,12 +8,20 @@ else()
   get_filename_component(LATCTL_CAN_DATA_DIR "${LATCTL_CAN_DATA_DEFAULT}" ABSOLUTE)
 endif()
 
-# Tests that start project binaries start them through the emulator in a cross build (support/test_paths.hpp).
-string(JOIN " " LATCTL_TEST_EMULATOR ${CMAKE_CROSSCOMPILING_EMULATOR})
+# Tests that start project binaries start them through the emulator in a cross build (support/test_paths.hpp), by
+# its absolute path: posix_spawn does not search PATH.
+set(LATCTL_TEST_EMULATOR "")
 if(CMAKE_CROSSCOMPILING)
   if(NOT CMAKE_CROSSCOMPILING_EMULATOR)
     message(FATAL_ERROR "cross build with tests but no CMAKE_CROSSCOMPILING_EMULATOR (qemu-user-static) to run them")
   endif()
+  set(_latctl_emulator ${CMAKE_CROSSCOMPILING_EMULATOR})
+  list(POP_FRONT _latctl_emulator _latctl_emulator_program)
+  find_program(LATCTL_EMULATOR_PATH "${_latctl_emulator_program}")
+  if(NOT LATCTL_EMULATOR_PATH)
+    message(FATAL_ERROR "the emulator '${_latctl_emulator_program}' is not installed (Debian qemu-user-static)")
+  endif()
+  string(JOIN " " LATCTL_TEST_EMULATOR "${LATCTL_EMULATOR_PATH}" ${_latctl_emulator})
   # The emulated binaries load the target's libc from its multiarch directories (cmake/toolchains/*.cmake).
   if(CMAKE_LIBRARY_ARCHITECTURE STREQUAL "aarch64-linux-gnu" AND NOT EXISTS /lib/ld-linux-aarch64.so.1)
     message(FATAL_ERROR "/lib/ld-linux-aarch64.so.1 is missing: the aarch64 tests need libc6:arm64 and "

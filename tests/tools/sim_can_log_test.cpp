@@ -45,7 +45,7 @@ std::vector<Line> read_lines(const fs::path& p) {
 
 double seconds(const Line& l) { return std::stod(l.stamp.substr(1, l.stamp.size() - 2)); }
 
-std::string latctl() { return latctl::test::program("latctl"); }
+std::string latctl_cli() { return latctl::test::program("latctl"); }
 
 }  // namespace
 
@@ -53,7 +53,7 @@ TEST(SimCanLog, HoldsTheWholeBusAndReplaysToTheControllersOwnFrames) {
   const fs::path dir = fs::temp_directory_path() / ("latctl_sim_can_log_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string vehicle = latctl::test::vehicle_config("lincoln_mkz").string();
-  const auto sim = run_command(latctl() + " sim --vehicle " + vehicle + " --scenario offset_left_20mps --out " +
+  const auto sim = run_command(latctl_cli() + " sim --vehicle " + vehicle + " --scenario offset_left_20mps --out " +
                                (dir / "run").string() + " --can-log " + (dir / "bus.log").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
   EXPECT_FALSE(fs::exists(dir / "bus.log.tmp"));
@@ -76,7 +76,7 @@ TEST(SimCanLog, HoldsTheWholeBusAndReplaysToTheControllersOwnFrames) {
   for (const Line& l : bus) ids.insert(l.id);
   EXPECT_EQ(ids, (std::set<unsigned>{0x100, 0x110, 0x120, 0x200, 0x210, 0x766, 0x767, 0x768, 0x769}));
 
-  const auto replay = run_command(latctl() + " replay --config " +
+  const auto replay = run_command(latctl_cli() + " replay --config " +
                                   (latctl::test::source_dir() / "firmware/config/latctl-fw.toml").string() +
                                   " --in " + (dir / "bus.log").string() + " --out " + (dir / "replay.log").string());
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
@@ -92,7 +92,7 @@ TEST(SimCanLog, HoldsTheWholeBusAndReplaysToTheControllersOwnFrames) {
 }
 
 TEST(SimCanLog, IsForOneRunOnly) {
-  const auto r = run_command(latctl() + " sim --suite --out /tmp/latctl_never --can-log /tmp/latctl_never.log");
+  const auto r = run_command(latctl_cli() + " sim --suite --out /tmp/latctl_never --can-log /tmp/latctl_never.log");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--can-log"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists("/tmp/latctl_never.log"));
