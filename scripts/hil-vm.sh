@@ -3,11 +3,18 @@
 # iproute2, can-utils, rt-tests, the project's binaries and scripts/hil, runs the HIL checks on a real kernel vcan
 # link inside, and brings their verdict and evidence back to the host. Design and results: docs/hil.md.
 #
-#   scripts/hil-vm.sh [--check NAME]... [--bin-dir DIR] [--out DIR] [--smp N] [--mem MIB] [--timeout S]
-#                     [--env HIL_NAME=VALUE]... [--no-host-reference] [--keep-work] [--list]
+#   scripts/hil-vm.sh [--arch amd64|arm64] [--check NAME]... [--bin-dir DIR] [--host-bin-dir DIR] [--out DIR]
+#                     [--smp N] [--mem MIB] [--timeout S] [--env HIL_NAME=VALUE]... [--no-host-reference]
+#                     [--keep-work] [--list]
 #
+#   --arch ARCH          the guest: amd64 (default; qemu-system-x86_64, Debian's amd64 kernel) or arm64 (an
+#                        emulated ARM ECU: qemu-system-aarch64 -M virt -cpu cortex-a53, Debian's arm64 kernel, the
+#                        arm64 builds of busybox, bash, iproute2, can-utils and rt-tests, the aarch64 project build)
 #   --check NAME         run this check (repeatable; default: every scripts/hil/checks.d/NN-NAME.sh, in order)
-#   --bin-dir DIR        the project's binaries (default build/bin); checks name the ones they need in '# hil-bin:'
+#   --bin-dir DIR        the project's binaries for the guest (default build/bin, for arm64 build-aarch64/bin);
+#                        checks name the ones they need in '# hil-bin:'
+#   --host-bin-dir DIR   the project's binaries for the host-side parts (the checks' analysis, the host reference
+#                        run); default: --bin-dir for amd64, build/bin for arm64
 #   --out DIR            results (default out/hil-vm): console.log, vm/ (what the guest wrote), host/, summary.json
 #   --smp N, --mem MIB   guest vCPUs (default 1: measured faster than 2 on a busy 2-core host, docs/hil.md) and
 #                        memory (default 512)
@@ -28,14 +35,17 @@ source "$root/scripts/hil/registry.sh"
 
 t_start="$EPOCHREALTIME"
 since() { awk -v a="$1" -v b="${2:-$EPOCHREALTIME}" 'BEGIN { printf "%.1f", b - a }'; }
-usage_exit() { sed -n '6,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage_exit() { sed -n '6,26p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 die2() { echo "hil-vm: error: $*" >&2; VM_DIED=1; exit 2; }
 
-checks=() bin_dir="$root/build/bin" out="$root/out/hil-vm" smp=1 mem=512 timeout_s="" envs=() host_ref=1 keep=0
+checks=() arch=amd64 bin_dir="" host_bin_dir="" out="$root/out/hil-vm" smp=1 mem=512 timeout_s="" envs=() host_ref=1
+keep=0
 while [ $# -gt 0 ]; do
   case "$1" in
+    --arch) arch="${2:?--arch needs amd64 or arm64}"; shift 2 ;;
     --check) checks+=("${2:?--check needs a name}"); shift 2 ;;
     --bin-dir) bin_dir="${2:?}"; shift 2 ;;
+    --host-bin-dir) host_bin_dir="${2:?}"; shift 2 ;;
     --out) out="${2:?}"; shift 2 ;;
     --smp) smp="${2:?}"; shift 2 ;;
     --mem) mem="${2:?}"; shift 2 ;;
@@ -54,14 +64,31 @@ done
 for e in ${envs[@]+"${envs[@]}"}; do
   [[ "$e" =~ ^(HIL|LATCTL)_[A-Z0-9_]+=[^\']*$ ]] || die2 "--env '$e': expected HIL_NAME=VALUE or LATCTL_NAME=VALUE (no single quotes)"
 done
+case "$arch" in
+  amd64) : "${bin_dir:=$root/build/bin}" "${host_bin_dir:=$bin_dir}" ;;
+  arm64) : "${bin_dir:=$root/build-aarch64/bin}" "${host_bin_dir:=$root/build/bin}" ;;
+  *) die2 "--arch '$arch': expected amd64 or arm64" ;;
+esac
 case "$bin_dir" in /*) ;; *) bin_dir="$PWD/$bin_dir" ;; esac   # the guest mirrors absolute paths
+case "$host_bin_dir" in /*) ;; *) host_bin_dir="$PWD/$host_bin_dir" ;; esac
 [ ${#checks[@]} -gt 0 ] || mapfile -t checks < <(hil_registry_all)
 [ ${#checks[@]} -gt 0 ] || die2 "no checks in $HIL_REGISTRY_DIR"
 for n in "${checks[@]}"; do hil_registry_file "$n" >/dev/null || exit 2; done
 
 echo "== hil-vm: packages"
-latctl_install_packages qemu-system-x86 busybox-static can-utils rt-tests iproute2 binutils coreutils util-linux \
-  python3 python3-can
+# The host side always needs the host's own can-utils, rt-tests, iproute2 (an arm64 guest gets the same programs,
+# found through the host packages that ship them) and busybox-static (its cpio packs the archives).
+latctl_install_packages busybox-static can-utils rt-tests iproute2 binutils coreutils util-linux python3 python3-can
+VM_ARCH="$arch"
+if [ "$arch" = amd64 ]; then
+  latctl_install_packages qemu-system-x86
+else
+  latctl_add_architecture "$arch"
+  latctl_install_packages qemu-system-arm binutils-aarch64-linux-gnu
+  VM_OBJCOPY=aarch64-linux-gnu-objcopy VM_IR_STRIP=aarch64-linux-gnu-strip
+  source "$root/scripts/lib/vm/foreign.sh"
+  vm_fr_init "$arch" "$VM_CACHE_ROOT"
+fi
 
 # What the checks declare decides what goes into the VM; anything missing stops here, before the slow part.
 base_tools=(bash timeout ip candump cansend canplayer cangen cansequence cyclictest)
@@ -76,6 +103,13 @@ for n in "${checks[@]}"; do
     [ -x "$bin_dir/$b" ] || die2 "check '$n' needs the project binary $bin_dir/$b, which does not exist (build it, or pass --bin-dir)"
     bins+=("$bin_dir/$b")
   done
+  # The analysis and the host reference run the host's build of the same source.
+  if [ "$host_bin_dir" != "$bin_dir" ] && { [ -n "$(hil_registry_file "$n" post)" ] ||
+    [ "$(hil_registry_meta "$f" host-reference)" = yes ]; }; then
+    for b in $(hil_registry_meta "$f" bin) latctl; do
+      [ -x "$host_bin_dir/$b" ] || die2 "check '$n' analyses on the host with $host_bin_dir/$b, which does not exist (build the release preset, or pass --host-bin-dir)"
+    done
+  fi
   for x in $(hil_registry_meta "$f" tools); do
     command -v "$x" >/dev/null || die2 "check '$n' needs the tool '$x', which is not installed"
     tools+=("$x")
@@ -122,7 +156,7 @@ host_rc=0 t_host=0
 if [ "$host_ref" -eq 1 ] && [ ${#ref_checks[@]} -gt 0 ]; then
   echo "== hil-vm: host reference run: ${ref_checks[*]}"
   t0="$EPOCHREALTIME"
-  env ${envs[@]+"${envs[@]}"} "$root/scripts/hil/run-checks.sh" --phase all --root "$root" --bin-dir "$bin_dir" \
+  env ${envs[@]+"${envs[@]}"} "$root/scripts/hil/run-checks.sh" --phase all --root "$root" --bin-dir "$host_bin_dir" \
     --out "$out/host/checks" "${ref_checks[@]}" || host_rc=$?
   t_host="$(since "$t0")"
 fi
@@ -162,11 +196,21 @@ boot_allowance_s=120
 [ -n "$timeout_s" ] || timeout_s=$((boot_allowance_s + sum_timeouts + 60))
 echo "== hil-vm: booting $VM_KERNEL_PACKAGE (TCG, ${smp} vCPU, ${mem} MiB; hard limit ${timeout_s}s)"
 # shellcheck disable=SC2054 # the commas are QEMU's option syntax
-qemu=(qemu-system-x86_64 -machine pc,accel=tcg -cpu max -smp "$smp" -m "$mem"
-  -nodefaults -no-user-config -display none -serial stdio -monitor none -no-reboot
-  -kernel "$VM_KERNEL_IMAGE" -initrd "$work/initramfs.cpio"
-  -append "console=ttyS0 quiet panic=1 mitigations=off"
-  -drive "file=$work/results.img,format=raw,if=virtio,cache=unsafe")
+if [ "$arch" = amd64 ]; then
+  qemu=(qemu-system-x86_64 -machine pc,accel=tcg -cpu max -smp "$smp" -m "$mem"
+    -nodefaults -no-user-config -display none -serial stdio -monitor none -no-reboot
+    -kernel "$VM_KERNEL_IMAGE" -initrd "$work/initramfs.cpio"
+    -append "console=ttyS0 quiet panic=1 mitigations=off"
+    -drive "file=$work/results.img,format=raw,if=virtio,cache=unsafe")
+else
+  # The ECU-class board: QEMU's generic ARM machine with Cortex-A53 cores (the core of i.MX 8M, S32G's application
+  # cluster, Raspberry Pi 3), its PL011 UART as the console, the results disk on virtio-pci as on amd64.
+  qemu=(qemu-system-aarch64 -machine virt,accel=tcg -cpu cortex-a53 -smp "$smp" -m "$mem"
+    -nodefaults -no-user-config -display none -serial stdio -monitor none -no-reboot
+    -kernel "$VM_KERNEL_IMAGE" -initrd "$work/initramfs.cpio"
+    -append "console=ttyAMA0 quiet panic=1 mitigations=off"
+    -drive "file=$work/results.img,format=raw,if=none,id=results,cache=unsafe" -device virtio-blk-pci,drive=results)
+fi
 echo "${qemu[*]}" >"$out/qemu-cmdline.txt"
 load_before="$(cut -d' ' -f1-3 /proc/loadavg)"   # TCG timing means little without knowing how busy the host was
 t_boot0="$EPOCHREALTIME"
@@ -219,7 +263,7 @@ fi
 post_rc=0
 if [ -d "$out/vm/checks" ]; then
   echo "== hil-vm: host part of the checks (post)"
-  env ${envs[@]+"${envs[@]}"} "$root/scripts/hil/run-checks.sh" --phase post --root "$root" --bin-dir "$bin_dir" \
+  env ${envs[@]+"${envs[@]}"} "$root/scripts/hil/run-checks.sh" --phase post --root "$root" --bin-dir "$host_bin_dir" \
     --out "$out/vm/checks" "${checks[@]}" || post_rc=$?
 fi
 
@@ -247,7 +291,7 @@ problem_json="${verdict_problem//\\/\\\\}"; problem_json="${problem_json//\"/\\\
 cat >"$out/summary.json" <<EOF
 {"rc": $rc, "guest_rc": ${guest_rc:-null}, "post_rc": $post_rc, "host_reference_rc": $host_rc,
  "problem": "$problem_json",
- "kernel": "$VM_KERNEL_PACKAGE", "smp": $smp, "mem_mib": $mem, "checks": "${checks[*]}",
+ "arch": "$arch", "kernel": "$VM_KERNEL_PACKAGE", "smp": $smp, "mem_mib": $mem, "checks": "${checks[*]}",
  "seconds": {"host_reference": $t_host, "kernel_fetch": $t_kernel, "initramfs": $t_initramfs,
              "boot_to_init": $boot_s, "boot_to_vcan_ready": $ready_s, "vm_total": $t_vm, "stage_total": $t_total},
  "host_loadavg": {"before_vm": "$load_before", "after_vm": "$(cut -d' ' -f1-3 /proc/loadavg)"}}

@@ -4,7 +4,7 @@
 # order, the plant ending the scenario, then the firmware stopped with SIGTERM and candump with SIGINT, each of
 # them required to exit 0. Evidence, in $HIL_OUT/NAME/: candump.log (candump -l), plant/{trace.csv,summary.json},
 # fw.out (the firmware's start-up report and exit statistics), fw-stats.json, fw-tx.log (its own candump-form log
-# of what it sent), run.env (scenario, order, seconds).
+# of what it sent), fw-mem.txt (its VmRSS/VmHWM before the stop), run.env (scenario, order, seconds).
 #
 # Defaults (override in the environment, e.g. through hil-vm.sh --env):
 #   HIL_FW_CONFIG   firmware/config/latctl-fw.toml        HIL_VEHICLE  the vehicle that config names (lincoln_mkz)
@@ -30,8 +30,15 @@ hil_fw_start() {
 }
 _hil_fw_up_or_gone() { ! hil_running "$1" || _hil_receivers_at_least "$2"; }
 
-# hil_fw_stop NAME: SIGTERM (what a harness or systemd sends); latctl-fw must release and exit 0 within 10 s.
+# hil_fw_stop NAME: SIGTERM (what a harness or systemd sends); latctl-fw must release and exit 0 within 10 s. Its
+# memory as the kernel accounts it just before (VmRSS resident now, VmHWM the peak, VmLck what mlockall pinned) goes
+# to NAME-mem.txt: the firmware's footprint after a whole run.
 hil_fw_stop() {
+  local pid="${HIL_PIDS[$1]:-}"
+  if [ -n "$pid" ] && [ -r "/proc/$pid/status" ]; then
+    grep -E '^(VmPeak|VmSize|VmLck|VmHWM|VmRSS):' "/proc/$pid/status" >"$HIL_OUT/$1-mem.txt" || true
+    hil_log "latctl-fw ($1) memory: $(tr -s ' \t' ' ' <"$HIL_OUT/$1-mem.txt" | tr '\n' ';')"
+  fi
   hil_stop "$1" TERM 10
   [ "$HIL_STOP_RC" -eq 0 ] || hil_fail "latctl-fw ($1) exited $HIL_STOP_RC after SIGTERM: $(tail -5 "$HIL_OUT/$1.out")"
   [ -s "$HIL_OUT/$1-stats.json" ] || hil_fail "latctl-fw ($1) wrote no statistics"

@@ -30,6 +30,17 @@ latctl_install_packages() {
   fi
 }
 
+# latctl_add_architecture ARCH: dpkg's multiarch for ARCH (the cross build's :arm64 packages, the arm64 VM's), with
+# the package lists fetched for it.
+latctl_add_architecture() {
+  dpkg --print-foreign-architectures | grep -qx "$1" && return 0
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "== adding the Debian architecture $1"
+  $sudo dpkg --add-architecture "$1"
+  $sudo apt-get update
+}
+
 latctl_build() {
   local preset="${1:-release}"
   cmake --preset "$preset" >/dev/null

@@ -1,11 +1,14 @@
 # shellcheck shell=bash
-# Sourced by scripts/hil-vm.sh. Owns the guest kernel: finds Debian's current linux-image-*-amd64 package, downloads it
-# with `apt-get download` (nothing is installed), and keeps vmlinuz plus the requested modules (and every module they
-# depend on, in load order, decompressed) in a cache keyed by package name and version, so later runs start offline.
+# Sourced by scripts/hil-vm.sh. Owns the guest kernel: finds Debian's current linux-image-*-$VM_ARCH package (amd64, or
+# arm64 through dpkg's multiarch package lists), downloads it with `apt-get download` (nothing is installed), and keeps
+# vmlinuz plus the requested modules (and every module they depend on, in load order, decompressed) in a cache keyed
+# by package name and version, so later runs start offline.
 #
 # Cache layout: $LATCTL_VM_CACHE/<package>_<version>/{vmlinuz, vmlinux.pvh, kernel-release, modules/*.ko (the union
 # of every set requested, with dependencies), modules.request, modules.builtin-names, complete}.
 # LATCTL_VM_KERNEL_DEB=/path/to/linux-image-*.deb skips the apt look-up (an offline CI mirror, a pinned kernel).
+# VM_ARCH (set before sourcing; default amd64) is the guest's Debian architecture; a foreign one needs
+# `dpkg --add-architecture` (hil-vm.sh does that) and reads its modules with the cross binutils (VM_OBJCOPY).
 #
 # After vm_kernel_fetch: VM_KERNEL_DIR, VM_KERNEL_IMAGE, VM_KERNEL_RELEASE, VM_KERNEL_PACKAGE are set, and
 # VM_KERNEL_MODULES lists the .ko paths to insmod, in order, for the modules asked for.
@@ -15,22 +18,29 @@ vm_die() { echo "hil-vm: error: $*" >&2; VM_DIED=1; exit 2; }
 
 VM_CACHE_ROOT="${LATCTL_VM_CACHE:-${XDG_CACHE_HOME:-${HOME:?HOME is unset: set LATCTL_VM_CACHE}/.cache}/latctl/vm}"
 VM_CACHE_FORMAT=3   # bump when the cache layout changes, so old entries are rebuilt rather than half used
+VM_ARCH="${VM_ARCH:-amd64}"   # may be set again before vm_kernel_fetch
+: "${VM_OBJCOPY:=objcopy}"   # reads the .modinfo of the guest's modules: an objcopy that knows the guest's ELF
 
-# The metapackage linux-image-amd64 holds no kernel; its one Depends names the real, versioned image package.
+# The metapackage linux-image-$VM_ARCH holds no kernel; its one Depends names the real, versioned image package.
+# Prints the package name (without the :arch qualifier apt adds to foreign packages) and its version.
 vm_kernel_resolve_package() {
-  local meta="${LATCTL_VM_KERNEL_META:-linux-image-amd64}" real
-  real="$(apt-cache depends "$meta" 2>/dev/null | sed -n 's/^ *Depends: \(linux-image-[0-9].*\)$/\1/p' | head -n1)"
+  local meta="${LATCTL_VM_KERNEL_META:-linux-image-$VM_ARCH}" real
+  vm_kernel_depends() {
+    apt-cache depends "$meta:$VM_ARCH" 2>/dev/null |
+      sed -n 's/^ *Depends: \(linux-image-[0-9][^:]*\)\(:[a-z0-9]*\)\{0,1\}$/\1/p' | head -n1
+  }
+  real="$(vm_kernel_depends)"
   if [ -z "$real" ]; then
     # A fresh machine or CI container may have empty package lists.
     echo "== hil-vm: apt-cache knows no $meta; running apt-get update" >&2
     local sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
     $sudo apt-get update >&2 || vm_die "apt-get update failed; cannot find the kernel package $meta"
-    real="$(apt-cache depends "$meta" 2>/dev/null | sed -n 's/^ *Depends: \(linux-image-[0-9].*\)$/\1/p' | head -n1)"
+    real="$(vm_kernel_depends)"
   fi
-  [ -n "$real" ] || vm_die "cannot resolve $meta to a versioned linux-image package (apt-cache depends $meta)"
+  [ -n "$real" ] || vm_die "cannot resolve $meta:$VM_ARCH to a versioned linux-image package (apt-cache depends $meta:$VM_ARCH)"
   local ver
-  ver="$(apt-cache show --no-all-versions "$real" 2>/dev/null | sed -n 's/^Version: //p' | head -n1)"
-  [ -n "$ver" ] || vm_die "apt-cache show $real gives no Version"
+  ver="$(apt-cache show --no-all-versions "$real:$VM_ARCH" 2>/dev/null | sed -n 's/^Version: //p' | head -n1)"
+  [ -n "$ver" ] || vm_die "apt-cache show $real:$VM_ARCH gives no Version"
   echo "$real $ver"
 }
 
@@ -39,7 +49,7 @@ vm_mod_key() { echo "${1//-/_}"; }
 
 # Prints the module names (normalised) that a .ko depends on, from its .modinfo section.
 vm_mod_depends() {
-  objcopy -O binary --only-section=.modinfo "$1" /dev/stdout 2>/dev/null | tr '\0' '\n' |
+  "$VM_OBJCOPY" -O binary --only-section=.modinfo "$1" /dev/stdout 2>/dev/null | tr '\0' '\n' |
     sed -n 's/^depends=//p' | tr ',' '\n' | sed '/^$/d; s/-/_/g'
 }
 
@@ -128,7 +138,7 @@ vm_kernel_extract_pvh() {
 
 # vm_kernel_fetch MODULE... : makes sure the cache holds the kernel and these modules, sets VM_KERNEL_*.
 vm_kernel_fetch() {
-  command -v objcopy >/dev/null || vm_die "objcopy (binutils) is needed to read kernel module dependencies"
+  command -v "$VM_OBJCOPY" >/dev/null || vm_die "$VM_OBJCOPY (binutils) is needed to read kernel module dependencies"
   command -v dpkg-deb >/dev/null || vm_die "dpkg-deb is needed to unpack the kernel package"
   local pkg ver deb="${LATCTL_VM_KERNEL_DEB:-}"
   if [ -n "$deb" ]; then
@@ -137,7 +147,8 @@ vm_kernel_fetch() {
   else
     # apt-cache costs seconds on a busy machine; its answer can only change when the package lists do.
     local lists_stamp resolved="$VM_CACHE_ROOT/resolved-package"
-    lists_stamp="$(stat -c %Y /var/lib/apt/lists 2>/dev/null || echo none) ${LATCTL_VM_KERNEL_META:-linux-image-amd64}"
+    [ "$VM_ARCH" = amd64 ] || resolved="$VM_CACHE_ROOT/resolved-package-$VM_ARCH"
+    lists_stamp="$(stat -c %Y /var/lib/apt/lists 2>/dev/null || echo none) ${LATCTL_VM_KERNEL_META:-linux-image-$VM_ARCH}"
     if [ -f "$resolved" ] && [ "$(sed -n 1p "$resolved")" = "$lists_stamp" ]; then
       read -r pkg ver < <(sed -n 2p "$resolved")
     else
@@ -168,7 +179,7 @@ vm_kernel_fetch() {
       echo "== hil-vm: downloading $pkg $ver"
       # As root, apt would hand the download to its _apt user, who cannot write into a cache under /root.
       local sandbox=(); [ "$(id -u)" -ne 0 ] || sandbox=(-o APT::Sandbox::User=root)
-      (cd "$un" && apt-get download "${sandbox[@]}" "$pkg=$ver") ||
+      (cd "$un" && apt-get download "${sandbox[@]}" "$pkg:$VM_ARCH=$ver") ||
         { rm -rf "$un"; vm_die "apt-get download $pkg=$ver failed"; }
       deb="$(ls "$un"/*.deb 2>/dev/null | head -n1)"
       [ -n "$deb" ] || { rm -rf "$un"; vm_die "apt-get download $pkg=$ver left no .deb"; }
@@ -183,7 +194,9 @@ vm_kernel_fetch() {
     # shellcheck disable=SC2086 # one module name per word
     ( vm_kernel_collect_modules "$un/lib/modules/$rel" "$dir" $request ) || { rm -rf "$un"; VM_DIED=1; exit 2; }
     cp "$img" "$dir/vmlinuz"
-    if vm_kernel_extract_pvh "$img" "$dir/vmlinux.pvh"; then
+    if [ "$VM_ARCH" != amd64 ]; then
+      :   # arm64's vmlinuz is the uncompressed Image (with its EFI stub), which QEMU's -kernel boots directly
+    elif vm_kernel_extract_pvh "$img" "$dir/vmlinux.pvh"; then
       echo "== hil-vm: extracted an uncompressed PVH vmlinux (direct boot)"
     else
       echo "== hil-vm: note: no PVH-capable vmlinux inside $img; booting the compressed bzImage (slower)"
@@ -192,9 +205,10 @@ vm_kernel_fetch() {
     printf '%s\n' "$request" >"$dir/modules.request"
     rm -rf "$un"
     echo "$VM_CACHE_FORMAT" >"$dir/complete"
-    # Older kernel versions are of no further use; keep the cache from growing with every Debian point release.
+    # Older kernel versions (of this architecture's flavour) are of no further use; keep the cache from growing with
+    # every Debian point release.
     local old
-    for old in "$VM_CACHE_ROOT"/linux-image-*; do
+    for old in "$VM_CACHE_ROOT"/linux-image-*-"$VM_ARCH"_*; do
       [ "$old" = "$dir" ] || [ ! -d "$old" ] || rm -rf "$old"
     done
   fi
