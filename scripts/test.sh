@@ -4,13 +4,16 @@
 #   2. the firmware-side suites (core, config, dbc, hal, app) again under ASan + UBSan (dev preset),
 #   3. a short libFuzzer smoke run of every harness (scripts/fuzz.sh),
 #   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh).
+#   5. aarch64: the cross-build (aarch64 preset, build-aarch64/), its firmware-side suites under qemu-user, and the
+#      same answers as the amd64 build (gain tables, SIL runs, replays, byte for byte).
+#   6. hil-arm64: the HIL checks on an emulated ARM ECU (scripts/hil-vm.sh --arch arm64) with the aarch64 binaries.
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil aarch64 hil-arm64") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil aarch64 hil-arm64}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
@@ -46,5 +49,32 @@ if has_stage hil; then
   echo "== [hil] HIL in a VM (Debian kernel under QEMU/TCG, real vcan)"
   ./scripts/hil-vm.sh --bin-dir build/bin --out out/hil-vm
   echo "== [hil] done after $(( $(stamp) - t0 )) s"
+fi
+# The aarch64 stages build the host's latctl (the reference side, and the code generator through
+# LATCTL_HOST_BUILD_DIR) in build/ and only what they need of the cross build.
+aarch64_build() {
+  latctl_add_architecture arm64
+  latctl_install_packages "${LATCTL_AARCH64_PACKAGES[@]}"
+  cmake --preset release >/dev/null
+  cmake --build --preset release -j "$(nproc)" --target latctl latctl-fw
+  cmake --preset aarch64 -DLATCTL_HOST_BUILD_DIR="$LATCTL_ROOT/build" >/dev/null
+  cmake --build --preset aarch64 -j "$(nproc)" "$@"
+}
+
+if has_stage aarch64; then
+  echo "== [aarch64] cross-build (build-aarch64/): the firmware-side suites, latctl, latctl-fw"
+  ts=$(stamp)
+  aarch64_build
+  echo "== [aarch64] ctest --preset aarch64 (aarch64 binaries under qemu-aarch64-static; same answers as amd64)"
+  ctest --preset aarch64
+  echo "== [aarch64] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
+fi
+
+if has_stage hil-arm64; then
+  echo "== [hil-arm64] HIL on an emulated ARM ECU (Debian arm64 kernel, qemu-system-aarch64 -M virt -cpu cortex-a53)"
+  ts=$(stamp)
+  has_stage aarch64 || aarch64_build --target latctl latctl-fw hal_socketcan_kernel_test
+  ./scripts/hil-vm.sh --arch arm64 --bin-dir build-aarch64/bin --host-bin-dir build/bin --out out/hil-vm-arm64
+  echo "== [hil-arm64] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
 fi
 echo "== all stages passed ($stages) in $(( $(stamp) - t0 )) s"

@@ -16,6 +16,13 @@ LATCTL_PACKAGES=(
   can-utils iproute2
 )
 
+# The aarch64 cross build (test.sh stages aarch64, hil-arm64): Debian's cross toolchain, qemu-user for its tests, and
+# the :arm64 development packages it links against (latctl_add_architecture arm64 first).
+LATCTL_AARCH64_PACKAGES=(
+  crossbuild-essential-arm64 g++-aarch64-linux-gnu qemu-user-static pkgconf:arm64 libc6:arm64 libstdc++6:arm64
+  libgtest-dev:arm64 libgmock-dev:arm64 libtomlplusplus-dev:arm64 libsystemd-dev:arm64
+)
+
 latctl_install_packages() {
   local missing=() p
   for p in "$@"; do

@@ -30,6 +30,10 @@ list(APPEND LATCTL_CLI_FULL_LIBS latctl::hil)
 add_executable(latctl-bootstrap main.cpp ${LATCTL_CLI_BOOTSTRAP_SOURCES})
 target_compile_definitions(latctl-bootstrap PRIVATE LATCTL_BOOTSTRAP)
 target_link_libraries(latctl-bootstrap PRIVATE CLI11::CLI11 ${LATCTL_CLI_BOOTSTRAP_LIBS} latctl::warnings)
+# A cross build generates with the build machine's generator (cmake/HostTools.cmake): its own is not needed.
+if(CMAKE_CROSSCOMPILING)
+  set_target_properties(latctl-bootstrap PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 
 add_executable(latctl main.cpp ${LATCTL_CLI_BOOTSTRAP_SOURCES} ${LATCTL_CLI_FULL_SOURCES})
 target_link_libraries(latctl PRIVATE CLI11::CLI11 ${LATCTL_CLI_BOOTSTRAP_LIBS} ${LATCTL_CLI_FULL_LIBS}
