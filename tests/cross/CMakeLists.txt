@@ -10,5 +10,6 @@ add_test(NAME cross.same_answers_as_host
   COMMAND ${LATCTL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/same_answers.py
           --host-bin ${LATCTL_HOST_BIN_DIR} --target-bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
           --emulator "${_latctl_emulator}" --source ${PROJECT_SOURCE_DIR} --can-data ${LATCTL_CAN_DATA_DIR}
+          --objdump ${CMAKE_OBJDUMP}
           --work ${CMAKE_CURRENT_BINARY_DIR}/same_answers)
 set_tests_properties(cross.same_answers_as_host PROPERTIES LABELS cross TIMEOUT 900)

@@ -9,7 +9,8 @@ the latter under the emulator, on the same inputs, and requires byte-identical o
                       drive the firmware, which engages: the replay must spend time in ACTIVE), output log and
                       summary; and of the real RAV4 recording when the shared CAN data is there.
 
-Where two outputs differ it says by how much: cells or frames that differ, the first one, the largest absolute
+With --objdump it also requires that the aarch64 latctl and latctl-fw hold no fused multiply-add instruction (the
+rule that makes the bits equal, docs/build.md). Where two outputs differ it says by how much: cells or frames that differ, the first one, the largest absolute
 difference and its distance in units in the last place (decoded signals for candump logs, via `latctl dbc
 decode`). Writes report.json and report.md into --work. Exit 0 when everything matched, 1 when anything differed or
 a run failed, 2 on bad arguments (a --host-bin that holds no amd64 latctl, say).
@@ -19,6 +20,7 @@ import csv
 import io
 import json
 import math
+import re
 import shlex
 import shutil
 import struct
@@ -30,6 +32,8 @@ from pathlib import Path
 ELF_MACHINES = {62: "x86-64", 183: "aarch64"}
 # Keys of sim's summary.json whose values are measurements of the machine, not results of the run.
 WALL_CLOCK_KEYS = {"wall_time_s", "real_time_factor"}
+# AArch64 fused multiply-add forms, scalar and vector (objdump -d mnemonics).
+FUSED = re.compile(r"\t(fmadd|fmsub|fnmadd|fnmsub|fmla|fmls)\t")
 
 
 def elf_machine(path):
@@ -133,11 +137,11 @@ class Checker:
         self.results = []  # {"what", "equal", "details"}
         self.failures = 0
 
-    def record(self, what, equal, details=()):
+    def record(self, what, equal, details=(), verdicts=("same", "DIFFERENT")):
         self.results.append({"what": what, "equal": equal, "details": list(details)})
         if not equal:
             self.failures += 1
-        print(f"{'same' if equal else 'DIFFERENT'}: {what}")
+        print(f"{verdicts[0] if equal else verdicts[1]}: {what}")
         for d in details:
             print(f"    {d}")
 
@@ -215,6 +219,8 @@ def main():
     p.add_argument("--can-data", type=Path, help="shared real CAN data (the RAV4 recording); skipped when absent")
     p.add_argument("--work", type=Path, required=True, help="scratch and report folder (emptied)")
     p.add_argument("--scenarios", help="comma-separated scenario names (default: every tools/scenarios/*.toml)")
+    p.add_argument("--objdump", help="the target's objdump: also require that latctl and latctl-fw hold no fused "
+                                     "multiply-add instruction")
     args = p.parse_args()
 
     for side, want in ((args.host_bin, "x86-64"), (args.target_bin, "aarch64")):
@@ -290,13 +296,30 @@ def main():
         print(f"FAILED: {e}", file=sys.stderr)
         chk.failures += 1
 
+    # The rule behind the identical bits, checked where it is applied: no fused multiply-add in the aarch64 code
+    # (-ffp-contract=off, EIGEN_DONT_VECTORIZE; docs/build.md). Names the functions that hold one.
+    if args.objdump:
+        for exe in ("latctl", "latctl-fw"):
+            dis = subprocess.run([args.objdump, "-d", "-C", str(args.target_bin / exe)], stdout=subprocess.PIPE,
+                                 text=True, check=True).stdout
+            per_fn, fn = {}, "?"
+            for line in dis.splitlines():
+                if line.endswith(">:"):
+                    fn = line[line.find("<") + 1:-2]
+                elif FUSED.search(line):
+                    per_fn[fn] = per_fn.get(fn, 0) + 1
+            worst = sorted(per_fn.items(), key=lambda kv: -kv[1])[:5]
+            chk.record(f"aarch64 {exe}: no fused multiply-add instruction", not per_fn,
+                       [f"{n} in {f[:140]}" for f, n in worst], ("ok", "FAILED"))
+
     # A replay that never engages would compare OFF against OFF: every scenario trace must drive the controller.
     idle = [s for s in scenarios if s in engaged and not engaged[s] > 0.0]
     if idle:
-        chk.record(f"replays engage the controller: {', '.join(idle)} never reached ACTIVE", False)
+        chk.record(f"replays engage the controller: {', '.join(idle)} never reached ACTIVE", False,
+                   verdicts=("ok", "FAILED"))
     elif engaged:
         chk.record(f"replays engage the controller: ACTIVE in every scenario trace "
-                   f"({min(engaged.values()):.1f}-{max(engaged.values()):.1f} s)", True)
+                   f"({min(engaged.values()):.1f}-{max(engaged.values()):.1f} s)", True, verdicts=("ok", "FAILED"))
 
     # glibc's libm rounds alike on aarch64 and on x86-64 with FMA (its FMA builds of sin, cos, atan, ...); on an
     # x86-64 CPU without FMA its generic builds round some results differently (docs/build.md).
