@@ -17,6 +17,13 @@ LATCTL_PACKAGES=(
   systemd
 )
 
+# The aarch64 cross build (test.sh stages aarch64, hil-arm64): Debian's cross toolchain, qemu-user for its tests, and
+# the :arm64 development packages it links against (latctl_add_architecture arm64 first).
+LATCTL_AARCH64_PACKAGES=(
+  crossbuild-essential-arm64 g++-aarch64-linux-gnu qemu-user-static pkgconf:arm64 libc6:arm64 libstdc++6:arm64
+  libgtest-dev:arm64 libgmock-dev:arm64 libtomlplusplus-dev:arm64 libsystemd-dev:arm64
+)
+
 latctl_install_packages() {
   local missing=() p
   for p in "$@"; do
@@ -29,6 +36,17 @@ latctl_install_packages() {
     $sudo apt-get update
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}"
   fi
+}
+
+# latctl_add_architecture ARCH: dpkg's multiarch for ARCH (the cross build's :arm64 packages, the arm64 VM's), with
+# the package lists fetched for it.
+latctl_add_architecture() {
+  dpkg --print-foreign-architectures | grep -qx "$1" && return 0
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "== adding the Debian architecture $1"
+  $sudo dpkg --add-architecture "$1"
+  $sudo apt-get update
 }
 
 latctl_build() {
