@@ -1,4 +1,5 @@
-# latctl_core: the pure controller library. Depends on Eigen only; no OS headers, no heap, no exceptions.
+# latctl_core: the pure controller library. Depends on Eigen and the parameter declarations (firmware/params)
+# only; no OS headers, no heap, no exceptions.
 add_library(latctl_core STATIC
   src/model.cpp
   src/gain_table.cpp
@@ -24,7 +25,7 @@ add_library(latctl_core STATIC
 )
 add_library(latctl::core ALIAS latctl_core)
 target_include_directories(latctl_core PUBLIC include)
-target_link_libraries(latctl_core PUBLIC Eigen3::Eigen PRIVATE latctl::warnings)
+target_link_libraries(latctl_core PUBLIC Eigen3::Eigen latctl::params PRIVATE latctl::warnings)
 # EIGEN_NO_MALLOC turns any Eigen heap allocation inside the core into an assertion failure.
 target_compile_definitions(latctl_core PRIVATE EIGEN_NO_MALLOC)
 target_compile_options(latctl_core PRIVATE -fno-exceptions)

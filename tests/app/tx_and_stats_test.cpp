@@ -208,4 +208,33 @@ TEST(FwConfig, UnknownSectionsAndMissingFirmwareSectionAreErrors) {
   }
 }
 
+TEST(FwConfig, RxAndRtKeysAreCheckedByTheirDeclarations) {
+  const std::string v = "[firmware]\nvehicle = \"" + latctl::test::vehicle_config("lincoln_mkz").string() + "\"\n";
+  auto error_of = [&](const std::string& name, const std::string& body) {
+    const fs::path p = write(name, v + body);
+    try {
+      (void)app::load_fw_config(p.string());
+    } catch (const latctl::config::ConfigError& e) {
+      return std::string(e.what()).substr(p.string().size());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error_of("t0.toml", "[rx]\nlane_timeout_periods = 0\n"),
+            ": rx.lane_timeout_periods = 0: must be an integer in 1..1000");
+  EXPECT_EQ(error_of("t1.toml", "[rx]\ne2e_threshold = 100001\n"),
+            ": rx.e2e_threshold = 100001: must be an integer in 1..100000");
+  EXPECT_EQ(error_of("t2.toml", "[rx]\ne2e_error_weight = 1.5\n"), ": rx.e2e_error_weight = 1.5: expected an integer");
+  EXPECT_EQ(error_of("t3.toml", "[rt]\ncpu = -2\n"), ": rt.cpu = -2: must be an integer in -1..4095");
+  EXPECT_EQ(error_of("t4.toml", "[rt]\ntimer_slack_ns = 1000000001\n"),
+            ": rt.timer_slack_ns = 1000000001: must be an integer in 0..1000000000");
+  EXPECT_EQ(error_of("t5.toml", "[rt]\nlock_memory = 1\n"), ": rt.lock_memory = 1: expected true or false");
+  EXPECT_EQ(error_of("t6.toml", "[rt]\npriorty = 5\n"), ": rt.priorty = 5: unknown key");
+  // Seconds held in nanoseconds: rounded to the nearest; a window that rounds to 0 ns is refused, not kept as 0.
+  EXPECT_EQ(app::load_fw_config(write("w.toml", v + "[rx]\nlane_pair_window_s = 0.0150000004\n").string())
+                .cycle.store.lane_pair_window_ns,
+            15'000'000);
+  EXPECT_EQ(error_of("w0.toml", "[rx]\nlane_pair_window_s = 1e-10\n"),
+            ": rx.lane_pair_window_s = 1e-10: must be in (0, 1]");
+}
+
 }  // namespace

@@ -1,11 +1,18 @@
 # Tests of the config layer; each helper appends its own latctl_add_gtest block.
 
-# [vehicle] / [lqr] bad-configuration classes (issue 2).
+# [vehicle] / [lqr] bad-configuration classes.
 latctl_add_gtest(latctl_vehicle_config_tests LABEL config
   SOURCES vehicle_config_test.cpp
   LIBS latctl::config)
 
-# [controller] defaults and bad-value classes (issue 3).
+# [controller] defaults and bad-value classes.
 latctl_add_gtest(latctl_controller_config_tests LABEL config
   SOURCES controller_section_test.cpp
   LIBS latctl::config)
+
+# The parameter declarations: docs tables, rule messages, core and reader agreeing, malformed declarations,
+# params.json (the one the build writes: it depends on the latctl_params_json target).
+latctl_add_gtest(latctl_param_decl_tests LABEL config
+  SOURCES param_decl_test.cpp
+  LIBS latctl::config)
+add_dependencies(latctl_param_decl_tests latctl_params_json)

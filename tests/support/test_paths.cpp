@@ -15,6 +15,8 @@ std::filesystem::path vehicle_config(const std::string& name) {
   return source_dir() / "firmware" / "config" / "vehicles" / (name + ".toml");
 }
 
+std::filesystem::path params_json() { return bin_dir().parent_path() / "share" / "latctl" / "params.json"; }
+
 static std::filesystem::path can_data_candidate() {
   if (const char* env = std::getenv("LATCTL_CAN_DATA"); env && *env) return env;
   return LATCTL_CAN_DATA_FALLBACK;

@@ -11,6 +11,9 @@ namespace latctl::test {
 [[nodiscard]] std::filesystem::path bin_dir();
 [[nodiscard]] std::string python();  // /usr/bin/python3 unless configured otherwise
 [[nodiscard]] std::filesystem::path vehicle_config(const std::string& name);  // firmware/config/vehicles/NAME.toml
+// The parameter declarations as the build writes them for scripts (BIN/../share/latctl/params.json); a test that
+// reads it depends on the latctl_params_json target.
+[[nodiscard]] std::filesystem::path params_json();
 
 // $LATCTL_CAN_DATA, else ../shared/data/can; nullopt when that folder is absent (tests then GTEST_SKIP with a
 // message naming the folder).

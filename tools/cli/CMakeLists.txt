@@ -13,6 +13,9 @@ set(LATCTL_CLI_FULL_LIBS)
 list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_dbc.cpp)
 list(APPEND LATCTL_CLI_BOOTSTRAP_LIBS latctl::dbc)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::hal)
+# params: params.json and the docs tables from the parameter declarations (firmware/params); the build writes
+# share/latctl/params.json with it (below).
+list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_params.cpp)
 # replay (issue 4): the firmware cycle (firmware/app) on a candump trace.
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_replay.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::fwhost)
@@ -34,3 +37,14 @@ target_link_libraries(latctl-bootstrap PRIVATE CLI11::CLI11 ${LATCTL_CLI_BOOTSTR
 add_executable(latctl main.cpp ${LATCTL_CLI_BOOTSTRAP_SOURCES} ${LATCTL_CLI_FULL_SOURCES})
 target_link_libraries(latctl PRIVATE CLI11::CLI11 ${LATCTL_CLI_BOOTSTRAP_LIBS} ${LATCTL_CLI_FULL_LIBS}
                       latctl::warnings)
+
+# The parameter declarations as JSON, for scripts (the HIL command audit, plots): build/share/latctl/params.json.
+set(LATCTL_PARAMS_JSON ${CMAKE_BINARY_DIR}/share/latctl/params.json)
+file(GLOB LATCTL_PARAM_DEFS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/params/include/latctl/params/*)
+add_custom_command(
+  OUTPUT ${LATCTL_PARAMS_JSON}
+  COMMAND latctl-bootstrap params --json ${LATCTL_PARAMS_JSON}
+  DEPENDS latctl-bootstrap ${LATCTL_PARAM_DEFS}
+  COMMENT "Writing share/latctl/params.json from the parameter declarations"
+  VERBATIM)
+add_custom_target(latctl_params_json ALL DEPENDS ${LATCTL_PARAMS_JSON})

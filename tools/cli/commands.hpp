@@ -10,6 +10,7 @@ namespace latctl::cli {
 void add_gaingen_command(CLI::App& app, CommandContext& ctx);  // cmd_gaingen.cpp
 void add_gains_command(CLI::App& app, CommandContext& ctx);    // cmd_gains.cpp
 void add_dbc_command(CLI::App& app, CommandContext& ctx);      // cmd_dbc.cpp (decode only in the full set)
+void add_params_command(CLI::App& app, CommandContext& ctx);   // cmd_params.cpp (params.json, docs tables)
 // (commands are added here as they are implemented)
 
 // --- full set ---

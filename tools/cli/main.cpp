@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   latctl::cli::add_gaingen_command(app, ctx);
   latctl::cli::add_gains_command(app, ctx);
   latctl::cli::add_dbc_command(app, ctx);
+  latctl::cli::add_params_command(app, ctx);
 
 #ifndef LATCTL_BOOTSTRAP
   // Full set:

@@ -4,10 +4,12 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <type_traits>
 #include <vector>
 
 #include "latctl/builtin_gains/builtin_gains.hpp"
 #include "latctl/config/controller_section.hpp"
+#include "latctl/config/param_reader.hpp"
 #include "latctl/core/gain_table_blob.hpp"
 
 namespace latctl::app {
@@ -32,48 +34,41 @@ TomlSection section_of(const std::string& file, const toml::table& root, const c
   return TomlSection(file, name, node != nullptr ? node->as_table() : nullptr);
 }
 
-std::uint32_t periods(const TomlSection& s, const char* key, std::uint32_t fallback) {
-  const std::int64_t v = s.integer_or(key, fallback);
-  if (v < 1 || v > 1000) s.fail_value(key, "must be an integer in 1..1000 (periods of the message's cycle time)");
-  return static_cast<std::uint32_t>(v);
-}
+// Field access for the declared [rx] and [rt] keys (latctl/params/rx.def, rt.def), in declaration order.
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                                   \
+  static_assert(std::is_same_v<decltype(FwCycleParams{}.field), type>, "rx.def: type of " #key);      \
+  static_assert(FwCycleParams{}.field == params::default_of<type>(params::kRx, #key), "default of " #key);
+#include "latctl/params/rx.def"
+#undef LATCTL_PARAM
+constexpr params::Access<FwCycleParams> kRxAccess[] = {
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                      \
+  {[](const FwCycleParams& p) { return static_cast<double>(p.field); },                  \
+   [](FwCycleParams& p, double v) { p.field = params::from_si<type>(v); }},
+#include "latctl/params/rx.def"
+#undef LATCTL_PARAM
+};
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                                   \
+  static_assert(std::is_same_v<decltype(RtOptions{}.field), type>, "rt.def: type of " #key);      \
+  static_assert(RtOptions{}.field == params::default_of<type>(params::kRt, #key), "default of " #key);
+#include "latctl/params/rt.def"
+#undef LATCTL_PARAM
+constexpr params::Access<RtOptions> kRtAccess[] = {
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                      \
+  {[](const RtOptions& o) { return static_cast<double>(o.field); },                      \
+   [](RtOptions& o, double v) { o.field = params::from_si<type>(v); }},
+#include "latctl/params/rt.def"
+#undef LATCTL_PARAM
+};
 
 FwCycleParams parse_rx(const TomlSection& s) {
   FwCycleParams p;
-  p.timeouts.vehicle_dynamics_periods =
-      periods(s, "vehicle_dynamics_timeout_periods", p.timeouts.vehicle_dynamics_periods);
-  p.timeouts.eps_status_periods = periods(s, "eps_status_timeout_periods", p.timeouts.eps_status_periods);
-  p.timeouts.lka_request_periods = periods(s, "lka_request_timeout_periods", p.timeouts.lka_request_periods);
-  p.timeouts.lane_periods = periods(s, "lane_timeout_periods", p.timeouts.lane_periods);
-  const double window_s = s.positive_or("lane_pair_window_s", static_cast<double>(p.store.lane_pair_window_ns) * 1e-9);
-  if (window_s > 1.0) s.fail_value("lane_pair_window_s", "must be at most 1 s");
-  p.store.lane_pair_window_ns = static_cast<std::int64_t>(window_s * 1e9 + 0.5);
-  const std::int64_t weight = s.integer_or("e2e_error_weight", p.e2e.e2e_error_weight);
-  if (weight < 1 || weight > 1000) s.fail_value("e2e_error_weight", "must be an integer in 1..1000");
-  p.e2e.e2e_error_weight = static_cast<std::uint32_t>(weight);
-  const std::int64_t threshold = s.integer_or("e2e_threshold", p.e2e.e2e_threshold);
-  if (threshold < 1 || threshold > 100000) s.fail_value("e2e_threshold", "must be an integer in 1..100000");
-  p.e2e.e2e_threshold = static_cast<std::uint32_t>(threshold);
-  const std::int64_t frames = s.integer_or("max_frames_per_cycle", static_cast<std::int64_t>(p.max_rx_frames_per_cycle));
-  if (frames < 1 || frames > 100000) s.fail_value("max_frames_per_cycle", "must be an integer in 1..100000");
-  p.max_rx_frames_per_cycle = static_cast<std::size_t>(frames);
-  s.finish();
+  config::read_params<FwCycleParams>(s, params::kRx, kRxAccess, p);
   return p;
 }
 
 RtOptions parse_rt(const TomlSection& s) {
   RtOptions o;
-  const std::int64_t prio = s.integer_or("priority", o.priority);
-  if (prio < 0 || prio > 99) s.fail_value("priority", "must be 0 (no real-time scheduling) or a SCHED_FIFO priority 1..99");
-  o.priority = static_cast<int>(prio);
-  const std::int64_t cpu = s.integer_or("cpu", o.cpu);
-  if (cpu < -1 || cpu > 4095) s.fail_value("cpu", "must be -1 (no pinning) or a CPU number 0..4095");
-  o.cpu = static_cast<int>(cpu);
-  o.lock_memory = s.boolean_or("lock_memory", o.lock_memory);
-  const std::int64_t slack = s.integer_or("timer_slack_ns", o.timer_slack_ns);
-  if (slack < 0 || slack > 1'000'000'000) s.fail_value("timer_slack_ns", "must be 0 (leave the default) or 1..1e9 ns");
-  o.timer_slack_ns = slack;
-  s.finish();
+  config::read_params<RtOptions>(s, params::kRt, kRtAccess, o);
   return o;
 }
 

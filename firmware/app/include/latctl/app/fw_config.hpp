@@ -21,14 +21,16 @@
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/controller_params.hpp"
 #include "latctl/core/gain_table.hpp"
+#include "latctl/params/firmware.hpp"
 
 namespace latctl::app {
 
+// [rt]; keys, defaults and ranges declared in latctl/params/rt.def.
 struct RtOptions {
-  int priority = 0;                // SCHED_FIFO 1..99; 0 = leave the scheduler alone
-  int cpu = -1;                    // pin to this CPU; -1 = no pinning
-  bool lock_memory = true;         // mlockall(MCL_CURRENT | MCL_FUTURE)
-  std::int64_t timer_slack_ns = 1;  // PR_SET_TIMERSLACK; 0 = leave the default (50 us)
+  int priority = params::default_of<int>(params::kRt, "priority");  // SCHED_FIFO 1..99; 0 = leave the scheduler alone
+  int cpu = params::default_of<int>(params::kRt, "cpu");            // pin to this CPU; -1 = no pinning
+  bool lock_memory = params::default_of<bool>(params::kRt, "lock_memory");  // mlockall(MCL_CURRENT | MCL_FUTURE)
+  std::int64_t timer_slack_ns = params::default_of<std::int64_t>(params::kRt, "timer_slack_ns");  // 0: kernel's
 };
 
 struct FwConfig {

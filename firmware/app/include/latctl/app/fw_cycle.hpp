@@ -25,7 +25,7 @@ struct FwCycleParams {
   StoreParams store{};
   // Frames taken from the bus per cycle at most (a flood cannot stretch the cycle; the rest waits in the
   // queue and is counted as backlog).
-  std::size_t max_rx_frames_per_cycle = 256;
+  std::size_t max_rx_frames_per_cycle = params::default_of<std::size_t>(params::kRx, "max_frames_per_cycle");
 };
 
 enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadParams };

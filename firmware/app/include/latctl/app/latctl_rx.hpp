@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "latctl/app/rx_checks.hpp"
+#include "latctl/params/firmware.hpp"
 
 namespace latctl::app {
 
@@ -24,12 +25,12 @@ inline constexpr std::size_t kLatctlRxCount = static_cast<std::size_t>(LatctlRx:
 
 [[nodiscard]] constexpr std::uint8_t index_of(LatctlRx m) noexcept { return static_cast<std::uint8_t>(m); }
 
-// Timeouts in periods of each message's GenMsgCycleTime.
+// Timeouts in periods of each message's GenMsgCycleTime; defaults and ranges declared in latctl/params/rx.def.
 struct RxTimeouts {
-  std::uint32_t vehicle_dynamics_periods = 5;  // 10 ms -> 50 ms
-  std::uint32_t eps_status_periods = 5;        // 10 ms -> 50 ms
-  std::uint32_t lka_request_periods = 5;       // 50 ms -> 250 ms
-  std::uint32_t lane_periods = 5;              // 50 ms -> 250 ms (a 15 Hz camera still has margin)
+  std::uint32_t vehicle_dynamics_periods = params::default_of<std::uint32_t>(params::kRx, "vehicle_dynamics_timeout_periods");
+  std::uint32_t eps_status_periods = params::default_of<std::uint32_t>(params::kRx, "eps_status_timeout_periods");
+  std::uint32_t lka_request_periods = params::default_of<std::uint32_t>(params::kRx, "lka_request_timeout_periods");
+  std::uint32_t lane_periods = params::default_of<std::uint32_t>(params::kRx, "lane_timeout_periods");
 };
 
 [[nodiscard]] std::array<RxSpec, kLatctlRxCount> latctl_rx_table(const RxTimeouts& timeouts = {}) noexcept;

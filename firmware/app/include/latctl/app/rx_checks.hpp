@@ -13,6 +13,7 @@
 #include "latctl/core/inputs.hpp"
 #include "latctl/dbc/signal_desc.hpp"
 #include "latctl/hal/can_frame.hpp"
+#include "latctl/params/firmware.hpp"
 
 namespace latctl::app {
 
@@ -58,9 +59,9 @@ struct RxCheckParams {
   // E2E persistence: a leaky score per message, +error_weight per CRC/counter failure, -1 per accepted frame,
   // capped at 2 * threshold. The failure is persistent (reported to the controller) from score >= threshold
   // until the score has drained back to 0. With 3 and 10: four failures in a row, or a sustained failure rate
-  // above 1 in 4, set it; a single lost frame (one counter jump) does not.
-  std::uint32_t e2e_error_weight = 3;
-  std::uint32_t e2e_threshold = 10;
+  // above 1 in 4, set it; a single lost frame (one counter jump) does not. Declared in latctl/params/rx.def.
+  std::uint32_t e2e_error_weight = params::default_of<std::uint32_t>(params::kRx, "e2e_error_weight");
+  std::uint32_t e2e_threshold = params::default_of<std::uint32_t>(params::kRx, "e2e_threshold");
 };
 
 inline constexpr std::size_t kMaxRxMessages = 16;

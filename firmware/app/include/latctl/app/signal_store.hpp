@@ -10,6 +10,7 @@
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/core/inputs.hpp"
 #include "latctl/hal/can_frame.hpp"
+#include "latctl/params/firmware.hpp"
 
 namespace latctl::app {
 
@@ -31,9 +32,9 @@ inline constexpr std::size_t kSignalCount = static_cast<std::size_t>(SignalId::k
 [[nodiscard]] const char* to_string(SignalId s) noexcept;
 
 struct StoreParams {
-  // A and B frames of one lane line belong together when their times differ by at most this (a camera sends
-  // them back to back; a window well under the 50 ms period keeps halves of different camera frames apart).
-  std::int64_t lane_pair_window_ns = 20'000'000;
+  // A and B frames of one lane line belong together when their times differ by at most this ([rx]
+  // lane_pair_window_s, latctl/params/rx.def).
+  std::int64_t lane_pair_window_ns = params::default_of<std::int64_t>(params::kRx, "lane_pair_window_s");
 };
 
 struct LaneAssemblyStats {

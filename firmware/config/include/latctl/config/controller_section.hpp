@@ -1,6 +1,7 @@
 // [controller]: thresholds, times and tuning of the controller step, with units in every key. An absent section
-// or key takes the documented default (core::ControllerParams, docs/controller.md); a present key is validated like
-// [vehicle]: wrong type, non-finite, out of range or an unknown key is a ConfigError naming file, key and value.
+// or key takes the declared default (latctl/params/controller.def, listed in docs/controller.md); a present key is
+// validated like [vehicle]: wrong type, non-finite, out of range, a broken rule against another key or an unknown
+// key is a ConfigError naming file, key, value and rule.
 #pragma once
 
 #include "latctl/config/toml_section.hpp"
