@@ -8,7 +8,7 @@ else()
   get_filename_component(LATCTL_CAN_DATA_DIR "${LATCTL_CAN_DATA_DEFAULT}" ABSOLUTE)
 endif()
 
-add_library(latctl_test_support STATIC support/test_paths.cpp)
+add_library(latctl_test_support STATIC support/test_paths.cpp support/limits_golden.cpp)
 add_library(latctl::test_support ALIAS latctl_test_support)
 target_include_directories(latctl_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(latctl_test_support PRIVATE

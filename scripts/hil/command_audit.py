@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Independent audit of latctl-fw's STEERING_COMMAND stream against the ISO 11270 limits, on the firmware's own
-cycle times (issue 6 section 4: limit_violations = 0 in HIL).
+cycle times: a closed-loop HIL run must show limit_violations = 0 (docs/hil.md, "Closed loop").
 
-  command_audit.py --tx-log FW-TX.log --bus-log BUS.log --vehicle F.toml [--json OUT]
+  command_audit.py --tx-log FW-TX.log --bus-log BUS.log --vehicle F.toml [--params PARAMS.json] [--json OUT]
 
 Why not the plant's trace: the plant samples the command on its own 10 ms grid, and on a machine whose timing
 jitters (a TCG VM) one plant tick can hold two firmware cycles' commands and the next none. The row-to-row audit
@@ -12,15 +12,23 @@ the wake-up times latctl-fw logged for each frame (--tx-log, candump -l form).
 
 Shares no code with the firmware or tools/sim: frames are read with python-can, the signals extracted by hand from
 dbc/latctl.dbc's layout, the limits written out again from docs/controller.md:
-  angle(v) = min(max_swa, ratio (a_max / v^2) (L + Kv v^2)),  rate(v) = min(max_rate, ratio (j_max / v^2) (L + Kv v^2)),
-  Kv = lr m / (Cf L) - lf m / (Cr L) (per-axle stiffness), actuator limits alone below 0.1 m/s.
+  angle(v) = min(max_swa, ratio (a_max / v^2) (L + Kv v^2)),
+  rate(v)  = min(max_rate, ratio (j_max / v^2) (L + Kv v^2), ratio m j_max / Cf),
+  Kv = lr m / (Cf L) - lf m / (Cr L) (per-axle stiffness), actuator limits alone below 0.1 m/s; the third rate term
+  is the front axle's direct jerk (a_y answers the wheel at once with Cf / m per radian).
+Its bounds are tested against the golden table (tests/data/steering_limits_golden.csv). a_max, j_max and max_dt_s
+are the vehicle file's [controller] values, else the declared defaults read from params.json (the file the build
+writes from the parameter declarations: build/share/latctl/params.json, or share/latctl/params.json beside an
+installed bin/).
 The speed is the one the firmware had: the last VEHICLE_DYNAMICS on the bus at or before the cycle's wake-up.
 Tolerances: half a 0.1 deg step on the angle (rounding to the wire), one step on a difference of two rounded values.
 """
 
+
 import argparse
 import bisect
 import json
+import os
 import sys
 import tomllib
 
@@ -34,10 +42,38 @@ class AuditError(Exception):
     pass
 
 
-def vehicle_limits(path):
+DEFAULT_PARAMS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                              "build", "share", "latctl", "params.json")
+
+
+def params_beside(binary):
+    """params.json of the build or installation a binary belongs to (BIN/../share/latctl/params.json)."""
+    return os.path.join(os.path.dirname(os.path.abspath(binary)), os.pardir, "share", "latctl", "params.json")
+
+
+def declared_controller(params_path):
+    """The declared [controller] keys (params.json, written by `latctl params --json` at build time)."""
+    try:
+        with open(params_path, encoding="utf-8") as f:
+            return json.load(f)["sections"]["controller"]
+    except (OSError, ValueError, KeyError) as e:
+        raise AuditError(f"{params_path}: cannot read the parameter declarations ({e}); the build writes it") from None
+
+
+def vehicle_limits(path, params_path=DEFAULT_PARAMS):
     with open(path, "rb") as f:
         cfg = tomllib.load(f)
     v, c = cfg.get("vehicle", {}), cfg.get("controller", {})
+    declared = declared_controller(params_path)
+
+    def controller(key):
+        if key in c:
+            return float(c[key])
+        try:
+            return float(declared[key]["default"])
+        except (KeyError, TypeError, ValueError):
+            raise AuditError(f"{params_path}: [controller] {key} is not declared") from None
+
     try:
         return {
             "m": float(v["mass_kg"]), "lf": float(v["cg_to_front_axle_m"]), "lr": float(v["cg_to_rear_axle_m"]),
@@ -45,8 +81,8 @@ def vehicle_limits(path):
             "cr": float(v["cornering_stiffness_rear_axle_n_per_rad"]),
             "ratio": float(v["steering_ratio"]), "max_swa": float(v["max_steering_wheel_angle_deg"]),
             "max_rate": float(v["max_steering_wheel_rate_deg_s"]),
-            "a_max": float(c.get("max_lateral_accel_mps2", 3.0)), "j_max": float(c.get("max_lateral_jerk_mps3", 5.0)),
-            "max_dt": float(c.get("max_dt_s", 0.05)),
+            "a_max": controller("max_lateral_accel_mps2"), "j_max": controller("max_lateral_jerk_mps3"),
+            "max_dt": controller("max_dt_s"),
         }
     except KeyError as e:
         raise AuditError(f"{path}: [vehicle] has no {e}") from None
@@ -57,9 +93,11 @@ def bounds_deg(p, speed):
         return p["max_swa"], p["max_rate"]
     wheelbase = p["lf"] + p["lr"]
     kv = p["lr"] * p["m"] / (p["cf"] * wheelbase) - p["lf"] * p["m"] / (p["cr"] * wheelbase)
-    per_curv_deg = max(0.0, p["ratio"] * (wheelbase + kv * speed * speed)) * 180.0 / 3.141592653589793
+    rad2deg = 180.0 / 3.141592653589793
+    per_curv_deg = max(0.0, p["ratio"] * (wheelbase + kv * speed * speed)) * rad2deg
+    direct_rate_deg = p["ratio"] * p["m"] * p["j_max"] / p["cf"] * rad2deg
     return (min(p["max_swa"], per_curv_deg * p["a_max"] / speed**2),
-            min(p["max_rate"], per_curv_deg * p["j_max"] / speed**2))
+            min(p["max_rate"], per_curv_deg * p["j_max"] / speed**2, direct_rate_deg))
 
 
 def int16_le(b, i):
@@ -83,8 +121,8 @@ def speeds(path):
             if m.arbitration_id == 0x100 and not m.is_extended_id and len(m.data) == 8]
 
 
-def audit(tx_log, bus_log, vehicle):
-    p = vehicle_limits(vehicle)
+def audit(tx_log, bus_log, vehicle, params_path=DEFAULT_PARAMS):
+    p = vehicle_limits(vehicle, params_path)
     cmds = commands(tx_log)
     sp = speeds(bus_log)
     if not cmds:
@@ -124,10 +162,11 @@ def main():
     ap.add_argument("--tx-log", required=True)
     ap.add_argument("--bus-log", required=True)
     ap.add_argument("--vehicle", required=True)
+    ap.add_argument("--params", default=DEFAULT_PARAMS, help="params.json (default: the build's)")
     ap.add_argument("--json")
     a = ap.parse_args()
     try:
-        r = audit(a.tx_log, a.bus_log, a.vehicle)
+        r = audit(a.tx_log, a.bus_log, a.vehicle, a.params)
     except (OSError, AuditError, tomllib.TOMLDecodeError, ValueError) as e:
         print(f"command_audit: error: {e}", file=sys.stderr)
         return 2

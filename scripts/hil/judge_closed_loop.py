@@ -3,7 +3,7 @@
 
   judge_closed_loop.py RUN_DIR --latctl BIN --vehicle F.toml --dbc dbc/latctl.dbc [--max-factor 2] [--json OUT]
 
-Owns the verdict of issue 6 section 4 on a closed-loop run:
+Owns the verdict on a closed-loop run (docs/hil.md, "Closed loop"):
   - the plant ran the whole scenario against a controller it found on the bus (summary.json stats);
   - the firmware kept 100 Hz: its schedule holds the 10 ms grid exactly (cycles plus skipped deadlines cover its
     run time), and it skipped at most --max-missed-fraction of the deadlines (latctl-fw's exit statistics), the
@@ -12,7 +12,8 @@ Owns the verdict of issue 6 section 4 on a closed-loop run:
   - tracking within --max-factor of the SIL run of the same scenario and seed (`latctl sim`, run here on the host):
     max |e| and rms e against the true road, both from the runs' own summary.json;
   - limit_violations = 0 on the command stream as the firmware timed it (command_audit.py: every STEERING_COMMAND
-    of its --tx-log against the limits at the speed it had, over its own cycle times); the plant-grid audit of the
+    of its --tx-log against the limits at the speed it had, over its own cycle times, with the declared limits from
+    the params.json beside --latctl's bin/); the plant-grid audit of the
     shared metrics (summary.json limit_violations) is reported beside it, not judged: on a jittery machine one plant
     tick can hold two firmware cycles' commands, which that audit counts as a double step;
   - the firmware stopped cleanly on SIGTERM: its last STEERING_COMMAND on the bus has the request bit off, read
@@ -116,7 +117,8 @@ def judge(args):
     if fs["rx"]["rejected"]:
         problems.append(f"latctl-fw rejected {fs['rx']['rejected']} frames of the plant: {fs['rx']}")
     try:
-        audit = command_audit.audit(os.path.join(d, "fw-tx.log"), os.path.join(d, "candump.log"), args.vehicle)
+        audit = command_audit.audit(os.path.join(d, "fw-tx.log"), os.path.join(d, "candump.log"), args.vehicle,
+                                    command_audit.params_beside(args.latctl))
     except (OSError, command_audit.AuditError) as e:
         sys.exit(f"judge: command audit: {e}")
     if audit["limit_violations"] != 0:

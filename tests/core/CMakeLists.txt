@@ -15,6 +15,11 @@ latctl_add_gtest(latctl_gain_table_alloc_tests LABEL core
   SOURCES gain_table_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS latctl::core)
 
+# The firmware's steering limits and the property test's closed form against the golden table (tests/data).
+latctl_add_gtest(latctl_limits_golden_core_tests LABEL core
+  SOURCES steering_limits_golden_test.cpp
+  LIBS latctl::core latctl::config)
+
 # Controller closed loop on the linear error model, with the real LQR gain tables (needs the offline LQR library).
 if(TARGET latctl::lqr)
   latctl_add_gtest(latctl_controller_closed_loop_tests LABEL core

@@ -1,9 +1,10 @@
 // Property test: 10 000 random input sequences, garbage included (NaN, inf, huge values, time going backwards,
-// random switching and health flags, unknown enum values). After every step the invariants of issue 3 must hold:
+// random switching and health flags, unknown enum values). After every step the controller's invariants must hold:
 //   |cmd| <= max angle at the speed in use; while the request bit stays set, |d cmd| <= max rate * dt (+1e-9);
 //   the first command after engaging equals the measured angle within one rate step; the request bit is set
 //   exactly in ACTIVE and RAMP_OUT; nothing that comes out is non-finite.
-// The test computes the limits from the closed form and the speed/dt rules of docs/controller.md itself.
+// The test computes the limits from its own closed form (closed_form_limits.hpp, checked against the golden table)
+// and the speed/dt rules of docs/controller.md.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,12 +15,15 @@
 #include <sstream>
 #include <string>
 
+#include "closed_form_limits.hpp"
 #include "controller_test_support.hpp"
 #include "latctl/core/controller.hpp"
 
 namespace latctl::core {
 namespace {
 
+using testing::closed_form_limits;
+using testing::ClosedFormLimits;
 using testing::constant_table;
 using testing::mkz;
 
@@ -37,23 +41,6 @@ VehicleParams rajamani() {
   p.max_swa_rad = 500.0 * kRadPerDeg;
   p.max_swa_rate_rad_s = 400.0 * kRadPerDeg;
   return p;
-}
-
-// Closed form of the ISO limits at speed v (steering wheel, degrees): min(actuator, ratio x (L + Kv v^2) / v^2),
-// and for the rate also the front axle's direct jerk bound ratio x m x j / Cf.
-struct Limits {
-  double angle_deg;
-  double rate_deg_s;
-};
-Limits closed_form_limits(const VehicleParams& p, const ControllerParams& c, double v) {
-  const double act_a = p.max_swa_rad * kDegPerRad, act_r = p.max_swa_rate_rad_s * kDegPerRad;
-  if (v < 0.1) return {act_a, act_r};
-  const double l = p.lf_m + p.lr_m;
-  const double kv = p.mass_kg / l * (p.lr_m / p.cf_axle_n_per_rad - p.lf_m / p.cr_axle_n_per_rad);
-  const double per_curvature = p.steering_ratio * (l + kv * v * v) * kDegPerRad;
-  return {std::min(act_a, per_curvature * c.max_lateral_accel_mps2 / (v * v)),
-          std::min({act_r, per_curvature * c.max_lateral_jerk_mps3 / (v * v),
-                    p.steering_ratio * p.mass_kg * c.max_lateral_jerk_mps3 / p.cf_axle_n_per_rad * kDegPerRad})};
 }
 
 class Garbage {
@@ -127,7 +114,7 @@ struct Checker {
         in.speed_mps <= c.max_plausible_speed_mps) {
       speed_used = in.speed_mps;
     }
-    const Limits lim = closed_form_limits(v, c, speed_used);
+    const ClosedFormLimits lim = closed_form_limits(v, c, speed_used);
 
     const Diagnostics& d = out.diag;
     const double values[] = {out.swa_cmd_deg, d.e_d_m,  d.e_d_dot_mps, d.e_phi_rad, d.e_phi_dot_rps,

@@ -23,6 +23,13 @@ latctl_add_gtest(latctl_sim_tests LABEL tools
   LIBS latctl::sim latctl::lqr)
 add_dependencies(latctl_sim_tests latctl)
 
+# The simulator's limit audit and the HIL command audit against the golden table of the steering limits, and the
+# table against the script that writes it (both scripts read the build's share/latctl/params.json).
+latctl_add_gtest(latctl_limits_golden_tools_tests LABEL tools
+  SOURCES limits_golden_test.cpp
+  LIBS latctl::sim latctl::config)
+add_dependencies(latctl_limits_golden_tools_tests latctl_params_json)
+
 # HIL plant: the real-time loop's start-up rule, scenario grid, frames and command timing on a scripted bus (issue 6).
 latctl_add_gtest(latctl_hil_tests LABEL tools
   SOURCES hil_plant_test.cpp
