@@ -1,6 +1,7 @@
-# Gain-table benchmarks (issue 2). bench_gain_table: full table generation against a SciPy loop over the same
-# grid, the per-cycle table lookup against an Apollo-style online Riccati solve, and the Apollo-style gain error;
-# both sides run in the same process and the ratios are printed at the end.
+# Gain-table benchmarks. bench_gain_table: full table generation against a SciPy loop solving the same problem
+# (R(v) schedule, discretisation, period; the K of both must agree before a ratio is printed), the per-cycle table
+# lookup against an Apollo-style online Riccati solve, and the Apollo-style gain error; both sides run in the same
+# process and the ratios are printed at the end.
 add_executable(bench_gain_table gain_table_bench.cpp)
 target_link_libraries(bench_gain_table PRIVATE latctl::lqr benchmark::benchmark latctl::test_warnings)
 target_compile_definitions(bench_gain_table PRIVATE

@@ -1,13 +1,17 @@
 // bench_gain_table: what the offline table buys, measured side by side in one run.
 //  1. Full table generation (every grid speed of the default vehicle, exact doubling DARE with checks) vs the same
-//     grid solved by a SciPy loop (scipy_gain_grid.py, timed inside Python so interpreter start-up is excluded).
+//     grid solved by a SciPy loop (scipy_gain_grid.py, timed inside Python so interpreter start-up is excluded):
+//     the same problem on both sides (the vehicle's R(v) schedule, discretisation, period and Q), and the ratio is
+//     reported only after every K of the SciPy loop agrees with the table's to 1e-9 (max|dK|/max|K|).
 //  2. Per-cycle cost: GainTable::lookup vs an Apollo-style online solve at the same speed (Tustin discretisation of
 //     the model at that speed + Riccati recursion from P0 = Q, 150 iterations max, eps 0.01 on max |P_next - P|).
 //  3. The Apollo-style K's relative error vs the exact Tustin DARE at 1, 2, 5, 10, 20, 30 m/s.
 // Ratios and the error table are printed after the Google Benchmark output.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -17,6 +21,7 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/lqr/apollo_style.hpp"
@@ -108,12 +113,23 @@ class RecordingReporter : public benchmark::ConsoleReporter {
   }
 };
 
-// Runs the SciPy loop over the grid of the default vehicle; returns its median seconds per full grid (or < 0).
-double scipy_grid_seconds(double* min_out, double* k_last) {
+// The SciPy loop over the grid of the default vehicle, the same problem the table solves (its R(v) schedule,
+// discretisation, period, Q): median and minimum CPU seconds per full grid, and its K at every grid speed.
+struct ScipyGrid {
+  bool ok = false;
+  std::string error;
+  double median_s = 0.0;
+  double min_s = 0.0;
+  std::vector<std::array<double, 5>> k;  // speed, k0..k3
+};
+
+ScipyGrid scipy_grid() {
+  ScipyGrid out;
   const config::LqrSettings& s = vehicle().lqr;
   std::ostringstream in;
   in.precision(17);
-  in << config::to_string(s.discretization) << ' ' << s.period_s << ' ' << s.r;
+  in << config::to_string(s.discretization) << ' ' << s.period_s << ' ' << s.r << ' ' << s.r_speed_exponent << ' '
+     << s.r_reference_speed_mps;
   for (double q : s.q) in << ' ' << q;
   in << '\n';
   for (double v : lqr::grid_speeds(s)) {
@@ -124,25 +140,55 @@ double scipy_grid_seconds(double* min_out, double* k_last) {
     for (int i = 0; i < 4; ++i) in << ' ' << m.b1(i);
     in << '\n';
   }
-  const std::string path = "/tmp/latctl-bench-gain-grid-" + std::to_string(::getpid()) + ".txt";
-  if (FILE* f = std::fopen(path.c_str(), "w")) {
+  const std::string base = "/tmp/latctl-bench-gain-grid-" + std::to_string(::getpid());
+  const std::string cases = base + ".txt", k_path = base + ".k.txt";
+  if (FILE* f = std::fopen(cases.c_str(), "w")) {
     std::fputs(in.str().c_str(), f);
     std::fclose(f);
   } else {
-    return -1.0;
+    out.error = "cannot write " + cases;
+    return out;
   }
   // One BLAS thread: the C++ side is single-threaded, and idle BLAS threads spinning would add CPU time.
   const std::string cmd = std::string("OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 ") + LATCTL_BENCH_PYTHON + " " +
-                          LATCTL_BENCH_SCIPY_SCRIPT + " " + path + " 5";
+                          LATCTL_BENCH_SCIPY_SCRIPT + " " + cases + " 5 " + k_path;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[512] = {};
   const bool got = p && std::fgets(buf, sizeof buf, p) != nullptr;
   const int rc = p ? pclose(p) : -1;
-  std::remove(path.c_str());
-  double median = -1.0;
-  if (!got || rc != 0 || std::sscanf(buf, "scipy_grid_cpu_seconds min=%lf median=%lf", min_out, &median) != 2) return -1.0;
-  if (const char* k = std::strstr(buf, "k_last=")) *k_last = std::atof(k + 7);
-  return median;
+  std::remove(cases.c_str());
+  if (!got || rc != 0 || std::sscanf(buf, "scipy_grid_cpu_seconds min=%lf median=%lf", &out.min_s, &out.median_s) != 2) {
+    out.error = cmd + " failed";
+    std::remove(k_path.c_str());
+    return out;
+  }
+  if (FILE* f = std::fopen(k_path.c_str(), "r")) {
+    std::array<double, 5> row{};
+    while (std::fscanf(f, "%lf %lf %lf %lf %lf", &row[0], &row[1], &row[2], &row[3], &row[4]) == 5) out.k.push_back(row);
+    std::fclose(f);
+  }
+  std::remove(k_path.c_str());
+  out.ok = true;
+  return out;
+}
+
+// Worst max|dK| / max|K| over the grid between the table's K and SciPy's (a different count is a failure: 1).
+double worst_k_difference(const lqr::GainGrid& g, const ScipyGrid& py, double* at_speed) {
+  if (py.k.size() != g.speeds_mps.size()) return 1.0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < py.k.size(); ++i) {
+    double d = 0.0, m = 0.0;
+    for (int j = 0; j < 4; ++j) {
+      d = std::max(d, std::fabs(g.gains[i][j] - py.k[i][static_cast<std::size_t>(j) + 1]));
+      m = std::max(m, std::fabs(g.gains[i][j]));
+    }
+    if (std::fabs(py.k[i][0] - g.speeds_mps[i]) > 1e-12) return 1.0;
+    if (d / m > worst) {
+      worst = d / m;
+      *at_speed = g.speeds_mps[i];
+    }
+  }
+  return worst;
 }
 
 void print_apollo_error_table() {
@@ -171,19 +217,29 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
 
   std::printf("\n== ratios (same run, same machine) ==\n");
+  int status = 0;
   if (reporter.ns.count("BM_GenerateGainGrid")) {
     const double cpp_s = reporter.ns["BM_GenerateGainGrid"] * 1e-9;
-    double py_min = 0.0, k_last = 0.0;
-    const double py_median = scipy_grid_seconds(&py_min, &k_last);
+    const ScipyGrid py = scipy_grid();
     const lqr::GainGrid g = lqr::generate_gain_grid(vehicle().vehicle, vehicle().lqr);
-    if (py_median > 0.0) {
-      std::printf("table generation, %zu speeds (%s), CPU time: C++ %.3f ms, SciPy loop %.1f ms median (%.1f min)"
-                  " -> SciPy/C++ = %.0fx"
-                  " (k_ed at the last speed: C++ %.17g, SciPy %.17g)\n",
-                  g.speeds_mps.size(), config::to_string(vehicle().lqr.discretization), cpp_s * 1e3, py_median * 1e3,
-                  py_min * 1e3, py_median / cpp_s, g.gains.back()[0], k_last);
+    double at = 0.0;
+    const double worst = py.ok ? worst_k_difference(g, py, &at) : 1.0;
+    // The ratio means something only if both sides solved the same problem: every K must agree first.
+    constexpr double kAgree = 1e-9;
+    if (!py.ok) {
+      std::printf("table generation: SciPy side FAILED to run (%s)\n", py.error.c_str());
+      status = 1;
+    } else if (!(worst <= kAgree)) {
+      std::printf("table generation: NO RATIO: the SciPy K differs from the table's by %.3g (max|dK|/max|K|) at %g m/s"
+                  " (%zu vs %zu speeds), more than %g\n", worst, at, py.k.size(), g.speeds_mps.size(), kAgree);
+      status = 1;
     } else {
-      std::printf("table generation: SciPy side FAILED to run (%s)\n", LATCTL_BENCH_SCIPY_SCRIPT);
+      std::printf("table generation, %zu speeds (%s, R(v) schedule: r %g, exponent %g, v_ref %g m/s), CPU time: C++"
+                  " %.3f ms, SciPy loop %.1f ms median (%.1f min) -> SciPy/C++ = %.0fx; K agree to %.2g"
+                  " (max|dK|/max|K|, worst at %g m/s)\n",
+                  g.speeds_mps.size(), config::to_string(vehicle().lqr.discretization), vehicle().lqr.r,
+                  vehicle().lqr.r_speed_exponent, vehicle().lqr.r_reference_speed_mps, cpp_s * 1e3, py.median_s * 1e3,
+                  py.min_s * 1e3, py.median_s / cpp_s, worst, at);
     }
   }
   for (std::size_t i = 0; i < kSpeeds.size(); ++i) {
@@ -195,5 +251,5 @@ int main(int argc, char** argv) {
     }
   }
   print_apollo_error_table();
-  return 0;
+  return status;
 }
