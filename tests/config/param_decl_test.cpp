@@ -15,7 +15,9 @@
 #include "latctl/config/param_reader.hpp"
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/controller_params.hpp"
+#include "latctl/core/vehicle.hpp"
 #include "latctl/params/controller.hpp"
+#include "latctl/params/vehicle.hpp"
 #include "support/test_paths.hpp"
 
 namespace latctl::config {
@@ -32,7 +34,7 @@ std::string read(const fs::path& p) {
 
 TEST(ParamDocs, EveryDocsTableAgreesWithItsDeclaration) {
   std::size_t blocks = 0;
-  for (const char* doc : {"docs/controller.md", "docs/firmware.md"}) {
+  for (const char* doc : {"docs/controller.md", "docs/firmware.md", "docs/model.md"}) {
     const fs::path p = test::source_dir() / doc;
     const DocBlocks r = regenerate_doc_blocks(read(p), p.string());
     EXPECT_TRUE(r.first_stale.empty()) << doc << ": the table of [" << r.first_stale
@@ -192,6 +194,18 @@ static_assert(!params::well_formed(kOpenInteger));
 static_assert(!params::well_formed(kIntegerTooWide));
 static_assert(!params::well_formed(kBadDefault));
 static_assert(params::well_formed(kGood));
+
+TEST(ParamSpec, RequiredKeysHaveNoDefaultAndTheStructStartsAtZero) {
+  const params::ParamInfo& mass = params::kVehicle[params::index_of(params::kVehicle, "mass_kg")];
+  EXPECT_TRUE(mass.is_required());
+  EXPECT_EQ(value_text(mass, mass.default_value), "(required)");
+  EXPECT_EQ(core::VehicleParams{}.mass_kg, 0.0);  // not NaN: an unset vehicle is refused by configure(), not poisoned
+  static_assert(params::struct_default<double>(params::required, 1.0) == 0.0);
+  // The vehicle file's reader converts the declared degrees once.
+  const auto v = load_vehicle_file(test::vehicle_config("lincoln_mkz").string()).vehicle;
+  EXPECT_DOUBLE_EQ(v.max_swa_rad, 470.0 * params::kDeg);
+  EXPECT_DOUBLE_EQ(v.max_swa_rate_rad_s, 490.0 * params::kDeg);
+}
 
 TEST(ParamSpec, SecondsHeldInNanosecondsAreARealKeyAndRound) {
   static_assert(params::info<std::int64_t>("w_s", "s", 1e9, 0.02, params::gt(0), params::le(1), "").kind ==

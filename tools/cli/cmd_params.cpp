@@ -109,7 +109,7 @@ void add_params_command(CLI::App& app, CommandContext& ctx) {
       "params", "Parameter declarations: write params.json, print a section's table, check or update the docs tables");
   auto o = std::make_shared<Options>();
   cmd->add_option("--json", o->json, "Write every declared parameter to this JSON file (for scripts)");
-  cmd->add_option("--markdown", o->markdown, "Print the Markdown table of one section (controller, rx, rt)");
+  cmd->add_option("--markdown", o->markdown, "Print the Markdown table of one section (controller, rx, rt, vehicle)");
   cmd->add_option("--check-docs", o->check_docs, "Exit 1 if a params table in these Markdown files is stale");
   cmd->add_option("--update-docs", o->update_docs, "Rewrite the params tables in these Markdown files");
   cmd->callback([o, &ctx] { run_guarded(ctx, "params", [&] { return run(*o); }); });

@@ -8,6 +8,7 @@
 #include "latctl/config/toml_section.hpp"
 #include "latctl/params/controller.hpp"
 #include "latctl/params/firmware.hpp"
+#include "latctl/params/vehicle.hpp"
 
 namespace latctl::config {
 namespace {
@@ -20,6 +21,7 @@ constexpr NamedSection kSections[] = {
     {"controller", "vehicle file or firmware file", params::kController},
     {"rx", "firmware file", params::kRx},
     {"rt", "firmware file", params::kRt},
+    {"vehicle", "vehicle file", params::kVehicle},
 };
 
 std::string escape_cell(const std::string& s) {
@@ -107,7 +109,8 @@ std::string params_json() {
       out += i == 0 ? "\n" : ",\n";
       out += "      " + json_string(p.key) + ": {\"type\": \"" + kind_name(p.kind) + "\", \"unit\": " +
              json_string(p.unit) + ", \"to_si\": " + number_text(p.to_si, false) +
-             ", \"default\": " + value_text(p, p.default_value) + ", \"min\": " + json_bound(p.lo, integer) +
+             ", \"default\": " + (p.is_required() ? std::string("null") : value_text(p, p.default_value)) +
+             ", \"required\": " + (p.is_required() ? "true" : "false") + ", \"min\": " + json_bound(p.lo, integer) +
              ", \"max\": " + json_bound(p.hi, integer) + ", \"rule\": " +
              json_string(rule_text(s.keys, i, {}, RuleStyle::markdown)) + ", \"doc\": " + json_string(p.doc) + "}";
     }

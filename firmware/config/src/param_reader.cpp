@@ -37,6 +37,7 @@ std::string number_text(double v, bool integer) {
 }
 
 std::string value_text(const ParamInfo& p, double key_value) {
+  if (!(key_value == key_value)) return "(required)";
   if (p.kind == Kind::boolean) return key_value != 0.0 ? "true" : "false";
   return number_text(key_value, p.kind == Kind::integer);
 }
@@ -105,7 +106,7 @@ double read_key(const TomlSection& s, const ParamInfo& p) {
       return static_cast<double>(s.integer_or(p.key, static_cast<std::int64_t>(p.default_value)));
     case Kind::real: break;
   }
-  return s.number_or(p.key, p.default_value);
+  return p.is_required() ? s.number(p.key) : s.number_or(p.key, p.default_value);
 }
 
 void fail_rule(const TomlSection& s, params::Section section, std::size_t i, std::span<const double> values) {

@@ -1,10 +1,11 @@
-// [vehicle] and [lqr]: units in every key, SI after loading (degrees converted here, once).
+// [vehicle] and [lqr]: units in every key, SI after loading (degrees converted once, by the declared factor).
 #include "latctl/config/vehicle_file.hpp"
 
 #include <cmath>
 #include <cstdio>
 
 #include "latctl/config/controller_section.hpp"
+#include "latctl/config/param_reader.hpp"
 
 #include "latctl/core/gain_table.hpp"
 #include "latctl/core/types.hpp"
@@ -26,16 +27,8 @@ core::VehicleParams parse_vehicle_section(const TomlSection& s, std::string* nam
   const std::string name = s.string("name");
   if (name.empty()) s.fail_value("name", "must not be empty");
   if (name_out) *name_out = name;
-  p.mass_kg = s.positive("mass_kg");
-  p.yaw_inertia_kgm2 = s.positive("yaw_inertia_kgm2");
-  p.lf_m = s.positive("cg_to_front_axle_m");
-  p.lr_m = s.positive("cg_to_rear_axle_m");
-  p.cf_axle_n_per_rad = s.positive("cornering_stiffness_front_axle_n_per_rad");
-  p.cr_axle_n_per_rad = s.positive("cornering_stiffness_rear_axle_n_per_rad");
-  p.steering_ratio = s.positive("steering_ratio");
-  p.max_swa_rad = s.positive("max_steering_wheel_angle_deg") * core::kRadPerDeg;
-  p.max_swa_rate_rad_s = s.positive("max_steering_wheel_rate_deg_s") * core::kRadPerDeg;
-  s.finish();
+  // The numbers by their declarations (latctl/params/vehicle.def): required, finite, > 0, degrees converted once.
+  read_params<core::VehicleParams>(s, params::kVehicle, core::kVehicleParamAccess, p);
   return p;
 }
 

@@ -15,7 +15,7 @@ using params::kMaxLaneLookBack_s;
 
 struct ControllerParams {
 #define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc) \
-  type field = ::latctl::params::from_si<type>((def) * (to_si));
+  type field = ::latctl::params::struct_default<type>(def, to_si);
 #include "latctl/params/controller.def"
 #undef LATCTL_PARAM
 };

@@ -11,7 +11,7 @@
 //     field    the member (path) of the section's struct that holds it, in SI
 //     unit     the key's unit as the docs show it
 //     to_si    field value = key value x to_si (1, kDeg, 1e9 for seconds held in nanoseconds)
-//     default  in the key's unit
+//     default  in the key's unit; `params::required` for a key without a default (the file must give it)
 //     lo, hi   range rules (below), in the key's unit; `none` where there is none
 //     doc      one line: what the parameter does
 #pragma once
@@ -27,6 +27,8 @@
 namespace latctl::params {
 
 inline constexpr double kDeg = 3.14159265358979323846 / 180.0;  // a key in degrees holds radians in its field
+// The "default" of a key the file must give.
+inline constexpr double required = std::numeric_limits<double>::quiet_NaN();
 
 enum class Kind : std::uint8_t { real, integer, boolean };
 
@@ -43,6 +45,7 @@ template <class T>
 }
 
 // A field's value from a value in SI: integers round to the nearest (they hold whole counts or nanoseconds).
+// (from_si of a required key's NaN "default" is never taken: struct_default gives T{} for it.)
 template <class T>
 [[nodiscard]] constexpr T from_si(double v) noexcept {
   if constexpr (std::is_same_v<T, bool>) {
@@ -52,6 +55,12 @@ template <class T>
   } else {
     return static_cast<T>(v);
   }
+}
+
+// A member initialiser from a declared default: the default in SI, or T{} (zero) for a required key.
+template <class T>
+[[nodiscard]] constexpr T struct_default(double def, double to_si) noexcept {
+  return def == def ? from_si<T>(def * to_si) : T{};
 }
 
 enum class Cmp : std::uint8_t { none, gt, ge, lt, le };
@@ -84,13 +93,15 @@ struct ParamInfo {
   Kind kind;
   const char* unit;
   double to_si;
-  double default_value;  // in the key's unit (booleans: 0 or 1)
+  double default_value;  // in the key's unit (booleans: 0 or 1); NaN when required
   Bound lo;
   Bound hi;
   const char* doc;
   bool integral_field;   // the field is an integer type: from_si rounds, and its range must be declared
   double field_lowest;   // the field type's range, in SI (what from_si may be given)
   double field_max;
+
+  [[nodiscard]] constexpr bool is_required() const noexcept { return !(default_value == default_value); }
 };
 
 // The ParamInfo of one .def row (the field and its path are not needed here, only its type).
@@ -133,7 +144,7 @@ void key_is_not_declared() noexcept;
 template <class T>
 [[nodiscard]] consteval T default_of(Section section, const char* key) noexcept {
   const std::size_t i = index_of(section, key);
-  if (i == section.size()) key_is_not_declared();
+  if (i == section.size() || section[i].is_required()) key_is_not_declared();
   return from_si<T>(section[i].default_value * section[i].to_si);
 }
 
@@ -178,7 +189,8 @@ template <class T>
       if (p.lo.ref != nullptr || p.hi.ref != nullptr || p.lo.cmp == Cmp::none || p.hi.cmp == Cmp::none) return false;
       if (!(p.lo.constant * p.to_si >= p.field_lowest) || !(p.hi.constant * p.to_si <= p.field_max)) return false;
     }
-    if (!within_constant_bounds(p, p.default_value)) return false;
+    if (p.is_required() && p.kind != Kind::real) return false;
+    if (!p.is_required() && !within_constant_bounds(p, p.default_value)) return false;
   }
   return true;
 }

@@ -10,17 +10,20 @@
 
 #include "latctl/core/outputs.hpp"
 #include "latctl/core/vehicle.hpp"
+#include "latctl/params/controller.hpp"
 #include "latctl/sim/trace.hpp"
 
 namespace latctl::sim {
 
 // The limits the controller is required to respect, as a function of speed: the steering-wheel angle and rate
-// that produce max_lateral_accel / max_lateral_jerk through the steady-state single-track model, capped by the
-// actuator. Written out here again on purpose: the audit must not share code with the thing it audits.
+// that produce max_lateral_accel / max_lateral_jerk through the steady-state single-track model, and the front
+// axle's direct-jerk bound, capped by the actuator. Written out here again on purpose: the audit must not share code
+// with the thing it audits; the golden table (docs/controller.md) keeps the two equal.
 struct LimitModel {
   core::VehicleParams vehicle{};
-  double max_lateral_accel_mps2 = 3.0;
-  double max_lateral_jerk_mps3 = 5.0;
+  // The declared defaults ([controller], latctl/params/controller.def); a run sets the ones its controller uses.
+  double max_lateral_accel_mps2 = params::default_of<double>(params::kController, "max_lateral_accel_mps2");
+  double max_lateral_jerk_mps3 = params::default_of<double>(params::kController, "max_lateral_jerk_mps3");
 
   [[nodiscard]] double angle_deg(double speed_mps) const noexcept;
   [[nodiscard]] double rate_deg_s(double speed_mps) const noexcept;
