@@ -1,4 +1,4 @@
-# Firmware benchmarks (issue 4). Measure only; nothing here asserts timing.
+# Firmware benchmarks (docs/firmware.md). Measure only; nothing here asserts timing.
 # bench_app_replay: replay throughput (frames/s) on the RAV4 trace beside python-can's CanutilsLogReader parsing
 #   the same file in the same run (the HAL's reference script), ratio printed at the end.
 # bench_app_cycle: one full firmware cycle (drain a typical cycle's frames from the memory bus, RX checks, step,

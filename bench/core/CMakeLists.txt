@@ -1,4 +1,4 @@
-# Controller step benchmarks (issue 3).
+# Controller step benchmarks (docs/controller.md, "Cost of a step").
 # bench_controller_step: Google Benchmark of step() (active, lane-lost hold, passive) beside the Apollo-style online
 #   Riccati solve, ratios printed at the end.
 # bench_controller_latency: 10^6 individually timed steps, median / p99 / p99.99 / max in ns.

@@ -5,7 +5,7 @@ add_library(latctl_core STATIC
   src/gain_table.cpp
   src/gain_table_blob.cpp
   src/crc32.cpp
-  # controller step (issue 3): one stage per file
+  # controller step: one stage per file (docs/controller.md)
   src/angle_loop.cpp
   src/centre_line.cpp
   src/command_limiter.cpp

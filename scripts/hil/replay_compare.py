@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Compares what a live latctl-fw sent while canplayer played a trace into it with what `latctl replay` computes
-from the same trace (issue 6 section 4, can-utils interop).
+from the same trace (the can-utils-interop check, docs/hil.md).
 
   replay_compare.py --bus-log play/candump.log --tx-log play/fw-tx.log --latctl BIN --config FW.toml --out DIR
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Host and VM loop timing side by side (issue 6 section 5), from the timing check's timing-verdict.json files.
+"""Host and VM loop timing side by side (docs/hil.md, "Loop timing"), from the timing check's timing-verdict.json files.
 
   timing_report.py [--host DIR] --vm DIR [--md OUT] [--json OUT]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Wake-up latency statistics for the HIL timing comparison (issue 6, section 5).
+"""Wake-up latency statistics for the HIL timing comparison (docs/hil.md, "Loop timing").
 
 Owns three things:
   hist FILE [--json OUT] [--source NAME]   cyclictest's histogram (-h US / --histfile) -> p50, p99, max (microseconds)

@@ -1,6 +1,6 @@
 # Tests of the app layer; each helper appends its own latctl_add_gtest block.
 
-# Firmware cycle (issue 4): RX checks, store, TX, the cycle on the memory bus, replay, latctl-fw start-up.
+# Firmware cycle: RX checks, store, TX, the cycle on the memory bus, replay, latctl-fw start-up.
 latctl_add_gtest(app_rx_checks_test LABEL app
   SOURCES rx_checks_test.cpp
   LIBS latctl::fwcycle)

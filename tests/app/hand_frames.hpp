@@ -1,5 +1,5 @@
 // Frames of latctl.dbc built by hand for the app tests, independently of the codec under test: bytes are put
-// together with shifts from the layout in the issue / dbc/latctl.dbc (all Intel byte order), and the CRC is a
+// together with shifts from the layout in docs/can-interface.md / dbc/latctl.dbc (all Intel byte order), and the CRC is a
 // bit-by-bit CRC-8/SAE-J1850 written here (not the table-driven one in dbc/e2e.hpp). Raw values are computed
 // with the DBC factors and offsets by hand.
 #pragma once

@@ -1,5 +1,6 @@
 // [controller]: documented defaults when absent, unit conversion, and every bad-value class as a ConfigError that
-// names the file, the key and the value (issue 3).
+// names the file, the key and the value (the rules come from latctl/params/controller.def; the expected values
+// here are written out by hand).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Every bad-configuration class of [vehicle] and [lqr] (issue 2): each is a ConfigError whose message names the
+// Every bad-configuration class of [vehicle] and [lqr]: each is a ConfigError whose message names the
 // file, the section-qualified key and the offending value. The good file is built here so each case changes one
 // thing.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Closed loop: the real controller (real LQR gain table from the vehicle files) driving the linear error model of
-// theory section 3. Proves the signs (converges from either side and either heading), the feedforward (zero
+// docs/theory.md, section 3. Proves the signs (converges from either side and either heading), the feedforward (zero
 // steady-state offset on a curve, and not without it) and the dead reckoning (late 20 Hz camera frames).
 #include <gtest/gtest.h>
 
@@ -26,7 +26,7 @@ using testing::LinearLanePlant;
 constexpr double kT = 0.01;
 
 // The real gain tables of the vehicle files. A constant R = 10 gives gains that the ISO 11270 jerk limit cannot
-// follow above ~22 m/s (docs/controller.md, "Tuning and the ISO limits"); [lqr] therefore schedules R(v). Where a
+// follow above ~22 m/s (docs/decisions.md); [lqr] therefore schedules R(v). Where a
 // checkout's [lqr] cannot yet express a schedule (no LqrSettings::r_scheduled), the tests solve the same real LQR
 // with the file's Q, period and discretisation and R(v) = r * max(1, v / 10 m/s)^6.
 template <typename S>
@@ -188,7 +188,7 @@ double offset_without_feedforward(const VehicleParams& v, const GainTable& t, do
   return ess(0);
 }
 
-// The feedforward itself, in the loop theory section 5 describes: the linear model, u = -K e + delta_ff with the
+// The feedforward itself, in the loop docs/theory.md, section 5, describes: the linear model, u = -K e + delta_ff with the
 // real LQR gain and the core's feedforward unit, the state measured exactly. Steady-state e1 is zero to machine
 // precision with it, and the model's own equilibrium offset without it.
 TEST(FeedforwardStage, LinearModelSettlesOnTheCentreOnlyWithFeedforward) {
@@ -218,7 +218,7 @@ struct CurveCase {
   double speed_mps;
   double curvature_per_m;
   double preview_s;
-  // The whole controller measures the error with exact kinematics (theory section 6) where the linear model has
+  // The whole controller measures the error with exact kinematics (docs/theory.md, section 6) where the linear model has
   // small-angle ones, and (with preview) reads the curvature of a cubic lane model 2.5 m ahead. Both leave a
   // steady offset of second order in the curvature: the heading-rate term -v kappa beta^2 / 2 (~8e-7 rad/s at
   // R 500, 25 m/s, through k4 / k1 ~ 2e-6 m) and the cubic's curvature error ~ kappa^3 Dx^2 at the preview point

@@ -73,7 +73,7 @@ TEST(Feedforward, ZeroesTheSteadyStateOffsetOfTheLinearModel) {
     for (double kappa : {1.0 / 500.0, -1.0 / 250.0}) {
       const Vec4 with_ff = equilibrium(p, k, v, kappa, feedforward_front_angle_rad(p, k, v, kappa));
       EXPECT_NEAR(with_ff(0), 0.0, 1e-12) << v << " " << kappa;
-      // The steady heading error is minus the sideslip (theory section 5).
+      // The steady heading error is minus the sideslip (docs/theory.md, section 5).
       EXPECT_NEAR(with_ff(2), -steady_state_sideslip_rad(p, kappa, v), 1e-12);
       const Vec4 without = equilibrium(p, k, v, kappa, 0.0);
       EXPECT_GT(std::fabs(without(0)), 1e-3) << v << " " << kappa;

@@ -1,4 +1,4 @@
-// Target point and 4-state error (theory sections 6-7). Sign convention: e_d > 0 when the vehicle is LEFT of the
+// Target point and 4-state error (docs/theory.md, sections 6-7). Sign convention: e_d > 0 when the vehicle is LEFT of the
 // centre line, e_phi > 0 when the vehicle heads counter-clockwise of it.
 #include <gtest/gtest.h>
 
@@ -34,7 +34,7 @@ TEST(LaneError, CentreHeadingLeftMeansNegativeHeadingError) {
   ASSERT_TRUE(compute_lane_error(LanePolynomial{0.0, std::tan(0.1), 0.0, 0.0}, vx, vy, 0.0, 0.1, e));
   EXPECT_NEAR(e.e(0), 0.0, 1e-15);
   EXPECT_NEAR(e.e(2), -0.1, 1e-15);
-  EXPECT_NEAR(e.e(1), vx * std::sin(-0.1) + vy * std::cos(-0.1), 1e-14);  // theory 6: Vx sin + Vy cos
+  EXPECT_NEAR(e.e(1), vx * std::sin(-0.1) + vy * std::cos(-0.1), 1e-14);  // docs/theory.md 6: Vx sin + Vy cos
   EXPECT_NEAR(e.ref_heading_rad, 0.1, 1e-15);
 }
 

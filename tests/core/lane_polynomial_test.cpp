@@ -1,5 +1,5 @@
-// Lane polynomial geometry, including the seed note's pitfalls: curvature as 1/(2 c2) (divides by zero on a
-// straight road, NaN for c2 of opposite signs) and the factor 3 instead of 1.5 on the mean c3.
+// Lane polynomial geometry, including the design decisions of docs/theory.md, section 7: no curvature as 1/(2 c2)
+// (divides by zero on a straight road, NaN for c2 of opposite signs), and 1.5, not 3, on the mean c3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,7 +73,7 @@ TEST(LanePolynomial, CurvatureRateMatchesDifferenceAlongArc) {
 }
 
 TEST(LanePolynomial, CentreOfOppositeC2IsFiniteAndStraight) {
-  // The note's Rm = mean(1/(2 c2_left), 1/(2 c2_right)) is 0 here and the curvature 1/Rm infinite.
+  // A curvature 1/Rm with Rm = mean(1/(2 c2_left), 1/(2 c2_right)) would be 1/0 here.
   const LanePolynomial left{1.8, 0.0, 0.002, 0.0};
   const LanePolynomial right{-1.8, 0.0, -0.002, 0.0};
   const LanePolynomial c = mean(left, right);
@@ -90,7 +90,7 @@ TEST(LanePolynomial, MeanC3EntersTheHeadingWithFactorOnePointFive) {
   const LanePolynomial c = mean(LanePolynomial{1.8, 0.0, 0.0, 2e-4}, LanePolynomial{-1.8, 0.0, 0.0, 0.0});
   const double x = 10.0;
   EXPECT_NEAR(c.heading(x), std::atan(1.5 * 2e-4 * 100.0), 1e-15);            // atan(0.03)
-  EXPECT_GT(std::fabs(c.heading(x) - std::atan(3.0 * 2e-4 * 100.0)), 0.02);   // the note's factor 3
+  EXPECT_GT(std::fabs(c.heading(x) - std::atan(3.0 * 2e-4 * 100.0)), 0.02);   // not a factor 3
 }
 
 TEST(LanePolynomial, FiniteDetectsEveryCoefficient) {

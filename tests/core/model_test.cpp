@@ -1,4 +1,4 @@
-// The error model against the single-track physics it comes from (theory.md sections 2-3), derived here
+// The error model against the single-track physics it comes from (docs/theory.md, sections 2-3), derived here
 // independently: tyre forces from slip angles, then the error-state derivatives from Newton's equations.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,6 @@
 // The generated interface of dbc/latctl.dbc (built by CMake through `latctl-bootstrap dbc codegen`): it must
-// describe the message table of issue 4 (typed in here from the issue, not from the DBC), come from the current
+// describe the message table of docs/can-interface.md (typed in here from that page, not from the DBC), come from
+// the current
 // DBC bytes, encode hand-computed frames, saturate and report, and never allocate.
 #include <gtest/gtest.h>
 

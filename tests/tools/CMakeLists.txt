@@ -1,6 +1,6 @@
 # Tests of the tools layer; each helper appends its own latctl_add_gtest block.
 
-# Offline LQR and gain-table tooling (issue 2).
+# Offline LQR and gain-table tooling.
 latctl_add_gtest(latctl_lqr_tests LABEL tools
   SOURCES lqr_test.cpp lqr_scipy_test.cpp gain_accuracy_test.cpp builtin_gains_test.cpp
   LIBS latctl::lqr latctl::builtin_gains)
@@ -10,7 +10,7 @@ latctl_add_gtest(latctl_gaingen_cli_tests LABEL tools
   LIBS latctl::lqr)
 add_dependencies(latctl_gaingen_cli_tests latctl)
 
-# Plant simulator: road, vehicle, EPS, sensors, scenarios (issue 5).
+# Plant simulator: road, vehicle, EPS, sensors, scenarios.
 latctl_add_gtest(latctl_plant_tests LABEL tools
   SOURCES plant_road_test.cpp plant_iso3888_test.cpp plant_vehicle_test.cpp plant_eps_test.cpp
           plant_sensor_test.cpp plant_scenario_test.cpp plant_plant_test.cpp
@@ -30,7 +30,7 @@ latctl_add_gtest(latctl_limits_golden_tools_tests LABEL tools
   LIBS latctl::sim latctl::config)
 add_dependencies(latctl_limits_golden_tools_tests latctl_params_json)
 
-# HIL plant: the real-time loop's start-up rule, scenario grid, frames and command timing on a scripted bus (issue 6).
+# HIL plant: the real-time loop's start-up rule, scenario grid, frames and command timing on a scripted bus.
 latctl_add_gtest(latctl_hil_tests LABEL tools
   SOURCES hil_plant_test.cpp
   LIBS latctl::hil latctl::dbc_latctl)

@@ -1,4 +1,4 @@
-// Shared by the issue-2 tool tests: a scratch directory per test, file helpers, and the relative gain error the
+// Shared by the gain-table tool tests: a scratch directory per test, file helpers, and the relative gain error the
 // accuracy bar is stated in (docs/gain-table.md): ||K_a - K_b||_inf / ||K_b||_inf.
 #pragma once
 

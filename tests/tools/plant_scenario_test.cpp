@@ -1,4 +1,4 @@
-// Scenario files and [plant] parameters: every shipped scenario loads and says what issue 5 asks of it; bad files
+// Scenario files and [plant] parameters: every shipped scenario loads and states what docs/plant.md says it must; bad files
 // and bad [plant] values are rejected with a message naming the file, the key and the value.
 #include <gtest/gtest.h>
 

@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kG = 9.80665;
 
-// Rajamani's sedan (issue 2): understeering (Kv > 0), so the speed term of the steady state is visible.
+// Rajamani's sedan (firmware/config/vehicles/rajamani_sedan.toml): understeering (Kv > 0), so the speed term of the steady state is visible.
 core::VehicleParams sedan() {
   core::VehicleParams p;
   p.mass_kg = 1573.0;
@@ -69,7 +69,7 @@ VehicleState hold_steer(const SingleTrack& st, double v, double delta, double se
 TEST(SingleTrack, SteadyCorneringMatchesTheLinearBicycleAtSmallLateralAcceleration) {
   const core::VehicleParams p = sedan();
   const double l = p.lf_m + p.lr_m;
-  // Understeer gradient written out from theory.md section 5 (per-axle stiffness).
+  // Understeer gradient written out from docs/theory.md, section 5 (per-axle stiffness).
   const double kv = p.lr_m * p.mass_kg / (p.cf_axle_n_per_rad * l) - p.lf_m * p.mass_kg / (p.cr_axle_n_per_rad * l);
   ASSERT_GT(kv, 1e-3);
   const SingleTrack st(p, SingleTrackOptions{});

@@ -1,14 +1,14 @@
 # Command sources shared by both executables. A command that needs generated code goes in LATCTL_CLI_FULL.
 set(LATCTL_CLI_BOOTSTRAP_SOURCES)
 set(LATCTL_CLI_BOOTSTRAP_LIBS latctl::config)
-# gaingen / gains (issue 2): the offline LQR library; the plot goes through Debian's python.
+# gaingen / gains: the offline LQR library; the plot goes through Debian's python.
 list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_gaingen.cpp cmd_gains.cpp)
 list(APPEND LATCTL_CLI_BOOTSTRAP_LIBS latctl::lqr)
 set_source_files_properties(cmd_gaingen.cpp PROPERTIES COMPILE_DEFINITIONS
   "LATCTL_PYTHON=\"${LATCTL_PYTHON}\";LATCTL_PLOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/scripts/plot_gains.py\"")
 set(LATCTL_CLI_FULL_SOURCES)
 set(LATCTL_CLI_FULL_LIBS)
-# dbc (issue 4): info and codegen in the bootstrap (CMake generates the latctl.dbc tables with it); decode
+# dbc: info and codegen in the bootstrap (CMake generates the latctl.dbc tables with it); decode
 # needs the candump reader, so only the full `latctl` links the HAL.
 list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_dbc.cpp)
 list(APPEND LATCTL_CLI_BOOTSTRAP_LIBS latctl::dbc)
@@ -16,15 +16,15 @@ list(APPEND LATCTL_CLI_FULL_LIBS latctl::hal)
 # params: params.json and the docs tables from the parameter declarations (firmware/params); the build writes
 # share/latctl/params.json with it (below).
 list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_params.cpp)
-# replay (issue 4): the firmware cycle (firmware/app) on a candump trace.
+# replay: the firmware cycle (firmware/app) on a candump trace.
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_replay.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::fwhost)
-# sim (issue 5): the closed-loop simulator and scenario suite; plots through Debian's python.
+# sim: the closed-loop simulator and scenario suite; plots through Debian's python.
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_sim.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::sim)
 set_source_files_properties(cmd_sim.cpp PROPERTIES COMPILE_DEFINITIONS
   "LATCTL_PYTHON=\"${LATCTL_PYTHON}\";LATCTL_SCRIPTS_DIR=\"${PROJECT_SOURCE_DIR}/scripts\";LATCTL_DEFAULT_VEHICLE=\"${LATCTL_DEFAULT_VEHICLE}\"")
-# plant (issue 6): the HIL plant in real time on a CAN bus.
+# plant: the HIL plant in real time on a CAN bus.
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_plant.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::hil)
 

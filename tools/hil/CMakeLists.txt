@@ -1,4 +1,4 @@
-# latctl_hil: the HIL plant (issue 6): tools/plant in real time on a real CAN bus against latctl-fw as a separate
+# latctl_hil: the HIL plant (docs/hil.md): tools/plant in real time on a real CAN bus against latctl-fw as a separate
 # process. The frames, trace rows, metrics and summary layout are tools/sim's, so HIL and SIL runs compare
 # column for column. Host-only: it allocates and throws.
 add_library(latctl_hil STATIC

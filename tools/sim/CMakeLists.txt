@@ -1,4 +1,4 @@
-# latctl_sim: closed-loop simulation (issue 5). The vehicle side of the bus (sensor messages -> frames, the
+# latctl_sim: closed-loop simulation (docs/sim.md). The vehicle side of the bus (sensor messages -> frames, the
 # controller's frames -> EPS), the baseline controllers, the simulated ECUs (the firmware's own cycle for lqr),
 # the run loop, metrics and the scenario suite. Host-only: it allocates, throws and uses threads.
 add_library(latctl_sim STATIC

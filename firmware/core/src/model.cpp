@@ -1,4 +1,4 @@
-// Error-dynamics matrices; 2*C_alpha of the theory is the per-axle stiffness of the config.
+// Error-dynamics matrices of docs/theory.md, section 3; C_f, C_r are the config's per-axle stiffness (2 C_alpha).
 #include "latctl/core/model.hpp"
 
 namespace latctl::core {

@@ -4,8 +4,8 @@
 # hil-tools: candump
 # hil-data: firmware/config tools/scenarios
 # hil-timeout: 300
-# Owns the closed-loop runs of issue 6 section 4. The bus part only runs them and requires each process to start,
-# finish and stop cleanly; the post part (on the host) judges them against the SIL run of the same scenario and
+# Owns the closed-loop runs (docs/hil.md, "What each check proves"). The bus part only runs them and requires each
+# process to start, finish and stop cleanly; the post part (on the host) judges them against the SIL run of the same scenario and
 # seed and against the firmware's own statistics. HIL_SCENARIOS (space-separated) replaces the two scenarios;
 # runs alternate the start order, firmware first then plant first, so both start-up paths are exercised.
 source "$HIL_LIB"

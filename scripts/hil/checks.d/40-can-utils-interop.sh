@@ -4,8 +4,8 @@
 # hil-tools: candump canplayer
 # hil-data: firmware/config tools/scenarios
 # hil-timeout: 240
-# Owns the can-utils side of issue 6 section 4. The bus part records and plays; the post part compares with
-# `latctl replay` of the same trace and reads every file with the project's reader.
+# Owns the can-utils interoperability check (docs/hil.md, "What each check proves"). The bus part records and
+# plays; the post part compares with `latctl replay` of the same trace and reads every file with the project's reader.
 #   1. rec/: a short closed loop (offset_left_20mps, HIL_INTEROP_DURATION_S, default 8 s), candump -l of the bus;
 #   2. vehicle.log: that trace without the firmware's own frames (0x200, 0x210): what a car would send;
 #   3. play/: a fresh latctl-fw on the bus while `canplayer` plays vehicle.log in real time; candump -l records

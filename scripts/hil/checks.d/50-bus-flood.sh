@@ -4,9 +4,10 @@
 # hil-tools: candump cangen ip
 # hil-data: firmware/config tools/scenarios
 # hil-timeout: 240
-# Owns the flood of issue 6 section 4. Two cangen processes at full rate (-g 0, ENOBUFS ignored) from the moment
-# the firmware and the plant both run until the plant ends: random 29-bit ids with random length and data, and
-# the 11-bit id 0x111 (next to EPS_STATUS 0x110: an exact kernel filter must not let it through) with random data.
+# Owns the bus-flood check (docs/hil.md, "What each check proves"). Two cangen processes at full rate (-g 0,
+# ENOBUFS ignored) from the moment the firmware and the plant both run until the plant ends: random 29-bit ids
+# with random length and data, and the 11-bit id 0x111 (next to EPS_STATUS 0x110: an exact kernel filter must not
+# let it through) with random data.
 # Foreign means an id the controller does not read: random 11-bit ids would include the controller's own inputs,
 # which is spoofing, not foreign traffic (rejected by CRC, or for the CRC-less lane frames accepted as garbage).
 # candump.log records only the latctl.dbc ids (candump filters, 29-bit excluded), so the flood does not fill the VM's

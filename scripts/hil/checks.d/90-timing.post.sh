@@ -1,8 +1,8 @@
 #!/bin/bash
 # hil-check: cyclictest's histogram and latctl-fw's statistics are complete and give p50/p99/max wake-up latency side by side, with latctl-fw p99 / cyclictest p99 (goal <= 1.5, reported)
 # hil-timeout: 30
-# Owns turning the timing evidence into the stats files and the one ratio issue 6 section 5 asks for. The check
-# fails only when the evidence is incomplete (a cycle missing from a count, SCHED_FIFO not applied); the 1.5x goal is
+# Owns turning the timing evidence into the stats files and the one ratio the timing goal is stated in
+# (latctl-fw p99 / cyclictest p99 <= 1.5, docs/hil.md, "Loop timing"). The check fails only when the evidence is incomplete (a cycle missing from a count, SCHED_FIFO not applied); the 1.5x goal is
 # measured and reported (timing-verdict.json, docs/hil.md), because on a shared or emulated machine it says as much
 # about the machine as about the firmware.
 source "$HIL_LIB"

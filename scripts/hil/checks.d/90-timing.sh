@@ -5,7 +5,7 @@
 # hil-data: firmware/config tools/scenarios
 # hil-timeout: 120
 # hil-host-reference: yes
-# Owns the loop-timing comparison of issue 6 section 5: cyclictest measures the best wake-up latency a 100 Hz
+# Owns the loop-timing comparison (docs/hil.md, "Loop timing"): cyclictest measures the best wake-up latency a 100 Hz
 # SCHED_FIFO thread gets on this machine; latctl-fw with the null bus (no kernel CAN needed, so the same run works on
 # the host) runs its real loop beside it, started together, same period and priority, so both see the same machine
 # at the same time. It measures, it does not judge (the post part checks completeness and reports the ratio). After

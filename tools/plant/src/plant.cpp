@@ -30,7 +30,7 @@ bool finite(const VehicleState& s) {
          std::isfinite(s.vy_mps) && std::isfinite(s.r_rad_s);
 }
 
-// Linear steady state on curvature k at speed v (theory.md section 5): delta = k (L + Kv v^2),
+// Linear steady state on curvature k at speed v (docs/theory.md, section 5): delta = k (L + Kv v^2),
 // vy = r (lr - lf m v^2 / (Cr L)), r = v k.
 struct SteadyState {
   double swa_rad;

@@ -1,4 +1,4 @@
-// Inner steering-wheel angle loop (theory section 8, note 2.3): PI on (reference - measured) on top of the
+// Inner steering-wheel angle loop (docs/theory.md, section 8): PI on (reference - measured) on top of the
 // reference, with clamping anti-windup that looks at what the limiters downstream actually let through.
 #pragma once
 

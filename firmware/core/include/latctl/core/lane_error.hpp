@@ -1,4 +1,4 @@
-// Target point and 4-state error (theory sections 6 and 7) from the lane-centre polynomial in the vehicle frame,
+// Target point and 4-state error (docs/theory.md, sections 6 and 7) from the lane-centre polynomial in the vehicle frame,
 // where the vehicle sits at the origin with heading 0.
 #pragma once
 
@@ -17,9 +17,9 @@ struct LaneError {
 
 // Reference point at Dx = vx * preview_time_s on the centre line, with its heading and curvature. The error is taken
 // against the osculating circle of the centre line at that point: e_d is the signed distance of the vehicle from
-// that circle and e_phi is measured against the circle's heading at the vehicle's projection (theory's
-// theta_r' = theta_r + kappa e_s, here in closed form), so that the preview point moves curvature and heading
-// information forward without biasing e_d or e_phi on a curve. On a straight road this is exactly theory section 6.
+// that circle and e_phi is measured against the circle's heading at the vehicle's projection (theta_r' = theta_r +
+// kappa e_s, here in closed form), so that the preview point moves curvature and heading information forward
+// without biasing e_d or e_phi on a curve. On a straight road this is exactly the error of docs/theory.md, section 6.
 // vy: lateral body velocity (see steady_state_lateral_velocity_mps). False when the geometry is degenerate (vehicle
 // near or beyond the centre of curvature) or non-finite.
 [[nodiscard]] bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_mps,

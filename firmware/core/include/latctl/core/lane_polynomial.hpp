@@ -1,5 +1,5 @@
 // A lane line or centre line as the cubic y = c0 + c1 x + c2 x^2 + c3 x^3 in the vehicle frame, with its
-// geometry (heading, the robust curvature of theory section 7, curvature rate along the arc).
+// geometry (heading, the robust curvature of docs/theory.md, section 7, curvature rate along the arc).
 #pragma once
 
 namespace latctl::core {

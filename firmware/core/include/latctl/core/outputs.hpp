@@ -42,7 +42,7 @@ inline constexpr std::uint16_t fault_latched = 1u << 15;       // mode is FAULT 
 }  // namespace fault_bit
 
 struct Diagnostics {
-  // 4-state error of theory section 6 (vehicle relative to the lane centre; left / counter-clockwise positive).
+  // 4-state error of docs/theory.md, section 6 (vehicle relative to the lane centre; left / counter-clockwise positive).
   double e_d_m = 0.0;
   double e_d_dot_mps = 0.0;
   double e_phi_rad = 0.0;

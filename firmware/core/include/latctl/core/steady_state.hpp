@@ -1,4 +1,4 @@
-// Steady-state cornering of the linear single-track model (theory sections 2, 5): the steer angle a curve needs,
+// Steady-state cornering of the linear single-track model (docs/theory.md, sections 2 and 5): the steer angle a curve needs,
 // and the sideslip the car shows while cornering. Per-AXLE cornering stiffness throughout (VehicleParams).
 #pragma once
 

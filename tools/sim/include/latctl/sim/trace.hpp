@@ -13,7 +13,7 @@
 namespace latctl::sim {
 
 struct TraceRow {
-  // The columns issue 5 names, in its order.
+  // The columns of trace.csv (docs/sim.md), in their order.
   double t_s = 0.0;
   double x_m = 0.0;
   double y_m = 0.0;
