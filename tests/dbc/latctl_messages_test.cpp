@@ -35,7 +35,7 @@ TEST(LatctlInterface, GeneratedFromTheCurrentDbcBytes) {
   EXPECT_EQ(li::kSourceHash, fnv1a64(read_dbc()));
 }
 
-TEST(LatctlInterface, MessageTableOfTheIssue) {
+TEST(LatctlInterface, MessageTableOfTheInterfaceSpecification) {
   struct Row {
     const MessageDesc* desc;
     std::uint32_t id;
@@ -72,7 +72,7 @@ void expect_signal(const SignalDesc& s, unsigned start, unsigned len, bool is_si
   EXPECT_DOUBLE_EQ(s.offset, offset);
 }
 
-// Issue 4: Lane A — type 0|4, quality 4|2, degree 6|2, C0 8|16 signed x1/256, C2 24|16 x9.765625e-7
+// docs/can-interface.md: Lane A — type 0|4, quality 4|2, degree 6|2, C0 8|16 signed x1/256, C2 24|16 x9.765625e-7
 // offset -0.031999023438, C3 40|16 x3.7252903e-9 offset -0.00012206658721, width 56|8 x0.01; Lane B — C1 0|16
 // x1/1024 offset -31.9990234375, view range 16|15 x1/256, availability 31|1. All Intel.
 TEST(LatctlInterface, LaneFramesKeepTheMobileyeLayout) {

@@ -34,7 +34,7 @@ fs::path write_file(const std::string& stem, const std::string& text) {
 
 Scenario load(const std::string& name) { return load_scenario_file(resolve_scenario(name)); }
 
-TEST(Scenarios, TheShippedSetIsExactlyTheIssuesList) {
+TEST(Scenarios, TheShippedSetIsExactlyTheDocumentedList) {  // docs/plant.md, "The shipped scenarios"
   const std::set<std::string> expected{"offset_left_20mps", "offset_right_20mps", "arc_r500_25mps",
                                        "clothoid_r250_25mps", "s_curve_30mps", "speed_sweep_5_35mps",
                                        "lane_loss_left", "lane_loss_both", "driver_override", "eps_fault",

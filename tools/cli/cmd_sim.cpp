@@ -1,5 +1,5 @@
 // `latctl sim`: one closed-loop run (trace.csv, summary.json, optional plots) or the whole scenario suite
-// (suite.json, a run directory per scenario x controller, the comparison table and the section-5 targets).
+// (suite.json, a run directory per scenario x controller, the comparison table and the suite's targets, docs/sim.md).
 // Exit codes: 0 done, 1 an invariant broke (a command outside the limits in some run), 2 bad input.
 #include <charconv>
 #include <cstdio>
