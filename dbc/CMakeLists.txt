@@ -27,7 +27,7 @@ set(LATCTL_DBC_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 set(LATCTL_DBC_GENERATED_HEADER ${LATCTL_DBC_GENERATED_DIR}/latctl/dbc/latctl_messages.hpp)
 add_custom_command(
   OUTPUT ${LATCTL_DBC_GENERATED_HEADER}
-  COMMAND latctl-bootstrap dbc codegen --dbc ${LATCTL_DBC_FILE} --out ${LATCTL_DBC_GENERATED_HEADER}
+  COMMAND latctl-bootstrap dbc codegen --strict --dbc ${LATCTL_DBC_FILE} --out ${LATCTL_DBC_GENERATED_HEADER}
           --namespace latctl::dbc::latctl_if --node LATCTL
   DEPENDS latctl-bootstrap ${LATCTL_DBC_FILE}
   COMMENT "Generating latctl/dbc/latctl_messages.hpp from dbc/latctl.dbc"

@@ -2,6 +2,7 @@
 // message/signal definitions (BO_, SG_).
 #include "latctl/dbc/parser.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <fstream>
@@ -40,7 +41,10 @@ bool is_statement_keyword(std::string_view word) {
   return false;
 }
 
-Parser::Parser(std::string_view text, const std::string& file) : lex_(text, file) { db_.file = file; }
+Parser::Parser(std::string_view text, const std::string& file, bool strict)
+    : lex_(text, file), strict_(strict), text_ends_with_newline_(!text.empty() && (text.back() == '\n' || text.back() == '\r')) {
+  db_.file = file;
+}
 
 Token Parser::expect_ident(const char* what) {
   Token t = lex_.next();
@@ -160,12 +164,15 @@ void Parser::skip_statement(const Token& start) {
   }
 }
 
-void Parser::warn(const Token& at, std::string message) {
+void Parser::warn(const Token& at, std::string message) { warn(at.line, at.column, std::move(message)); }
+
+void Parser::warn(std::size_t line, std::size_t column, std::string message) {
+  if (strict_) lex_.fail(line, column, message + " (refused: strict)");
   if (db_.warnings.size() >= kMaxWarnings) {
     ++warnings_dropped_;
     return;
   }
-  db_.warnings.push_back({at.line, at.column, std::move(message)});
+  db_.warnings.push_back({line, column, std::move(message)});
 }
 
 Database Parser::run() {
@@ -260,7 +267,12 @@ void Parser::message(const Token& keyword) {
   const Token len_tok = expect_number("the message length");
   const auto length = static_cast<std::uint8_t>(parse_uint(len_tok, kMaxPayloadBytes, "message length"));
   std::string transmitter;
-  if (peek_is_list_ident()) transmitter = std::string(lex_.next().text);
+  if (peek_is_list_ident() && lex_.peek().line == len_tok.line) {
+    transmitter = std::string(lex_.next().text);
+  } else {
+    warn(len_tok, "message '" + std::string(name_tok.text) +
+                      "' names no transmitter (Vector__XXX when there is none): the line may be cut");
+  }
 
   Message m;
   m.file_id = file_id;
@@ -297,6 +309,13 @@ void Parser::message(const Token& keyword) {
                           std::to_string(db_.messages[it->second].line) + ")");
   }
   const std::size_t index = db_.messages.size();
+  if (const auto it = message_by_name_.find(m.name); it != message_by_name_.end()) {
+    warn(name_tok, "message name '" + m.name + "' is used again (first by id " +
+                       std::to_string(db_.messages[it->second].file_id) + " at line " +
+                       std::to_string(db_.messages[it->second].line) + "); a lookup by name finds the first");
+  } else {
+    message_by_name_.emplace(m.name, index);
+  }
   message_by_file_id_.emplace(file_id, index);
   db_.messages.push_back(std::move(m));
   signal_by_name_.emplace_back();
@@ -316,6 +335,8 @@ void Parser::signal(std::size_t message_index, const Token& keyword) {
     while (digits_end < t.size() && t[digits_end] >= '0' && t[digits_end] <= '9') ++digits_end;
     if (t == "M") {
       s.is_multiplexer = true;
+    } else if (t == "m") {
+      warn(mux, "signal '" + s.name + "' has a multiplexer marker 'm' without a value; read as an ordinary signal");
     } else if (t.size() >= 2 && t[0] == 'm' && digits_end > 1 &&
                (digits_end == t.size() || (digits_end + 1 == t.size() && t.back() == 'M'))) {
       Token digits = mux;
@@ -356,18 +377,18 @@ void Parser::signal(std::size_t message_index, const Token& keyword) {
   expect_punct(',');
   s.desc.offset = signed_double("the offset");
   expect_punct(')');
+  const Token min_at = lex_.peek();
   expect_punct('[');
   s.desc.minimum = signed_double("the minimum");
   expect_punct('|');
   s.desc.maximum = signed_double("the maximum");
   expect_punct(']');
-  s.unit = expect_string("the unit").value;
-  while (peek_is_list_ident()) {
-    std::string r(lex_.next().text);
-    if (r != "Vector__XXX") s.receivers.push_back(std::move(r));
-    if (!accept_punct(',')) continue;
-    if (!peek_is_list_ident()) lex_.fail(lex_.peek(), "expected a receiver after ',', found " + describe(lex_.peek()));
+  if (s.desc.minimum > s.desc.maximum) {
+    warn(min_at, "signal '" + s.name + "' has [min|max] with min > max; its range is ignored (as for [0|0])");
   }
+  const Token unit_tok = expect_string("the unit");
+  s.unit = unit_tok.value;
+  receivers(s, unit_tok);
 
   Message& m = db_.messages[message_index];
   const std::size_t need = bytes_needed(s.desc.layout);
@@ -382,20 +403,49 @@ void Parser::signal(std::size_t message_index, const Token& keyword) {
                             std::to_string(m.signals[it->second].line) + ")");
   }
   names.emplace(s.name, m.signals.size());
+  if (lex_.peek().kind == TokenKind::kEnd && !text_ends_with_newline_) {
+    warn(keyword, "the file ends on the line of signal '" + s.name + "' without a line break: it may be cut");
+  }
   m.signals.push_back(std::move(s));
+}
+
+// Receivers: `node {, node}` on the signal's own line (Vector__XXX for none). Anything else left on that line
+// is reported and skipped; an identifier on a later line is never taken as a receiver.
+void Parser::receivers(Signal& s, const Token& unit) {
+  const std::size_t line = unit.line + static_cast<std::size_t>(std::count(unit.text.begin(), unit.text.end(), '\n'));
+  auto on_line = [&] { return lex_.peek().kind != TokenKind::kEnd && lex_.peek().line == line; };
+  bool any = false;
+  while (on_line() && peek_is_list_ident()) {
+    std::string r(lex_.next().text);
+    any = true;
+    if (r != "Vector__XXX") s.receivers.push_back(std::move(r));
+    if (!on_line() || !accept_punct(',')) break;
+    if (!on_line() || !peek_is_list_ident()) {
+      lex_.fail(lex_.peek(), "expected a receiver after ',', found " + describe(lex_.peek()));
+    }
+  }
+  if (!any) {
+    warn(unit, "signal '" + s.name + "' names no receiver (Vector__XXX when there is none): the line may be cut");
+  }
+  bool reported = false;
+  while (on_line() && !(lex_.peek().kind == TokenKind::kIdent && is_statement_keyword(lex_.peek().text))) {
+    const Token stray = lex_.next();
+    if (!reported) warn(stray, "stray " + describe(stray) + " after the receivers of signal '" + s.name + "'");
+    reported = true;
+  }
 }
 
 }  // namespace detail
 
-Database parse_dbc(std::string_view text, const std::string& file) {
+Database parse_dbc(std::string_view text, const std::string& file, const ParseOptions& options) {
   if (text.size() > kMaxDbcFileBytes) {
     throw DbcError(file, 0, 0, "file of " + std::to_string(text.size()) + " bytes exceeds the 64 MiB limit");
   }
-  detail::Parser p(text, file);
+  detail::Parser p(text, file, options.strict);
   return p.run();
 }
 
-Database load_dbc_file(const std::filesystem::path& path) {
+Database load_dbc_file(const std::filesystem::path& path, const ParseOptions& options) {
   const std::string name = path.string();
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
@@ -408,7 +458,7 @@ Database load_dbc_file(const std::filesystem::path& path) {
   std::string text(static_cast<std::size_t>(size), '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.gcount() != static_cast<std::streamsize>(text.size())) throw DbcError(name, 0, 0, "read error");
-  return parse_dbc(text, name);
+  return parse_dbc(text, name, options);
 }
 
 }  // namespace latctl::dbc

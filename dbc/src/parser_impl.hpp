@@ -24,7 +24,7 @@ inline constexpr std::size_t kMaxMuxDepth = 16;  // multiplexer -> multiplexer l
 
 class Parser {
  public:
-  Parser(std::string_view text, const std::string& file);
+  Parser(std::string_view text, const std::string& file, bool strict);
   Database run();
 
  private:
@@ -43,7 +43,8 @@ class Parser {
   std::int64_t signed_int(const char* what);
   AttributeValue attribute_value();
   void skip_statement(const Token& start);
-  void warn(const Token& at, std::string message);
+  void warn(const Token& at, std::string message);  // in strict mode: DbcError instead
+  void warn(std::size_t line, std::size_t column, std::string message);
 
   // Statements (parser.cpp).
   void statement(const Token& keyword);
@@ -53,6 +54,7 @@ class Parser {
   void nodes();
   void message(const Token& keyword);
   void signal(std::size_t message_index, const Token& keyword);
+  void receivers(Signal& s, const Token& unit);
 
   // Statements (parser_meta.cpp).
   void value_table();
@@ -78,6 +80,7 @@ class Parser {
   void resolve_multiplexing(Message& m);
   void resolve_cycle_time(Message& m, const AttributeDefinition* def);
   void resolve_e2e(Message& m, const AttributeDefinition* def);
+  void check_overlaps(const Message& m);
 
   Lexer lex_;
   Database db_;
@@ -86,7 +89,10 @@ class Parser {
   std::vector<std::unordered_map<std::string, std::size_t>> signal_by_name_;
   std::unordered_map<std::string, std::size_t> node_by_name_;
   std::unordered_map<std::string, std::size_t> attribute_def_by_name_;
+  std::unordered_map<std::string, std::size_t> message_by_name_;
   std::size_t warnings_dropped_ = 0;
+  bool strict_ = false;
+  bool text_ends_with_newline_ = false;
 };
 
 [[nodiscard]] bool is_statement_keyword(std::string_view word);

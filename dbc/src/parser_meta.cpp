@@ -44,7 +44,15 @@ std::vector<ValueDescription> Parser::value_list() {
   std::vector<ValueDescription> out;
   while (!accept_punct(';')) {
     const Token& at = lex_.peek();
-    if (at.kind == TokenKind::kEnd) lex_.fail(at, "value list has no closing ';'");
+    // A missing ';' before the end of the file or before the next statement leaves nothing ambiguous.
+    if (at.kind == TokenKind::kEnd) {
+      warn(at, "value list has no closing ';' at the end of the file");
+      return out;
+    }
+    if (at.kind == TokenKind::kIdent && at.first_on_line && is_statement_keyword(at.text)) {
+      warn(at, "value list has no closing ';' before '" + std::string(at.text) + "'");
+      return out;
+    }
     ValueDescription v;
     v.value = signed_int("a value");
     v.label = expect_string("a value label").value;

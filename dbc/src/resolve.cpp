@@ -1,5 +1,7 @@
-// After the last statement: link multiplexed signals to their multiplexer (and reject cycles), resolve each
-// message's GenMsgCycleTime and the latctl E2E profile. Errors point at the message's BO_ line.
+// After the last statement: link multiplexed signals to their multiplexer (and reject cycles), report signals
+// that overlap, resolve each message's GenMsgCycleTime and the latctl E2E profile. Errors point at the message's
+// BO_ line.
+#include <array>
 #include <string>
 
 #include "latctl/dbc/codec.hpp"
@@ -16,6 +18,41 @@ const AttributeValue* find_attribute(const std::vector<NamedAttribute>& attrs, s
   }
   return found;
 }
+
+// The payload bits a signal occupies (512 = the largest CAN FD payload), in the DBC's sawtooth numbering.
+using BitMask = std::array<std::uint64_t, 8>;
+
+BitMask bits_of(const SignalLayout& l) {
+  BitMask mask{};
+  std::size_t bit = l.start_bit;
+  for (std::size_t i = 0; i < l.length && bit < 512; ++i) {
+    mask[bit / 64] |= std::uint64_t{1} << (bit % 64);
+    if (l.order == ByteOrder::kIntel) {
+      ++bit;
+    } else if (bit % 8 == 0) {
+      bit += 15;  // Motorola: from bit 0 of a byte on to bit 7 of the next
+    } else {
+      --bit;
+    }
+  }
+  return mask;
+}
+
+bool intersect(const BitMask& a, const BitMask& b) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if ((a[i] & b[i]) != 0) return true;
+  }
+  return false;
+}
+
+bool disjoint(const std::vector<MuxRange>& a, const std::vector<MuxRange>& b) {
+  for (const auto& x : a) {
+    for (const auto& y : b) {
+      if (x.low <= y.high && y.low <= x.high) return false;
+    }
+  }
+  return true;
+}
 }  // namespace
 
 void Parser::resolve() {
@@ -27,6 +64,7 @@ void Parser::resolve() {
   }
   for (auto& m : db_.messages) {
     resolve_multiplexing(m);
+    check_overlaps(m);
     resolve_cycle_time(m, cycle_def);
     resolve_e2e(m, e2e_def);
   }
@@ -64,6 +102,32 @@ void Parser::resolve_multiplexing(Message& m) {
                                  "' is a cycle or deeper than " + std::to_string(kMaxMuxDepth) + " levels");
       }
       at = m.signals[*at].multiplexer;
+    }
+  }
+}
+
+// Two signals share a frame unless some multiplexer selects them under disjoint values (at any level of a
+// cascade); sharing bits then means one of them is decoded from the other's.
+void Parser::check_overlaps(const Message& m) {
+  std::vector<BitMask> masks;
+  masks.reserve(m.signals.size());
+  for (const auto& s : m.signals) masks.push_back(bits_of(s.desc.layout));
+  auto exclusive = [&](std::size_t a, std::size_t b) {
+    for (std::optional<std::size_t> ca = a; ca && m.signals[*ca].multiplexer; ca = m.signals[*ca].multiplexer) {
+      const std::size_t mux = *m.signals[*ca].multiplexer;
+      for (std::optional<std::size_t> cb = b; cb && m.signals[*cb].multiplexer; cb = m.signals[*cb].multiplexer) {
+        if (*m.signals[*cb].multiplexer == mux && disjoint(m.signals[*ca].mux_ranges, m.signals[*cb].mux_ranges)) {
+          return true;
+        }
+      }
+    }
+    return false;
+  };
+  for (std::size_t j = 1; j < m.signals.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (!intersect(masks[i], masks[j]) || exclusive(i, j)) continue;
+      warn(m.signals[j].line, 1, "signal '" + m.signals[j].name + "' overlaps signal '" + m.signals[i].name +
+                                     "' (line " + std::to_string(m.signals[i].line) + ") in message '" + m.name + "'");
     }
   }
 }

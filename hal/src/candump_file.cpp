@@ -78,6 +78,7 @@ struct LogReader::Impl {
   std::size_t end = 0;
   bool eof = false;
   std::string long_line;  // an overlong line, cut at kMaxLineLength + 1 (the parser then reports it)
+  bool in_long_line = false;  // the rest of the overlong line is still to be skipped
   std::string_view line;
   std::size_t line_number = 0;
   ReaderStats stats;
@@ -110,22 +111,36 @@ struct LogReader::Impl {
     }
   }
 
-  // Skips past the next '\n' of an overlong line (stream mode); the cut text is already in long_line.
+  // Skips the rest of an overlong line, up to and past its '\n'. Only called for the next line, so an overlong line
+  // is reported as soon as it passes the limit, even when no newline ever comes (/dev/zero); and an input that
+  // goes on for kMaxSkippedLine bytes without a line break is not a log at all, whatever the bad-line policy.
   void discard_to_newline() {
+    std::size_t skipped = 0;
     for (;;) {
       const auto* nl = static_cast<const char*>(std::memchr(data + begin, '\n', end - begin));
       if (nl != nullptr) {
         begin = static_cast<std::size_t>(nl - data) + 1;
+        in_long_line = false;
         return;
       }
+      skipped += end - begin;
       begin = end;
-      if (!fill()) return;
+      if (skipped > kMaxSkippedLine) {
+        throw CandumpError(name, line_number, "no line break in " + std::to_string(skipped) +
+                                                  " bytes: not a candump log", "");
+      }
+      if (!fill()) {
+        in_long_line = false;
+        return;
+      }
     }
   }
+  static constexpr std::size_t kMaxSkippedLine = std::size_t{16} << 20;
 
   // Next raw line (without its '\n') into `line`; false at end of input. A line longer than the parser accepts
   // is cut at one byte past the limit (the parser then reports it) and the rest is discarded.
   bool read_line() {
+    if (in_long_line) discard_to_newline();
     for (;;) {
       const std::size_t avail = end - begin;
       const char* start = data + begin;
@@ -141,7 +156,7 @@ struct LogReader::Impl {
         long_line.assign(start, kMaxLineLength + 1);
         line = long_line;
         begin = end;
-        discard_to_newline();
+        in_long_line = true;
         return true;
       }
       if (!fill()) {
@@ -173,7 +188,7 @@ struct LogReader::Impl {
   Got next_frame(CanFrame& frame, std::string_view& iface) {
     // Dominant lines: one pass parses the line and finds its end. A line that runs to the end of the buffer may
     // continue in the next read, so it is taken only at the end of the input; else the general path below.
-    if (begin < end) {
+    if (begin < end && !in_long_line) {
       // The buffer is read once, front to back; the hardware prefetcher stops at each 4 KiB page, and the first
       // touch of each line was a quarter of the parse (measured on a mapping). A few lines ahead hides it.
       if (end - begin > kPrefetchAhead) __builtin_prefetch(data + begin + kPrefetchAhead);

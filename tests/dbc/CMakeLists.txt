@@ -5,7 +5,7 @@ latctl_add_gtest(dbc_codec_test LABEL dbc
   LIBS latctl::dbc_codec)
 
 latctl_add_gtest(dbc_parser_test LABEL dbc
-  SOURCES parser_files_test.cpp parser_errors_test.cpp
+  SOURCES parser_files_test.cpp parser_errors_test.cpp parser_warnings_test.cpp
   LIBS latctl::dbc)
 
 # Own binary: the allocation counter replaces malloc and operator new.

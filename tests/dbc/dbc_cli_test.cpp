@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -200,6 +202,123 @@ TEST(DbcInfoCli, CountsOfARealFile) {
   ASSERT_EQ(v.exit_code, 0) << v.output;
   EXPECT_NE(v.output.find("BO_ 0x200 STEERING_COMMAND 4 bytes, 10 ms, from LATCTL, E2E"), std::string::npos) << v.output;
   EXPECT_NE(v.output.find("SG_ STEER_ANGLE_CMD : 16|16@1- (0.1,0) [-800|800] \"deg\""), std::string::npos) << v.output;
+}
+
+// Several --dbc files: the RAV4 log's two buses, each decoded with its own matrix (IFACE=FILE), give exactly the
+// rows of the two single-file runs restricted to their interface; given without the binding, the files' shared
+// ids are a clash, and the message names both files: the first is 0x226 (grep '^BO_ 550 ': BRAKE_MODULE at line
+// 646 of the powertrain matrix, TRACK_B_6 at line 223 of the radar one).
+TEST(DbcDecodeCli, SeveralDbcFilesOneBusEach) {
+  REQUIRE_DATA();
+  const std::string pt = (*data_dir / "opendbc/toyota_tnga_k_pt_generated.dbc").string();
+  const std::string radar = (*data_dir / "opendbc/toyota_adas.dbc").string();
+  const std::string log = (*data_dir / "comma2k19_rav4/toyota_rav4_comma2k19.log").string();
+  auto rows_of = [&](const std::string& args, const std::string& name) {
+    const fs::path csv = temp_path(name);
+    const auto r = run_command(latctl_bin() + " dbc decode " + args + " --log '" + log + "' --csv '" + csv.string() + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in(csv);
+    std::vector<std::string> rows;
+    std::string line;
+    while (std::getline(in, line)) rows.push_back(line);
+    return rows;
+  };
+  const auto both = rows_of("--dbc 'can0=" + pt + "' --dbc 'can1=" + radar + "'", "both.csv");
+  const auto only_pt = rows_of("--dbc '" + pt + "' --interface can0", "pt.csv");
+  const auto only_radar = rows_of("--dbc '" + radar + "' --interface can1", "radar.csv");
+  ASSERT_GT(only_pt.size(), 1U);
+  ASSERT_GT(only_radar.size(), 1U);
+  // The log is in time order, so the merged output is the two single runs interleaved by time; compare as sets.
+  std::multiset<std::string> expected(only_pt.begin() + 1, only_pt.end());
+  expected.insert(only_radar.begin() + 1, only_radar.end());
+  EXPECT_EQ(std::multiset<std::string>(both.begin() + 1, both.end()), expected);
+
+  const auto clash = run_command(latctl_bin() + " dbc decode --dbc '" + pt + "' --dbc '" + radar + "' --log '" + log +
+                                 "' --csv '" + temp_path("clash.csv").string() + "'");
+  EXPECT_EQ(clash.exit_code, 2);
+  EXPECT_NE(clash.output.find("id 0x226 is message 'BRAKE_MODULE' in " + pt + " (line 646) and 'TRACK_B_6' in " +
+                              radar + " (line 223)"),
+            std::string::npos)
+      << clash.output;
+}
+
+// --labels prints the VAL_ label of the raw value. The expected label comes from the VAL_ line of the file,
+// read here with a regular expression (grep -n '^VAL_ 956 GEAR' / '^VAL_ 610 LKA_STATE'), applied to the numbers
+// of a run without --labels: the two runs must agree row for row.
+TEST(DbcDecodeCli, LabelsComeFromTheValueTables) {
+  REQUIRE_DATA();
+  const std::string pt = (*data_dir / "opendbc/toyota_tnga_k_pt_generated.dbc").string();
+  const std::string log = (*data_dir / "comma2k19_rav4/toyota_rav4_comma2k19.log").string();
+  std::map<std::string, std::map<std::string, std::string>> tables;  // signal -> number -> label
+  {
+    std::ifstream in(pt);
+    std::string line;
+    const std::regex head(R"(^VAL_ (956 GEAR|610 LKA_STATE) (.*);\s*$)");
+    const std::regex pair(R"((-?\d+) \"([^\"]*)\")");
+    std::smatch m;
+    while (std::getline(in, line)) {
+      if (!std::regex_match(line, m, head)) continue;
+      const std::string name = m[1].str().substr(4);
+      const std::string body = m[2].str();
+      for (auto it = std::sregex_iterator(body.begin(), body.end(), pair); it != std::sregex_iterator(); ++it) {
+        tables[name][(*it)[1].str()] = (*it)[2].str();
+      }
+    }
+  }
+  ASSERT_EQ(tables["GEAR"].size(), 5U);
+  ASSERT_EQ(tables["LKA_STATE"].size(), 4U);
+  auto run = [&](const std::string& extra, const std::string& name) {
+    const fs::path csv = temp_path(name);
+    const auto r = run_command(latctl_bin() + " dbc decode --dbc '" + pt + "' --interface can0 --log '" + log +
+                               "' --signals GEAR_PACKET.GEAR,EPS_STATUS.LKA_STATE" + extra + " --csv '" +
+                               csv.string() + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in(csv);
+    std::vector<std::vector<std::string>> rows;
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) rows.push_back(split(line));
+    return rows;
+  };
+  const auto numbers = run("", "numbers.csv");
+  const auto labels = run(" --labels", "labels.csv");
+  ASSERT_EQ(numbers.size(), labels.size());
+  ASSERT_GT(numbers.size(), 100U);
+  std::size_t labelled = 0;
+  for (std::size_t i = 0; i < numbers.size(); ++i) {
+    ASSERT_EQ(numbers[i].size(), 4U);
+    ASSERT_EQ(labels[i].size(), 4U);
+    EXPECT_EQ(labels[i][0], numbers[i][0]);
+    const auto& table = tables[numbers[i][2]];
+    const auto it = table.find(numbers[i][3]);
+    const std::string expected = it == table.end() ? numbers[i][3] : it->second;
+    labelled += it == table.end() ? 0U : 1U;
+    EXPECT_EQ(labels[i][3], expected) << "row " << i;
+  }
+  EXPECT_GT(labelled, 0U);
+}
+
+// Files cantools loads but that break the DBC grammar are read with a warning naming file:line, and refused
+// under --strict: the last VAL_ without its ';' (as in opendbc's gm_global_a_powertrain.dbc) and a lone 'm'
+// multiplexer marker (as in vw_pq.dbc); Tesla's two [1|0] ranges likewise.
+TEST(DbcInfoCli, StrictRefusesWhatOnlyDrawsAWarningOtherwise) {
+  REQUIRE_DATA();
+  const fs::path gm = temp_path("gm_like.dbc");
+  std::ofstream(gm) << "BU_: N\nBO_ 100 X: 8 N\n SG_ A : 0|8@1+ (1,0) [0|0] \"\" N\nVAL_ 100 A 0 \"off\" 1 \"on\"\n";
+  const fs::path vw = temp_path("vw_like.dbc");
+  std::ofstream(vw) << "BU_: N\nBO_ 100 X: 8 N\n SG_ A m : 0|8@1+ (1,0) [0|0] \"\" N\n";
+  const std::string tesla = (*data_dir / "opendbc/tesla_can.dbc").string();
+  for (const auto& [file, where] : {std::pair<std::string, std::string>{gm.string(), ":5:1: "},
+                                    {vw.string(), ":3:8: "}, {tesla, ":494:48: "}}) {
+    SCOPED_TRACE(file);
+    auto r = run_command(latctl_bin() + " dbc info '" + file + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find(file + where + "warning: "), std::string::npos) << r.output;
+    r = run_command(latctl_bin() + " dbc info --strict '" + file + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(file + where), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("(refused: strict)"), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace

@@ -121,12 +121,38 @@ TEST(ParserRealFiles, EveryFileParsesWithTheCountsOfItsText) {
   }
 }
 
-TEST(ParserRealFiles, TeslaHasOneDanglingValueTableReference) {
+TEST(ParserRealFiles, TeslaHasTwoInvertedRangesAndOneDanglingValueTableReference) {
   REQUIRE_DATA();
   const Database db = load_dbc_file(data_file("opendbc/tesla_can.dbc"));
-  ASSERT_EQ(db.warnings.size(), 1U);
-  EXPECT_EQ(db.warnings[0].line, 783U);  // grep -n 'UI_mapSpeedLimit' : VAL_ for a signal the message lacks
-  EXPECT_NE(db.warnings[0].message.find("UI_mapSpeedLimit"), std::string::npos);
+  ASSERT_EQ(db.warnings.size(), 3U);
+  // sed -n 494,495p: UI_autopilotControlRequest and UI_ulcStalkConfirm are written [1|0].
+  EXPECT_EQ(db.warnings[0].line, 494U);
+  EXPECT_NE(db.warnings[0].message.find("'UI_autopilotControlRequest' has [min|max] with min > max"), std::string::npos);
+  EXPECT_EQ(db.warnings[1].line, 495U);
+  EXPECT_NE(db.warnings[1].message.find("'UI_ulcStalkConfirm' has [min|max] with min > max"), std::string::npos);
+  EXPECT_EQ(db.warnings[2].line, 783U);  // grep -n 'UI_mapSpeedLimit' : VAL_ for a signal the message lacks
+  EXPECT_NE(db.warnings[2].message.find("UI_mapSpeedLimit"), std::string::npos);
+  EXPECT_THROW(static_cast<void>(load_dbc_file(data_file("opendbc/tesla_can.dbc"), ParseOptions{true})), DbcError);
+}
+
+TEST(ParserRealFiles, ToyotaPcsHudHasThreeOverlappingSignals) {
+  REQUIRE_DATA();
+  // _toyota_2017.dbc lines 256-263 (PCS_HUD, all Motorola): SET_ME_X10 39|8 covers bits 39..32, so PCS_DUST (34)
+  // and PCS_TEMP (35) lie inside it; PCS_SENSITIVITY 55|8 covers 55..48, FRD_ADJ 53|3 covers 53..51. The two
+  // generated matrices import the same file 4 lines lower.
+  for (const auto& [file, shift] : {std::pair<const char*, std::size_t>{"opendbc/_toyota_2017.dbc", 0},
+                                    {"opendbc/toyota_tnga_k_pt_generated.dbc", 4},
+                                    {"opendbc/toyota_nodsu_pt_generated.dbc", 4}}) {
+    SCOPED_TRACE(file);
+    const Database db = load_dbc_file(data_file(file));
+    ASSERT_EQ(db.warnings.size(), 3U);
+    EXPECT_EQ(db.warnings[0].line, 260U + shift);
+    EXPECT_NE(db.warnings[0].message.find("'SET_ME_X10' overlaps signal 'PCS_DUST'"), std::string::npos);
+    EXPECT_EQ(db.warnings[1].line, 260U + shift);
+    EXPECT_NE(db.warnings[1].message.find("'SET_ME_X10' overlaps signal 'PCS_TEMP'"), std::string::npos);
+    EXPECT_EQ(db.warnings[2].line, 263U + shift);
+    EXPECT_NE(db.warnings[2].message.find("'PCS_SENSITIVITY' overlaps signal 'FRD_ADJ'"), std::string::npos);
+  }
 }
 
 TEST(ParserRealFiles, ToyotaSpaceBeforeColonAndMotorolaSignals) {

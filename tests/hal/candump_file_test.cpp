@@ -297,6 +297,34 @@ TEST(CandumpReader, OverlongAndBinaryLinesAreReportedNotCrashedOn) {
   fs::remove(p);
 }
 
+// A line is known to be too long as soon as it passes the limit: /dev/zero (no line break, ever) is reported at
+// its first line instead of being read for ever; under the skip policy the reader gives up after 16 MiB without a
+// line break. Neither a timing nor a timeout: both calls end because the reader stops, or the test would hang.
+TEST(CandumpReader, EndlessLineIsReportedAtOnce) {
+  {
+    cd::LogReader reader("/dev/zero");
+    cd::LogRecord r;
+    try {
+      static_cast<void>(reader.next(r));
+      ADD_FAILURE() << "/dev/zero gave a frame";
+    } catch (const cd::CandumpError& e) {
+      EXPECT_EQ(e.line(), 1U);
+      EXPECT_NE(std::string(e.what()).find("/dev/zero:1: line too long"), std::string::npos) << e.what();
+    }
+  }
+  {
+    cd::LogReader reader("/dev/zero", cd::BadLinePolicy::kSkipAndCount);
+    cd::LogRecord r;
+    try {
+      static_cast<void>(reader.next(r));
+      ADD_FAILURE() << "/dev/zero gave a frame";
+    } catch (const cd::CandumpError& e) {
+      EXPECT_NE(std::string(e.what()).find("not a candump log"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(reader.stats().bad_lines, 1U);
+  }
+}
+
 TEST(CandumpReader, MissingFileIsAClearError) {
   try {
     cd::LogReader reader("/nonexistent/dir/x.log");

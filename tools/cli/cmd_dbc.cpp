@@ -1,8 +1,10 @@
 // `latctl dbc`: DBC tools on the project's own parser and codec engine.
-//   info FILE [--verbose]                           counts (and a listing) of what the file defines
+//   info FILE [--verbose] [--strict]                counts (and a listing) of what the file defines
 //   codegen --dbc FILE --out HEADER [--node N] ...  the constexpr tables + typed wrappers (bootstrap: CMake runs it)
-//   decode --dbc FILE --log LOG [--signals M.S,...] [--interface IF] --csv OUT   candump log -> t,message,signal,value
-// Any bad DBC, log line or argument ends with a message naming the file/line/item and exit code 2.
+//   decode --dbc [IFACE=]FILE... --log LOG [--signals M.S,...] [--interface IF] [--labels] [--strict] --csv OUT
+//                                                   candump log -> t,message,signal,value
+// Warnings name file:line; --strict refuses a DBC that draws any. Any bad DBC, log line or argument ends with a
+// message naming the file/line/item and exit code 2.
 #include <array>
 #include <charconv>
 #include <cstdint>
@@ -57,6 +59,7 @@ void print_warnings(const dbc::Database& db) {
 struct InfoOptions {
   std::string file;
   bool verbose = false;
+  bool strict = false;
 };
 
 void list_signal(const dbc::Signal& s) {
@@ -75,7 +78,7 @@ void list_signal(const dbc::Signal& s) {
 }
 
 int run_info(const InfoOptions& o) {
-  const dbc::Database db = dbc::load_dbc_file(o.file);
+  const dbc::Database db = dbc::load_dbc_file(o.file, dbc::ParseOptions{o.strict});
   print_warnings(db);
   std::size_t fd = 0, ext = 0, muxed_msgs = 0, cyc = 0, e2e = 0;
   std::size_t intel = 0, motorola = 0, sgn = 0, f32 = 0, f64 = 0, mux_sig = 0, with_values = 0;
@@ -124,6 +127,7 @@ struct CodegenCliOptions {
   std::string out;
   std::string cpp_namespace = "latctl::dbc::generated";
   std::string node = "LATCTL";
+  bool strict = false;
 };
 
 int run_codegen(const CodegenCliOptions& o) {
@@ -132,7 +136,7 @@ int run_codegen(const CodegenCliOptions& o) {
   std::ostringstream text;
   text << in.rdbuf();
   const std::string bytes = text.str();
-  const dbc::Database db = dbc::parse_dbc(bytes, o.dbc);
+  const dbc::Database db = dbc::parse_dbc(bytes, o.dbc, dbc::ParseOptions{o.strict});
   print_warnings(db);
   dbc::CodegenOptions opt;
   opt.cpp_namespace = o.cpp_namespace;
@@ -167,11 +171,13 @@ int run_codegen(const CodegenCliOptions& o) {
 // ---- decode ----------------------------------------------------------------------------------------------
 
 struct DecodeOptions {
-  std::string dbc;
+  std::vector<std::string> dbcs;  // FILE (every interface) or IFACE=FILE (frames of that interface only)
   std::string log;
   std::vector<std::string> signals;
   std::string csv;
   std::string interface_name;  // empty: every interface
+  bool labels = false;         // value-table label instead of the number where the raw value has one
+  bool strict = false;
 };
 
 std::string timestamp_text(std::int64_t ns) {
@@ -201,9 +207,117 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
+// The DBCs of one decode run and which frames each one speaks for. A file given as IFACE=FILE decodes only the
+// frames of that interface (a log of several buses whose ids overlap, as the RAV4 log's can0 and can1 do); a
+// plain FILE decodes every interface. Two files that can see the same frame may not define the same id.
+class DbcSet {
+ public:
+  DbcSet(const std::vector<std::string>& specs, bool strict) {
+    for (const auto& spec : specs) {
+      Entry e;
+      const auto eq = spec.find('=');
+      if (eq != std::string::npos && is_interface_name(spec.substr(0, eq))) {
+        e.interface_name = spec.substr(0, eq);
+        e.path = spec.substr(eq + 1);
+      } else {
+        e.path = spec;
+      }
+      if (e.path.empty()) throw std::runtime_error("--dbc '" + spec + "': no file");
+      e.db = dbc::load_dbc_file(e.path, dbc::ParseOptions{strict});
+      print_warnings(e.db);
+      entries_.push_back(std::move(e));
+    }
+    for (std::size_t i = 0; i < entries_.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) check_clash(entries_[j], entries_[i]);
+    }
+  }
+
+  // The message for a frame seen on `interface_name`, nullptr when no file defines it there.
+  [[nodiscard]] const dbc::Message* find(const std::string& interface_name, std::uint32_t id, bool extended) const {
+    for (const auto& e : entries_) {
+      if (!e.interface_name.empty() && e.interface_name != interface_name) continue;
+      if (const dbc::Message* m = e.db.find_message(id, extended)) return m;
+    }
+    return nullptr;
+  }
+
+  // A message by name across the files; two files defining the name is an error (the item would be ambiguous).
+  [[nodiscard]] const dbc::Message* find(const std::string& name, const std::string& item) const {
+    const dbc::Message* found = nullptr;
+    const std::string* found_in = nullptr;
+    for (const auto& e : entries_) {
+      const dbc::Message* m = e.db.find_message(name);
+      if (!m) continue;
+      if (found) {
+        throw std::runtime_error("--signals item '" + item + "': message '" + name + "' is defined in " + *found_in +
+                                 " and in " + e.path);
+      }
+      found = m;
+      found_in = &e.path;
+    }
+    return found;
+  }
+
+  [[nodiscard]] std::string files() const {
+    std::string out;
+    for (const auto& e : entries_) out += (out.empty() ? "" : ", ") + e.path;
+    return out;
+  }
+
+  template <typename Fn>
+  void for_each_message(Fn&& fn) const {
+    for (const auto& e : entries_) {
+      for (const auto& m : e.db.messages) fn(m);
+    }
+  }
+
+ private:
+  struct Entry {
+    std::string interface_name;  // empty: every interface
+    std::string path;
+    dbc::Database db;
+  };
+
+  // The IFACE of IFACE=FILE: 1..15 of [A-Za-z0-9_.-] (can0, vcan1, can_pt). Narrower than what Linux allows in a
+  // name on purpose, so that a path is never taken for a binding: `./a=b.dbc` always names a file.
+  static bool is_interface_name(const std::string& s) {
+    if (s.empty() || s.size() > 15) return false;
+    for (const char c : s) {
+      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                      c == '-' || c == '.';
+      if (!ok) return false;
+    }
+    return s != "." && s != "..";
+  }
+
+  static void check_clash(const Entry& a, const Entry& b) {
+    if (!a.interface_name.empty() && !b.interface_name.empty() && a.interface_name != b.interface_name) return;
+    for (const auto& m : b.db.messages) {
+      const dbc::Message* other = a.db.find_message(m.id, m.extended);
+      if (!other) continue;
+      throw std::runtime_error("--dbc: id " + hex_id(m.id, m.extended) + " is message '" + dbc::to_utf8(other->name) +
+                               "' in " + a.path + " (line " + std::to_string(other->line) + ") and '" +
+                               dbc::to_utf8(m.name) + "' in " + b.path + " (line " + std::to_string(m.line) +
+                               "); give each file for its own bus as IFACE=FILE");
+    }
+  }
+
+  std::vector<Entry> entries_;
+};
+
+// The value-table label of the signal's raw value in this payload, nullptr when it has none.
+const std::string* label_of(const dbc::Signal& s, std::span<const std::uint8_t> payload) {
+  const dbc::SignalLayout& l = s.desc.layout;
+  if (s.values.empty() || l.value_type != dbc::ValueType::kInteger) return nullptr;
+  const double raw = dbc::raw_to_number(l, dbc::extract_bits(l, payload));
+  for (const auto& v : s.values) {
+    if (static_cast<double>(v.value) == raw) return &v.label;
+  }
+  return nullptr;
+}
+
 int run_decode(const DecodeOptions& o) {
-  const dbc::Database db = dbc::load_dbc_file(o.dbc);
-  print_warnings(db);
+  const DbcSet dbcs(o.dbcs, o.strict);
   // --signals MSG.SIG,...: every item must name a real signal.
   std::set<std::pair<const dbc::Message*, std::size_t>> wanted;
   for (const auto& item : o.signals) {
@@ -211,8 +325,11 @@ int run_decode(const DecodeOptions& o) {
     if (dot == std::string::npos || dot == 0 || dot + 1 == item.size()) {
       throw std::runtime_error("--signals item '" + item + "' is not MESSAGE.SIGNAL");
     }
-    const dbc::Message* m = db.find_message(item.substr(0, dot));
-    if (!m) throw std::runtime_error("--signals item '" + item + "': no message '" + item.substr(0, dot) + "' in " + o.dbc);
+    const dbc::Message* m = dbcs.find(item.substr(0, dot), item);
+    if (!m) {
+      throw std::runtime_error("--signals item '" + item + "': no message '" + item.substr(0, dot) + "' in " +
+                               dbcs.files());
+    }
     const dbc::Signal* s = m->find_signal(item.substr(dot + 1));
     if (!s) throw std::runtime_error("--signals item '" + item + "': message " + m->name + " has no signal '" + item.substr(dot + 1) + "'");
     wanted.emplace(m, static_cast<std::size_t>(s - m->signals.data()));
@@ -227,17 +344,17 @@ int run_decode(const DecodeOptions& o) {
   *out << "t,message,signal,value\n";
 
   std::size_t max_signals = 0;
-  for (const auto& m : db.messages) max_signals = std::max(max_signals, m.signals.size());
-  std::vector<dbc::SignalValue> values(max_signals);
   std::map<const dbc::Message*, std::pair<std::string, std::vector<std::string>>> names;  // UTF-8, CSV-ready
-  for (const auto& m : db.messages) {
+  dbcs.for_each_message([&](const dbc::Message& m) {
+    max_signals = std::max(max_signals, m.signals.size());
     auto& n = names[&m];
     n.first = csv_field(dbc::to_utf8(m.name));
     for (const auto& s : m.signals) n.second.push_back(csv_field(dbc::to_utf8(s.name)));
-  }
+  });
+  std::vector<dbc::SignalValue> values(max_signals);
 
   std::size_t frames = 0, decoded = 0, unknown = 0, skipped_kind = 0, length_mismatch = 0, rows = 0, other_if = 0;
-  std::size_t truncated = 0, out_of_range = 0, not_finite = 0;
+  std::size_t truncated = 0, out_of_range = 0, not_finite = 0, labelled = 0;
   hal::candump::LogReader reader(o.log);
   hal::candump::LogRecord rec;
   while (reader.next(rec)) {
@@ -252,7 +369,7 @@ int run_decode(const DecodeOptions& o) {
       ++skipped_kind;
       continue;
     }
-    const dbc::Message* m = db.find_message(f.id, f.extended);
+    const dbc::Message* m = dbcs.find(std::string(rec.interface_name), f.id, f.extended);
     if (!m) {
       ++unknown;
       continue;
@@ -273,7 +390,14 @@ int run_decode(const DecodeOptions& o) {
       out_of_range += v.result.status == dbc::DecodeStatus::kOutOfRange ? 1U : 0U;
       not_finite += v.result.status == dbc::DecodeStatus::kNotFinite ? 1U : 0U;
       if (t.empty()) t = timestamp_text(f.timestamp_ns);
-      *out << t << ',' << nm.first << ',' << nm.second[v.signal_index] << ',' << shortest(v.result.value) << '\n';
+      *out << t << ',' << nm.first << ',' << nm.second[v.signal_index] << ',';
+      const std::string* label = o.labels ? label_of(m->signals[v.signal_index], payload) : nullptr;
+      if (label) {
+        *out << csv_field(dbc::to_utf8(*label)) << '\n';
+        ++labelled;
+      } else {
+        *out << shortest(v.result.value) << '\n';
+      }
       ++rows;
     }
   }
@@ -284,7 +408,9 @@ int run_decode(const DecodeOptions& o) {
             << " with ids not in the DBC, " << skipped_kind << " remote/error, " << length_mismatch
             << " with a length other than the DBC's; " << rows << " rows, " << truncated
             << " signals past the frame's end, " << out_of_range << " values outside [min|max], " << not_finite
-            << " not finite\n";
+            << " not finite";
+  if (o.labels) std::cerr << ", " << labelled << " as labels";
+  std::cerr << "\n";
   return kExitOk;
 }
 #endif
@@ -299,6 +425,7 @@ void add_dbc_command(CLI::App& app, CommandContext& ctx) {
   auto* info_cmd = dbc_cmd->add_subcommand("info", "counts of messages and signals (a listing with --verbose)");
   info_cmd->add_option("FILE", info->file, "DBC file")->required();
   info_cmd->add_flag("--verbose,-v", info->verbose, "list every message and signal");
+  info_cmd->add_flag("--strict", info->strict, "refuse a file that draws any warning");
   info_cmd->callback([&ctx, info] { run_guarded(ctx, "dbc info", [&] { return run_info(*info); }); });
 
   auto gen = std::make_shared<CodegenCliOptions>();
@@ -307,16 +434,22 @@ void add_dbc_command(CLI::App& app, CommandContext& ctx) {
   gen_cmd->add_option("--out", gen->out, "header to write")->required();
   gen_cmd->add_option("--namespace", gen->cpp_namespace, "C++ namespace of the generated code")->capture_default_str();
   gen_cmd->add_option("--node", gen->node, "node whose TX/RX sets are listed")->capture_default_str();
+  gen_cmd->add_flag("--strict", gen->strict, "refuse a file that draws any warning");
   gen_cmd->callback([&ctx, gen] { run_guarded(ctx, "dbc codegen", [&] { return run_codegen(*gen); }); });
 
 #ifndef LATCTL_BOOTSTRAP
   auto dec = std::make_shared<DecodeOptions>();
   auto* dec_cmd = dbc_cmd->add_subcommand("decode", "decode a candump log into CSV rows t,message,signal,value");
-  dec_cmd->add_option("--dbc", dec->dbc, "DBC file")->required();
+  dec_cmd->add_option("--dbc", dec->dbcs,
+                      "DBC file (repeatable; ids are resolved across the files and a clash is an error); "
+                      "IFACE=FILE decodes only that interface's frames with it")
+      ->required();
   dec_cmd->add_option("--log", dec->log, "candump -l log ('-' = stdin)")->required();
   dec_cmd->add_option("--signals", dec->signals, "only these MESSAGE.SIGNAL items")->delimiter(',');
   dec_cmd->add_option("--csv", dec->csv, "CSV output ('-' = stdout)")->required();
   dec_cmd->add_option("--interface", dec->interface_name, "only frames from this interface (e.g. can0)");
+  dec_cmd->add_flag("--labels", dec->labels, "print a value's VAL_ label instead of the number where it has one");
+  dec_cmd->add_flag("--strict", dec->strict, "refuse a DBC that draws any warning");
   dec_cmd->callback([&ctx, dec] { run_guarded(ctx, "dbc decode", [&] { return run_decode(*dec); }); });
 #endif
 }
