@@ -31,8 +31,7 @@ class Rig {
  public:
   explicit Rig(int foreign_per_cycle) : foreign_(foreign_per_cycle) {
     const latctl::app::FwConfig cfg = latctl::app::load_fw_config(LATCTL_BENCH_FW_CONFIG);
-    std::ostringstream warnings;
-    cc_ = latctl::app::build_cycle(cfg, warnings);
+    cc_ = latctl::app::build_cycle(cfg);
     endpoint_ = bus_.connect("fw");
     (void)endpoint_->open();
     (void)endpoint_->activate();

@@ -25,8 +25,7 @@ std::string g_log;
 
 void BM_ReplayRav4(benchmark::State& state) {
   const latctl::app::FwConfig cfg = latctl::app::load_fw_config(LATCTL_BENCH_FW_CONFIG);
-  std::ostringstream warnings;
-  latctl::app::ConfiguredCycle cc = latctl::app::build_cycle(cfg, warnings);
+  latctl::app::ConfiguredCycle cc = latctl::app::build_cycle(cfg);
   latctl::app::ReplayOptions o;
   o.in = g_log;
   o.out = "/dev/null";

@@ -47,6 +47,7 @@ const GainTable& table() {
       rows[i] = {0.3 / (1.0 + 0.01 * i), 0.05, 1.0 + 0.002 * i, 0.05};
     }
     (void)g.assign(speeds, rows);
+    g.set_identity({0, ControllerParams{}.nominal_period_s});  // solved for the loop's period (no vehicle file)
     return g;
   }();
   return t;
@@ -54,7 +55,10 @@ const GainTable& table() {
 
 void run_steps(benchmark::State& state, bool request, bool lanes) {
   static Controller ctl;
-  (void)ctl.configure(mkz(), ControllerParams{}, table());
+  if (ctl.configure(mkz(), ControllerParams{}, table()) != latctl::core::ConfigureStatus::ok) {
+    state.SkipWithError("configure() refused the set-up");
+    return;
+  }
   latctl::bench::StepInputs inputs(lanes);
   Outputs out;
   double swa = 0.0;

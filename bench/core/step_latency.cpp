@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
     rows[i] = {0.3 / (1.0 + 0.01 * i), 0.05, 1.0 + 0.002 * i, 0.05};
   }
   if (table.assign(speeds, rows) != latctl::core::GainTable::Status::ok) return 2;
+  table.set_identity({0, latctl::core::ControllerParams{}.nominal_period_s});
   static latctl::core::Controller ctl;
   if (ctl.configure(p, latctl::core::ControllerParams{}, table) != latctl::core::ConfigureStatus::ok) return 2;
 

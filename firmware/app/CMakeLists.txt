@@ -15,10 +15,11 @@ target_link_libraries(latctl_fwcycle PUBLIC latctl::core latctl::hal latctl::dbc
 # Nothing in the cycle may throw: a problem becomes a counter, a health flag or a supervisor transition.
 target_compile_options(latctl_fwcycle PRIVATE -fno-exceptions)
 
-# latctl_fwhost: the host-side firmware pieces (configuration file, gain-table selection, trace replay, JSON
-# reports) shared by latctl-fw and `latctl replay`. Start-up / offline code: it allocates and throws.
+# latctl_fwhost: the host-side firmware pieces (configuration file, gain-table selection and its identity check,
+# trace replay, JSON reports) shared by latctl-fw, `latctl replay` and the simulator's front ends. Start-up / offline code: it allocates and throws.
 add_library(latctl_fwhost STATIC
   src/fw_config.cpp
+  src/gain_selection.cpp
   src/fw_report.cpp
   src/replay.cpp
 )

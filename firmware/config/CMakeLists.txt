@@ -4,6 +4,7 @@ add_library(latctl_config STATIC
   src/toml_section.cpp
   src/vehicle_file.cpp
   src/controller_section.cpp
+  src/gain_identity.cpp
 )
 add_library(latctl::config ALIAS latctl_config)
 target_include_directories(latctl_config PUBLIC include)

@@ -1,6 +1,7 @@
 # Tests of the app layer; each helper appends its own latctl_add_gtest block.
 
-# Firmware cycle (issue 4): RX checks, store, TX, the cycle on the memory bus, replay, latctl-fw start-up.
+# Firmware cycle: RX checks, store, TX, the cycle on the memory bus, replay, the gain table's identity check,
+# latctl-fw start-up.
 latctl_add_gtest(app_rx_checks_test LABEL app
   SOURCES rx_checks_test.cpp
   LIBS latctl::fwcycle)
@@ -20,11 +21,17 @@ latctl_add_gtest(app_replay_test LABEL app
   LIBS latctl::fwhost latctl::hal)
 add_dependencies(app_replay_test latctl)
 
-# latctl-fw as a process (the executable is built with the test).
+# latctl-fw as a process (the executable is built with the test, and `latctl gaingen` for its tables).
 latctl_add_gtest(app_fw_process_test LABEL app
   SOURCES fw_process_test.cpp
   LIBS latctl::hal)
-add_dependencies(app_fw_process_test latctl-fw)
+add_dependencies(app_fw_process_test latctl-fw latctl)
+
+# Gain-table selection against the vehicle file (tables made by `latctl gaingen`, built with the test).
+latctl_add_gtest(app_gain_selection_test LABEL app
+  SOURCES gain_selection_test.cpp
+  LIBS latctl::fwhost)
+add_dependencies(app_gain_selection_test latctl)
 
 latctl_add_gtest(app_tx_stats_config_test LABEL app
   SOURCES tx_and_stats_test.cpp

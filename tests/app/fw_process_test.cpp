@@ -118,20 +118,46 @@ TEST(FwStartup, ControllerSectionInBothFilesIsAmbiguous) {
       {"[controller]", "vehicle_with_controller.toml"});
 }
 
-TEST(FwStartup, ABadGainTableFallsBackToTheBuiltInUnlessRequired) {
+// A table that is not the vehicle's, or that does not load, stops latctl-fw with exit 2 and a message naming both
+// hashes, both files and the gaingen command; there is no fallback to other gains.
+TEST(FwStartup, AGainTableThatIsNotTheVehiclesStopsStartUp) {
+  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const fs::path rajamani_table = dir() / "rajamani.bin";
+  ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + vehicle("rajamani_sedan") + " --table " +
+                        rajamani_table.string())
+                .exit_code,
+            0);
+  const std::string mkz = fs::path(vehicle("lincoln_mkz")).lexically_normal().string();
+  const auto wrong = fw(config("wrong_gains", "vehicle = \"" + mkz + "\"\ngain_table = \"" + rajamani_table.string() +
+                                                 "\""),
+                        "--bus null --duration 0.05 --no-mlock");
+  expect_startup_error(wrong, {"rajamani.bin", mkz, "input hash 0x", "does not match",
+                               "latctl gaingen --vehicle " + mkz + " --table " + rajamani_table.string()});
+  // Named like the built-in table's vehicle, but heavier and with another steering ratio.
+  std::string heavy_text = slurp(vehicle("lincoln_mkz"));
+  heavy_text.replace(heavy_text.find("mass_kg = 2080.0"), 16, "mass_kg = 3500.0");
+  heavy_text.replace(heavy_text.find("steering_ratio = 16.0"), 21, "steering_ratio = 9.0");
+  const fs::path heavy = dir() / "heavy_mkz.toml";
+  std::ofstream(heavy) << heavy_text;
+  expect_startup_error(fw(config("heavy", "vehicle = \"" + heavy.string() + "\""), "--bus null --duration 0.05"),
+                       {"built-in gain table", "lincoln_mkz.toml", heavy.string(), "input hash 0x",
+                        "latctl gaingen --vehicle " + heavy.string() + " --table " + (dir() / "heavy_mkz.gains.bin").string()});
+  // Missing and corrupt files: no fallback, although the built-in table would fit the MKZ.
   const fs::path blob = dir() / "garbage.bin";
-  std::ofstream(blob) << "this is not a gain table";
-  const std::string v = "vehicle = \"" + vehicle("lincoln_mkz") + "\"\ngain_table = \"" + blob.string() + "\"";
-  const auto soft = fw(config("soft_gains", v), "--bus null --duration 0.05 --no-mlock");
-  EXPECT_EQ(soft.exit_code, 0) << soft.output;
-  EXPECT_NE(soft.output.find("garbage.bin"), std::string::npos) << soft.output;
-  EXPECT_NE(soft.output.find("using the built-in gain table"), std::string::npos) << soft.output;
-  expect_startup_error(fw(config("hard_gains", v + "\ngain_table_required = true"), "--bus null"),
-                       {"garbage.bin", "gain_table_required"});
-  expect_startup_error(fw(config("absent_gains", "vehicle = \"" + vehicle("lincoln_mkz") +
-                                                     "\"\ngain_table = \"none.bin\"\ngain_table_required = true"),
-                          "--bus null"),
+  std::ofstream(blob) << "this is not a gain table, and longer than any table header";
+  expect_startup_error(fw(config("garbage_gains", "vehicle = \"" + mkz + "\"\ngain_table = \"" + blob.string() + "\""),
+                          "--bus null --duration 0.05 --no-mlock"),
+                       {"garbage.bin", "bad magic"});
+  expect_startup_error(fw(config("absent_gains", "vehicle = \"" + mkz + "\"\ngain_table = \"none.bin\""),
+                          "--bus null --duration 0.05 --no-mlock"),
                        {"none.bin", "cannot open"});
+  // A matching table runs.
+  const fs::path mkz_table = dir() / "mkz.bin";
+  ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + mkz + " --table " + mkz_table.string()).exit_code, 0);
+  const auto ok = fw(config("right_gains", "vehicle = \"" + mkz + "\"\ngain_table = \"" + mkz_table.string() + "\""),
+                     "--bus null --duration 0.05 --no-mlock");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("gain table " + mkz_table.string()), std::string::npos) << ok.output;
 }
 
 TEST(FwRun, ShortRunOnTheNullBusReportsAndReleases) {

@@ -47,13 +47,12 @@ std::vector<latctl::hal::CanFrame> read_log(const fs::path& p) {
 
 app::ReplaySummary replay(const fs::path& in, const fs::path& out, std::string* json = nullptr) {
   const app::FwConfig cfg = app::load_fw_config(fw_config().string());
-  std::ostringstream warnings;
-  app::ConfiguredCycle cc = app::build_cycle(cfg, warnings);
+  app::ConfiguredCycle cc = app::build_cycle(cfg);
   app::ReplayOptions o;
   o.in = in.string();
   o.out = out.string();
   const app::ReplaySummary s = app::run_replay(*cc.cycle, o);
-  if (json) *json = app::replay_summary_json(s, *cc.cycle, o.period_ns);
+  if (json) *json = app::replay_summary_json(s, *cc.cycle);
   return s;
 }
 

@@ -187,12 +187,13 @@ TEST(FwConfig, KeysOverrideDefaultsAndPathsAreRelativeToTheFile) {
   EXPECT_EQ(c.rt.timer_slack_ns, 0);
   EXPECT_DOUBLE_EQ(c.controller.preview_time_s, 0.2);
   EXPECT_EQ(c.controller_source, p.string());
-  // A missing override is not fatal unless required: the built-in table is used, with a warning naming it.
-  std::ostringstream warnings;
-  const app::GainSelection g = app::select_gain_table(c, warnings);
-  EXPECT_EQ(g.source, app::GainSource::kBuiltinAfterRejectedOverride);
-  EXPECT_NE(warnings.str().find("t.bin"), std::string::npos) << warnings.str();
-  EXPECT_TRUE(g.table->valid());
+  // A configured table that is missing stops start-up (no fallback to the built-in table, which would fit).
+  try {
+    (void)app::select_gain_table(c);
+    FAIL() << "a missing gain_table was accepted";
+  } catch (const latctl::config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.bin"), std::string::npos) << e.what();
+  }
 }
 
 TEST(FwConfig, UnknownSectionsAndMissingFirmwareSectionAreErrors) {

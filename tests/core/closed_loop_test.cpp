@@ -64,6 +64,7 @@ const Vehicle& vehicle(const std::string& name) {
         rows.push_back({sol.k(0), sol.k(1), sol.k(2), sol.k(3)});
       }
       EXPECT_EQ(v.table.assign(speeds, rows), GainTable::Status::ok);
+      v.table.set_identity({0, v.file.lqr.period_s});
     }
     it = cache.emplace(name, std::move(v)).first;
   }

@@ -49,7 +49,7 @@ class ControllerTest : public ::testing::Test {
   double swa_deg = 0.0;
 };
 
-TEST(ControllerConfigure, RejectsBadVehicleParamsTableAndOversteer) {
+TEST(ControllerConfigure, RejectsBadVehicleParamsTablePeriodAndOversteer) {
   Controller c;
   VehicleParams v = mkz();
   v.mass_kg = 0.0;
@@ -64,6 +64,11 @@ TEST(ControllerConfigure, RejectsBadVehicleParamsTableAndOversteer) {
   p.speed_max_mps = 3.0;  // below engage_speed_min
   EXPECT_EQ(c.configure(mkz(), p, constant_table()), ConfigureStatus::bad_params);
   EXPECT_EQ(c.configure(mkz(), ControllerParams{}, GainTable{}), ConfigureStatus::bad_gain_table);
+  // A table solved for 20 ms in a 10 ms loop, and one that does not say what it was solved for.
+  EXPECT_EQ(c.configure(mkz(), ControllerParams{}, constant_table({0.1, 0.02, 0.5, 0.03}, 0.02)),
+            ConfigureStatus::period_mismatch);
+  EXPECT_EQ(c.configure(mkz(), ControllerParams{}, constant_table({0.1, 0.02, 0.5, 0.03}, 0.0)),
+            ConfigureStatus::period_mismatch);
   // Rear axle much softer: Kv = 1.4224 * 2080 * (1/155494.663 - 1/40000) / 2.8448 = -0.01965; L + Kv 40^2 < 0.
   v = mkz();
   v.cr_axle_n_per_rad = 40000.0;

@@ -25,12 +25,14 @@ inline VehicleParams mkz() {
   return p;
 }
 
-// Gains that do not depend on speed (enough for everything but closed-loop quality).
-inline GainTable constant_table(const GainRow& k = {0.1, 0.02, 0.5, 0.03}) {
+// Gains that do not depend on speed (enough for everything but closed-loop quality), solved (so to speak) for
+// the default loop period, as the controller requires of every table.
+inline GainTable constant_table(const GainRow& k = {0.1, 0.02, 0.5, 0.03}, double period_s = 0.01) {
   GainTable t;
   const std::array<double, 2> speeds{1.0, 40.0};
   const std::array<GainRow, 2> rows{k, k};
   (void)t.assign(speeds, rows);
+  t.set_identity({0, period_s});
   return t;
 }
 

@@ -26,7 +26,7 @@ TEST(GainTableAllocations, DecodeAndTenThousandLookupsAllocateNothing) {
     rows.push_back({0.3 - 0.001 * i, 0.002 * i, 1.0 + 0.02 * i, 0.001 * i});
   }
   std::vector<std::byte> blob(gain_blob_size(speeds.size()));
-  ASSERT_TRUE(encode_gain_table(speeds, rows, 7, blob).ok());
+  ASSERT_TRUE(encode_gain_table(speeds, rows, GainTableIdentity{7, 0.01}, blob).ok());
 
   const long before = allocations_so_far();
   const BlobResult r = decode_gain_table(blob, table);

@@ -40,6 +40,20 @@ struct Fixture : ::testing::Test {
 using GainTableAssign = Fixture;
 using GainTableLookup = Fixture;
 
+// The identity belongs to the entries it was given with: a new table has none until it is set, and a rejected
+// assign keeps the old entries with their identity.
+TEST_F(GainTableAssign, ANewTableClearsTheIdentityARejectedOneKeepsIt) {
+  table->set_identity({0xABCDull, 0.01});
+  std::vector<double> s{1.0};
+  std::vector<GainRow> g{quad(1.0)};
+  EXPECT_EQ(table->assign(s, g), GainTable::Status::empty);
+  EXPECT_EQ(table->identity().input_hash, 0xABCDull);
+  EXPECT_EQ(table->identity().period_s, 0.01);
+  ASSERT_EQ(table->assign(speeds, rows), GainTable::Status::ok);
+  EXPECT_EQ(table->identity().input_hash, 0u);
+  EXPECT_EQ(table->identity().period_s, 0.0);
+}
+
 TEST_F(GainTableAssign, RejectsSizeMismatch) {
   std::vector<double> s{1.0, 2.0, 3.0};
   std::vector<GainRow> g{quad(1.0), quad(2.0)};

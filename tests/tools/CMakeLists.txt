@@ -1,6 +1,6 @@
 # Tests of the tools layer; each helper appends its own latctl_add_gtest block.
 
-# Offline LQR and gain-table tooling (issue 2).
+# Offline LQR and gain-table tooling.
 latctl_add_gtest(latctl_lqr_tests LABEL tools
   SOURCES lqr_test.cpp lqr_scipy_test.cpp gain_accuracy_test.cpp builtin_gains_test.cpp
   LIBS latctl::lqr latctl::builtin_gains)
@@ -17,9 +17,10 @@ latctl_add_gtest(latctl_plant_tests LABEL tools
   LIBS latctl::plant)
 
 # Closed-loop simulation: vehicle-side frames, metrics and limit audit, baseline laws and wiring, the suite's
-# invariants, determinism and the CLI (issue 5).
+# invariants, determinism, the gain-table check and the CLI.
 latctl_add_gtest(latctl_sim_tests LABEL tools
   SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_baseline_test.cpp sim_suite_test.cpp
+          sim_gains_test.cpp
   LIBS latctl::sim latctl::lqr)
 add_dependencies(latctl_sim_tests latctl)
 

@@ -60,12 +60,14 @@ TEST(GaingenCli, WritesAllFourOutputsAndASummaryLine) {
   }
   EXPECT_EQ(fields(csv.back())[0], 40.0);
 
-  // The binary, read by Python's struct + zlib, holds exactly the CSV's doubles.
+  // The binary, read by Python's struct + zlib, holds exactly the CSV's doubles, and the input hash Python computes
+  // itself from the vehicle TOML (the documented canonical text, FNV-1a 64) with [lqr] period_s.
   const auto reader = test::source_dir() / "tests" / "tools" / "read_gain_files.py";
   const auto py = test::run_command(test::python() + " " + quote(reader) + " " + quote(dir / "g.bin") + " " +
-                                    quote(dir / "g.csv"));
+                                    quote(dir / "g.csv") + " " + mkz());
   EXPECT_EQ(py.exit_code, 0) << py.output;
   EXPECT_EQ(py.output.rfind("OK 391 ", 0), 0u) << py.output;
+  EXPECT_NE(py.output.find(" 0.01"), std::string::npos) << py.output;
 
   const std::string header = test::read_text(dir / "g.hpp");
   EXPECT_NE(header.find("kVehicleName = \"lincoln_mkz\""), std::string::npos);

@@ -112,17 +112,17 @@ int run(const Outputs& o) {
     std::fprintf(stderr, "latctl gaingen: %s: %s\n", o.vehicle.c_str(), e.what());
     return kExitFailure;
   }
-  const std::uint64_t hash = lqr::input_hash(file.vehicle, file.lqr);
+  const std::uint64_t hash = grid.identity.input_hash;
 
   StagedFiles staged;
   const std::string csv = lqr::gains_csv(grid);
   if (!o.csv.empty()) write_file(staged.stage(o.csv), csv.data(), csv.size(), o.csv);
   if (!o.header.empty()) {
-    const std::string h = lqr::gains_header(file.name, file.lqr, grid, hash, fs::path(o.vehicle).filename().string());
+    const std::string h = lqr::gains_header(file.name, file.lqr, grid, fs::path(o.vehicle).filename().string());
     write_file(staged.stage(o.header), h.data(), h.size(), o.header);
   }
   if (!o.table.empty()) {
-    const std::vector<std::byte> blob = lqr::gains_blob(grid, hash);
+    const std::vector<std::byte> blob = lqr::gains_blob(grid);
     write_file(staged.stage(o.table), blob.data(), blob.size(), o.table);
   }
   if (!o.plot.empty()) {

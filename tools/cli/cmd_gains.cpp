@@ -58,7 +58,10 @@ void load(const std::vector<std::byte>& blob, const std::string& source, core::G
   const core::BlobResult r = core::decode_gain_table(blob, table);
   if (r.ok()) return;
   std::string msg = source + ": gain table rejected: " + core::to_string(r.status);
-  if (r.status == core::BlobStatus::bad_version) msg += " (file has version " + std::to_string(r.version) + ")";
+  if (r.status == core::BlobStatus::bad_version) {
+    msg += " (file has version " + std::to_string(r.version) + "; `latctl gaingen --vehicle FILE.toml --table " +
+           source + "` writes the current one)";
+  }
   if (r.status == core::BlobStatus::bad_entry_count) msg += " (file says " + std::to_string(r.entries) + ")";
   if (r.status == core::BlobStatus::non_finite || r.status == core::BlobStatus::not_monotonic ||
       r.status == core::BlobStatus::out_of_range) {
@@ -80,7 +83,7 @@ int run(const Options& o) {
       std::fprintf(stderr, "latctl gains: %s: %s\n", o.vehicle.c_str(), e.what());
       return kExitFailure;
     }
-    load(lqr::gains_blob(grid, lqr::input_hash(file.vehicle, file.lqr)), o.vehicle, *table);
+    load(lqr::gains_blob(grid), o.vehicle, *table);
   } else {
     load(read_bytes(o.table), o.table, *table);
   }

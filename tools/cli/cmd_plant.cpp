@@ -39,6 +39,7 @@ struct PlantOptions {
   double wait_controller_s = 30.0;
   int rt_priority = 0;
   bool lock_memory = false;
+  std::string gain_table;  // the table the controller under test runs with: checked against --vehicle
 };
 
 void report_rt(const char* what, const hal::RtStatus& s) {
@@ -47,7 +48,13 @@ void report_rt(const char* what, const hal::RtStatus& s) {
 }
 
 int run_plant_command(const PlantOptions& o) {
-  const sim::SimSetup setup = sim::load_sim_setup(o.vehicle);
+  // The plant runs no controller, so it needs no gains; a table it is given is the one the controller under test
+  // runs with, and a HIL run of another car's gains is refused before the bus is touched.
+  sim::SimSetupOptions so;
+  so.solve_gains = false;
+  if (!o.gain_table.empty()) so.gain_table = o.gain_table;
+  const sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
+  if (setup.table) std::cerr << "latctl plant: the controller's " << setup.table_description << "\n";
   const plant::Scenario scenario = plant::load_scenario_file(plant::resolve_scenario(o.scenario));
   if (!(o.duration_s >= 0.0) || o.duration_s > scenario.duration_s + 1e-9) {
     throw config::ConfigError("--duration " + std::to_string(o.duration_s) + ": must be in [0, " +
@@ -130,6 +137,9 @@ void add_plant_command(CLI::App& app, CommandContext& ctx) {
                   "seconds to wait for the controller's first LATCTL_STATUS before scenario time starts (0: start at "
                   "once)")
       ->capture_default_str();
+  cmd->add_option("--gain-table", o->gain_table,
+                  "the binary gain table the controller under test runs with (latctl-fw's [firmware] gain_table): "
+                  "refused unless made from --vehicle");
   cmd->add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority 1..99 for the plant (0: normal scheduling)");
   cmd->add_flag("--mlock", o->lock_memory, "mlockall before the run");
   cmd->callback([&ctx, o] { run_guarded(ctx, "plant", [&] { return run_plant_command(*o); }); });

@@ -23,9 +23,9 @@ struct ReplayCliOptions {
 
 int run_replay_command(const ReplayCliOptions& o) {
   const app::FwConfig cfg = app::load_fw_config(o.config);
-  app::ConfiguredCycle cc = app::build_cycle(cfg, std::cerr);
+  app::ConfiguredCycle cc = app::build_cycle(cfg);
   const app::ReplaySummary s = app::run_replay(*cc.cycle, o.replay);
-  const std::string json = app::replay_summary_json(s, *cc.cycle, o.replay.period_ns);
+  const std::string json = app::replay_summary_json(s, *cc.cycle);
   if (!o.summary.empty()) {
     std::ofstream f(o.summary);
     f << json << "\n";

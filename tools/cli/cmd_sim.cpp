@@ -46,12 +46,16 @@ struct SimOptions {
   unsigned jobs = 2;
   std::string scenarios;    // suite subset, comma-separated
   std::string controllers;  // suite subset, comma-separated
+  std::string gain_table;   // lqr runs on this `latctl gaingen --table` file instead of solving [lqr]
   // Baseline parameters (defaults and the sweep behind them: docs/sim.md).
   sim::BaselineSettings baselines{};
 };
 
 sim::SimSetup setup_for(const SimOptions& o) {
-  sim::SimSetup setup = sim::load_sim_setup(o.vehicle);
+  sim::SimSetupOptions so;
+  if (!o.gain_table.empty()) so.gain_table = o.gain_table;
+  sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
+  std::fprintf(stderr, "latctl sim: lqr runs on %s\n", setup.table_description.c_str());
   const sim::ApolloParams apollo = setup.baselines.apollo;  // Q, R, T come from [lqr]
   setup.baselines = o.baselines;
   setup.baselines.apollo = apollo;
@@ -189,6 +193,9 @@ void add_sim_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--jobs", o->jobs, "Suite worker threads")->default_val(2);
   cmd->add_option("--scenarios", o->scenarios, "Suite: only these scenarios (comma-separated)");
   cmd->add_option("--controllers", o->controllers, "Suite: only these controllers (comma-separated)");
+  cmd->add_option("--gain-table", o->gain_table,
+                  "lqr runs on this binary gain table (latctl gaingen --table) instead of solving [lqr]; refused "
+                  "unless made from --vehicle");
   cmd->add_option("--stanley-k", o->baselines.stanley.gain_k, "Stanley gain k (1/s)")
       ->default_val(o->baselines.stanley.gain_k);
   cmd->add_option("--pp-lookahead-min", o->baselines.pure_pursuit.lookahead_min_m, "Pure pursuit L_min (m)")

@@ -18,4 +18,4 @@ add_library(latctl::sim ALIAS latctl_sim)
 target_include_directories(latctl_sim PUBLIC include)
 target_link_libraries(latctl_sim
   PUBLIC latctl::plant latctl::core latctl::config latctl::hal latctl::lqr
-  PRIVATE latctl::fwcycle latctl::dbc_latctl latctl::dbc_codec latctl::warnings)
+  PRIVATE latctl::fwhost latctl::dbc_latctl latctl::dbc_codec latctl::warnings)

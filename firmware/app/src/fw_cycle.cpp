@@ -1,6 +1,8 @@
 // The firmware cycle: RX checks and store, controller step, TX encoding, bus I/O.
 #include "latctl/app/fw_cycle.hpp"
 
+#include <cmath>
+
 namespace latctl::app {
 
 const char* describe(const FwConfigureResult& r) noexcept {
@@ -35,6 +37,10 @@ FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const c
   params_ = cycle;
   start(0);
   return r;
+}
+
+std::int64_t FwCycle::period_ns() const noexcept {
+  return std::llround(controller_.params().nominal_period_s * 1e9);
 }
 
 void FwCycle::start(std::int64_t epoch_ns) noexcept {

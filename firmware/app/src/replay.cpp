@@ -14,7 +14,8 @@ namespace latctl::app {
 namespace cd = hal::candump;
 
 ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
-  if (o.period_ns <= 0) throw std::invalid_argument("replay period must be > 0");
+  const std::int64_t period_ns = fw.period_ns();
+  if (period_ns <= 0) throw std::invalid_argument("replay period must be > 0");
   ReplaySummary s;
   s.input = o.in;
   cd::LogReader reader(o.in, cd::BadLinePolicy::kThrow);
@@ -56,7 +57,7 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
     // Every tick before this frame's time is a cycle that has seen everything up to it.
     while (t > tick) {
       emit(fw.step(tick, loop));
-      tick += o.period_ns;
+      tick += period_ns;
     }
     if (!filter.empty() && rec.interface_name != filter) {
       ++s.frames_other_interface;
@@ -76,7 +77,8 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   return s;
 }
 
-std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw, std::int64_t period_ns) {
+std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw) {
+  const std::int64_t period_ns = fw.period_ns();
   const CycleCounters& c = fw.counters();
   JsonObject o;
   o.add("input", s.input);

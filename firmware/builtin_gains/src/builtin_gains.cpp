@@ -12,14 +12,16 @@ static_assert(gen::kEntries >= 2 && gen::kEntries <= core::kGainTableCapacity,
               "the generated table does not fit core::GainTable");
 
 const Info& info() noexcept {
-  static constexpr Info kInfo{gen::kVehicleName,   gen::kDiscretization, gen::kPeriod_s,      gen::kQ,
-                              gen::kR,             gen::kSpeedMin_mps,   gen::kSpeedMax_mps,  gen::kSpeedStep_mps,
-                              gen::kInputHash,     gen::kEntries};
+  static constexpr Info kInfo{gen::kSourceFile,   gen::kVehicleName,  gen::kDiscretization, gen::kPeriod_s,
+                              gen::kQ,            gen::kR,            gen::kSpeedMin_mps,   gen::kSpeedMax_mps,
+                              gen::kSpeedStep_mps, gen::kInputHash,   gen::kEntries};
   return kInfo;
 }
 
 core::GainTable::Status load(core::GainTable& table) noexcept {
-  return table.assign(gen::kSpeeds_mps, gen::kGains);
+  const core::GainTable::Status s = table.assign(gen::kSpeeds_mps, gen::kGains);
+  if (s == core::GainTable::Status::ok) table.set_identity(core::GainTableIdentity{gen::kInputHash, gen::kPeriod_s});
+  return s;
 }
 
 }  // namespace latctl::builtin_gains

@@ -33,6 +33,8 @@ const char* to_string(ConfigureStatus s) noexcept {
     case ConfigureStatus::bad_vehicle: return "vehicle parameters not finite and positive";
     case ConfigureStatus::bad_params: return "controller parameters invalid";
     case ConfigureStatus::bad_gain_table: return "gain table empty or invalid";
+    case ConfigureStatus::period_mismatch:
+      return "gain table solved for another sample period than the loop's (nominal_period_s)";
     case ConfigureStatus::oversteer_limit:
       return "vehicle oversteers so much that L + Kv v^2 < L/4 within the speed range";
   }
@@ -45,6 +47,13 @@ ConfigureStatus Controller::configure(const VehicleParams& vehicle, const Contro
   if (!vehicle_usable(vehicle)) return ConfigureStatus::bad_vehicle;
   if (first_invalid_field(params) != nullptr) return ConfigureStatus::bad_params;
   if (!table.valid()) return ConfigureStatus::bad_gain_table;
+  // Two periods that are the same number written twice (0.01 from the table, 0.01 from [controller]) compare
+  // equal; anything else is a different design.
+  const double table_period = table.identity().period_s;
+  if (!(std::isfinite(table_period) && table_period > 0.0 &&
+        std::fabs(table_period - params.nominal_period_s) <= 1e-9 * params.nominal_period_s)) {
+    return ConfigureStatus::period_mismatch;
+  }
   // The steady-state steer per curvature (L + Kv v^2) maps the ISO limits to the wheel; for an oversteering car it
   // shrinks towards the critical speed, where the limits would collapse to zero.
   const double vmax = params.speed_max_mps;

@@ -15,6 +15,9 @@ namespace {
 constexpr std::size_t kOffVersion = 8;
 constexpr std::size_t kOffCount = 12;
 constexpr std::size_t kOffHash = 16;
+constexpr std::size_t kOffPeriod = 24;
+
+bool period_ok(double p) noexcept { return std::isfinite(p) && p > 0.0 && p <= kGainBlobMaxPeriod_s; }
 
 std::uint64_t get_le(std::span<const std::byte> b, std::size_t off, int bytes) noexcept {
   std::uint64_t v = 0;
@@ -57,10 +60,11 @@ const char* to_string(BlobStatus s) noexcept {
     case BlobStatus::buffer_too_small: return "output buffer too small";
     case BlobStatus::truncated: return "truncated (file shorter than its header and entry count require)";
     case BlobStatus::bad_magic: return "bad magic (not a latctl gain table: expected \"LATCTLGT\")";
-    case BlobStatus::bad_version: return "unsupported format version (this build reads version 1)";
+    case BlobStatus::bad_version: return "unsupported format version (this build reads version 2)";
     case BlobStatus::bad_entry_count: return "entry count outside [2, 1024]";
     case BlobStatus::trailing_bytes: return "trailing bytes after the CRC (file longer than its entry count requires)";
     case BlobStatus::bad_crc: return "CRC-32 mismatch (file corrupted)";
+    case BlobStatus::bad_period: return "sample period not finite or outside (0, 1] s";
     case BlobStatus::non_finite: return "non-finite speed or gain (NaN or infinity)";
     case BlobStatus::not_monotonic: return "grid speeds not strictly increasing";
     case BlobStatus::out_of_range: return "speed outside [0, 1000] m/s or |gain| > 1e6";
@@ -70,7 +74,7 @@ const char* to_string(BlobStatus s) noexcept {
 }
 
 BlobResult encode_gain_table(std::span<const double> speeds_mps, std::span<const GainRow> gains,
-                             std::uint64_t input_hash, std::span<std::byte> out) noexcept {
+                             const GainTableIdentity& identity, std::span<std::byte> out) noexcept {
   BlobResult r;
   if (speeds_mps.size() != gains.size()) {
     r.status = BlobStatus::invalid_table;
@@ -84,6 +88,10 @@ BlobResult encode_gain_table(std::span<const double> speeds_mps, std::span<const
     r.status = from_table_status(st);
     return r;
   }
+  if (!period_ok(identity.period_s)) {
+    r.status = BlobStatus::bad_period;
+    return r;
+  }
   if (out.size() < gain_blob_size(n)) {
     r.status = BlobStatus::buffer_too_small;
     return r;
@@ -91,7 +99,8 @@ BlobResult encode_gain_table(std::span<const double> speeds_mps, std::span<const
   for (std::size_t i = 0; i < kGainBlobMagic.size(); ++i) out[i] = static_cast<std::byte>(kGainBlobMagic[i]);
   put_le(out, kOffVersion, kGainBlobVersion, 4);
   put_le(out, kOffCount, n, 4);
-  put_le(out, kOffHash, input_hash, 8);
+  put_le(out, kOffHash, identity.input_hash, 8);
+  put_le(out, kOffPeriod, std::bit_cast<std::uint64_t>(identity.period_s), 8);
   for (std::size_t i = 0; i < n; ++i) {
     put_le(out, speed_offset(i), std::bit_cast<std::uint64_t>(speeds_mps[i]), 8);
     for (std::size_t c = 0; c < 4; ++c) put_le(out, gain_offset(n, i, c), std::bit_cast<std::uint64_t>(gains[i][c]), 8);
@@ -100,7 +109,8 @@ BlobResult encode_gain_table(std::span<const double> speeds_mps, std::span<const
   put_le(out, body, crc32(out.first(body)), 4);
   r.version = kGainBlobVersion;
   r.entries = static_cast<std::uint32_t>(n);
-  r.input_hash = input_hash;
+  r.input_hash = identity.input_hash;
+  r.period_s = identity.period_s;
   return r;
 }
 
@@ -124,6 +134,8 @@ BlobResult decode_gain_table(std::span<const std::byte> bytes, GainTable& table)
   const std::size_t body = gain_blob_size(n) - 4;
   if (crc32(bytes.first(body)) != static_cast<std::uint32_t>(get_le(bytes, body, 4))) return fail(BlobStatus::bad_crc);
   r.input_hash = get_le(bytes, kOffHash, 8);
+  r.period_s = get_f64(bytes, kOffPeriod);
+  if (!period_ok(r.period_s)) return fail(BlobStatus::bad_period);
 
   const auto speed = [&](std::size_t i) { return get_f64(bytes, speed_offset(i)); };
   const auto row = [&](std::size_t i) {
@@ -134,6 +146,7 @@ BlobResult decode_gain_table(std::span<const std::byte> bytes, GainTable& table)
   const GainTable::Status st = validate_gain_entries(n, speed, row, &r.entry);
   if (st != GainTable::Status::ok) return fail(from_table_status(st));
   if (table.assign_entries(n, speed, row) != GainTable::Status::ok) return fail(BlobStatus::invalid_table);
+  table.set_identity(GainTableIdentity{r.input_hash, r.period_s});
   return r;
 }
 

@@ -85,7 +85,7 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   run.controller = sim::ControllerKind::lqr;  // latctl-fw is the lqr controller
   run.seed = options.seed.value_or(scenario.seed);
   run.stress = scenario.stress;
-  const std::int64_t period = options.period_ns;
+  const std::int64_t period = std::llround(setup.controller.nominal_period_s * 1e9);
   const double period_s = static_cast<double>(period) * 1e-9;
   const double duration = options.duration_s > 0.0 ? std::min(options.duration_s, scenario.duration_s)
                                                    : scenario.duration_s;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "latctl/config/gain_identity.hpp"
 #include "latctl/lqr/lqr.hpp"
 
 namespace latctl::lqr {
@@ -73,6 +74,7 @@ GainGrid generate_gain_grid(const core::VehicleParams& v, const config::LqrSetti
     if (sol.iterations > g.worst_iterations) g.worst_iterations = sol.iterations;
   }
   g.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  g.identity = core::GainTableIdentity{config::gain_input_hash(v, s), s.period_s};
   return g;
 }
 
@@ -81,6 +83,7 @@ void fill_table(const GainGrid& grid, core::GainTable& table) {
   if (status != core::GainTable::Status::ok) {
     throw LqrError(std::string("gain table rejected the grid: ") + core::to_string(status));
   }
+  table.set_identity(grid.identity);
 }
 
 }  // namespace latctl::lqr

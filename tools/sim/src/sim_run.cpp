@@ -6,6 +6,8 @@
 #include <span>
 #include <stdexcept>
 
+#include "latctl/app/gain_selection.hpp"
+#include "latctl/config/gain_identity.hpp"
 #include "latctl/core/types.hpp"
 #include "latctl/hal/clock.hpp"
 #include "latctl/hal/memory_bus.hpp"
@@ -39,7 +41,7 @@ ControllerKind parse_controller(const std::string& name) {
                             "\" (known: lqr, apollo, stanley, pure_pursuit)");
 }
 
-SimSetup load_sim_setup(const std::string& vehicle_path) {
+SimSetup load_sim_setup(const std::string& vehicle_path, const SimSetupOptions& options) {
   const config::VehicleFile file = config::load_vehicle_file(vehicle_path);
   SimSetup s;
   s.vehicle_path = vehicle_path;
@@ -48,10 +50,24 @@ SimSetup load_sim_setup(const std::string& vehicle_path) {
   s.lqr = file.lqr;
   s.plant = plant::plant_params(file);
   s.controller = file.controller;
-  auto table = std::make_shared<core::GainTable>();
-  lqr::fill_table(lqr::generate_gain_grid(file.vehicle, file.lqr), *table);
-  s.table = std::move(table);
   s.baselines.apollo.lqr = file.lqr;
+  const app::LoopPeriod loop{file.controller.nominal_period_s, "controller.nominal_period_s of " + vehicle_path};
+  if (options.gain_table) {
+    std::shared_ptr<core::GainTable> table = app::read_gain_table_file(*options.gain_table, vehicle_path);
+    app::check_gain_identity(*table, *options.gain_table, *options.gain_table, file, loop);
+    s.table_description = "gain table " + *options.gain_table + " (input hash " +
+                          config::hash_text(table->identity().input_hash) + "; made for " + vehicle_path + ")";
+    s.table = std::move(table);
+  } else if (options.solve_gains) {
+    auto table = std::make_shared<core::GainTable>();
+    lqr::fill_table(lqr::generate_gain_grid(file.vehicle, file.lqr), *table);
+    // Made from this very file, so the hash holds by construction; the period check is the real one here.
+    app::check_gain_identity(*table, "the gain table solved from " + vehicle_path,
+                             app::default_table_path(vehicle_path), file, loop);
+    s.table_description = "gains solved from " + vehicle_path + " (input hash " +
+                          config::hash_text(table->identity().input_hash) + ")";
+    s.table = std::move(table);
+  }
   return s;
 }
 
@@ -85,7 +101,9 @@ MetricsSpec metrics_spec_for(const SimSetup& setup, const plant::Scenario& scena
 std::unique_ptr<Ecu> make_ecu(const SimSetup& setup, const plant::Scenario& scenario, ControllerKind k) {
   const core::ControllerParams p = controller_params_for(setup, scenario);
   switch (k) {
-    case ControllerKind::lqr: return make_lqr_ecu(setup.vehicle, p, *setup.table);
+    case ControllerKind::lqr:
+      if (!setup.table) throw std::logic_error("lqr needs a gain table (SimSetupOptions::solve_gains)");
+      return make_lqr_ecu(setup.vehicle, p, *setup.table);
     case ControllerKind::apollo:
       return make_baseline_ecu(setup.vehicle, p, std::make_unique<ApolloLaw>(setup.vehicle, setup.baselines.apollo));
     case ControllerKind::stanley:

@@ -21,8 +21,6 @@ namespace latctl::app::fw {
 
 namespace {
 
-constexpr std::int64_t kPeriodNs = 10'000'000;  // 100 Hz: the period the gain table was designed for
-
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_stop_signal(int) { g_stop = 1; }
 
@@ -85,7 +83,7 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     const std::string bus_text = o.bus.empty() ? cfg.bus : o.bus;
     if (bus_text.empty()) throw std::runtime_error("no bus: give --bus SPEC or [firmware] bus = \"SPEC\" in " + cfg.path);
     spec = hal::parse_bus_spec(bus_text);
-    cc = build_cycle(cfg, err);
+    cc = build_cycle(cfg);  // refuses a gain table that is not this vehicle's, or not for this period
     hal::BusContext context;
     context.rx_ids = rx_ids();
     context.memory = &memory;
@@ -100,10 +98,11 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     return 2;
   }
   FwCycle& fwc = *cc.cycle;
+  const std::int64_t period_ns = fwc.period_ns();  // checked against the gain table's by build_cycle()
   err << "latctl-fw: config " << cfg.path << "; vehicle '" << cfg.vehicle.name << "' (" << cfg.vehicle_path
       << "); [controller] from " << cfg.controller_source << "\n"
       << "latctl-fw: " << cc.gains.description << "\n"
-      << "latctl-fw: bus " << spec.text << "; 100 Hz; "
+      << "latctl-fw: bus " << spec.text << "; " << 1e9 / static_cast<double>(period_ns) << " Hz; "
       << (o.duration_s > 0 ? "for " + std::to_string(o.duration_s) + " s" : std::string("until SIGINT/SIGTERM"))
       << "\n";
 
@@ -123,12 +122,12 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   // ---- The loop. ----
   (void)bus->activate();
   const bool realtime_stamps = bus->timestamp_clock() == hal::TimestampClock::kRealtime;
-  hal::PeriodicTimer timer(kPeriodNs);
+  hal::PeriodicTimer timer(period_ns);
   const std::int64_t start_ns = hal::monotonic_now_ns();
   const std::int64_t end_ns = o.duration_s > 0 ? start_ns + static_cast<std::int64_t>(o.duration_s * 1e9)
                                                : std::numeric_limits<std::int64_t>::max();
   fwc.start(start_ns);
-  timer.start(start_ns + kPeriodNs);
+  timer.start(start_ns + period_ns);
   stats->stop_reason = "duration";
   while (true) {
     if (g_stop != 0) {

@@ -61,7 +61,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   o.add("overruns", s.overruns);
   o.add("missed_deadlines", s.missed_deadlines);
   o.add("duration_s", s.duration_s);
-  o.add("period_ns", static_cast<std::int64_t>(10'000'000));
+  o.add("period_ns", fw.period_ns());
   o.add("wakeup_latency_ns", distribution(s.wakeup));
   o.add("compute_ns", distribution(s.compute));
   JsonObject rt;

@@ -3,7 +3,7 @@
 // key (errors name the file, key and value: ConfigError, exit 2 in the front ends); building turns a loaded
 // file into a configured FwCycle. Start-up only: allocates and throws.
 //
-//   [firmware]  vehicle (path, relative to this file), gain_table (optional override), gain_table_required, bus
+//   [firmware]  vehicle (path, relative to this file), gain_table (a `latctl gaingen --table` file), bus
 //   [rx]        *_timeout_periods, lane_pair_window_s, e2e_error_weight, e2e_threshold, max_frames_per_cycle
 //   [rt]        priority, cpu, lock_memory, timer_slack_ns
 //   [controller] optional here; otherwise the vehicle file's [controller] (not both)
@@ -11,12 +11,12 @@
 #pragma once
 
 #include <cstdint>
-#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "latctl/app/fw_cycle.hpp"
+#include "latctl/app/gain_selection.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/controller_params.hpp"
@@ -37,8 +37,7 @@ struct FwConfig {
   config::VehicleFile vehicle;
   core::ControllerParams controller;
   std::string controller_source;     // where [controller] came from (for the start-up report)
-  std::optional<std::string> gain_table_path;  // resolved
-  bool gain_table_required = false;  // a bad override is fatal instead of falling back to the built-in table
+  std::optional<std::string> gain_table_path;  // resolved; empty: the built-in table (if it is this vehicle's)
   std::string bus;                   // bus spec; empty: must come from --bus
   FwCycleParams cycle;
   RtOptions rt;
@@ -47,26 +46,18 @@ struct FwConfig {
 // Throws config::ConfigError naming the file, key and value.
 [[nodiscard]] FwConfig load_fw_config(const std::string& path);
 
-enum class GainSource : std::uint8_t { kBuiltin, kOverride, kBuiltinAfterRejectedOverride };
+// The gain table the configuration runs with (app/gain_selection.hpp): the gain_table file if one is named, else
+// the built-in table; either only when its input hash is the vehicle file's and its period the loop's
+// ([controller] nominal_period_s). Anything else is a ConfigError naming both hashes, both files and the
+// `latctl gaingen` command that makes a matching table; there is no fallback to other gains.
+[[nodiscard]] GainSelection select_gain_table(const FwConfig& cfg);
 
-struct GainSelection {
-  std::unique_ptr<core::GainTable> table;
-  GainSource source = GainSource::kBuiltin;
-  std::string description;  // what is in use and why (printed at start-up)
-};
-
-// The gain table the configuration asks for. An override file that is missing or rejected by the binary format
-// checks is reported on `warnings` and the built-in table stays in use, unless gain_table_required is set (then
-// ConfigError). The built-in table is only used for the vehicle it was generated for: another vehicle without a
-// usable override is a ConfigError.
-[[nodiscard]] GainSelection select_gain_table(const FwConfig& cfg, std::ostream& warnings);
-
-// A configured cycle for the file (the gain table selected as above). Throws ConfigError when the controller or
-// the RX table refuse the configuration.
+// A configured cycle for the file (the gain table selected as above). Throws ConfigError when the gain table is
+// refused, or the controller or the RX table refuse the configuration.
 struct ConfiguredCycle {
   std::unique_ptr<FwCycle> cycle;
   GainSelection gains;
 };
-[[nodiscard]] ConfiguredCycle build_cycle(const FwConfig& cfg, std::ostream& warnings);
+[[nodiscard]] ConfiguredCycle build_cycle(const FwConfig& cfg);
 
 }  // namespace latctl::app

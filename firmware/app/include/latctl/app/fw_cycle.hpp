@@ -98,6 +98,9 @@ class FwCycle {
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const core::Controller& controller() const noexcept { return controller_; }
   [[nodiscard]] std::int64_t epoch_ns() const noexcept { return epoch_ns_; }
+  // The loop period: the controller's nominal_period_s (which configure() checked against the gain table's), in ns.
+  // latctl-fw's timer, replay's ticks and the reports all take it from here.
+  [[nodiscard]] std::int64_t period_ns() const noexcept;
 
  private:
   void send(hal::CanBus& bus, const hal::CanFrame& f) noexcept;

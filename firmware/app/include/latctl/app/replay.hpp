@@ -1,5 +1,5 @@
 // Trace replay: the firmware cycle (same RX checks, step and TX encoding as latctl-fw) driven by a candump log on
-// the log's own clock. Cycles tick every 10 ms from the first frame's timestamp; cycle k consumes every frame
+// the log's own clock. Cycles tick every loop period (FwCycle::period_ns(), 10 ms) from the first frame's timestamp; cycle k consumes every frame
 // stamped up to its tick and emits what latctl-fw would have sent at that tick. Nothing reads a wall clock, so two
 // runs on the same input give the same bytes. Host side: allocates and throws (CandumpError, ConfigError).
 #pragma once
@@ -18,7 +18,6 @@ struct ReplayOptions {
   std::string tx_interface = "can0";  // interface name written on the output lines
   double max_gap_s = 600.0;       // a longer silence in the trace is an error (a corrupt timestamp would
                                   // otherwise mean billions of cycles)
-  std::int64_t period_ns = 10'000'000;
 };
 
 struct ReplaySummary {
@@ -40,6 +39,6 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& options);
 
 // The summary as one JSON object: cycles, frames_in, frames_ignored, frames_rejected (with a breakdown by class),
 // frames_out, time in each mode, mode transitions, the fault bits seen (cycles each), per-message RX counts.
-[[nodiscard]] std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw, std::int64_t period_ns);
+[[nodiscard]] std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw);
 
 }  // namespace latctl::app

@@ -18,7 +18,14 @@
 
 namespace latctl::core {
 
-enum class ConfigureStatus : std::uint8_t { ok, bad_vehicle, bad_params, bad_gain_table, oversteer_limit };
+enum class ConfigureStatus : std::uint8_t {
+  ok,
+  bad_vehicle,
+  bad_params,
+  bad_gain_table,
+  period_mismatch,  // the gain table was solved for another sample period than nominal_period_s
+  oversteer_limit,
+};
 
 [[nodiscard]] const char* to_string(ConfigureStatus s) noexcept;
 
@@ -27,7 +34,8 @@ class Controller {
   // Validates and takes a COPY of everything, the gain table included (about 40 KB), so the controller never
   // depends on the lifetime of the caller's objects; swapping a table means calling configure() again. On any error
   // the controller stays (or becomes) unconfigured: step() then reports FAULT with the request bit off and a
-  // command of 0. Not real-time: call before the loop starts.
+  // command of 0. The table must carry the period it was solved for, equal to params.nominal_period_s. Not
+  // real-time: call before the loop starts.
   [[nodiscard]] ConfigureStatus configure(const VehicleParams& vehicle, const ControllerParams& params,
                                           const GainTable& table) noexcept;
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 
 #include "latctl/core/types.hpp"
@@ -21,12 +22,20 @@ inline constexpr double kGainTableMinSpacing_mps = 1e-6;
 // One row as stored: K for u = -K e (u front-wheel angle in rad; e in m, m/s, rad, rad/s).
 using GainRow = std::array<double, 4>;
 
+// What a table was made from: the input hash of its generator's inputs (config::gain_input_hash of the vehicle
+// file; docs/gain-table.md, "Identity") and the sample period its gains were solved for. The front ends compare the
+// hash with the vehicle file they run with; the controller compares the period with its own.
+struct GainTableIdentity {
+  std::uint64_t input_hash = 0;
+  double period_s = 0.0;  // 0: unknown (a table without an identity is refused by the controller)
+};
+
 class GainTable {
  public:
   enum class Status { ok, empty, too_many, size_mismatch, not_monotonic, non_finite, out_of_range };
 
-  // Copies the grid in. On any error the previous contents are kept unchanged (a bad override never
-  // replaces a good table). Grid: finite, speeds in [0, kGainTableMaxSpeed_mps] increasing by at least
+  // Copies the grid in and clears the identity (set_identity() gives the new one). On any error the previous
+  // contents are kept unchanged (a bad table never replaces a good one). Grid: finite, speeds in [0, kGainTableMaxSpeed_mps] increasing by at least
   // kGainTableMinSpacing_mps, |gains| <= kGainTableMaxAbsGain, at least 2 entries, at most capacity.
   [[nodiscard]] Status assign(std::span<const double> speeds_mps, std::span<const GainRow> gains) noexcept;
 
@@ -50,12 +59,16 @@ class GainTable {
   [[nodiscard]] double speed(std::size_t i) const noexcept { return speeds_[i]; }
   [[nodiscard]] const GainRow& row(std::size_t i) const noexcept { return gains_[i]; }
 
+  void set_identity(const GainTableIdentity& identity) noexcept { identity_ = identity; }
+  [[nodiscard]] const GainTableIdentity& identity() const noexcept { return identity_; }
+
  private:
   [[nodiscard]] double node_slope(std::size_t j, std::size_t c) const noexcept;
 
   std::array<double, kGainTableCapacity> speeds_{};
   std::array<GainRow, kGainTableCapacity> gains_{};
   std::size_t size_ = 0;
+  GainTableIdentity identity_{};
 };
 
 // The checks of GainTable::assign without a table (for writers that must not produce what the firmware rejects).
@@ -95,6 +108,7 @@ GainTable::Status GainTable::assign_entries(std::size_t n, SpeedFn&& speed, RowF
     gains_[i] = gains(i);
   }
   size_ = n;
+  identity_ = GainTableIdentity{};
   return Status::ok;
 }
 

@@ -6,7 +6,8 @@
 // What crosses the bus is all the two processes share: the plant sends the sensor frames and reads only
 // STEERING_COMMAND and LATCTL_STATUS, as the EPS and the vehicle gateway of a real car would.
 //
-// Time. Scenario time t = 0 is an absolute CLOCK_MONOTONIC instant; tick k is due at t0 + k * period
+// Time. Scenario time t = 0 is an absolute CLOCK_MONOTONIC instant; tick k is due at t0 + k * period (the loop
+// period, [controller] nominal_period_s of the vehicle file: the grid `latctl sim` and latctl-fw run on)
 // (hal::PeriodicTimer, absolute deadlines). At each tick the plant first takes every controller frame received
 // since the last tick and applies each accepted command at the time the kernel stamped it on arrival (the plant is
 // advanced to that instant first, so a command acts when it arrived, not when the plant happened to wake up),
@@ -38,7 +39,6 @@ struct RealtimePlantOptions {
   double duration_s = 0.0;                // 0: the scenario's duration; otherwise at most that
   std::optional<std::uint64_t> seed;      // empty: the scenario's seed
   double wait_controller_s = 30.0;        // wait this long for the controller's first LATCTL_STATUS; 0: do not wait
-  std::int64_t period_ns = 10'000'000;    // tick period (the sensors' 100 Hz grid; the camera's 20 Hz sits on it)
 };
 
 // Nearest-rank distribution of per-tick times, microseconds.

@@ -60,6 +60,7 @@ void check_solution(const DiscreteModel& dm, const DareSolution& sol);
 struct GainGrid {
   std::vector<double> speeds_mps;
   std::vector<core::GainRow> gains;
+  core::GainTableIdentity identity{};  // the input hash of (vehicle, [lqr]) and [lqr] period_s
   int worst_iterations = 0;
   double solve_seconds = 0.0;
 };
@@ -67,7 +68,7 @@ struct GainGrid {
 // Solves every grid speed of [lqr]; throws LqrError naming the first speed that fails.
 [[nodiscard]] GainGrid generate_gain_grid(const core::VehicleParams& v, const config::LqrSettings& s);
 
-// Convenience for tools and tests: a firmware GainTable filled from the generated grid.
+// Convenience for tools and tests: a firmware GainTable filled from the generated grid, identity included.
 void fill_table(const GainGrid& grid, core::GainTable& table);
 
 }  // namespace latctl::lqr

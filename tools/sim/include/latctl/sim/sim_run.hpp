@@ -45,13 +45,24 @@ struct SimSetup {
   config::LqrSettings lqr{};
   core::ControllerParams controller{};
   plant::PlantParams plant{};
-  std::shared_ptr<const core::GainTable> table;  // exact gains solved from [lqr] (shared by parallel runs)
+  // lqr's gain table (shared by parallel runs): solved from [lqr], or read from SimSetupOptions::gain_table; either
+  // way checked against the vehicle file (input hash, period). Null when no table was asked for.
+  std::shared_ptr<const core::GainTable> table;
+  std::string table_description;  // what the table is, with its hash (printed by the front ends)
   BaselineSettings baselines{};
 };
 
-// Reads [vehicle], [lqr], [controller] and [plant], and solves the gain table from [lqr].
-// Throws config::ConfigError / lqr::LqrError naming the file and the problem.
-[[nodiscard]] SimSetup load_sim_setup(const std::string& vehicle_path);
+struct SimSetupOptions {
+  // A `latctl gaingen --table` file for lqr instead of solving [lqr]: the table the firmware would be given. Refused
+  // (ConfigError, exit 2) unless it was made from this vehicle file and for its loop period.
+  std::optional<std::string> gain_table;
+  bool solve_gains = true;  // false: no table unless gain_table names one (the HIL plant runs no controller)
+};
+
+// Reads [vehicle], [lqr], [controller] and [plant], and solves or reads the gain table (SimSetupOptions), checked
+// against the vehicle file like the firmware checks its table. Throws config::ConfigError / lqr::LqrError naming
+// the file and the problem.
+[[nodiscard]] SimSetup load_sim_setup(const std::string& vehicle_path, const SimSetupOptions& options = {});
 
 // The controller parameters a scenario runs with: the setup's, with a stress case's relaxed limits.
 [[nodiscard]] core::ControllerParams controller_params_for(const SimSetup& setup, const plant::Scenario& scenario);
