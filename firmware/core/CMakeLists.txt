@@ -4,7 +4,7 @@ add_library(latctl_core STATIC
   src/gain_table.cpp
   src/gain_table_blob.cpp
   src/crc32.cpp
-  # controller step (issue 3): one stage per file
+  # the controller step and its stages, one per file; the LQR law behind the law seam (lateral_law.hpp)
   src/angle_loop.cpp
   src/centre_line.cpp
   src/command_limiter.cpp
@@ -16,6 +16,7 @@ add_library(latctl_core STATIC
   src/lane_error.cpp
   src/lane_polynomial.cpp
   src/lane_track.cpp
+  src/lqr_law.cpp
   src/odometry.cpp
   src/return_path.cpp
   src/steady_state.cpp

@@ -1,13 +1,14 @@
 # Tests of the core layer; each helper appends its own latctl_add_gtest block.
 
-# Controller step (issue 3): one test file per stage, plus the step end to end.
+# Controller step: one test file per stage, the LQR law and the law seam, plus the step end to end.
 latctl_add_gtest(latctl_controller_unit_tests LABEL core
   SOURCES angle_test.cpp lane_polynomial_test.cpp centre_line_test.cpp odometry_test.cpp dead_reckoning_test.cpp
           lane_error_test.cpp feedforward_test.cpp steering_chain_test.cpp input_validation_test.cpp
-          supervisor_test.cpp controller_test.cpp return_path_test.cpp property_test.cpp
+          supervisor_test.cpp controller_test.cpp return_path_test.cpp property_test.cpp lqr_law_test.cpp
+          law_seam_test.cpp
   LIBS latctl::core)
 
-# Model and gain table (issue 2): error model vs single-track physics, GainTable, binary format, allocations.
+# Model and gain table: error model vs single-track physics, GainTable, binary format, allocations.
 latctl_add_gtest(latctl_gain_table_tests LABEL core
   SOURCES model_test.cpp gain_table_test.cpp gain_table_blob_test.cpp
   LIBS latctl::core)

@@ -10,21 +10,21 @@ latctl_add_gtest(latctl_gaingen_cli_tests LABEL tools
   LIBS latctl::lqr)
 add_dependencies(latctl_gaingen_cli_tests latctl)
 
-# Plant simulator: road, vehicle, EPS, sensors, scenarios (issue 5).
+# Plant simulator: road, vehicle, EPS, sensors, scenarios.
 latctl_add_gtest(latctl_plant_tests LABEL tools
   SOURCES plant_road_test.cpp plant_iso3888_test.cpp plant_vehicle_test.cpp plant_eps_test.cpp
           plant_sensor_test.cpp plant_scenario_test.cpp plant_plant_test.cpp
   LIBS latctl::plant)
 
-# Closed-loop simulation: vehicle-side frames, metrics and limit audit, baseline laws and wiring, the suite's
-# invariants, determinism, the gain-table check and the CLI.
+# Closed-loop simulation: vehicle-side frames, metrics and limit audit, baseline laws, the ECU (the firmware's
+# cycle for every controller), the suite's invariants, determinism, the gain-table check and the CLI.
 latctl_add_gtest(latctl_sim_tests LABEL tools
-  SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_baseline_test.cpp sim_suite_test.cpp
+  SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_ecu_test.cpp sim_suite_test.cpp
           sim_gains_test.cpp
-  LIBS latctl::sim latctl::lqr)
+  LIBS latctl::sim latctl::lqr latctl::fwcycle)
 add_dependencies(latctl_sim_tests latctl)
 
-# HIL plant: the real-time loop's start-up rule, scenario grid, frames and command timing on a scripted bus (issue 6).
+# HIL plant: the real-time loop's start-up rule, scenario grid, frames and command timing on a scripted bus.
 latctl_add_gtest(latctl_hil_tests LABEL tools
   SOURCES hil_plant_test.cpp
   LIBS latctl::hil latctl::dbc_latctl)

@@ -47,10 +47,10 @@ TEST(NearestPoint, OnAParabolaMatchesTheStationaryCondition) {
 TEST(Stanley, StraightOffsetLineIsAtanOfGainTimesOffsetOverSpeed) {
   StanleyLaw law(mkz(), StanleyParams{0.5});
   const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};  // centre 0.4 m to the right: vehicle left of it
-  LawInput in;
+  core::LawInput in;
   in.speed_mps = 20.0;
   in.centre = &centre;
-  const LawOutput out = law.compute(in);
+  const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
   EXPECT_NEAR(out.delta_rad, std::atan2(0.5 * -0.4, 20.0), 1e-12);  // steers right
   EXPECT_NEAR(out.e_d_m, 0.4, 1e-12);
@@ -62,10 +62,10 @@ TEST(Stanley, HeadingTermOnAParallelTiltedLine) {
   StanleyLaw law(mkz(), StanleyParams{2.0});
   const double lf = 1.4224;
   const core::LanePolynomial centre{-0.05 * lf, 0.05, 0.0, 0.0};
-  LawInput in;
+  core::LawInput in;
   in.speed_mps = 15.0;
   in.centre = &centre;
-  const LawOutput out = law.compute(in);
+  const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
   EXPECT_NEAR(out.delta_rad, std::atan(0.05), 1e-12);
 }
@@ -75,14 +75,14 @@ TEST(PurePursuit, StraightOffsetLineClosedForm) {
   // delta = atan(2 L c0 / L_d^2).
   PurePursuitLaw law(mkz(), PurePursuitParams{5.0, 0.75});
   const core::LanePolynomial centre{0.3, 0.0, 0.0, 0.0};
-  LawInput in;
+  core::LawInput in;
   in.speed_mps = 20.0;  // L_d = 15 m
   in.centre = &centre;
-  const LawOutput out = law.compute(in);
+  const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
   EXPECT_NEAR(out.delta_rad, std::atan(2.0 * 2.8448 * 0.3 / (15.0 * 15.0)), 1e-10);
   in.speed_mps = 4.0;  // 0.75 * 4 = 3 < L_min: L_d = 5 m
-  EXPECT_NEAR(law.compute(in).delta_rad, std::atan(2.0 * 2.8448 * 0.3 / 25.0), 1e-10);
+  EXPECT_NEAR(law.steer(in).delta_rad, std::atan(2.0 * 2.8448 * 0.3 / 25.0), 1e-10);
 }
 
 TEST(PurePursuit, RearAxleOnACircleSteersTheCircleKinematically) {
@@ -95,10 +95,10 @@ TEST(PurePursuit, RearAxleOnACircleSteersTheCircleKinematically) {
   // Coefficients of the cubic in x from u^2/(2R): c0 = lr^2/(2R), c1 = lr/R, c2 = 1/(2R), c3 = 0 (quartic dropped).
   const core::LanePolynomial centre{lr * lr / (2.0 * r), lr / r, 1.0 / (2.0 * r), 0.0};
   PurePursuitLaw law(mkz(), PurePursuitParams{5.0, 0.75});
-  LawInput in;
+  core::LawInput in;
   in.speed_mps = 20.0;
   in.centre = &centre;
-  const LawOutput out = law.compute(in);
+  const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
   EXPECT_NEAR(out.delta_rad, std::atan(2.8448 / r), 5e-6);
 }
@@ -121,10 +121,10 @@ TEST(Apollo, FeedforwardIsApollosFormulaWithTheExtraHalf) {
 TEST(Apollo, StraightRoadErrorsAndSigns) {
   ApolloLaw law(mkz(), ApolloParams{});
   const core::LanePolynomial centre{-0.5, 0.0, 0.0, 0.0};  // vehicle 0.5 m left of the centre
-  LawInput in;
+  core::LawInput in;
   in.speed_mps = 20.0;
   in.centre = &centre;
-  const LawOutput out = law.compute(in);
+  const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
   EXPECT_NEAR(out.e_d_m, 0.5, 1e-12);
   EXPECT_NEAR(out.e_phi_rad, 0.0, 1e-15);
@@ -163,24 +163,60 @@ TEST(Apollo, UsesTheSameRScheduleAsTheGainTable) {
   p.lqr.r_reference_speed_mps = 9.0;
   ApolloLaw law(mkz(), p);
   const core::LanePolynomial centre{0.0, 0.0, 0.0, 0.0};
-  LawInput in;
+  core::LawInput in;
   in.centre = &centre;
   in.speed_mps = 20.0;
-  const LawOutput out = law.compute(in);
+  const LawOutput out = law.steer(in);
   const double r = 10.0 * (1.0 + std::pow(20.0 / 9.0, 6.0));
   const lqr::ApolloStyleResult want = lqr::apollo_style_solve(
       lqr::discretize(core::error_model(mkz(), 20.0), 0.01, config::Discretization::tustin), {1, 1, 1, 1}, r);
   for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(out.k(i), want.k(i)) << i;
 }
 
+TEST(BaselineLaw, TheCommandIsTheFrontWheelAngleTimesTheRatioWithoutAnInnerLoop) {
+  StanleyLaw law(mkz(), StanleyParams{0.5});
+  const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};
+  core::LawInput in;
+  in.speed_mps = 20.0;
+  in.swa_meas_rad = 0.3;  // no inner loop: the measured angle does not enter
+  in.centre = &centre;
+  const core::LawReference r = law.compute(in);
+  ASSERT_TRUE(r.valid);
+  ASSERT_TRUE(r.finite);
+  EXPECT_NEAR(r.swa_cmd_rad, 16.0 * std::atan2(0.5 * -0.4, 20.0), 1e-12);
+  core::Diagnostics d;
+  law.after_limit(core::LawFeedback{}, d);
+  EXPECT_NEAR(d.e_d_m, 0.4, 1e-12);
+  EXPECT_NEAR(d.swa_ref_deg, r.swa_cmd_rad * 180.0 / kPi, 1e-9);
+  in.centre = nullptr;
+  const core::LawReference none = law.compute(in);
+  EXPECT_FALSE(none.valid);
+  EXPECT_EQ(none.swa_cmd_rad, 0.0);
+}
+
+TEST(Apollo, AModelThatCannotBeDiscretisedGivesNoCommandAndIsCounted) {
+  ApolloParams p;
+  p.lqr.period_s = std::nan("");  // discretize() refuses it (an exception inside the law would end the run)
+  ApolloLaw law(mkz(), p);
+  const core::LanePolynomial centre{0.1, 0.0, 0.0, 0.0};
+  core::LawInput in;
+  in.centre = &centre;
+  in.speed_mps = 20.0;
+  const core::LawReference r = law.compute(in);
+  EXPECT_FALSE(r.valid);
+  EXPECT_TRUE(r.finite);
+  EXPECT_EQ(law.stats().failed, 1u);
+  EXPECT_EQ(law.stats().solves, 0u);
+}
+
 TEST(Apollo, UnconvergedAtLowSpeedConvergedAtHighSpeed) {
   // The reason the firmware does not do this online: at low speed 150 iterations do not reach the tolerance.
   ApolloLaw law(mkz(), ApolloParams{});
   const core::LanePolynomial centre{0.0, 0.0, 0.0, 0.0};
-  LawInput in;
+  core::LawInput in;
   in.centre = &centre;
   in.speed_mps = 2.0;
-  (void)law.compute(in);
+  (void)law.steer(in);
   EXPECT_EQ(law.stats().unconverged, 1u);
   EXPECT_EQ(law.stats().max_iterations_used, 150);
   const lqr::ApolloStyleResult direct = lqr::apollo_style_solve(

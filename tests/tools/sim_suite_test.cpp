@@ -1,4 +1,4 @@
-// The scenario suite's invariants (issue 5): every scenario x controller on the default vehicle, then
+// The scenario suite's invariants: every scenario x controller on the default vehicle, then
 //  - no command outside the speed-dependent limits in any run (the independent audit of metrics.cpp),
 //  - lqr settles both offsets (inside the 0.05 m band at the end, with a settle time),
 //  - lqr follows the supervisor's mode sequence in the fault scenarios, with no command jump,
@@ -56,6 +56,8 @@ TEST(Suite, RunsEveryShippedScenarioWithEveryController) {
     EXPECT_EQ(r.stats.ecu_rx.rejected, 0u) << r.scenario << " " << to_string(r.controller);
     EXPECT_EQ(r.stats.ecu_frames.commands, r.stats.cycles) << r.scenario << " " << to_string(r.controller);
     EXPECT_EQ(r.stats.ecu_frames.counter_errors, 0u);
+    // The firmware cycle's per-cycle frame limit (every controller has it) is never reached by the plant's traffic.
+    EXPECT_EQ(r.stats.ecu_rx.cycles_with_backlog, 0u) << r.scenario << " " << to_string(r.controller);
   }
 }
 

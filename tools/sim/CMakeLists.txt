@@ -1,13 +1,12 @@
-# latctl_sim: closed-loop simulation (issue 5). The vehicle side of the bus (sensor messages -> frames, the
-# controller's frames -> EPS), the baseline controllers, the simulated ECUs (the firmware's own cycle for lqr),
-# the run loop, metrics and the scenario suite. Host-only: it allocates, throws and uses threads.
+# latctl_sim: closed-loop simulation. The vehicle side of the bus (sensor messages -> frames, the controller's
+# frames -> EPS), the baseline laws, the simulated ECU (the firmware's own cycle, for lqr and every baseline), the
+# run loop, metrics and the scenario suite. Host-only: it allocates, throws and uses threads.
 add_library(latctl_sim STATIC
   src/vehicle_frames.cpp
   src/trace.cpp
   src/trace_row.cpp
   src/metrics.cpp
   src/control_laws.cpp
-  src/baseline_controller.cpp
   src/ecu.cpp
   src/sim_run.cpp
   src/json_writer.cpp

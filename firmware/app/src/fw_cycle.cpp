@@ -17,12 +17,23 @@ const char* describe(const FwConfigureResult& r) noexcept {
 
 FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
                                      const core::GainTable& table, const FwCycleParams& cycle) noexcept {
+  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::ok, cycle);
+  return configure_rest(controller_.configure(vehicle, params, table), cycle);
+}
+
+FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
+                                     core::LateralLaw& law, const FwCycleParams& cycle) noexcept {
+  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::ok, cycle);
+  return configure_rest(controller_.configure(vehicle, params, law), cycle);
+}
+
+FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, const FwCycleParams& cycle) noexcept {
   FwConfigureResult r;
   if (cycle.max_rx_frames_per_cycle == 0) {
     r.status = FwConfigureStatus::kBadParams;
     return r;
   }
-  r.controller = controller_.configure(vehicle, params, table);
+  r.controller = controller;
   if (r.controller != core::ConfigureStatus::ok) {
     r.status = FwConfigureStatus::kController;
     return r;

@@ -1,4 +1,4 @@
-// Apollo-style LQR, Stanley and pure pursuit: the laws of the baseline controllers.
+// Apollo-style LQR, Stanley and pure pursuit: the laws of the baseline controllers, behind core::LateralLaw.
 #include "latctl/sim/control_laws.hpp"
 
 #include <algorithm>
@@ -36,6 +36,26 @@ double signed_offset(const core::LanePolynomial& p, double x, double px, double 
   return -(px - x) * std::sin(theta) + (py - p.y(x)) * std::cos(theta);
 }
 
+core::LawReference BaselineLaw::compute(const core::LawInput& in) noexcept {
+  last_ = steer(in);
+  target_valid_ = in.centre != nullptr && last_.valid;
+  delta_rad_ = target_valid_ ? last_.delta_rad : 0.0;
+  finite_ = std::isfinite(delta_rad_) && last_.k.allFinite();
+  return core::LawReference{target_valid_, finite_, delta_rad_ * vehicle_.steering_ratio};
+}
+
+void BaselineLaw::after_limit(const core::LawFeedback& /*feedback*/, core::Diagnostics& d) noexcept {
+  if (target_valid_) {
+    d.e_d_m = last_.e_d_m;
+    d.e_phi_rad = last_.e_phi_rad;
+    d.curvature_per_m = last_.curvature_per_m;
+  }
+  d.delta_fb_rad = finite_ ? delta_rad_ - last_.delta_ff_rad : 0.0;
+  d.delta_ff_rad = finite_ ? last_.delta_ff_rad : 0.0;
+  for (int i = 0; i < 4; ++i) d.k[static_cast<std::size_t>(i)] = last_.k(i);
+  d.swa_ref_deg = finite_ ? delta_rad_ * vehicle_.steering_ratio * core::kDegPerRad : 0.0;
+}
+
 double apollo_feedforward_rad(const core::VehicleParams& p, double k3, double v, double kappa) noexcept {
   const double l = p.wheelbase_m();
   const double m = p.mass_kg;
@@ -45,7 +65,7 @@ double apollo_feedforward_rad(const core::VehicleParams& p, double k3, double v,
   return l * kappa + kv * v * v * kappa - k3 * (p.lr_m * kappa - p.lf_m * m * v * v * kappa / 2.0 / cr / l);
 }
 
-LawOutput ApolloLaw::compute(const LawInput& in) {
+LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
   LawOutput out;
   if (in.centre == nullptr) return out;
   const core::LanePolynomial& c = *in.centre;
@@ -61,8 +81,13 @@ LawOutput ApolloLaw::compute(const LawInput& in) {
   e(3) = in.yaw_rate_rps - kappa * v;
 
   const double v_model = std::max(v, params_.minimum_speed_protection_mps);
-  const lqr::DiscreteModel dm =
-      lqr::discretize(core::error_model(vehicle_, v_model), params_.lqr.period_s, config::Discretization::tustin);
+  lqr::DiscreteModel dm;
+  try {
+    dm = lqr::discretize(core::error_model(vehicle_, v_model), params_.lqr.period_s, config::Discretization::tustin);
+  } catch (const lqr::LqrError&) {  // a non-finite model: no command this cycle (counted), never an exception
+    ++stats_.failed;
+    return out;
+  }
   const lqr::ApolloStyleResult sol = lqr::apollo_style_solve(dm, params_.lqr.q, params_.lqr.r_at(v_model),
                                                              lqr::ApolloStyleSettings{params_.max_iterations, params_.eps});
   ++stats_.solves;
@@ -81,7 +106,7 @@ LawOutput ApolloLaw::compute(const LawInput& in) {
   return out;
 }
 
-LawOutput StanleyLaw::compute(const LawInput& in) {
+LawOutput StanleyLaw::steer(const core::LawInput& in) noexcept {
   LawOutput out;
   if (in.centre == nullptr) return out;
   const core::LanePolynomial& c = *in.centre;
@@ -100,7 +125,7 @@ LawOutput StanleyLaw::compute(const LawInput& in) {
   return out;
 }
 
-LawOutput PurePursuitLaw::compute(const LawInput& in) {
+LawOutput PurePursuitLaw::steer(const core::LawInput& in) noexcept {
   LawOutput out;
   if (in.centre == nullptr) return out;
   const core::LanePolynomial& c = *in.centre;

@@ -60,6 +60,7 @@ std::string summary_json(const RunResult& r, const std::string& vehicle_name) {
   w.key("controller_rx_accepted").value(st.ecu_rx.accepted);
   w.key("controller_rx_rejected").value(st.ecu_rx.rejected);
   w.key("controller_rx_ignored").value(st.ecu_rx.ignored);
+  w.key("controller_rx_backlog_cycles").value(st.ecu_rx.cycles_with_backlog);
   w.key("eps_commands_accepted").value(st.ecu_frames.commands);
   w.key("eps_commands_rejected").value(st.ecu_frames.bad_checksum + st.ecu_frames.bad_length + st.ecu_frames.bad_values);
   w.key("eps_counter_errors").value(st.ecu_frames.counter_errors);
@@ -67,6 +68,7 @@ std::string summary_json(const RunResult& r, const std::string& vehicle_name) {
     w.key("apollo_riccati_solves").value(st.apollo.solves);
     w.key("apollo_riccati_unconverged").value(st.apollo.unconverged);
     w.key("apollo_riccati_max_iterations").value(st.apollo.max_iterations_used);
+    w.key("apollo_model_failures").value(st.apollo.failed);
   }
   w.key("wall_time_s").value(st.wall_time_s);
   w.end_object();

@@ -100,17 +100,17 @@ MetricsSpec metrics_spec_for(const SimSetup& setup, const plant::Scenario& scena
 
 std::unique_ptr<Ecu> make_ecu(const SimSetup& setup, const plant::Scenario& scenario, ControllerKind k) {
   const core::ControllerParams p = controller_params_for(setup, scenario);
+  const core::VehicleParams& v = setup.vehicle;
   switch (k) {
     case ControllerKind::lqr:
       if (!setup.table) throw std::logic_error("lqr needs a gain table (SimSetupOptions::solve_gains)");
-      return make_lqr_ecu(setup.vehicle, p, *setup.table);
+      return std::make_unique<Ecu>(v, p, *setup.table);
     case ControllerKind::apollo:
-      return make_baseline_ecu(setup.vehicle, p, std::make_unique<ApolloLaw>(setup.vehicle, setup.baselines.apollo));
+      return std::make_unique<Ecu>(v, p, std::make_unique<ApolloLaw>(v, setup.baselines.apollo));
     case ControllerKind::stanley:
-      return make_baseline_ecu(setup.vehicle, p, std::make_unique<StanleyLaw>(setup.vehicle, setup.baselines.stanley));
+      return std::make_unique<Ecu>(v, p, std::make_unique<StanleyLaw>(v, setup.baselines.stanley));
     case ControllerKind::pure_pursuit:
-      return make_baseline_ecu(setup.vehicle, p,
-                               std::make_unique<PurePursuitLaw>(setup.vehicle, setup.baselines.pure_pursuit));
+      return std::make_unique<Ecu>(v, p, std::make_unique<PurePursuitLaw>(v, setup.baselines.pure_pursuit));
   }
   throw std::logic_error("unknown controller kind");
 }

@@ -1,7 +1,8 @@
 // One firmware cycle: drain RX -> checks -> latest-value store -> controller step -> encode TX. The same object
 // runs inside latctl-fw (on a CanBus, at 100 Hz on CLOCK_MONOTONIC), `latctl replay` (frames from a trace, on
-// the trace's clock), the simulator and the HIL plant's reference runs. Everything after configure() is
-// real-time safe: noexcept, no heap, no I/O other than the bus, bounded time.
+// the trace's clock) and the simulator, for latctl's LQR law and for the simulator's baseline laws alike (they
+// differ only in the core::LateralLaw the controller calls). Everything after configure() is real-time safe:
+// noexcept, no heap, no I/O other than the bus, bounded time.
 #pragma once
 
 #include <array>
@@ -66,9 +67,16 @@ struct CycleCounters {
 
 class FwCycle {
  public:
-  // Not real-time. Takes copies of everything (the gain table included).
+  FwCycle() = default;
+  FwCycle(const FwCycle&) = delete;
+  FwCycle& operator=(const FwCycle&) = delete;
+
+  // Not real-time. latctl's LQR law with this table; takes copies of everything (the gain table included).
   [[nodiscard]] FwConfigureResult configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
                                             const core::GainTable& table, const FwCycleParams& cycle = {}) noexcept;
+  // Another law in place of the LQR (not owned: it must outlive the cycle or the next configure()).
+  [[nodiscard]] FwConfigureResult configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
+                                            core::LateralLaw& law, const FwCycleParams& cycle = {}) noexcept;
 
   // Begin a run: all state and statistics cleared, times measured from epoch_ns on the loop clock.
   void start(std::int64_t epoch_ns) noexcept;
@@ -103,6 +111,7 @@ class FwCycle {
   [[nodiscard]] std::int64_t period_ns() const noexcept;
 
  private:
+  [[nodiscard]] FwConfigureResult configure_rest(core::ConfigureStatus controller, const FwCycleParams& cycle) noexcept;
   void send(hal::CanBus& bus, const hal::CanFrame& f) noexcept;
 
   core::Controller controller_;

@@ -1,7 +1,11 @@
-// The control laws of the baseline controllers: the part that differs between them. Everything around a law (RX,
-// lane tracking and dead reckoning, supervisor, ISO limits, rate limiter, TX) is the firmware's own code, wired in
-// baseline_controller.hpp. Each law turns the lane centre (vehicle frame, current pose) and the vehicle signals
-// into a front-wheel angle. docs/sim.md gives the formulas, signs and parameter choices.
+// The control laws of the baseline controllers: Apollo-style LQR, Stanley and pure pursuit. Each is a
+// core::LateralLaw and runs through the very same pipeline as latctl's own LQR law (core::Controller inside
+// app::FwCycle: RX checks, validation, lane tracking and dead reckoning, centre line and hold, supervisor, ISO
+// limits, limiter, TX), so that a difference in the suite is a difference of the law. Each law turns the lane
+// centre (vehicle frame, current pose) and the vehicle signals into a front-wheel angle; times the steering ratio
+// it is the command the limiter gets (Apollo has no inner angle loop; Stanley and pure pursuit are geometric).
+// docs/sim.md gives the formulas, signs and parameter choices. Host-side (the Apollo law uses tools/lqr), but
+// real-time shaped like the firmware's: no heap and no exceptions out of a cycle.
 #pragma once
 
 #include <array>
@@ -9,18 +13,13 @@
 
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/lane_polynomial.hpp"
+#include "latctl/core/lateral_law.hpp"
 #include "latctl/core/types.hpp"
 #include "latctl/core/vehicle.hpp"
 
 namespace latctl::sim {
 
-struct LawInput {
-  double dt_s = 0.0;
-  double speed_mps = 0.0;     // last valid speed
-  double yaw_rate_rps = 0.0;  // last valid yaw rate
-  const core::LanePolynomial* centre = nullptr;  // null: no centre this cycle
-};
-
+// One cycle of a baseline law: the front-wheel angle and the law's own view of the error.
 struct LawOutput {
   bool valid = false;          // a command could be computed (the supervisor's target_valid)
   double delta_rad = 0.0;      // front-wheel angle, + left
@@ -32,12 +31,27 @@ struct LawOutput {
   core::Gain k = core::Gain::Zero();
 };
 
-class ControlLaw {
+// What the three baselines share as core::LateralLaws: the front-wheel angle times the steering ratio is the
+// command, without an inner loop, and nothing is integrated (after_limit() only reports).
+class BaselineLaw : public core::LateralLaw {
  public:
-  virtual ~ControlLaw() = default;
+  explicit BaselineLaw(const core::VehicleParams& vehicle) : vehicle_(vehicle) {}
   [[nodiscard]] virtual const char* name() const noexcept = 0;
-  virtual void reset() noexcept {}
-  [[nodiscard]] virtual LawOutput compute(const LawInput& in) = 0;
+  // The law itself: the front-wheel angle for this cycle's lane centre (in.centre may be null).
+  [[nodiscard]] virtual LawOutput steer(const core::LawInput& in) noexcept = 0;
+
+  void reset() noexcept override {}
+  [[nodiscard]] core::LawReference compute(const core::LawInput& in) noexcept final;
+  void after_limit(const core::LawFeedback& feedback, core::Diagnostics& diag) noexcept final;
+
+ protected:
+  core::VehicleParams vehicle_;
+
+ private:
+  LawOutput last_{};
+  bool target_valid_ = false;
+  bool finite_ = true;
+  double delta_rad_ = 0.0;
 };
 
 // Apollo's lat_controller (modules/control/controller/lat_controller.cc) as it runs on a car: error at the point
@@ -57,6 +71,7 @@ struct ApolloParams {
 struct ApolloStats {
   std::uint64_t solves = 0;
   std::uint64_t unconverged = 0;  // the iteration cap was hit
+  std::uint64_t failed = 0;       // the model could not be discretised (no command that cycle)
   int max_iterations_used = 0;
 };
 
@@ -64,15 +79,14 @@ struct ApolloStats {
 [[nodiscard]] double apollo_feedforward_rad(const core::VehicleParams& p, double k3, double speed_mps,
                                             double curvature_per_m) noexcept;
 
-class ApolloLaw final : public ControlLaw {
+class ApolloLaw final : public BaselineLaw {
  public:
-  ApolloLaw(const core::VehicleParams& vehicle, const ApolloParams& params) : vehicle_(vehicle), params_(params) {}
+  ApolloLaw(const core::VehicleParams& vehicle, const ApolloParams& params) : BaselineLaw(vehicle), params_(params) {}
   [[nodiscard]] const char* name() const noexcept override { return "apollo"; }
-  [[nodiscard]] LawOutput compute(const LawInput& in) override;
+  [[nodiscard]] LawOutput steer(const core::LawInput& in) noexcept override;
   [[nodiscard]] const ApolloStats& stats() const noexcept { return stats_; }
 
  private:
-  core::VehicleParams vehicle_;
   ApolloParams params_;
   ApolloStats stats_{};
 };
@@ -84,14 +98,13 @@ struct StanleyParams {
   double gain_k = 0.2;  // 1/s; choice and sweep in docs/sim.md
 };
 
-class StanleyLaw final : public ControlLaw {
+class StanleyLaw final : public BaselineLaw {
  public:
-  StanleyLaw(const core::VehicleParams& vehicle, const StanleyParams& params) : vehicle_(vehicle), params_(params) {}
+  StanleyLaw(const core::VehicleParams& vehicle, const StanleyParams& params) : BaselineLaw(vehicle), params_(params) {}
   [[nodiscard]] const char* name() const noexcept override { return "stanley"; }
-  [[nodiscard]] LawOutput compute(const LawInput& in) override;
+  [[nodiscard]] LawOutput steer(const core::LawInput& in) noexcept override;
 
  private:
-  core::VehicleParams vehicle_;
   StanleyParams params_;
 };
 
@@ -103,15 +116,14 @@ struct PurePursuitParams {
   double lookahead_gain_s = 0.75;  // choice and sweep in docs/sim.md
 };
 
-class PurePursuitLaw final : public ControlLaw {
+class PurePursuitLaw final : public BaselineLaw {
  public:
   PurePursuitLaw(const core::VehicleParams& vehicle, const PurePursuitParams& params)
-      : vehicle_(vehicle), params_(params) {}
+      : BaselineLaw(vehicle), params_(params) {}
   [[nodiscard]] const char* name() const noexcept override { return "pure_pursuit"; }
-  [[nodiscard]] LawOutput compute(const LawInput& in) override;
+  [[nodiscard]] LawOutput steer(const core::LawInput& in) noexcept override;
 
  private:
-  core::VehicleParams vehicle_;
   PurePursuitParams params_;
 };
 
