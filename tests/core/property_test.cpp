@@ -150,6 +150,13 @@ struct Checker {
     if (out.steer_request) {
       ++steps_requested;
       if (out.fault_bits & fault_bit::limit_active) ++limited;
+      // limit_active means a limit shaped this command: it sits on the angle limit, or it moved by exactly one rate
+      // step from the last command (never a command that went through untouched).
+      if (prev_request && (out.fault_bits & fault_bit::limit_active) &&
+          !(std::fabs(out.swa_cmd_deg) >= lim.angle_deg - 1e-9 ||
+            std::fabs(std::fabs(out.swa_cmd_deg - prev_cmd) - lim.rate_deg_s * dt) <= 1e-9)) {
+        fail("limit_active without a limit acting", in, out);
+      }
       if (prev_request) {
         if (!(std::fabs(out.swa_cmd_deg - prev_cmd) <= lim.rate_deg_s * dt + 1e-9)) fail("rate limit", in, out);
       } else {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "latctl/core/angle_loop.hpp"
 #include "latctl/core/command_limiter.hpp"
@@ -117,6 +118,46 @@ TEST(CommandLimiter, SaturatesThenRateLimitsAgainstThePreviousCommand) {
   EXPECT_DOUBLE_EQ(b.swa_rad, 0.35);
   EXPECT_TRUE(b.angle_limited);
   EXPECT_TRUE(b.rate_limited);
+}
+
+// Whether the rate limiter acted is decided by the step asked for, |saturated - prev| > rate dt, not by whether
+// prev + (saturated - prev) rounds back to saturated: it is one ulp off in most cases, and a false flag sets
+// limit_active, freezes the integral action and feeds the angle loop's anti-windup the wrong sign. A command the
+// limiter lets through arrives exactly.
+TEST(CommandLimiter, RateLimitedOnlyWhenTheStepExceedsTheRate) {
+  const SteeringLimits lim{0.5, 5.0};  // 0.05 rad per 10 ms
+  // 0.01 + (1e-17 - 0.01) is 0, not 1e-17.
+  const LimitedCommand one = limit_command(1e-17, 0.01, lim, 0.01);
+  EXPECT_FALSE(one.rate_limited);
+  EXPECT_EQ(one.swa_rad, 1e-17);
+  // 10^6 random targets near zero with a small previous command: none is limited, every one arrives exactly.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> target(-1e-3, 1e-3);
+  std::uniform_real_distribution<double> prev(-1e-2, 1e-2);
+  int flagged = 0;
+  int changed = 0;
+  for (int i = 0; i < 1'000'000; ++i) {
+    const double t = target(rng);
+    const LimitedCommand c = limit_command(t, prev(rng), lim, 0.01);
+    flagged += c.rate_limited;
+    changed += c.swa_rad != t;
+  }
+  EXPECT_EQ(flagged, 0);
+  EXPECT_EQ(changed, 0);
+  // At the boundary: a step of exactly rate dt is allowed and arrives as asked; one ulp more is limited to it.
+  const double step = 5.0 * 0.01;
+  const LimitedCommand at = limit_command(step, 0.0, lim, 0.01);
+  EXPECT_FALSE(at.rate_limited);
+  EXPECT_EQ(at.swa_rad, step);
+  const LimitedCommand over = limit_command(std::nextafter(step, 1.0), 0.0, lim, 0.01);
+  EXPECT_TRUE(over.rate_limited);
+  EXPECT_EQ(over.swa_rad, step);
+  const LimitedCommand beyond = limit_command(0.2, 0.1, lim, 0.01);
+  EXPECT_TRUE(beyond.rate_limited);
+  EXPECT_EQ(beyond.swa_rad, 0.1 + step);
+  const LimitedCommand back = limit_command(-0.2, 0.1, lim, 0.01);
+  EXPECT_TRUE(back.rate_limited);
+  EXPECT_EQ(back.swa_rad, 0.1 - step);
 }
 
 TEST(CommandLimiter, NoTimeNoMotion) {

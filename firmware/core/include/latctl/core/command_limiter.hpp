@@ -12,11 +12,12 @@ namespace latctl::core {
 struct LimitedCommand {
   double swa_rad = 0.0;
   bool angle_limited = false;  // saturation changed the target
-  bool rate_limited = false;   // the rate limiter changed it
+  bool rate_limited = false;   // |saturated - prev| > rate dt: the rate limiter cut the step (else swa == saturated)
   bool conflict = false;       // prev is so far outside the angle limit that one rate step cannot bring it inside
 };
 
-// swa = prev + clamp(clamp(target, +-angle) - prev, +-rate dt). dt_s <= 0 holds prev.
+// swa = clamp(target, +-angle), moved from prev by at most rate dt (exactly the saturated value when the step is
+// within the rate). dt_s <= 0 holds prev.
 [[nodiscard]] LimitedCommand limit_command(double target_rad, double prev_sent_rad, const SteeringLimits& lim,
                                            double dt_s) noexcept;
 
