@@ -22,7 +22,7 @@ class StepInputs {
     in_.speed_health = core::Health::fresh;
     in_.yaw_rate_rps = 20.0 * kappa;
     in_.yaw_rate_health = core::Health::fresh;
-    if (k_ % 5 == 0) {  // a new camera frame, taken 60 ms ago
+    if (k_ % 5 == 0) {  // a new camera frame arrives (taken camera_latency_s = 60 ms ago)
       for (int side = 0; side < 2; ++side) {
         core::LaneLineInput& l = side == 0 ? in_.left_lane : in_.right_lane;
         l.c0_m = (side == 0 ? 1.8 : -1.8) + 0.1 * std::sin(0.3 * t);
@@ -31,7 +31,7 @@ class StepInputs {
         l.c3_per_m2 = 1e-6;
         l.quality = 3;
         l.view_range_m = 60.0;
-        l.frame_time_s = t - 0.06;
+        l.arrival_time_s = t;
         l.health = (lanes_ || k_ % 100 < 20) ? core::Health::fresh : core::Health::invalid;
       }
     }

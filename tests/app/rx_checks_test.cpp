@@ -261,11 +261,11 @@ TEST_F(RxTest, LanePairsBecomeIsoLinesAtTheEarlierFrameTime) {
   EXPECT_NEAR(in.left_lane.c3_per_m2, -2e-5, 4e-9);
   EXPECT_EQ(in.left_lane.quality, 3);
   EXPECT_NEAR(in.left_lane.view_range_m, 55.0, 1.0 / 256);
-  EXPECT_NEAR(in.left_lane.frame_time_s, 0.100, 1e-12);
+  EXPECT_NEAR(in.left_lane.arrival_time_s, 0.100, 1e-12);
   EXPECT_EQ(in.left_lane.health, Health::fresh);
   EXPECT_NEAR(in.right_lane.c0_m, -1.9, 1.0 / 512);
   EXPECT_EQ(in.right_lane.quality, 2);
-  EXPECT_NEAR(in.right_lane.frame_time_s, 0.102, 1e-12);
+  EXPECT_NEAR(in.right_lane.arrival_time_s, 0.102, 1e-12);
   // 50 ms x 5 after the frame time, the line is stale.
   EXPECT_EQ(inputs(350 * kMs).left_lane.health, Health::fresh);
   EXPECT_EQ(inputs(350 * kMs + 1).left_lane.health, Health::stale);
@@ -282,7 +282,7 @@ TEST_F(RxTest, LaneHalvesOfDifferentCameraFramesAreNotPaired) {
   const auto in = inputs(36 * kMs);
   EXPECT_EQ(in.left_lane.health, Health::fresh);
   EXPECT_NEAR(in.left_lane.c0_m, 1.6, 1.0 / 512);
-  EXPECT_NEAR(in.left_lane.frame_time_s, 0.030, 1e-12);
+  EXPECT_NEAR(in.left_lane.arrival_time_s, 0.030, 1e-12);
   // Two A frames in a row: the first never found its B.
   ASSERT_EQ(feed(hf::lane_a(0x766, 3, -1.6, 0.0, 0.0, 80 * kMs), 80 * kMs), RxResult::kAccepted);
   ASSERT_EQ(feed(hf::lane_a(0x766, 3, -1.6, 0.0, 0.0, 130 * kMs), 130 * kMs), RxResult::kAccepted);

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <deque>
+#include <iostream>
 #include <map>
 #include <string>
 #include <vector>
@@ -81,12 +82,17 @@ struct LoopResult {
 };
 
 // Runs the loop for duration_s. Ideal EPS: the wheel reaches the command at the start of the next period.
-// camera_period_cycles / latency_cycles emulate a late, slow camera (1 / 0 = a fresh frame every cycle).
+// How the emulated camera's frames are stamped: as Inputs defines it (the time the frame arrives, with the latency
+// configured), or with the exposure time while the latency is configured too (the latency counted twice).
+enum class Stamp { arrival, exposure };
+
+// camera_period_cycles / latency_cycles emulate a late, slow camera (1 / 0 = a fresh frame every cycle). The
+// controller is told the camera's latency (camera_latency_s = latency_cycles periods).
 LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const ControllerParams& params_in, const GainTable& table,
-             double duration_s, double tail_s, int camera_period_cycles = 1, int latency_cycles = 0) {
-  // The emulated camera stamps each frame with the time it was taken, not the time it arrives.
+             double duration_s, double tail_s, int camera_period_cycles = 1, int latency_cycles = 0,
+             Stamp stamp = Stamp::arrival) {
   ControllerParams params = params_in;
-  params.camera_latency_s = 0.0;
+  params.camera_latency_s = latency_cycles * kT;
   Controller ctl;
   EXPECT_EQ(ctl.configure(v, params, table), ConfigureStatus::ok);
   LoopResult r;
@@ -104,9 +110,11 @@ LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const Contro
     if (history.size() > 64) history.pop_front();
     Inputs in = plant.inputs(t, swa_deg);
     if (k % camera_period_cycles == 0 && static_cast<int>(history.size()) > latency_cycles) {
+      // The frame exposed latency_cycles ago arrives now.
       const auto& [tf, ef] = history[history.size() - 1 - static_cast<std::size_t>(latency_cycles)];
-      left = plant.line(ef, 1.8, tf);
-      right = plant.line(ef, -1.8, tf);
+      const double stamped = stamp == Stamp::arrival ? t : tf;
+      left = plant.line(ef, 1.8, stamped);
+      right = plant.line(ef, -1.8, stamped);
       frame_e1 = ef(0);
     }
     r.max_abs_stale = std::max(r.max_abs_stale, std::fabs(frame_e1 - plant.e(0)));
@@ -331,6 +339,22 @@ TEST(DeadReckoning, LateSlowCameraStillConvergesAndTheErrorTracksTheTruth) {
   // velocity, which odometry from speed and yaw rate cannot see.
   EXPECT_GT(r.max_abs_stale, 0.01);
   EXPECT_LT(r.max_abs_de_d, 0.25 * r.max_abs_stale) << r.max_abs_de_d << " vs " << r.max_abs_stale;
+}
+
+// Inputs' lane frame time is the time the frame arrived; the controller alone takes the configured camera latency
+// off it. A producer that stamps the exposure time instead (what the field's old description said) has the
+// latency counted twice: the line is placed where the car was 120 ms before, not 60.
+TEST(DeadReckoning, ALaneFrameIsStampedWithItsArrivalAndTheLatencyIsTakenOffOnce) {
+  const Vehicle& veh = vehicle("lincoln_mkz");
+  LinearLanePlant a(veh.file.vehicle, 20.0, 0.0, kT);
+  a.e << 0.5, 0.0, 0.0, 0.0;
+  LinearLanePlant b = a;
+  const LoopResult arrival = run_loop(a, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6);
+  const LoopResult twice = run_loop(b, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6, Stamp::exposure);
+  std::cout << "max |e_d - e1|: arrival stamps " << arrival.max_abs_de_d << " m, exposure stamps "
+            << twice.max_abs_de_d << " m\n";
+  EXPECT_LT(arrival.max_abs_de_d, 0.25 * arrival.max_abs_stale);
+  EXPECT_GT(twice.max_abs_de_d, 2.0 * arrival.max_abs_de_d);
 }
 
 }  // namespace

@@ -40,8 +40,8 @@ Inputs scenario(int k, double swa_meas_deg) {
   in.yaw_rate_rps = 0.01 * std::sin(0.01 * k);
   // 20 Hz camera, 60 ms late, on a gentle curve.
   const int frame = (k / 5) * 5 - 6;
-  in.left_lane.frame_time_s = 50.0 + 0.01 * frame;
-  in.right_lane.frame_time_s = in.left_lane.frame_time_s;
+  in.left_lane.arrival_time_s = 50.0 + 0.01 * frame;
+  in.right_lane.arrival_time_s = in.left_lane.arrival_time_s;
   in.left_lane.c2_per_m = in.right_lane.c2_per_m = 0.001 * std::sin(0.003 * k);
   const int phase = (k / 500) % 20;
   switch (phase) {

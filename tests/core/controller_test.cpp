@@ -22,7 +22,7 @@ class ControllerTest : public ::testing::Test {
   void SetUp() override {
     // Lane steps in these tests are the point: each frame is taken as it is (the filter has its own tests).
     params.lane_filter_gain = 1.0;
-    params.camera_latency_s = 0.0;  // the hand-made frames carry the time they were taken
+    params.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
     ASSERT_EQ(ctl.configure(mkz(), params, constant_table()), ConfigureStatus::ok);
   }
 
@@ -350,7 +350,7 @@ TEST_F(ControllerTest, InternalNonFiniteFaultsWithFiniteOutputs) {
   v.mass_kg = 2.6e305;
   ControllerParams p;
   p.return_path_enabled = false;
-  p.camera_latency_s = 0.0;  // the hand-made frames carry the time they were taken
+  p.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
   Controller c;
   ASSERT_EQ(c.configure(v, p, constant_table({0.1, 1e6, 0.5, 0.03})), ConfigureStatus::ok);
   Outputs o;

@@ -36,12 +36,12 @@ inline GainTable constant_table(const GainRow& k = {0.1, 0.02, 0.5, 0.03}, doubl
   return t;
 }
 
-inline LaneLineInput line(double c0, double frame_time) {
+inline LaneLineInput line(double c0, double arrival_time) {
   LaneLineInput l;
   l.c0_m = c0;
   l.quality = 3;
   l.view_range_m = 60.0;
-  l.frame_time_s = frame_time;
+  l.arrival_time_s = arrival_time;
   l.health = Health::fresh;
   return l;
 }

@@ -122,7 +122,7 @@ CheckedLane checked(double c0, double c1, double t) {
   CheckedLane l;
   l.ok = true;
   l.poly = LanePolynomial{c0, c1, 0.0, 0.0};
-  l.frame_time_s = t;
+  l.exposure_time_s = t;
   return l;
 }
 
@@ -154,7 +154,7 @@ TEST(LaneTrack, OlderFrameDoesNotReplaceANewerOne) {
   ASSERT_TRUE(track.update(checked(1.0, 0.0, 0.08), odo, kNoFilter, now));
   ASSERT_TRUE(track.update(checked(2.0, 0.0, 0.05), odo, kNoFilter, now));
   EXPECT_NEAR(now.c0, 1.0, 1e-12);
-  EXPECT_DOUBLE_EQ(track.frame_time_s(), 0.08);
+  EXPECT_DOUBLE_EQ(track.exposure_time_s(), 0.08);
 }
 
 TEST(LaneTrack, RejectedInputOrUnplaceableFrameIsNotUsable) {

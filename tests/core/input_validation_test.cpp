@@ -36,7 +36,7 @@ LaneLineInput good_line(double c0) {
   l.c3_per_m2 = 1e-6;
   l.quality = 3;
   l.view_range_m = 60.0;
-  l.frame_time_s = 9.95;
+  l.arrival_time_s = 9.95;
   l.health = Health::fresh;
   return l;
 }
@@ -85,7 +85,7 @@ TEST(InputValidation, GoodInputsPassUnchanged) {
   EXPECT_TRUE(c.right.ok);
   EXPECT_EQ(c.left.poly.c0, 1.8);
   EXPECT_EQ(c.right.poly.c3, 1e-6);
-  EXPECT_EQ(c.left.frame_time_s, 9.95);
+  EXPECT_EQ(c.left.exposure_time_s, 9.95);
   EXPECT_FALSE(c.e2e_failure);
 }
 
@@ -181,14 +181,14 @@ TEST(InputValidation, CameraLatencyDatesEachLaneFrameBackToWhenItWasTaken) {
   ControllerParams p;
   p.camera_latency_s = 0.06;
   Inputs in = good();
-  in.left_lane.frame_time_s = 9.95;
-  in.right_lane.frame_time_s = 9.95;
+  in.left_lane.arrival_time_s = 9.95;
+  in.right_lane.arrival_time_s = 9.95;
   const CheckedInputs c = check_inputs(in, vehicle(), p);
   ASSERT_TRUE(c.left.ok);
   ASSERT_TRUE(c.right.ok);
-  EXPECT_NEAR(c.left.frame_time_s, 9.89, 1e-12);
-  EXPECT_NEAR(c.right.frame_time_s, 9.89, 1e-12);
-  in.left_lane.frame_time_s = 10.0 - 0.29;  // 0.29 s after arrival: still within the 0.3 s age limit
+  EXPECT_NEAR(c.left.exposure_time_s, 9.89, 1e-12);
+  EXPECT_NEAR(c.right.exposure_time_s, 9.89, 1e-12);
+  in.left_lane.arrival_time_s = 10.0 - 0.29;  // 0.29 s after arrival: still within the 0.3 s age limit
   EXPECT_TRUE(check_inputs(in, vehicle(), p).left.ok);
 }
 
@@ -209,14 +209,14 @@ TEST(InputValidation, LaneLineRejections) {
   rejected([](LaneLineInput& l) { l.quality = 4; }, "quality out of range");
   rejected([](LaneLineInput& l) { l.view_range_m = 5.0; }, "view range short");
   rejected([](LaneLineInput& l) { l.view_range_m = kNan; }, "view range nan");
-  rejected([](LaneLineInput& l) { l.frame_time_s = t - 0.31; }, "frame too old");
-  rejected([](LaneLineInput& l) { l.frame_time_s = t + 0.02; }, "frame from the future");
-  rejected([](LaneLineInput& l) { l.frame_time_s = kNan; }, "frame time nan");
+  rejected([](LaneLineInput& l) { l.arrival_time_s = t - 0.31; }, "frame too old");
+  rejected([](LaneLineInput& l) { l.arrival_time_s = t + 0.02; }, "frame from the future");
+  rejected([](LaneLineInput& l) { l.arrival_time_s = kNan; }, "frame time nan");
   rejected([](LaneLineInput& l) { l.health = Health::stale; }, "stale");
   rejected([](LaneLineInput& l) { l.health = static_cast<Health>(200); }, "health garbage");
   EXPECT_FALSE(lane_line_usable(good_line(1.8), kNan, kParams)) << "no time, no age";
   LaneLineInput edge = good_line(1.8);
-  edge.frame_time_s = t - 0.29;
+  edge.arrival_time_s = t - 0.29;
   edge.quality = 2;
   edge.view_range_m = 10.0;
   EXPECT_TRUE(lane_line_usable(edge, t, kParams));

@@ -41,7 +41,7 @@ class LinearLanePlant {
   // Lane lines for error state `state`: the centre line passes at distance e1 with relative heading e2 and curvature
   // kappa; its cubic is the circle's third-order Taylor expansion at x = 0 (y' = -tan e2, y'' = kappa g^(3/2),
   // y''' = 3 y' y''^2 / g with g = 1 + y'^2), so the controller sees exactly e1, e2 and kappa.
-  [[nodiscard]] LaneLineInput line(const Vec4& state, double side_offset_m, double frame_time_s) const {
+  [[nodiscard]] LaneLineInput line(const Vec4& state, double side_offset_m, double arrival_time_s) const {
     const double y1 = -std::tan(state(2));
     const double g = 1.0 + y1 * y1;
     const double y2 = curvature_ * g * std::sqrt(g);
@@ -52,7 +52,7 @@ class LinearLanePlant {
     l.c3_per_m2 = 0.5 * y1 * y2 * y2 / g;
     l.quality = 3;
     l.view_range_m = 60.0;
-    l.frame_time_s = frame_time_s;
+    l.arrival_time_s = arrival_time_s;
     l.health = Health::fresh;
     return l;
   }

@@ -227,7 +227,7 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
         l.c3_per_m2 = g.maybe(g.uniform(-1e-5, 1e-5), p_garbage);
         l.quality = static_cast<std::uint8_t>(g.chance(0.95) ? 3 : g.pick(256));
         l.view_range_m = g.maybe(g.uniform(5.0, 80.0), p_garbage);
-        l.frame_time_s = g.maybe(frame_time, p_garbage);
+        l.arrival_time_s = g.maybe(frame_time, p_garbage);
         l.health = g.health(p_garbage + 0.02);
       }
       in.swa_meas_deg = g.maybe(meas, p_garbage);

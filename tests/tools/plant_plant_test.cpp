@@ -40,8 +40,8 @@ TEST(Plant, PublishesEverySensorOnItsScheduleWithItsLatency) {
       ASSERT_LE(pt, p.time_s() + 1e-9);
       last_publish = pt;
       if (const auto* c = std::get_if<CameraFrame>(&m)) {
-        EXPECT_NEAR(c->publish_time_s - c->frame_time_s, 0.06, 1e-12);
-        EXPECT_NEAR(std::remainder(c->frame_time_s, 0.05), 0.0, 1e-9);
+        EXPECT_NEAR(c->publish_time_s - c->exposure_time_s, 0.06, 1e-12);
+        EXPECT_NEAR(std::remainder(c->exposure_time_s, 0.05), 0.0, 1e-9);
         ++camera;
       } else if (const auto* mo = std::get_if<MotionSample>(&m)) {
         EXPECT_NEAR(std::remainder(mo->time_s, 0.01), 0.0, 1e-9);
@@ -155,8 +155,8 @@ TEST(Plant, LaneDropoutBlanksOnlyTheScriptedLineAndWindow) {
   int blanked = 0;
   for (const SensorMessage& m : p.take_messages()) {
     if (const auto* c = std::get_if<CameraFrame>(&m)) {
-      const bool in_window = c->frame_time_s >= 8.0 - 1e-9 && c->frame_time_s < 9.5 - 1e-9;
-      EXPECT_EQ(c->left.quality, in_window ? 0 : 3) << c->frame_time_s;
+      const bool in_window = c->exposure_time_s >= 8.0 - 1e-9 && c->exposure_time_s < 9.5 - 1e-9;
+      EXPECT_EQ(c->left.quality, in_window ? 0 : 3) << c->exposure_time_s;
       EXPECT_EQ(c->right.quality, 3);
       blanked += in_window;
     }

@@ -102,7 +102,7 @@ TEST(Camera, FramesCarryTheirExposureTimeAndArriveOneLatencyLater) {
   const Road road(Pose2{}, {{SegmentKind::straight, 300.0, 0.0, 0.0}});
   Camera cam(CameraParams{}, 7);
   const CameraFrame f = cam.capture(1.25, road, Pose2{10.0, 0.0, 0.0}, 10.0, -1, -1);
-  EXPECT_EQ(f.frame_time_s, 1.25);
+  EXPECT_EQ(f.exposure_time_s, 1.25);
   EXPECT_NEAR(f.publish_time_s, 1.25 + 0.06, 1e-15);
 }
 

@@ -13,6 +13,7 @@
 #include "latctl/hal/memory_bus.hpp"
 #include "latctl/lqr/lqr.hpp"
 #include "latctl/sim/ecu.hpp"
+#include "latctl/sim/vehicle_frames.hpp"
 #include "support/test_paths.hpp"
 
 namespace latctl::sim {
@@ -84,6 +85,34 @@ TEST(SimEcu, ABaselineTakesAtMostTheCyclesFrameLimitAndCountsTheBacklog) {
   EXPECT_EQ(ecu.firmware().counters().frames_drained, limit + 44);
   EXPECT_EQ(ecu.rx_counters().cycles_with_backlog, 1u);
   EXPECT_EQ(ecu.rx_counters().ignored, limit + 44);
+}
+
+// The producers agree on the lane frame's time: the plant exposes at t and publishes at t + latency, the vehicle
+// side puts the frames on the bus at the publish time, and the controller's Inputs carry that arrival (the
+// controller alone dates it back by camera_latency_s).
+TEST(SimEcu, ALaneFrameReachesTheControllerStampedWithItsArrival) {
+  const Vehicle& s = setup();
+  hal::ManualClock clock(0);
+  hal::MemoryBus bus("sim", clock);
+  auto vehicle = bus.connect("vehicle");
+  auto ecu_node = bus.connect("ecu");
+  ASSERT_TRUE(vehicle->open() && vehicle->activate() && ecu_node->open() && ecu_node->activate());
+  Ecu ecu(s.file.vehicle, s.file.controller, s.table);
+  plant::CameraFrame c;
+  c.exposure_time_s = 2.0;
+  c.publish_time_s = 2.0 + s.file.controller.camera_latency_s;
+  c.left = {1.75, 0.0, 0.0, 0.0, 3, 60.0};
+  c.right = {-1.75, 0.0, 0.0, 0.0, 3, 60.0};
+  VehicleFrameEncoder enc;
+  std::vector<hal::CanFrame> frames;
+  enc.encode(c, frames);
+  for (const hal::CanFrame& f : frames) {
+    clock.set_ns(f.timestamp_ns);
+    ASSERT_EQ(vehicle->send(f), hal::SendResult::kSent);
+  }
+  ecu.cycle(*ecu_node, 2'070'000'000);
+  EXPECT_NEAR(ecu.firmware().inputs().left_lane.arrival_time_s, c.publish_time_s, 1e-9);
+  EXPECT_NEAR(ecu.firmware().inputs().right_lane.arrival_time_s, c.publish_time_s, 1e-9);
 }
 
 }  // namespace

@@ -103,7 +103,7 @@ TEST(VehicleFrames, CameraFrameIsFourMobileyeFramesWithTheSignMirrored) {
   VehicleFrameEncoder enc;
   std::vector<hal::CanFrame> out;
   plant::CameraFrame c;
-  c.frame_time_s = 2.0;
+  c.exposure_time_s = 2.0;
   c.publish_time_s = 2.06;
   // ISO 8855 (y left). Values exactly representable in the Mobileye scaling.
   c.left = {1.75, 0.0625, 0.0005, 0.0, 3, 60.0};

@@ -181,8 +181,9 @@ void SignalStore::try_complete(LaneAssembly& l) noexcept {
   l.line.c3_per_m2 = iso.c3_per_m2;
   l.line.quality = l.a.quality;
   l.line.view_range_m = l.b.view_range_m;
-  // The earlier half is closer to when the camera took the frame.
-  l.line.frame_time_ns = l.a.time_ns < l.b.time_ns ? l.a.time_ns : l.b.time_ns;
+  // The frame arrived with its first half. That is its arrival, not its exposure: core::Inputs wants the arrival
+  // and the controller takes the camera's latency off it (nothing here subtracts it).
+  l.line.arrival_time_ns = l.a.time_ns < l.b.time_ns ? l.a.time_ns : l.b.time_ns;
   l.a.pending = false;
   l.b.pending = false;
   ++l.stats.pairs;
@@ -193,7 +194,7 @@ double SignalStore::age_s(SignalId s, std::int64_t now_ns) const noexcept {
   if (s == SignalId::kLeftLane || s == SignalId::kRightLane) {
     const Lane& l = s == SignalId::kLeftLane ? lanes_[0].line : lanes_[1].line;
     if (!l.valid) return std::numeric_limits<double>::infinity();
-    t = l.frame_time_ns;
+    t = l.arrival_time_ns;
   } else {
     if (!slots_[idx(s)].valid) return std::numeric_limits<double>::infinity();
     t = slots_[idx(s)].time_ns;
@@ -207,7 +208,7 @@ core::Health SignalStore::health(SignalId s, const RxChecker& rx, std::int64_t n
     if (!l.valid) return core::Health::invalid;
     // A line is as fresh as its camera frame; both halves share the lane timeout.
     const std::int64_t timeout = rx.timeout_ns(index_of(source_message(s)));
-    return now_ns - l.frame_time_ns <= timeout ? core::Health::fresh : core::Health::stale;
+    return now_ns - l.arrival_time_ns <= timeout ? core::Health::fresh : core::Health::stale;
   }
   if (!slots_[idx(s)].valid) return core::Health::invalid;
   return rx.health(index_of(source_message(s)), now_ns);
@@ -238,7 +239,7 @@ void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t ep
     out.c3_per_m2 = l.c3_per_m2;
     out.quality = l.quality;
     out.view_range_m = l.view_range_m;
-    out.frame_time_s = seconds_since(l.frame_time_ns, epoch_ns);
+    out.arrival_time_s = seconds_since(l.arrival_time_ns, epoch_ns);
     out.health = health(id, rx, now_ns);
   };
   lane(SignalId::kLeftLane, lanes_[0].line, in.left_lane);

@@ -23,8 +23,8 @@ bool lane_line_usable(const LaneLineInput& l, double time_s, const ControllerPar
   }
   if (l.quality > 3 || l.quality < p.lane_min_quality) return false;
   if (!std::isfinite(l.view_range_m) || l.view_range_m < p.lane_min_view_range_m) return false;
-  if (!std::isfinite(l.frame_time_s)) return false;
-  const double age = time_s - l.frame_time_s;
+  if (!std::isfinite(l.arrival_time_s)) return false;
+  const double age = time_s - l.arrival_time_s;
   return age >= -p.nominal_period_s && age <= p.lane_max_age_s;
 }
 
@@ -66,11 +66,11 @@ CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const Contr
   c.right.ok = lane_line_usable(in.right_lane, in.time_s, p) && !in.e2e.lane_right;
   if (c.left.ok) {
     c.left.poly = {in.left_lane.c0_m, in.left_lane.c1_rad, in.left_lane.c2_per_m, in.left_lane.c3_per_m2};
-    c.left.frame_time_s = in.left_lane.frame_time_s - p.camera_latency_s;
+    c.left.exposure_time_s = in.left_lane.arrival_time_s - p.camera_latency_s;
   }
   if (c.right.ok) {
     c.right.poly = {in.right_lane.c0_m, in.right_lane.c1_rad, in.right_lane.c2_per_m, in.right_lane.c3_per_m2};
-    c.right.frame_time_s = in.right_lane.frame_time_s - p.camera_latency_s;
+    c.right.exposure_time_s = in.right_lane.arrival_time_s - p.camera_latency_s;
   }
 
   c.e2e_failure = in.e2e.any();

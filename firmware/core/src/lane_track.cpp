@@ -19,9 +19,9 @@ LanePolynomial blend(const LanePolynomial& predicted, const LanePolynomial& meas
 bool LaneTrack::update(const CheckedLane& in, const Odometry& odo, const LaneFilterParams& params,
                        LanePolynomial& out) noexcept {
   if (!in.ok) return false;
-  if (!has_frame_ || in.frame_time_s > frame_time_s_) {
+  if (!has_frame_ || in.exposure_time_s > exposure_time_s_) {
     Pose2 anchor;
-    if (!odo.pose_at(in.frame_time_s, anchor)) return false;  // older than the pose history: cannot be placed
+    if (!odo.pose_at(in.exposure_time_s, anchor)) return false;  // older than the pose history: cannot be placed
     LanePolynomial next = in.poly;
     LanePolynomial predicted;
     // The held estimate, seen from where this frame was taken, is what the camera should have reported; the frame
@@ -33,7 +33,7 @@ bool LaneTrack::update(const CheckedLane& in, const Odometry& odo, const LaneFil
     }
     poly_ = next;
     anchor_ = anchor;
-    frame_time_s_ = in.frame_time_s;
+    exposure_time_s_ = in.exposure_time_s;
     has_frame_ = true;
   }
   return move_polynomial(poly_, relative_pose(anchor_, odo.pose()), params.max_heading_change_rad, out);

@@ -82,11 +82,11 @@ LaneLineMeasurement Camera::measure(const Road& road, const Pose2& vehicle, doub
   return m;
 }
 
-CameraFrame Camera::capture(double frame_time_s, const Road& road, const Pose2& vehicle, double s_vehicle_m,
+CameraFrame Camera::capture(double exposure_time_s, const Road& road, const Pose2& vehicle, double s_vehicle_m,
                             int left_quality_override, int right_quality_override) {
   CameraFrame f;
-  f.frame_time_s = frame_time_s;
-  f.publish_time_s = frame_time_s + params_.latency_s;
+  f.exposure_time_s = exposure_time_s;
+  f.publish_time_s = exposure_time_s + params_.latency_s;
   f.left = measure(road, vehicle, s_vehicle_m, LaneSide::left);
   f.right = measure(road, vehicle, s_vehicle_m, LaneSide::right);
   const double n_left_c0 = noise_.gaussian(0.0, params_.c0_noise_std_m);

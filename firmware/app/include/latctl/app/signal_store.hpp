@@ -59,13 +59,13 @@ class SignalStore {
   [[nodiscard]] double age_s(SignalId s, std::int64_t now_ns) const noexcept;
   [[nodiscard]] core::Health health(SignalId s, const RxChecker& rx, std::int64_t now_ns) const noexcept;
 
-  // The assembled lines (ISO 8855), frame time in ns on the loop clock.
+  // The assembled lines (ISO 8855), with the time the frame arrived (its first half) in ns on the loop clock.
   struct Lane {
     bool valid = false;
     double c0_m = 0.0, c1_rad = 0.0, c2_per_m = 0.0, c3_per_m2 = 0.0;
     std::uint8_t quality = 0;
     double view_range_m = 0.0;
-    std::int64_t frame_time_ns = 0;
+    std::int64_t arrival_time_ns = 0;
   };
   [[nodiscard]] const Lane& left_lane() const noexcept { return lanes_[0].line; }
   [[nodiscard]] const Lane& right_lane() const noexcept { return lanes_[1].line; }

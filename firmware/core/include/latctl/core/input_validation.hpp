@@ -14,7 +14,7 @@ namespace latctl::core {
 struct CheckedLane {
   bool ok = false;
   LanePolynomial poly;
-  double frame_time_s = 0.0;
+  double exposure_time_s = 0.0;  // when the frame was taken: its arrival time less camera_latency_s
 };
 
 struct CheckedInputs {
@@ -35,8 +35,9 @@ struct CheckedInputs {
 };
 
 // A lane line is usable when its message is fresh, every coefficient is finite and within the configured bounds,
-// quality and view range reach their minimum, and the frame was taken no later than one nominal period after
-// time_s and no earlier than lane_max_age_s before it (time_s must be finite for any line to pass).
+// quality and view range reach their minimum, and the frame arrived no later than one nominal period after time_s
+// and no earlier than lane_max_age_s before it (time_s must be finite for any line to pass). Its age is judged on
+// arrival; check_inputs() then dates it back by camera_latency_s to when it was taken.
 [[nodiscard]] bool lane_line_usable(const LaneLineInput& l, double time_s, const ControllerParams& p) noexcept;
 
 [[nodiscard]] CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const ControllerParams& p) noexcept;

@@ -16,6 +16,9 @@ enum class Health : std::uint8_t { fresh = 0, stale = 1, invalid = 2 };
 enum class EpsState : std::uint8_t { not_ready = 0, ready = 1, fault = 2 };
 
 // One camera lane line in the vehicle frame at the moment the frame was taken: y = c0 + c1 x + c2 x^2 + c3 x^3.
+// Its time is the time the frame ARRIVED (was received), not when it was taken: a Mobileye-layout frame carries no
+// exposure time, so the arrival is all a producer knows. The controller alone takes ControllerParams::
+// camera_latency_s off it to place the line at the pose it was taken from; a producer must not do it too.
 struct LaneLineInput {
   double c0_m = 0.0;        // lateral offset at x = 0 (left positive)
   double c1_rad = 0.0;      // heading as slope dy/dx at x = 0 (small-angle radians)
@@ -23,7 +26,7 @@ struct LaneLineInput {
   double c3_per_m2 = 0.0;   // a sixth of the third derivative
   std::uint8_t quality = 0;  // 0..3 (Mobileye convention: 2 and 3 are usable)
   double view_range_m = 0.0;
-  double frame_time_s = 0.0;  // when the camera took the frame, on the same clock as Inputs::time_s
+  double arrival_time_s = 0.0;  // when the frame arrived, on the same clock as Inputs::time_s (not its exposure)
   Health health = Health::invalid;
 };
 

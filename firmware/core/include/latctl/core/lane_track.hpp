@@ -19,20 +19,20 @@ class LaneTrack {
  public:
   void reset() noexcept { has_frame_ = false; }
 
-  // A checked line with a newer frame time replaces the held frame. True, with the line in the current vehicle
+  // A checked line taken later than the held frame replaces it (or is filtered into it). True, with the line in the current vehicle
   // frame in `out`, when the line is usable this cycle: the input passed its checks, a frame is held, and dead
   // reckoning succeeded.
   [[nodiscard]] bool update(const CheckedLane& in, const Odometry& odo, const LaneFilterParams& params,
                             LanePolynomial& out) noexcept;
 
   [[nodiscard]] bool has_frame() const noexcept { return has_frame_; }
-  [[nodiscard]] double frame_time_s() const noexcept { return frame_time_s_; }
+  [[nodiscard]] double exposure_time_s() const noexcept { return exposure_time_s_; }
 
  private:
   bool has_frame_ = false;
   LanePolynomial poly_;
   Pose2 anchor_;
-  double frame_time_s_ = 0.0;
+  double exposure_time_s_ = 0.0;
 };
 
 }  // namespace latctl::core

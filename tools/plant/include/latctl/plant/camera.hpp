@@ -35,10 +35,10 @@ class Camera {
   [[nodiscard]] LaneLineMeasurement measure(const Road& road, const Pose2& vehicle, double s_vehicle_m,
                                             LaneSide side) const;
 
-  // A full frame exposed at frame_time_s: both lines, noise on c0/c1, quality overrides (-1 = no override;
+  // A full frame exposed at exposure_time_s: both lines, noise on c0/c1, quality overrides (-1 = no override;
   // 0 = dropped out: the line is reported absent). Noise is drawn for both lines every frame, dropped or not, so
   // a dropout does not shift the noise of later frames.
-  [[nodiscard]] CameraFrame capture(double frame_time_s, const Road& road, const Pose2& vehicle, double s_vehicle_m,
+  [[nodiscard]] CameraFrame capture(double exposure_time_s, const Road& road, const Pose2& vehicle, double s_vehicle_m,
                                     int left_quality_override, int right_quality_override);
 
   [[nodiscard]] const CameraParams& params() const noexcept { return params_; }

@@ -18,9 +18,10 @@ struct LaneLineMeasurement {
   double view_range_m = 0.0;
 };
 
-// The camera exposes a frame at frame_time_s and delivers it latency later.
+// The camera exposes a frame at exposure_time_s and puts it on the bus latency later, at publish_time_s: the time
+// it arrives, which is all the firmware learns (its lane frames carry no exposure time).
 struct CameraFrame {
-  double frame_time_s = 0.0;
+  double exposure_time_s = 0.0;
   double publish_time_s = 0.0;
   LaneLineMeasurement left;
   LaneLineMeasurement right;
