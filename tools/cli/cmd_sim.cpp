@@ -161,7 +161,7 @@ int run_suite(const SimOptions& o) {
   std::size_t met = 0;
   for (const sim::TargetCheck& t : targets) met += t.met ? 1 : 0;
   sim::write_text_file(o.out + "/comparison.md", table + "\n" + target_table);
-  std::printf("## Suite: %s, %zu scenarios x %zu controllers\n\n%s\n## Targets (lqr, issue 5 section 5): %zu of %zu "
+  std::printf("## Suite: %s, %zu scenarios x %zu controllers\n\n%s\n## Targets (lqr): %zu of %zu "
               "met\n\n%s\n",
               setup.vehicle_name.c_str(), suite.scenarios.size(), so.controllers.size(), table.c_str(), met,
               targets.size(), target_table.c_str());

@@ -140,7 +140,7 @@ std::vector<TargetCheck> evaluate_targets(const SuiteResult& suite, ControllerKi
       if (!v) c.measured = name == "settle_time_s" ? "not settled" : "undefined";
       checks.push_back(c);
     }
-    // ISO 11270 bounds on every non-stress scenario (the files name them for most, section 5 for all).
+    // ISO 11270 bounds on every non-stress scenario (the files name them for most; required of all).
     if (!sc.stress) {
       for (const auto& [name, bound] : {std::pair<std::string, double>{"max_lateral_accel_mps2", 3.0},
                                         std::pair<std::string, double>{"max_lateral_jerk_mps3", 5.0}}) {

@@ -1,6 +1,6 @@
 // The scenario suite: every scenario x controller on the same plant, sensors, bus and limiter, in parallel worker
-// threads; suite.json, the markdown comparison table, and the first targets of issue 5 section 5 judged against
-// the measured numbers (reported, never asserted).
+// threads; suite.json, the markdown comparison table, and the suite's targets for lqr (docs/sim.md, "Targets")
+// judged against the measured numbers (reported, never asserted).
 #pragma once
 
 #include <optional>
@@ -34,8 +34,8 @@ struct SuiteResult {
 // Scenarios whose purpose is a supervisor reaction, not tracking.
 [[nodiscard]] bool is_fault_scenario(const std::string& name);
 
-// The supervisor mode sequence a fault scenario must produce (docs/sim.md derives each from the issue-3 rules and
-// docs/controller.md); empty for other scenarios. A leading OFF (before the first cycle saw the switch) is not part
+// The supervisor mode sequence a fault scenario must produce (docs/sim.md derives each from the supervisor's rules
+// in docs/controller.md); empty for other scenarios. A leading OFF (before the first cycle saw the switch) is not part
 // of it: compare with leading OFFs removed.
 [[nodiscard]] std::vector<core::Mode> expected_mode_sequence(const std::string& scenario);
 [[nodiscard]] std::vector<core::Mode> without_leading_off(std::vector<core::Mode> seq);
@@ -48,7 +48,7 @@ struct TargetCheck {
   bool met = false;
 };
 
-// Section 5 targets for `controller` (lqr): the scenario files' [targets], the ISO bounds on every non-stress
+// The targets for `controller` (lqr): the scenario files' [targets], the ISO bounds on every non-stress
 // scenario, limit_violations = 0 everywhere, max |e| <= 0.5 x the best baseline on each tracking scenario, and the
 // fault scenarios' mode sequences and jump-free commands.
 [[nodiscard]] std::vector<TargetCheck> evaluate_targets(const SuiteResult& suite, ControllerKind controller);

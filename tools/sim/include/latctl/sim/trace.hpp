@@ -13,7 +13,7 @@
 namespace latctl::sim {
 
 struct TraceRow {
-  // The columns issue 5 names, in its order.
+  // The trace columns of docs/sim.md, in that order (plot and result scripts read them by name).
   double t_s = 0.0;
   double x_m = 0.0;
   double y_m = 0.0;
