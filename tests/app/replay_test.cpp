@@ -188,4 +188,30 @@ TEST(Replay, BadInputIsAnErrorNamingTheLine) {
   EXPECT_NE(r.output.find("missing.log"), std::string::npos) << r.output;
 }
 
+// `latctl replay` runs the firmware's gain selection: a table that is not the vehicle file's stops it before any
+// output is written, with both hashes and the gaingen command.
+TEST(Replay, AGainTableThatIsNotTheVehiclesIsRefused) {
+  const fs::path dir = temp_dir("gains");
+  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const fs::path rajamani = dir / "rajamani.bin";
+  ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + latctl::test::vehicle_config("rajamani_sedan").string() +
+                        " --table " + rajamani.string())
+                .exit_code,
+            0);
+  const std::string mkz = fs::path(latctl::test::vehicle_config("lincoln_mkz")).lexically_normal().string();
+  const fs::path cfg = dir / "fw.toml";
+  std::ofstream(cfg) << "[firmware]\nvehicle = \"" << mkz << "\"\ngain_table = \"" << rajamani.string() << "\"\n";
+  hf::TraceOptions o;
+  o.ticks = 50;
+  hf::write_driving_trace((dir / "in.log").string(), o);
+  const auto r = run_command(latctl + " replay --config " + cfg.string() + " --in " + (dir / "in.log").string() +
+                             " --out " + (dir / "out.log").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  for (const std::string& part : {rajamani.string(), mkz, std::string("input hash 0x"), std::string("does not match"),
+                                 "latctl gaingen --vehicle " + mkz + " --table " + rajamani.string()}) {
+    EXPECT_NE(r.output.find(part), std::string::npos) << "'" << part << "' in: " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out.log"));
+}
+
 }  // namespace

@@ -103,8 +103,8 @@ void check_gain_identity(const core::GainTable& table, const std::string& table_
   if (!(std::fabs(p - loop.period_s) <= 1e-9 * loop.period_s)) {
     throw ConfigError(table_name + ": solved for a period of " + seconds(p) + " (lqr.period_s of " + vehicle.path +
                       "), but the loop runs every " + seconds(loop.period_s) + " (" + loop.source +
-                      "): make the two equal, then remake the table with: " +
-                      gaingen_command(vehicle.path, remake_path));
+                      "): give controller.nominal_period_s the table's period, or change lqr.period_s and remake the "
+                      "table with: " + gaingen_command(vehicle.path, remake_path));
   }
 }
 
