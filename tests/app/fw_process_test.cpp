@@ -141,7 +141,8 @@ TEST(FwStartup, AGainTableThatIsNotTheVehiclesStopsStartUp) {
   std::ofstream(heavy) << heavy_text;
   expect_startup_error(fw(config("heavy", "vehicle = \"" + heavy.string() + "\""), "--bus null --duration 0.05"),
                        {"built-in gain table", "lincoln_mkz.toml", heavy.string(), "input hash 0x",
-                        "latctl gaingen --vehicle " + heavy.string() + " --table " + (dir() / "heavy_mkz.gains.bin").string()});
+                        "latctl gaingen --vehicle " + heavy.string() + " --table " +
+                            (dir() / "heavy_mkz.gains.bin").string()});
   // Missing and corrupt files: no fallback, although the built-in table would fit the MKZ.
   const fs::path blob = dir() / "garbage.bin";
   std::ofstream(blob) << "this is not a gain table, and longer than any table header";

@@ -196,7 +196,8 @@ TEST(GainSelection, ATableForAnotherPeriodThanTheLoopsIsRefused) {
 TEST(GainSelection, TheKeyThatAllowedAFallbackIsGone) {
   const fs::path mkz = latctl::test::vehicle_config("lincoln_mkz");
   for (const char* value : {"false", "true"}) {
-    const fs::path f = firmware_file(std::string("required_") + value, mkz, std::string("gain_table_required = ") + value);
+    const fs::path f =
+        firmware_file(std::string("required_") + value, mkz, std::string("gain_table_required = ") + value);
     try {
       (void)app::load_fw_config(f.string());
       ADD_FAILURE() << "accepted gain_table_required = " << value;

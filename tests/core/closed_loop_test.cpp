@@ -350,7 +350,8 @@ TEST(DeadReckoning, ALaneFrameIsStampedWithItsArrivalAndTheLatencyIsTakenOffOnce
   a.e << 0.5, 0.0, 0.0, 0.0;
   LinearLanePlant b = a;
   const LoopResult arrival = run_loop(a, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6);
-  const LoopResult twice = run_loop(b, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6, Stamp::exposure);
+  const LoopResult twice =
+      run_loop(b, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6, Stamp::exposure);
   std::cout << "max |e_d - e1|: arrival stamps " << arrival.max_abs_de_d << " m, exposure stamps "
             << twice.max_abs_de_d << " m\n";
   EXPECT_LT(arrival.max_abs_de_d, 0.25 * arrival.max_abs_stale);

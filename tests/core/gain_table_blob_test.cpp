@@ -141,7 +141,9 @@ TEST_F(Blob, RejectsAVersionOneFile) {
 }
 
 TEST_F(Blob, RejectsAPeriodThatNoLoopHas) {
-  for (double p : {0.0, -0.01, 1.5, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double p : {0.0, -0.01, 1.5, nan, inf}) {
     SetUp();
     put_double(24, p);
     reseal();

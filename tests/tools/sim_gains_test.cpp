@@ -73,17 +73,18 @@ TEST(SimGainTable, TheVehiclesOwnTableRunsExactlyLikeTheSolvedGains) {
   EXPECT_NE(from_file.output.find("gain table " + table.string()), std::string::npos) << from_file.output;
   EXPECT_EQ(slurp(dir() / "solved" / "trace.csv"), slurp(dir() / "file" / "trace.csv"));
   // The plant accepts it (it runs no controller: 50 ms on the null bus, not waiting for one).
-  const auto plant = latctl::test::run_command(latctl() + " plant --vehicle " + mkz() + " --scenario clothoid_r250_25mps" +
-                                               " --gain-table " + table.string() + " --bus null --wait-controller 0" +
-                                               " --duration 0.05 --out " + (dir() / "plant").string());
+  const auto plant = latctl::test::run_command(latctl() + " plant --vehicle " + mkz() +
+                                               " --scenario clothoid_r250_25mps --gain-table " + table.string() +
+                                               " --bus null --wait-controller 0 --duration 0.05 --out " +
+                                               (dir() / "plant").string());
   EXPECT_EQ(plant.exit_code, 0) << plant.output;
   EXPECT_TRUE(fs::exists(dir() / "plant" / "trace.csv"));
 }
 
 TEST(SimGainTable, AMissingOrOldTableIsRefused) {
   const fs::path none = dir() / "none.bin";
-  expect_refused(latctl::test::run_command(latctl() + " sim --scenario offset_left_20mps --gain-table " + none.string() +
-                                           " --out " + (dir() / "y").string()),
+  expect_refused(latctl::test::run_command(latctl() + " sim --scenario offset_left_20mps --gain-table " +
+                                           none.string() + " --out " + (dir() / "y").string()),
                  {"none.bin", "cannot open"});
   std::string old = slurp(gaingen(mkz(), "for_old.bin"));
   old[8] = 1;  // the version field; the CRC does not matter, the version is checked first

@@ -261,8 +261,8 @@ LawFeedback Controller::steer(const LawReference& ref, Cycle& c) noexcept {
   c.cmd_rad = meas_clamped;
   if (c.mode == Mode::active || c.mode == Mode::ramp_out) {
     if (supervisor_.engaged()) prev_cmd_rad_ = meas_clamped;  // bumpless: start from where the wheel is
-    fb.u_rad = c.mode == Mode::active ? ref.swa_cmd_rad
-                                      : rate_limit(prev_cmd_rad_, ramp_target_rad_, params_.ramp_out_rate_rad_s * c.dt_s);
+    const double ramp_step = params_.ramp_out_rate_rad_s * c.dt_s;
+    fb.u_rad = c.mode == Mode::active ? ref.swa_cmd_rad : rate_limit(prev_cmd_rad_, ramp_target_rad_, ramp_step);
     fb.limited = limit_command(fb.u_rad, prev_cmd_rad_, c.limits, c.dt_s);
     if (fb.limited.angle_limited || fb.limited.rate_limited) c.bits |= fault_bit::limit_active;
     if (!std::isfinite(fb.limited.swa_rad)) {

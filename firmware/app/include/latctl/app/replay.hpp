@@ -1,6 +1,7 @@
 // Trace replay: the firmware cycle (same RX checks, step and TX encoding as latctl-fw) driven by a candump log on
-// the log's own clock. Cycles tick every loop period (FwCycle::period_ns(), 10 ms) from the first frame's timestamp; cycle k consumes every frame
-// stamped up to its tick and emits what latctl-fw would have sent at that tick. Nothing reads a wall clock, so two
+// the log's own clock. Cycles tick every loop period (FwCycle::period_ns(), 10 ms) from the first frame's
+// timestamp; cycle k consumes every frame stamped up to its tick and emits what latctl-fw would have sent at that
+// tick. Nothing reads a wall clock, so two
 // runs on the same input give the same bytes. Host side: allocates and throws (CandumpError, ConfigError).
 #pragma once
 

@@ -35,8 +35,9 @@ class GainTable {
   enum class Status { ok, empty, too_many, size_mismatch, not_monotonic, non_finite, out_of_range };
 
   // Copies the grid in and clears the identity (set_identity() gives the new one). On any error the previous
-  // contents are kept unchanged (a bad table never replaces a good one). Grid: finite, speeds in [0, kGainTableMaxSpeed_mps] increasing by at least
-  // kGainTableMinSpacing_mps, |gains| <= kGainTableMaxAbsGain, at least 2 entries, at most capacity.
+  // contents are kept unchanged (a bad table never replaces a good one). Grid: finite, speeds in
+  // [0, kGainTableMaxSpeed_mps] increasing by at least kGainTableMinSpacing_mps, |gains| <= kGainTableMaxAbsGain, at
+  // least 2 entries, at most capacity.
   [[nodiscard]] Status assign(std::span<const double> speeds_mps, std::span<const GainRow> gains) noexcept;
 
   // The same from a generator: speed(i) and gains(i) for i in [0, n) are each called twice (validate, then copy),

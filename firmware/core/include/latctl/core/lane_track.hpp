@@ -19,9 +19,9 @@ class LaneTrack {
  public:
   void reset() noexcept { has_frame_ = false; }
 
-  // A checked line taken later than the held frame replaces it (or is filtered into it). True, with the line in the current vehicle
-  // frame in `out`, when the line is usable this cycle: the input passed its checks, a frame is held, and dead
-  // reckoning succeeded.
+  // A checked line taken later than the held frame replaces it (or is filtered into it). True, with the line in the
+  // current vehicle frame in `out`, when the line is usable this cycle: the input passed its checks, a frame is held,
+  // and dead reckoning succeeded.
   [[nodiscard]] bool update(const CheckedLane& in, const Odometry& odo, const LaneFilterParams& params,
                             LanePolynomial& out) noexcept;
 
