@@ -25,21 +25,23 @@ inline VehicleParams mkz() {
   return p;
 }
 
-// Gains that do not depend on speed (enough for everything but closed-loop quality).
-inline GainTable constant_table(const GainRow& k = {0.1, 0.02, 0.5, 0.03}) {
+// Gains that do not depend on speed (enough for everything but closed-loop quality), solved (so to speak) for
+// the default loop period, as the controller requires of every table.
+inline GainTable constant_table(const GainRow& k = {0.1, 0.02, 0.5, 0.03}, double period_s = 0.01) {
   GainTable t;
   const std::array<double, 2> speeds{1.0, 40.0};
   const std::array<GainRow, 2> rows{k, k};
   (void)t.assign(speeds, rows);
+  t.set_identity({0, period_s});
   return t;
 }
 
-inline LaneLineInput line(double c0, double frame_time) {
+inline LaneLineInput line(double c0, double arrival_time) {
   LaneLineInput l;
   l.c0_m = c0;
   l.quality = 3;
   l.view_range_m = 60.0;
-  l.frame_time_s = frame_time;
+  l.arrival_time_s = arrival_time;
   l.health = Health::fresh;
   return l;
 }

@@ -137,6 +137,13 @@ struct Checker {
     if (out.steer_request) {
       ++steps_requested;
       if (out.fault_bits & fault_bit::limit_active) ++limited;
+      // limit_active means a limit shaped this command: it sits on the angle limit, or it moved by exactly one rate
+      // step from the last command (never a command that went through untouched).
+      if (prev_request && (out.fault_bits & fault_bit::limit_active) &&
+          !(std::fabs(out.swa_cmd_deg) >= lim.angle_deg - 1e-9 ||
+            std::fabs(std::fabs(out.swa_cmd_deg - prev_cmd) - lim.rate_deg_s * dt) <= 1e-9)) {
+        fail("limit_active without a limit acting", in, out);
+      }
       if (prev_request) {
         if (!(std::fabs(out.swa_cmd_deg - prev_cmd) <= lim.rate_deg_s * dt + 1e-9)) fail("rate limit", in, out);
       } else {
@@ -207,7 +214,7 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
         l.c3_per_m2 = g.maybe(g.uniform(-1e-5, 1e-5), p_garbage);
         l.quality = static_cast<std::uint8_t>(g.chance(0.95) ? 3 : g.pick(256));
         l.view_range_m = g.maybe(g.uniform(5.0, 80.0), p_garbage);
-        l.frame_time_s = g.maybe(frame_time, p_garbage);
+        l.arrival_time_s = g.maybe(frame_time, p_garbage);
         l.health = g.health(p_garbage + 0.02);
       }
       in.swa_meas_deg = g.maybe(meas, p_garbage);

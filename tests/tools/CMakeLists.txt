@@ -16,11 +16,12 @@ latctl_add_gtest(latctl_plant_tests LABEL tools
           plant_sensor_test.cpp plant_scenario_test.cpp plant_plant_test.cpp
   LIBS latctl::plant)
 
-# Closed-loop simulation: vehicle-side frames, metrics and limit audit, baseline laws and wiring, the suite's
-# invariants, determinism and the CLI (issue 5).
+# Closed-loop simulation: vehicle-side frames, metrics and limit audit, baseline laws, the ECU (the firmware's
+# cycle for every controller), the suite's invariants, determinism, the gain-table check and the CLI.
 latctl_add_gtest(latctl_sim_tests LABEL tools
-  SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_baseline_test.cpp sim_suite_test.cpp
-  LIBS latctl::sim latctl::lqr)
+  SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_ecu_test.cpp sim_suite_test.cpp
+          sim_gains_test.cpp
+  LIBS latctl::sim latctl::lqr latctl::fwcycle)
 add_dependencies(latctl_sim_tests latctl)
 
 # The simulator's limit audit and the HIL command audit against the golden table of the steering limits, and the
