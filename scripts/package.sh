@@ -65,7 +65,7 @@ package_one() {
     grep -q "\"name\": \"$preset\"" CMakePresets.json ||
       die "there is no CMake preset '$preset' for $arch in this tree (the aarch64 cross build provides it)"
     cmake --preset "$preset" >/dev/null
-    cmake --build --preset "$preset" -j "$(nproc)" --target latctl-fw latctl latctl_shipped_gain_tables
+    cmake --build --preset "$preset" -j "$(nproc)" --target latctl-fw latctl latctl_shipped_gain_tables latctl_params_json
   fi
   [ -f "$dir/CMakeCache.txt" ] || die "$dir/ is not configured (run without --no-build, or cmake --preset $preset)"
   local version
@@ -84,6 +84,7 @@ package_one() {
   done
   local tables=("$dir"/share/latctl/*.gains.bin)
   [ -f "${tables[0]}" ] || die "$dir/share/latctl/ holds no gain tables (target latctl_shipped_gain_tables)"
+  [ -f "$dir/share/latctl/params.json" ] || die "$dir/share/latctl/params.json is missing (target latctl_params_json)"
 
   local work tree
   work="$(mktemp -d "$out/.work-$arch.XXXXXX")"
@@ -106,7 +107,7 @@ package_one() {
   install -m 0644 deploy/etc/latctl-fw.toml "$tree/etc/latctl/latctl-fw.toml"
   install -m 0644 firmware/config/vehicles/*.toml "$tree/etc/latctl/vehicles/"
   install -m 0644 deploy/etc/can/can0.conf "$tree/etc/latctl/can/can0.conf"
-  install -m 0644 "${tables[@]}" "$tree/usr/share/latctl/"
+  install -m 0644 "${tables[@]}" "$dir/share/latctl/params.json" "$tree/usr/share/latctl/"
   # The shipped configuration names a table of a shipped vehicle: check it here, where both are known.
   local named
   named="$(sed -n 's/^gain_table *= *"\([^"]*\)".*/\1/p' deploy/etc/latctl-fw.toml)"

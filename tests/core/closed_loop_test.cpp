@@ -1,11 +1,12 @@
 // Closed loop: the real controller (real LQR gain table from the vehicle files) driving the linear error model of
-// theory section 3. Proves the signs (converges from either side and either heading), the feedforward (zero
+// docs/theory.md, section 3. Proves the signs (converges from either side and either heading), the feedforward (zero
 // steady-state offset on a curve, and not without it) and the dead reckoning (late 20 Hz camera frames).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <deque>
+#include <iostream>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,7 +27,7 @@ using testing::LinearLanePlant;
 constexpr double kT = 0.01;
 
 // The real gain tables of the vehicle files. A constant R = 10 gives gains that the ISO 11270 jerk limit cannot
-// follow above ~22 m/s (docs/controller.md, "Tuning and the ISO limits"); [lqr] therefore schedules R(v). Where a
+// follow above ~22 m/s (docs/decisions.md); [lqr] therefore schedules R(v). Where a
 // checkout's [lqr] cannot yet express a schedule (no LqrSettings::r_scheduled), the tests solve the same real LQR
 // with the file's Q, period and discretisation and R(v) = r * max(1, v / 10 m/s)^6.
 template <typename S>
@@ -64,6 +65,7 @@ const Vehicle& vehicle(const std::string& name) {
         rows.push_back({sol.k(0), sol.k(1), sol.k(2), sol.k(3)});
       }
       EXPECT_EQ(v.table.assign(speeds, rows), GainTable::Status::ok);
+      v.table.set_identity({0, v.file.lqr.period_s});
     }
     it = cache.emplace(name, std::move(v)).first;
   }
@@ -80,12 +82,17 @@ struct LoopResult {
 };
 
 // Runs the loop for duration_s. Ideal EPS: the wheel reaches the command at the start of the next period.
-// camera_period_cycles / latency_cycles emulate a late, slow camera (1 / 0 = a fresh frame every cycle).
+// How the emulated camera's frames are stamped: as Inputs defines it (the time the frame arrives, with the latency
+// configured), or with the exposure time while the latency is configured too (the latency counted twice).
+enum class Stamp { arrival, exposure };
+
+// camera_period_cycles / latency_cycles emulate a late, slow camera (1 / 0 = a fresh frame every cycle). The
+// controller is told the camera's latency (camera_latency_s = latency_cycles periods).
 LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const ControllerParams& params_in, const GainTable& table,
-             double duration_s, double tail_s, int camera_period_cycles = 1, int latency_cycles = 0) {
-  // The emulated camera stamps each frame with the time it was taken, not the time it arrives.
+             double duration_s, double tail_s, int camera_period_cycles = 1, int latency_cycles = 0,
+             Stamp stamp = Stamp::arrival) {
   ControllerParams params = params_in;
-  params.camera_latency_s = 0.0;
+  params.camera_latency_s = latency_cycles * kT;
   Controller ctl;
   EXPECT_EQ(ctl.configure(v, params, table), ConfigureStatus::ok);
   LoopResult r;
@@ -103,9 +110,11 @@ LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const Contro
     if (history.size() > 64) history.pop_front();
     Inputs in = plant.inputs(t, swa_deg);
     if (k % camera_period_cycles == 0 && static_cast<int>(history.size()) > latency_cycles) {
+      // The frame exposed latency_cycles ago arrives now.
       const auto& [tf, ef] = history[history.size() - 1 - static_cast<std::size_t>(latency_cycles)];
-      left = plant.line(ef, 1.8, tf);
-      right = plant.line(ef, -1.8, tf);
+      const double stamped = stamp == Stamp::arrival ? t : tf;
+      left = plant.line(ef, 1.8, stamped);
+      right = plant.line(ef, -1.8, stamped);
       frame_e1 = ef(0);
     }
     r.max_abs_stale = std::max(r.max_abs_stale, std::fabs(frame_e1 - plant.e(0)));
@@ -188,7 +197,7 @@ double offset_without_feedforward(const VehicleParams& v, const GainTable& t, do
   return ess(0);
 }
 
-// The feedforward itself, in the loop theory section 5 describes: the linear model, u = -K e + delta_ff with the
+// The feedforward itself, in the loop docs/theory.md, section 5, describes: the linear model, u = -K e + delta_ff with the
 // real LQR gain and the core's feedforward unit, the state measured exactly. Steady-state e1 is zero to machine
 // precision with it, and the model's own equilibrium offset without it.
 TEST(FeedforwardStage, LinearModelSettlesOnTheCentreOnlyWithFeedforward) {
@@ -218,7 +227,7 @@ struct CurveCase {
   double speed_mps;
   double curvature_per_m;
   double preview_s;
-  // The whole controller measures the error with exact kinematics (theory section 6) where the linear model has
+  // The whole controller measures the error with exact kinematics (docs/theory.md, section 6) where the linear model has
   // small-angle ones, and (with preview) reads the curvature of a cubic lane model 2.5 m ahead. Both leave a
   // steady offset of second order in the curvature: the heading-rate term -v kappa beta^2 / 2 (~8e-7 rad/s at
   // R 500, 25 m/s, through k4 / k1 ~ 2e-6 m) and the cubic's curvature error ~ kappa^3 Dx^2 at the preview point
@@ -330,6 +339,23 @@ TEST(DeadReckoning, LateSlowCameraStillConvergesAndTheErrorTracksTheTruth) {
   // velocity, which odometry from speed and yaw rate cannot see.
   EXPECT_GT(r.max_abs_stale, 0.01);
   EXPECT_LT(r.max_abs_de_d, 0.25 * r.max_abs_stale) << r.max_abs_de_d << " vs " << r.max_abs_stale;
+}
+
+// Inputs' lane frame time is the time the frame arrived; the controller alone takes the configured camera latency
+// off it. A producer that stamps the exposure time instead (what the field's old description said) has the
+// latency counted twice: the line is placed where the car was 120 ms before, not 60.
+TEST(DeadReckoning, ALaneFrameIsStampedWithItsArrivalAndTheLatencyIsTakenOffOnce) {
+  const Vehicle& veh = vehicle("lincoln_mkz");
+  LinearLanePlant a(veh.file.vehicle, 20.0, 0.0, kT);
+  a.e << 0.5, 0.0, 0.0, 0.0;
+  LinearLanePlant b = a;
+  const LoopResult arrival = run_loop(a, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6);
+  const LoopResult twice =
+      run_loop(b, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6, Stamp::exposure);
+  std::cout << "max |e_d - e1|: arrival stamps " << arrival.max_abs_de_d << " m, exposure stamps "
+            << twice.max_abs_de_d << " m\n";
+  EXPECT_LT(arrival.max_abs_de_d, 0.25 * arrival.max_abs_stale);
+  EXPECT_GT(twice.max_abs_de_d, 2.0 * arrival.max_abs_de_d);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Scenario files and [plant] parameters: every shipped scenario loads and says what issue 5 asks of it; bad files
+// Scenario files and [plant] parameters: every shipped scenario loads and states what docs/plant.md says it must; bad files
 // and bad [plant] values are rejected with a message naming the file, the key and the value.
 #include <gtest/gtest.h>
 
@@ -34,7 +34,7 @@ fs::path write_file(const std::string& stem, const std::string& text) {
 
 Scenario load(const std::string& name) { return load_scenario_file(resolve_scenario(name)); }
 
-TEST(Scenarios, TheShippedSetIsExactlyTheIssuesList) {
+TEST(Scenarios, TheShippedSetIsExactlyTheDocumentedList) {  // docs/plant.md, "The shipped scenarios"
   const std::set<std::string> expected{"offset_left_20mps", "offset_right_20mps", "arc_r500_25mps",
                                        "clothoid_r250_25mps", "s_curve_30mps", "speed_sweep_5_35mps",
                                        "lane_loss_left", "lane_loss_both", "driver_override", "eps_fault",

@@ -1,5 +1,5 @@
 // `latctl sim`: one closed-loop run (trace.csv, summary.json, optional plots) or the whole scenario suite
-// (suite.json, a run directory per scenario x controller, the comparison table and the section-5 targets).
+// (suite.json, a run directory per scenario x controller, the comparison table and the suite's targets, docs/sim.md).
 // Exit codes: 0 done, 1 an invariant broke (a command outside the limits in some run), 2 bad input.
 #include <charconv>
 #include <cstdio>
@@ -48,12 +48,16 @@ struct SimOptions {
   unsigned jobs = 2;
   std::string scenarios;    // suite subset, comma-separated
   std::string controllers;  // suite subset, comma-separated
+  std::string gain_table;   // lqr runs on this `latctl gaingen --table` file instead of solving [lqr]
   // Baseline parameters (defaults and the sweep behind them: docs/sim.md).
   sim::BaselineSettings baselines{};
 };
 
 sim::SimSetup setup_for(const SimOptions& o) {
-  sim::SimSetup setup = sim::load_sim_setup(o.vehicle);
+  sim::SimSetupOptions so;
+  if (!o.gain_table.empty()) so.gain_table = o.gain_table;
+  sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
+  std::fprintf(stderr, "latctl sim: lqr runs on %s\n", setup.table_description.c_str());
   const sim::ApolloParams apollo = setup.baselines.apollo;  // Q, R, T come from [lqr]
   setup.baselines = o.baselines;
   setup.baselines.apollo = apollo;
@@ -181,7 +185,7 @@ int run_suite(const SimOptions& o) {
   std::size_t met = 0;
   for (const sim::TargetCheck& t : targets) met += t.met ? 1 : 0;
   sim::write_text_file(o.out + "/comparison.md", table + "\n" + target_table);
-  std::printf("## Suite: %s, %zu scenarios x %zu controllers\n\n%s\n## Targets (lqr, issue 5 section 5): %zu of %zu "
+  std::printf("## Suite: %s, %zu scenarios x %zu controllers\n\n%s\n## Targets (lqr, docs/sim.md): %zu of %zu "
               "met\n\n%s\n",
               setup.vehicle_name.c_str(), suite.scenarios.size(), so.controllers.size(), table.c_str(), met,
               targets.size(), target_table.c_str());
@@ -215,6 +219,9 @@ void add_sim_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--jobs", o->jobs, "Suite worker threads")->default_val(2);
   cmd->add_option("--scenarios", o->scenarios, "Suite: only these scenarios (comma-separated)");
   cmd->add_option("--controllers", o->controllers, "Suite: only these controllers (comma-separated)");
+  cmd->add_option("--gain-table", o->gain_table,
+                  "lqr runs on this binary gain table (latctl gaingen --table) instead of solving [lqr]; refused "
+                  "unless made from --vehicle");
   cmd->add_option("--stanley-k", o->baselines.stanley.gain_k, "Stanley gain k (1/s)")
       ->default_val(o->baselines.stanley.gain_k);
   cmd->add_option("--pp-lookahead-min", o->baselines.pure_pursuit.lookahead_min_m, "Pure pursuit L_min (m)")

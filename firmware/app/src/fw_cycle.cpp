@@ -1,6 +1,8 @@
 // The firmware cycle: RX checks and store, controller step, TX encoding, bus I/O.
 #include "latctl/app/fw_cycle.hpp"
 
+#include <cmath>
+
 namespace latctl::app {
 
 const char* describe(const FwConfigureResult& r) noexcept {
@@ -15,12 +17,23 @@ const char* describe(const FwConfigureResult& r) noexcept {
 
 FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
                                      const core::GainTable& table, const FwCycleParams& cycle) noexcept {
+  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::ok, cycle);
+  return configure_rest(controller_.configure(vehicle, params, table), cycle);
+}
+
+FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
+                                     core::LateralLaw& law, const FwCycleParams& cycle) noexcept {
+  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::ok, cycle);
+  return configure_rest(controller_.configure(vehicle, params, law), cycle);
+}
+
+FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, const FwCycleParams& cycle) noexcept {
   FwConfigureResult r;
   if (cycle.max_rx_frames_per_cycle == 0) {
     r.status = FwConfigureStatus::kBadParams;
     return r;
   }
-  r.controller = controller_.configure(vehicle, params, table);
+  r.controller = controller;
   if (r.controller != core::ConfigureStatus::ok) {
     r.status = FwConfigureStatus::kController;
     return r;
@@ -35,6 +48,10 @@ FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const c
   params_ = cycle;
   start(0);
   return r;
+}
+
+std::int64_t FwCycle::period_ns() const noexcept {
+  return std::llround(controller_.params().nominal_period_s * 1e9);
 }
 
 void FwCycle::start(std::int64_t epoch_ns) noexcept {

@@ -10,6 +10,7 @@
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/core/inputs.hpp"
 #include "latctl/hal/can_frame.hpp"
+#include "latctl/params/firmware.hpp"
 
 namespace latctl::app {
 
@@ -31,9 +32,9 @@ inline constexpr std::size_t kSignalCount = static_cast<std::size_t>(SignalId::k
 [[nodiscard]] const char* to_string(SignalId s) noexcept;
 
 struct StoreParams {
-  // A and B frames of one lane line belong together when their times differ by at most this (a camera sends
-  // them back to back; a window well under the 50 ms period keeps halves of different camera frames apart).
-  std::int64_t lane_pair_window_ns = 20'000'000;
+  // A and B frames of one lane line belong together when their times differ by at most this ([rx]
+  // lane_pair_window_s, latctl/params/rx.def).
+  std::int64_t lane_pair_window_ns = params::default_of<std::int64_t>(params::kRx, "lane_pair_window_s");
 };
 
 struct LaneAssemblyStats {
@@ -59,13 +60,13 @@ class SignalStore {
   [[nodiscard]] double age_s(SignalId s, std::int64_t now_ns) const noexcept;
   [[nodiscard]] core::Health health(SignalId s, const RxChecker& rx, std::int64_t now_ns) const noexcept;
 
-  // The assembled lines (ISO 8855), frame time in ns on the loop clock.
+  // The assembled lines (ISO 8855), with the time the frame arrived (its first half) in ns on the loop clock.
   struct Lane {
     bool valid = false;
     double c0_m = 0.0, c1_rad = 0.0, c2_per_m = 0.0, c3_per_m2 = 0.0;
     std::uint8_t quality = 0;
     double view_range_m = 0.0;
-    std::int64_t frame_time_ns = 0;
+    std::int64_t arrival_time_ns = 0;
   };
   [[nodiscard]] const Lane& left_lane() const noexcept { return lanes_[0].line; }
   [[nodiscard]] const Lane& right_lane() const noexcept { return lanes_[1].line; }
