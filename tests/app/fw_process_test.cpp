@@ -121,7 +121,7 @@ TEST(FwStartup, ControllerSectionInBothFilesIsAmbiguous) {
 // A table that is not the vehicle's, or that does not load, stops latctl-fw with exit 2 and a message naming both
 // hashes, both files and the gaingen command; there is no fallback to other gains.
 TEST(FwStartup, AGainTableThatIsNotTheVehiclesStopsStartUp) {
-  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const std::string latctl = latctl::test::program("latctl");
   const fs::path rajamani_table = dir() / "rajamani.bin";
   ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + vehicle("rajamani_sedan") + " --table " +
                         rajamani_table.string())

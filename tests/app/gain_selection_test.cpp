@@ -65,7 +65,7 @@ fs::path firmware_file(const std::string& name, const fs::path& vehicle, const s
 
 fs::path gaingen(const fs::path& vehicle, const std::string& table_name) {
   const fs::path table = dir() / table_name;
-  const auto r = latctl::test::run_command((latctl::test::bin_dir() / "latctl").string() + " gaingen --vehicle " +
+  const auto r = latctl::test::run_command(latctl::test::program("latctl") + " gaingen --vehicle " +
                                            vehicle.string() + " --table " + table.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return table;

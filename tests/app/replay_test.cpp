@@ -192,7 +192,7 @@ TEST(Replay, BadInputIsAnErrorNamingTheLine) {
 // output is written, with both hashes and the gaingen command.
 TEST(Replay, AGainTableThatIsNotTheVehiclesIsRefused) {
   const fs::path dir = temp_dir("gains");
-  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const std::string latctl = latctl::test::program("latctl");
   const fs::path rajamani = dir / "rajamani.bin";
   ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + latctl::test::vehicle_config("rajamani_sedan").string() +
                         " --table " + rajamani.string())
