@@ -17,10 +17,11 @@ latctl_add_gtest(latctl_plant_tests LABEL tools
   LIBS latctl::plant)
 
 # Closed-loop simulation: vehicle-side frames, metrics and limit audit, baseline laws, the ECU (the firmware's
-# cycle for every controller), the suite's invariants, determinism, the gain-table check and the CLI.
+# cycle for every controller), the suite's invariants, determinism, the gain-table check, the robustness campaign
+# and the CLI.
 latctl_add_gtest(latctl_sim_tests LABEL tools
   SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_ecu_test.cpp sim_suite_test.cpp
-          sim_gains_test.cpp
+          sim_gains_test.cpp sim_campaign_test.cpp
   LIBS latctl::sim latctl::lqr latctl::fwcycle)
 add_dependencies(latctl_sim_tests latctl)
 

@@ -133,6 +133,18 @@ TEST(Eps, DriverTorqueDeflectsTheWheelByTheCompliance) {
   EXPECT_NEAR(tf.angle.back(), 10.0 * kDeg - 2.0 * p.driver_compliance_rad_per_nm, 1e-9);
 }
 
+TEST(Eps, AnOffsetAngleSensorMakesTheWheelSettleOffByItAndReportTheCommand) {
+  EpsParams p = params();
+  p.angle_sensor_offset_rad = 1.0 * kDeg;  // the sensor reads 1 deg more than the wheel's true angle
+  EpsActuator eps(p, 0.0);
+  EXPECT_EQ(eps.measured_swa_rad(), 1.0 * kDeg);
+  eps.command(0.0, 5.0 * kDeg, true);
+  (void)run(eps, 2000);
+  // The EPS closes its loop on its own sensor: it reports the command, the wheel stands 1 deg short of it.
+  EXPECT_NEAR(eps.swa_rad(), 4.0 * kDeg, 1e-9);
+  EXPECT_NEAR(eps.measured_swa_rad(), 5.0 * kDeg, 1e-9);
+}
+
 TEST(Eps, IgnoresNonFiniteCommands) {
   EpsActuator eps(params(), 0.0);
   eps.command(0.0, 4.0 * kDeg, true);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <variant>
+#include <vector>
 
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/plant/plant.hpp"
@@ -58,6 +59,22 @@ TEST(Plant, PublishesEverySensorOnItsScheduleWithItsLatency) {
   EXPECT_EQ(eps, 201);
   EXPECT_EQ(lka, 41);
   EXPECT_EQ(camera, 39);
+}
+
+TEST(Plant, ACameraRateThatDoesNotDivideTheGridExposesOnTheNearestStep) {
+  CarSetup s = mkz();
+  s.params.camera.rate_hz = 30.0;
+  Plant p(s.vehicle, s.params, shipped("offset_left_20mps"), 1);
+  std::vector<double> exposures;
+  p.advance_to(2.0);
+  for (const SensorMessage& m : p.take_messages()) {
+    if (const auto* c = std::get_if<CameraFrame>(&m)) exposures.push_back(c->exposure_time_s);
+  }
+  // Frames k = 0 .. 58 have arrived by 2 s (frame 58 is exposed at 1.933 s and arrives at 1.993 s; 59 at 2.027 s).
+  ASSERT_EQ(exposures.size(), 59u);
+  for (std::size_t k = 0; k < exposures.size(); ++k) {
+    EXPECT_NEAR(exposures[k], std::round(1000.0 * static_cast<double>(k) / 30.0) / 1000.0, 1e-12) << k;
+  }
 }
 
 TEST(Plant, TruthStartsAtTheScenariosOffsetAndDriftsNowhereOnAStraight) {

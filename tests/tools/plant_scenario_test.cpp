@@ -241,11 +241,12 @@ TEST(PlantParams, ReadsEveryKey) {
       "[plant]\nintegration_rate_hz = 2000\nlow_speed_mps = 0.5\nlka_switch_rate_hz = 10\n"
       "[plant.tyre]\nfriction_coefficient = 0.6\nshape_factor_c = 1.4\ncurvature_factor_e = -0.5\n"
       "[plant.steering]\nnatural_frequency_hz = 6.0\ndamping_ratio = 0.9\ntransport_delay_s = 0.03\n"
-      "driver_compliance_deg_per_nm = 2.0\nstatus_rate_hz = 50\n"
-      "[plant.camera]\nrate_hz = 25\nlatency_s = 0.08\nview_range_m = 80\nc0_noise_std_m = 0.03\n"
-      "c1_noise_std_rad = 0.002\nsample_spacing_m = 0.5\n"
+      "driver_compliance_deg_per_nm = 2.0\nstatus_rate_hz = 50\nangle_sensor_offset_deg = -0.75\n"
+      "[plant.camera]\nrate_hz = 30\nlatency_s = 0.08\nview_range_m = 80\nc0_noise_std_m = 0.03\n"
+      "c1_noise_std_rad = 0.002\nc2_noise_std_per_m = 2e-5\nc3_noise_std_per_m2 = 3e-7\nsample_spacing_m = 0.5\n"
       "[plant.motion_sensor]\nrate_hz = 100\nlatency_s = 0.005\nspeed_noise_std_mps = 0.1\n"
-      "yaw_rate_noise_std_rad_s = 0.01\nyaw_rate_bias_rad_s = -0.003\n");
+      "yaw_rate_noise_std_rad_s = 0.01\nyaw_rate_bias_rad_s = -0.003\n"
+      "[plant.environment]\ncrosswind_force_n = -600\ncrosswind_centre_of_pressure_m = 0.4\nbank_percent = 4\n");
   EXPECT_EQ(p.integration_rate_hz, 2000.0);
   EXPECT_EQ(p.low_speed_mps, 0.5);
   EXPECT_EQ(p.lka_switch_rate_hz, 10.0);
@@ -257,7 +258,13 @@ TEST(PlantParams, ReadsEveryKey) {
   EXPECT_EQ(p.steering.transport_delay_s, 0.03);
   EXPECT_NEAR(p.steering.driver_compliance_rad_per_nm, 2.0 * 3.14159265358979323846 / 180.0, 1e-15);
   EXPECT_EQ(p.steering.status_rate_hz, 50.0);
-  EXPECT_EQ(p.camera.rate_hz, 25.0);
+  EXPECT_NEAR(p.steering.angle_sensor_offset_rad, -0.75 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_EQ(p.camera.rate_hz, 30.0);
+  EXPECT_EQ(p.camera.c2_noise_std_per_m, 2e-5);
+  EXPECT_EQ(p.camera.c3_noise_std_per_m2, 3e-7);
+  EXPECT_EQ(p.side_load.crosswind_force_n, -600.0);
+  EXPECT_EQ(p.side_load.crosswind_arm_m, 0.4);
+  EXPECT_EQ(p.side_load.bank_slope, 0.04);
   EXPECT_EQ(p.camera.latency_s, 0.08);
   EXPECT_EQ(p.camera.view_range_m, 80.0);
   EXPECT_EQ(p.camera.c0_noise_std_m, 0.03);
@@ -283,7 +290,12 @@ void expect_plant_rejected(const std::string& extra, const std::vector<std::stri
 TEST(PlantParams, BadValuesNameTheKey) {
   expect_plant_rejected("[plant]\nintegration_rate_hz = 500\n", {"plant.integration_rate_hz", "500", "[1000, 100000]"});
   expect_plant_rejected("[plant]\nsolver = \"euler\"\n", {"plant.solver", "unknown key"});
-  expect_plant_rejected("[plant.camera]\nrate_hz = 30\n", {"plant.camera.rate_hz", "30", "whole steps"});
+  expect_plant_rejected("[plant.camera]\nrate_hz = 0.5\n", {"plant.camera.rate_hz", "0.5", "[1, 100]"});
+  expect_plant_rejected("[plant.motion_sensor]\nrate_hz = 30\n", {"plant.motion_sensor.rate_hz", "30", "whole steps"});
+  expect_plant_rejected("[plant.steering]\nangle_sensor_offset_deg = 12\n",
+                        {"plant.steering.angle_sensor_offset_deg", "12", "[-10, 10]"});
+  expect_plant_rejected("[plant.environment]\nbank_percent = 20\n", {"plant.environment.bank_percent", "20"});
+  expect_plant_rejected("[plant.environment]\ngust = 1\n", {"plant.environment.gust", "unknown key"});
   expect_plant_rejected("[plant.camera]\nfov_deg = 50\n", {"plant.camera.fov_deg", "unknown key"});
   expect_plant_rejected("[plant.camera]\nc0_noise_std_m = -0.1\n", {"plant.camera.c0_noise_std_m", "-0.1"});
   expect_plant_rejected("[plant.tyre]\nfriction_coefficient = 0.0\n", {"plant.tyre.friction_coefficient", "0"});

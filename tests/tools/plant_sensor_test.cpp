@@ -144,6 +144,35 @@ TEST(Camera, NoiseOnC0AndC1HasTheConfiguredSpreadAndTheRestIsExact) {
   EXPECT_NEAR(std::sqrt(sq1 / n), 0.003, 0.003 * 0.05);
 }
 
+TEST(Camera, C2AndC3NoiseHasItsSpreadAndLeavesTheC0C1NoiseOfTheSameFrameAlone) {
+  const Road road(Pose2{}, {{SegmentKind::straight, 300.0, 0.0, 0.0}});
+  CameraParams plain;
+  plain.c0_noise_std_m = 0.05;
+  plain.c1_noise_std_rad = 0.003;
+  CameraParams curved = plain;
+  curved.c2_noise_std_per_m = 4e-5;
+  curved.c3_noise_std_per_m2 = 2e-7;
+  Camera a(plain, 7);
+  Camera b(curved, 7);
+  // The first frame draws c0, c1 first in both: the same numbers.
+  const CameraFrame fa = a.capture(0.0, road, Pose2{10.0, 0.0, 0.0}, 10.0, -1, -1);
+  const CameraFrame fb = b.capture(0.0, road, Pose2{10.0, 0.0, 0.0}, 10.0, -1, -1);
+  EXPECT_EQ(fa.left.c0_m, fb.left.c0_m);
+  EXPECT_EQ(fa.right.c1_rad, fb.right.c1_rad);
+  EXPECT_NEAR(fa.left.c2_1pm, 0.0, 1e-12);
+  EXPECT_GT(std::fabs(fb.left.c2_1pm), 1e-9);
+  const int n = 4000;
+  double sq2 = 0.0;
+  double sq3 = 0.0;
+  for (int i = 1; i <= n; ++i) {
+    const CameraFrame f = b.capture(0.05 * i, road, Pose2{10.0, 0.0, 0.0}, 10.0, -1, -1);
+    sq2 += f.left.c2_1pm * f.left.c2_1pm;
+    sq3 += f.right.c3_1pm2 * f.right.c3_1pm2;
+  }
+  EXPECT_NEAR(std::sqrt(sq2 / n), 4e-5, 4e-5 * 0.05);
+  EXPECT_NEAR(std::sqrt(sq3 / n), 2e-7, 2e-7 * 0.05);
+}
+
 TEST(Noise, Mt19937_64IsTheStandardsEngine) {
   // [rand.predef]: the 10000th output of a default-constructed mt19937_64 is 9981545732273789042.
   std::mt19937_64 e;

@@ -128,6 +128,28 @@ TEST(SingleTrack, FollowsTheKinematicBicycleBelowTheLowSpeedThreshold) {
   EXPECT_TRUE(std::isfinite(s.x_m) && std::isfinite(s.y_m));
 }
 
+TEST(SingleTrack, CrosswindPushesAtItsCentreOfPressureAndABankPullsDownhill) {
+  const core::VehicleParams v = sedan();
+  SingleTrackOptions o;
+  o.side_load.crosswind_force_n = 800.0;
+  o.side_load.crosswind_arm_m = 0.4;
+  SingleTrack wind(v, o);
+  VehicleState s;
+  s.vx_mps = 20.0;
+  // Straight, wheel centred, no slip: only the wind acts. vy_dot = F / m, r_dot = F arm / Iz (hand calculation).
+  const VehicleState dw = wind.derivative(s, 0.0, 0.0);
+  EXPECT_NEAR(dw.vy_mps, 800.0 / 1573.0, 1e-12);
+  EXPECT_NEAR(dw.r_rad_s, 800.0 * 0.4 / 2873.0, 1e-12);
+  EXPECT_NEAR(wind.forces(s, 0.0).lateral_accel_mps2, 800.0 / 1573.0, 1e-12);
+
+  SingleTrackOptions b;
+  b.side_load.bank_slope = 0.04;  // left edge 4 % higher: gravity pulls right
+  SingleTrack bank(v, b);
+  const VehicleState db = bank.derivative(s, 0.0, 0.0);
+  EXPECT_NEAR(db.vy_mps, -kG * 0.04 / std::sqrt(1.0 + 0.04 * 0.04), 1e-12);
+  EXPECT_EQ(db.r_rad_s, 0.0);
+}
+
 TEST(SingleTrack, StandstillStaysFinite) {
   const SingleTrack st(sedan(), SingleTrackOptions{});
   const VehicleState s = hold_steer(st, 0.0, 0.4, 1.0);

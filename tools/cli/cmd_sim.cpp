@@ -1,5 +1,6 @@
-// `latctl sim`: one closed-loop run (trace.csv, summary.json, optional plots) or the whole scenario suite
-// (suite.json, a run directory per scenario x controller, the comparison table and the suite's targets, docs/sim.md).
+// `latctl sim`: one closed-loop run (trace.csv, summary.json, optional plots), the whole scenario suite
+// (suite.json, a run directory per scenario x controller, the comparison table and the suite's targets), or the
+// robustness campaign (campaign.json, campaign.md, plots; docs/sim.md).
 // Exit codes: 0 done, 1 an invariant broke (a command outside the limits in some run), 2 bad input.
 #include <charconv>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "commands.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/plant/scenario.hpp"
+#include "latctl/sim/campaign.hpp"
 #include "latctl/sim/report.hpp"
 #include "latctl/sim/sim_run.hpp"
 #include "latctl/sim/suite.hpp"
@@ -43,6 +45,9 @@ struct SimOptions {
   std::string out;
   bool plot = false;
   bool suite = false;
+  bool campaign_given = false;  // --campaign on the command line (with or without N)
+  std::size_t campaign = 200;     // cases
+  std::string campaign_case;  // one case of the campaign, with its traces
   unsigned jobs = 2;
   std::string scenarios;    // suite subset, comma-separated
   std::string controllers;  // suite subset, comma-separated
@@ -177,6 +182,88 @@ int run_suite(const SimOptions& o) {
   return kExitOk;
 }
 
+int run_campaign(const SimOptions& o) {
+  if (o.campaign == 0) throw config::ConfigError("--campaign 0: expected at least one case");
+  if (o.suite) throw config::ConfigError("--campaign and --suite: choose one");
+  sim::CampaignOptions co;
+  co.cases = o.campaign;
+  if (!o.controllers.empty()) {
+    co.controllers.clear();
+    for (const std::string& c : split_list(o.controllers, "--controllers")) {
+      co.controllers.push_back(sim::parse_controller(c));
+    }
+  }
+  if (o.jobs == 0) throw config::ConfigError("--jobs: must be >= 1");
+  co.jobs = o.jobs;
+  co.seed = parse_seed(o.seed).value_or(1);
+  if (!o.scenarios.empty() || !o.scenario.empty()) {
+    throw config::ConfigError("--campaign draws its own roads: --scenario/--scenarios do not apply");
+  }
+  const sim::SimSetup setup = setup_for(o);
+  make_dir(o.out);
+  if (!o.campaign_case.empty()) {
+    std::size_t index = 0;
+    const char* first = o.campaign_case.data();
+    const char* last = first + o.campaign_case.size();
+    const auto [end, ec] = std::from_chars(first, last, index);
+    if (ec != std::errc{} || end != last || index >= co.cases) {
+      throw config::ConfigError("--case " + o.campaign_case + ": expected a case index below --campaign " +
+                                std::to_string(co.cases));
+    }
+    const sim::CampaignCase c = sim::draw_campaign(index + 1, co.seed).back();
+    std::uint64_t violations = 0;
+    for (sim::ControllerKind k : co.controllers) {
+      const sim::CampaignCaseRuns runs = sim::run_campaign_case(setup, c, k);
+      const std::string dir = o.out + "/case_" + std::to_string(index) + "/" + sim::to_string(k);
+      sim::write_run(dir + "/road", runs.road, setup.vehicle_name);
+      sim::write_run(dir + "/straight", runs.straight, setup.vehicle_name);
+      const sim::CampaignMetrics m = sim::campaign_metrics(runs.road, runs.straight, runs.limits);
+      violations += m.limit_violations;
+      char steady[32] = "-";
+      if (m.steady_offset_m) std::snprintf(steady, sizeof steady, "%.1f mm", *m.steady_offset_m * 1000.0);
+      std::printf("case %zu (%s) %s: steady offset %s, peak after 5 s %.3f m, straight command rate %.2f deg/s rms, "
+                  "steering %.0f %% of the time (%.0f %% of it at the angle limit), limit violations %llu; wrote %s\n",
+                  index, c.road.c_str(), sim::to_string(k), steady, m.peak_error_m, m.straight_swa_rate_rms_deg_s,
+                  100.0 * m.steering_share, 100.0 * m.angle_limited_share,
+                  static_cast<unsigned long long>(m.limit_violations), dir.c_str());
+      if (o.plot && !run_script("plot_sim.py", "--run " + shell_quote(dir + "/road"))) return kExitFailure;
+    }
+    return violations == 0 ? kExitOk : kExitFailure;
+  }
+  const sim::CampaignResult r = sim::run_campaign(setup, co);
+  // Written to a temporary name and renamed: a failed run never leaves a valid-looking campaign.json.
+  sim::write_text_file(o.out + "/campaign.json.tmp", sim::campaign_json(r, setup));
+  std::error_code ec;
+  fs::rename(o.out + "/campaign.json.tmp", o.out + "/campaign.json", ec);
+  if (ec) throw std::runtime_error(o.out + "/campaign.json: cannot rename the finished file: " + ec.message());
+  const std::string table = sim::campaign_markdown(r);
+  std::string targets = "| target (lqr) | measured | |\n|---|---|---|\n";
+  std::size_t met = 0;
+  const std::vector<sim::CampaignTarget> t = sim::campaign_targets(r);
+  for (const sim::CampaignTarget& x : t) {
+    targets += "| " + x.target + " | " + x.measured + " | " + (x.met ? "met" : "**missed**") + " |\n";
+    met += x.met ? 1 : 0;
+  }
+  char timing[200];
+  std::snprintf(timing, sizeof timing, "%zu cases x %zu controllers, %.0f s simulated in %.1f s wall (%u threads)",
+                r.cases.size(), r.controllers.size(), r.simulated_s, r.wall_time_s, co.jobs);
+  sim::write_text_file(o.out + "/campaign.md", table + "\n" + targets);
+  sim::write_text_file(o.out + "/timing.txt", std::string(timing) + "\n");
+  std::printf("## Campaign: %s, seed %llu\n\n%s\n## Targets (lqr): %zu of %zu met\n\n%s\ncampaign: %s; wrote "
+              "%s/campaign.json\n",
+              setup.vehicle_name.c_str(), static_cast<unsigned long long>(r.seed), table.c_str(), met, t.size(),
+              targets.c_str(), timing, o.out.c_str());
+  if (o.plot && !run_script("plot_campaign.py", "--campaign " + shell_quote(o.out))) return kExitFailure;
+  std::uint64_t violations = 0;
+  for (const sim::CampaignMetrics& m : r.metrics) violations += m.limit_violations;
+  if (violations != 0) {
+    std::fprintf(stderr, "latctl sim: %llu commands outside the limits (invariant broken)\n",
+                 static_cast<unsigned long long>(violations));
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void add_sim_command(CLI::App& app, CommandContext& ctx) {
@@ -190,7 +277,14 @@ void add_sim_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--out", o->out, "Output directory")->required();
   cmd->add_flag("--plot", o->plot, "Also write PNG plots (matplotlib)");
   cmd->add_flag("--suite", o->suite, "Run every scenario x controller; write suite.json and the tables");
-  cmd->add_option("--jobs", o->jobs, "Suite worker threads")->default_val(2);
+  auto* campaign = cmd->add_option("--campaign", o->campaign,
+                                   "Robustness campaign of N cases (default 200): perturbed cars, conditions and "
+                                   "roads, every controller; writes campaign.json, campaign.md")
+                       ->expected(0, 1)
+                       ->default_val(o->campaign);
+  cmd->add_option("--case", o->campaign_case,
+                  "With --campaign: run only this case (index), keeping its traces under DIR/case_I/");
+  cmd->add_option("--jobs", o->jobs, "Suite / campaign worker threads")->default_val(2);
   cmd->add_option("--scenarios", o->scenarios, "Suite: only these scenarios (comma-separated)");
   cmd->add_option("--controllers", o->controllers, "Suite: only these controllers (comma-separated)");
   cmd->add_option("--gain-table", o->gain_table,
@@ -203,8 +297,13 @@ void add_sim_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--pp-lookahead-gain", o->baselines.pure_pursuit.lookahead_gain_s,
                   "Pure pursuit look-ahead gain k (s): L_d = max(L_min, k v)")
       ->default_val(o->baselines.pure_pursuit.lookahead_gain_s);
-  cmd->callback([o, &ctx] {
-    run_guarded(ctx, "sim", [&] { return o->suite ? run_suite(*o) : run_single(*o); });
+  cmd->callback([o, campaign, &ctx] {
+    o->campaign_given = campaign->count() > 0;
+    run_guarded(ctx, "sim", [&] {
+      if (!o->campaign_given && !o->campaign_case.empty()) throw config::ConfigError("--case: only with --campaign");
+      if (o->campaign_given) return run_campaign(*o);
+      return o->suite ? run_suite(*o) : run_single(*o);
+    });
   });
 }
 

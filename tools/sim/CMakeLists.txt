@@ -1,6 +1,6 @@
 # latctl_sim: closed-loop simulation (docs/sim.md). The vehicle side of the bus (sensor messages -> frames, the controller's
 # frames -> EPS), the baseline laws, the simulated ECU (the firmware's own cycle, for lqr and every baseline), the
-# run loop, metrics and the scenario suite. Host-only: it allocates, throws and uses threads.
+# run loop, metrics, the scenario suite and the robustness campaign. Host-only: it allocates, throws and uses threads.
 add_library(latctl_sim STATIC
   src/vehicle_frames.cpp
   src/trace.cpp
@@ -12,6 +12,7 @@ add_library(latctl_sim STATIC
   src/json_writer.cpp
   src/report.cpp
   src/suite.cpp
+  src/campaign.cpp
 )
 add_library(latctl::sim ALIAS latctl_sim)
 target_include_directories(latctl_sim PUBLIC include)

@@ -93,13 +93,21 @@ CameraFrame Camera::capture(double exposure_time_s, const Road& road, const Pose
   const double n_left_c1 = noise_.gaussian(0.0, params_.c1_noise_std_rad);
   const double n_right_c0 = noise_.gaussian(0.0, params_.c0_noise_std_m);
   const double n_right_c1 = noise_.gaussian(0.0, params_.c1_noise_std_rad);
+  const double n_left_c2 = noise_.gaussian(0.0, params_.c2_noise_std_per_m);
+  const double n_left_c3 = noise_.gaussian(0.0, params_.c3_noise_std_per_m2);
+  const double n_right_c2 = noise_.gaussian(0.0, params_.c2_noise_std_per_m);
+  const double n_right_c3 = noise_.gaussian(0.0, params_.c3_noise_std_per_m2);
   if (f.left.quality > 0) {
     f.left.c0_m += n_left_c0;
     f.left.c1_rad += n_left_c1;
+    f.left.c2_1pm += n_left_c2;
+    f.left.c3_1pm2 += n_left_c3;
   }
   if (f.right.quality > 0) {
     f.right.c0_m += n_right_c0;
     f.right.c1_rad += n_right_c1;
+    f.right.c2_1pm += n_right_c2;
+    f.right.c3_1pm2 += n_right_c3;
   }
   apply_quality(&f.left, left_quality_override);
   apply_quality(&f.right, right_quality_override);

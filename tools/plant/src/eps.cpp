@@ -35,7 +35,8 @@ void EpsActuator::step(double t_s, double dt_s, double driver_torque_nm, EpsStat
   if (following_ && !follow) hold_ = angle_ - params_.driver_compliance_rad_per_nm * driver_torque_nm;
   following_ = follow;
   const double limit = params_.max_swa_rad;
-  const double target = following_ ? std::clamp(cmd_, -limit, limit) : hold_;
+  // The servo closes its loop on its own (offset) sensor: measured = cmd means true = cmd - offset.
+  const double target = following_ ? std::clamp(cmd_ - params_.angle_sensor_offset_rad, -limit, limit) : hold_;
   reference_ = target + params_.driver_compliance_rad_per_nm * driver_torque_nm;
 
   const double wn2 = omega_n_ * omega_n_;

@@ -22,6 +22,7 @@ SingleTrackOptions track_options(const PlantParams& p) {
   o.friction_coefficient = p.friction_coefficient;
   o.shape = p.tyre;
   o.low_speed_mps = p.low_speed_mps;
+  o.side_load = p.side_load;
   return o;
 }
 
@@ -63,7 +64,7 @@ Plant::Plant(const core::VehicleParams& vehicle, const PlantParams& params, cons
       camera_(params.camera, seed),
       motion_(params.motion, seed),
       dt_(params.step_s()),
-      camera_every_(steps_per(params.camera.rate_hz, params.integration_rate_hz)),
+      camera_step_per_frame_(params.integration_rate_hz / params.camera.rate_hz),
       motion_every_(steps_per(params.motion.rate_hz, params.integration_rate_hz)),
       eps_every_(steps_per(params.steering.status_rate_hz, params.integration_rate_hz)),
       lka_every_(steps_per(params.lka_switch_rate_hz, params.integration_rate_hz)) {
@@ -132,14 +133,16 @@ void Plant::sample_sensors() {
     EpsSample e;
     e.time_s = t;
     e.publish_time_s = t;
-    e.swa_rad = eps_.swa_rad();
+    e.swa_rad = eps_.measured_swa_rad();
     e.swa_rate_rad_s = eps_.swa_rate_rad_s();
     e.driver_torque_nm = scenario_.events.driver_torque_nm(t);
     e.state = eps_state_at(t);
     queue(e);
   }
   if (step_ % lka_every_ == 0) queue(LkaSwitchSample{t, t, scenario_.events.lka_on(t)});
-  if (step_ % camera_every_ == 0) {
+  // Frame k is exposed at the integration step nearest k / rate: any rate, not only divisors of the grid's.
+  if (step_ == std::llround(static_cast<double>(camera_frames_) * camera_step_per_frame_)) {
+    ++camera_frames_;
     track();
     const Pose2 pose{state_.x_m, state_.y_m, state_.psi_rad};
     queue(camera_.capture(t, road_, pose, s_track_m_,

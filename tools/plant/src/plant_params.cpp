@@ -64,15 +64,21 @@ PlantParams parse_plant_section(const TomlSection& plant) {
                90.0) *
       core::kRadPerDeg;
   st.status_rate_hz = rate(steer, "status_rate_hz", st.status_rate_hz, p.integration_rate_hz);
+  st.angle_sensor_offset_rad =
+      in_range(steer, "angle_sensor_offset_deg", st.angle_sensor_offset_rad * core::kDegPerRad, -10.0, 10.0) *
+      core::kRadPerDeg;
   steer.finish();
 
   const TomlSection cam = plant.subsection("camera");
   CameraParams& c = p.camera;
-  c.rate_hz = rate(cam, "rate_hz", c.rate_hz, p.integration_rate_hz);
+  // Any frame rate: exposures fall on the integration step nearest k / rate (at 1 kHz, 30 Hz jitters by 0.3 ms).
+  c.rate_hz = in_range(cam, "rate_hz", c.rate_hz, 1.0, 100.0);
   c.latency_s = in_range(cam, "latency_s", c.latency_s, 0.0, 1.0);
   c.view_range_m = in_range(cam, "view_range_m", c.view_range_m, 10.0, 250.0);
   c.c0_noise_std_m = in_range(cam, "c0_noise_std_m", c.c0_noise_std_m, 0.0, 1.0);
   c.c1_noise_std_rad = in_range(cam, "c1_noise_std_rad", c.c1_noise_std_rad, 0.0, 0.2);
+  c.c2_noise_std_per_m = in_range(cam, "c2_noise_std_per_m", c.c2_noise_std_per_m, 0.0, 0.01);
+  c.c3_noise_std_per_m2 = in_range(cam, "c3_noise_std_per_m2", c.c3_noise_std_per_m2, 0.0, 1e-3);
   c.sample_spacing_m = in_range(cam, "sample_spacing_m", c.sample_spacing_m, 0.05, c.view_range_m / 16.0);
   cam.finish();
 
@@ -84,6 +90,13 @@ PlantParams parse_plant_section(const TomlSection& plant) {
   m.yaw_rate_noise_std_rad_s = in_range(mot, "yaw_rate_noise_std_rad_s", m.yaw_rate_noise_std_rad_s, 0.0, 1.0);
   m.yaw_rate_bias_rad_s = in_range(mot, "yaw_rate_bias_rad_s", m.yaw_rate_bias_rad_s, -0.5, 0.5);
   mot.finish();
+
+  const TomlSection env = plant.subsection("environment");
+  SideLoad& load = p.side_load;
+  load.crosswind_force_n = in_range(env, "crosswind_force_n", load.crosswind_force_n, -1e4, 1e4);
+  load.crosswind_arm_m = in_range(env, "crosswind_centre_of_pressure_m", load.crosswind_arm_m, -3.0, 3.0);
+  load.bank_slope = 0.01 * in_range(env, "bank_percent", 100.0 * load.bank_slope, -15.0, 15.0);
+  env.finish();
 
   plant.finish();
   return p;
@@ -103,6 +116,7 @@ EpsParams eps_params(const PlantParams& p, const core::VehicleParams& vehicle) n
   e.driver_compliance_rad_per_nm = p.steering.driver_compliance_rad_per_nm;
   e.max_swa_rad = vehicle.max_swa_rad;
   e.max_swa_rate_rad_s = vehicle.max_swa_rate_rad_s;
+  e.angle_sensor_offset_rad = p.steering.angle_sensor_offset_rad;
   return e;
 }
 

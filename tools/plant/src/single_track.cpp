@@ -19,6 +19,11 @@ VehicleState add_scaled(const VehicleState& a, const VehicleState& d, double h) 
 
 }  // namespace
 
+double SideLoad::gravity_lateral_mps2() const noexcept {
+  // sin(atan(slope)) without the atan: slope / sqrt(1 + slope^2).
+  return -core::kGravity_mps2 * bank_slope / std::sqrt(1.0 + bank_slope * bank_slope);
+}
+
 SingleTrack::SingleTrack(const core::VehicleParams& vehicle, const SingleTrackOptions& options)
     : vehicle_(vehicle), options_(options) {
   // Static weight distribution: the axle under the centre of gravity carries more. No load transfer (vx is
@@ -38,7 +43,10 @@ AxleForces SingleTrack::forces(const VehicleState& s, double delta_rad) const no
   f.rear_slip_rad = -std::atan2(s.vy_mps - vehicle_.lr_m * s.r_rad_s, vx);
   f.front_force_n = front_.force_n(f.front_slip_rad);
   f.rear_force_n = rear_.force_n(f.rear_slip_rad);
-  f.lateral_accel_mps2 = (f.front_force_n * std::cos(delta_rad) + f.rear_force_n) / vehicle_.mass_kg;
+  const SideLoad& load = options_.side_load;
+  f.lateral_accel_mps2 = (f.front_force_n * std::cos(delta_rad) + f.rear_force_n + load.crosswind_force_n) /
+                             vehicle_.mass_kg +
+                         load.gravity_lateral_mps2();
   return f;
 }
 
@@ -52,9 +60,10 @@ VehicleState SingleTrack::derivative(const VehicleState& s, double delta_rad, do
   d.psi_rad = s.r_rad_s;
   d.vx_mps = ax_mps2;
   d.vy_mps = f.lateral_accel_mps2 - s.vx_mps * s.r_rad_s;
-  d.r_rad_s =
-      (vehicle_.lf_m * f.front_force_n * std::cos(delta_rad) - vehicle_.lr_m * f.rear_force_n) /
-      vehicle_.yaw_inertia_kgm2;
+  const SideLoad& load = options_.side_load;
+  d.r_rad_s = (vehicle_.lf_m * f.front_force_n * std::cos(delta_rad) - vehicle_.lr_m * f.rear_force_n +
+               load.crosswind_arm_m * load.crosswind_force_n) /
+              vehicle_.yaw_inertia_kgm2;
   return d;
 }
 

@@ -132,7 +132,7 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     if (!node->open() || !node->activate()) throw std::runtime_error("in-memory bus: cannot open " + node->name());
   }
 
-  plant::Plant plant(setup.vehicle, setup.plant, scenario, res.seed);
+  plant::Plant plant(setup.plant_vehicle.value_or(setup.vehicle), setup.plant, scenario, res.seed);
   const std::unique_ptr<Ecu> ecu = make_ecu(setup, scenario, k);
   VehicleFrameEncoder encoder;
   EcuFrameDecoder decoder;
@@ -169,6 +169,7 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     if (cmd.valid && cmd.time_ns == now_ns) plant.command_steering(cmd.swa_cmd_deg * core::kRadPerDeg, cmd.request);
 
     TraceRow row = make_trace_row(t, plant.truth(), decoder, encoder);
+    row.swa_cmd_ctrl_deg = ecu->outputs().swa_cmd_deg;
     fill_jerk(res.trace.empty() ? nullptr : &res.trace.back(), row);
     res.trace.push_back(row);
   }

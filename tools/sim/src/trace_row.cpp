@@ -28,6 +28,7 @@ TraceRow make_trace_row(double t_s, const plant::Truth& truth, const EcuFrameDec
   row.speed_bus_mps = encoder.sent().speed_mps;
   row.swa_meas_bus_deg = encoder.sent().swa_deg;
   row.e_lat_ctrl_m = decoder.status().lateral_error_m;
+  row.swa_cmd_ctrl_deg = cmd.swa_cmd_deg;  // the SIL loop puts the controller's own value here
   return row;
 }
 

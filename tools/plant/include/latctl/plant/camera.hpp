@@ -18,6 +18,8 @@ struct CameraParams {
   double view_range_m = 60.0;
   double c0_noise_std_m = 0.02;
   double c1_noise_std_rad = 0.001;
+  double c2_noise_std_per_m = 0.0;   // a real camera's curvature noise (0: c2, c3 exactly as fitted)
+  double c3_noise_std_per_m2 = 0.0;
   double sample_spacing_m = 1.0;  // along the road, between the points the fit sees
 };
 
@@ -35,9 +37,10 @@ class Camera {
   [[nodiscard]] LaneLineMeasurement measure(const Road& road, const Pose2& vehicle, double s_vehicle_m,
                                             LaneSide side) const;
 
-  // A full frame exposed at exposure_time_s: both lines, noise on c0/c1, quality overrides (-1 = no override;
+  // A full frame exposed at exposure_time_s: both lines, noise on c0..c3, quality overrides (-1 = no override;
   // 0 = dropped out: the line is reported absent). Noise is drawn for both lines every frame, dropped or not, so
-  // a dropout does not shift the noise of later frames.
+  // a dropout does not shift the noise of later frames; c2, c3 noise is drawn after c0, c1's (and only when its
+  // standard deviation is not 0), so a camera without it sees exactly the c0, c1 noise it saw before.
   [[nodiscard]] CameraFrame capture(double exposure_time_s, const Road& road, const Pose2& vehicle, double s_vehicle_m,
                                     int left_quality_override, int right_quality_override);
 

@@ -1,6 +1,8 @@
 // Electric power steering in angle mode: a transport delay on the command, a second-order position servo on the
 // steering-wheel angle with a motor speed limit and end stops, the EPS state, and what happens when the controller
-// does not request steering (the wheel holds, deflected only by the driver's torque).
+// does not request steering (the wheel holds, deflected only by the driver's torque). Its angle sensor may read off
+// by a constant offset: the EPS closes its loop on that sensor, so the wheel settles at command - offset, and what it
+// reports is the true angle + offset.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +20,7 @@ struct EpsParams {
   double max_swa_rate_rad_s = 0.0;  // motor speed limit, from [vehicle]
   // Steering-wheel deflection per N*m of driver torque against the servo (or the holding hands).
   double driver_compliance_rad_per_nm = 0.0;
+  double angle_sensor_offset_rad = 0.0;  // measured - true steering-wheel angle
 };
 
 class EpsActuator {
@@ -31,7 +34,10 @@ class EpsActuator {
   // Advances the servo from t_s to t_s + dt_s. driver_torque_nm and state hold over the step.
   void step(double t_s, double dt_s, double driver_torque_nm, EpsState state);
 
+  // The steering wheel's true angle (what steers the car).
   [[nodiscard]] double swa_rad() const noexcept { return angle_; }
+  // What the EPS's angle sensor reports (true angle + its offset); the servo tracks the command in these terms.
+  [[nodiscard]] double measured_swa_rad() const noexcept { return angle_ + params_.angle_sensor_offset_rad; }
   [[nodiscard]] double swa_rate_rad_s() const noexcept { return rate_; }
   // True while the servo tracks the controller's command (request set, EPS ready, command delivered).
   [[nodiscard]] bool following() const noexcept { return following_; }

@@ -8,6 +8,7 @@
 #include "latctl/plant/camera.hpp"
 #include "latctl/plant/eps.hpp"
 #include "latctl/plant/motion_sensor.hpp"
+#include "latctl/plant/single_track.hpp"
 #include "latctl/plant/tyre.hpp"
 
 namespace latctl::plant {
@@ -18,6 +19,7 @@ struct SteeringParams {
   double transport_delay_s = 0.02;
   double driver_compliance_rad_per_nm = 0.05;  // config key in deg per N*m
   double status_rate_hz = 100.0;               // EPS_STATUS publication rate
+  double angle_sensor_offset_rad = 0.0;        // config key in degrees: measured - true steering-wheel angle
 };
 
 struct PlantParams {
@@ -29,6 +31,7 @@ struct PlantParams {
   SteeringParams steering{};
   CameraParams camera{};
   MotionSensorParams motion{};
+  SideLoad side_load{};  // [plant.environment]: crosswind and road bank
 
   [[nodiscard]] double step_s() const noexcept { return 1.0 / integration_rate_hz; }
 };

@@ -1,5 +1,6 @@
 // Nonlinear single-track (bicycle) vehicle: states X, Y, psi, vx, vy, r; magic-formula axle forces on static normal
-// loads; longitudinal speed prescribed (kinematic); RK4 integration; kinematic fallback at very low speed.
+// loads; longitudinal speed prescribed (kinematic); RK4 integration; kinematic fallback at very low speed. A steady
+// side load (crosswind force with its yaw moment, road bank) acts on the body besides the tyres.
 #pragma once
 
 #include "latctl/core/vehicle.hpp"
@@ -22,12 +23,25 @@ struct AxleForces {
   double rear_slip_rad = 0.0;
   double front_force_n = 0.0;  // lateral force in the wheel frame
   double rear_force_n = 0.0;
-  double lateral_accel_mps2 = 0.0;  // body-frame a_y = vy_dot + vx r at the centre of gravity
+  double lateral_accel_mps2 = 0.0;  // body-frame a_y = vy_dot + vx r at the centre of gravity (every load)
+};
+
+// Steady loads on the body that are not the tyres' (docs/plant.md, "Environment"). A crosswind pushes the body
+// sideways at its centre of pressure, ahead of the centre of gravity; a banked road tilts gravity into the lateral
+// direction (the road's cross slope; positive when its left edge is higher, so the car is pulled to the right).
+struct SideLoad {
+  double crosswind_force_n = 0.0;             // + pushes left
+  double crosswind_arm_m = 0.0;               // centre of pressure ahead of the CG (yaw moment F * arm)
+  double bank_slope = 0.0;                    // tan of the bank angle (0.04: a 4 % cross slope)
+
+  // Lateral acceleration of the body from gravity on the bank: -g sin(phi).
+  [[nodiscard]] double gravity_lateral_mps2() const noexcept;
 };
 
 struct SingleTrackOptions {
   double friction_coefficient = 1.0;
   TyreShape shape{};
+  SideLoad side_load{};
   // Below this speed the lateral states follow the no-slip kinematic single-track (see docs/plant.md).
   double low_speed_mps = 1.0;
 };

@@ -41,7 +41,9 @@ struct BaselineSettings {
 struct SimSetup {
   std::string vehicle_path;
   std::string vehicle_name;
-  core::VehicleParams vehicle{};
+  core::VehicleParams vehicle{};  // what the controller is configured with (and the limit audit judges by)
+  // The car the plant simulates when it is not the configured one (the robustness campaign); empty: `vehicle`.
+  std::optional<core::VehicleParams> plant_vehicle;
   config::LqrSettings lqr{};
   core::ControllerParams controller{};
   plant::PlantParams plant{};

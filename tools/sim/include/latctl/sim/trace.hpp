@@ -35,6 +35,10 @@ struct TraceRow {
   double speed_bus_mps = 0.0;       // the last VEHICLE_DYNAMICS speed the vehicle put on the bus
   double swa_meas_bus_deg = 0.0;    // the last EPS_STATUS angle the vehicle put on the bus
   double e_lat_ctrl_m = 0.0;        // the controller's own e_d (LATCTL_STATUS)
+  // The controller's command before STEERING_COMMAND rounds it to 0.1 deg (SIL reads it off the ECU; where only the
+  // bus is visible, as in HIL, the decoded command). Rates of the command are taken from it: the wire's step alone
+  // would make a command that drifts by 1 deg/s read as 10 deg/s one cycle in ten.
+  double swa_cmd_ctrl_deg = 0.0;
 };
 
 // Column names of trace.csv, in order.
