@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Parameter sweeps behind the numbers in docs/sim.md, reproducible with one command each.
 
-  sim_sweep.py baselines   Stanley gain k and pure-pursuit look-ahead (L_min, k): max |e| per tracking scenario
+  sim_sweep.py baselines   Stanley as published (gain k, yaw-rate damping, steering-delay damping; soft speed 1 m/s),
+                           pure-pursuit look-ahead (L_min, k), and Apollo's defaults against the variants that
+                           show what each default does: max |e| per tracking scenario, ranked by their sum
   sim_sweep.py lqr         the lqr controller with one cause changed at a time (camera latency, EPS delay, inner
                            loop, preview, return path, R): what makes it miss the targets
 
@@ -66,20 +68,64 @@ def variant_file(base_text, work, name, replace=(), append=""):
     return path
 
 
+def total(results):
+    return sum(r["metrics"]["max_abs_lateral_error_m"] for r in results)
+
+
+MAX_OVERSHOOT_M = 0.1  # a damped answer to the 0.5 m offsets (lqr's own target is 0.05 m)
+
+
+def damped(results):
+    return all((r["metrics"].get("overshoot_m") or 0.0) <= MAX_OVERSHOOT_M and r["metrics"]["settle_time_s"] is not None
+               for r in results if r["scenario"].startswith("offset"))
+
+
+def chosen(rows):
+    """The tuning rule: the smallest sum of max |e| over the tracking scenarios among the variants that settle both
+    offsets with at most MAX_OVERSHOOT_M of overshoot."""
+    ok = [t for t in rows if damped(t[2])]
+    if not ok:
+        return "no variant settles both offsets within the overshoot bound"
+    best = min(ok, key=lambda t: t[0])
+    return f"{best[1]} (sum {best[0]:.3f} m, offsets settled with overshoot <= {MAX_OVERSHOOT_M} m)"
+
+
 def sweep_baselines(a, base_text):
     vehicle = variant_file(base_text, a.work, "base")
-    print("Stanley (k in 1/s):\n")
+    print("Stanley (k in 1/s, k_yaw in s, k_steer; soft speed 1 m/s; curvature feedforward on), best 12:\n")
+    rows = []
+    for k in (0.5, 1.0, 2.0, 3.0, 5.0):
+        for kyaw in (0.0, 0.05, 0.1, 0.2, 0.4):
+            for ksteer in (0.0, 0.5, 1.0, 2.0):
+                name = f"k = {k}, k_yaw = {kyaw}, k_steer = {ksteer}"
+                res = run_suite(a.latctl, vehicle, os.path.join(a.work, f"stanley_{k}_{kyaw}_{ksteer}"), "stanley",
+                                ["--stanley-k", str(k), "--stanley-yaw-damping", str(kyaw),
+                                 "--stanley-steer-damping", str(ksteer)])
+                rows.append((total(res), name, res))
+    rows.sort(key=lambda t: t[0])
     print(header())
-    for k in (0.1, 0.15, 0.2, 0.25, 0.3, 0.5, 1.0, 2.0):
-        res = run_suite(a.latctl, vehicle, os.path.join(a.work, f"stanley_{k}"), "stanley", ["--stanley-k", str(k)])
-        print(row(f"k = {k}", res), flush=True)
+    for _, name, res in rows[:12]:
+        print(row(name, res), flush=True)
+    print(f"\n({len(rows)} combinations; worst sum {rows[-1][0]:.2f} m: {rows[-1][1]})")
+    print(f"\nchosen: {chosen(rows)}")
+    print("\nApollo: its defaults (Q = diag(0.05, 0, 1, 0) scheduled on speed, R = 1, look-ahead 1.4224 m) and the "
+          "variants that show what each default does:\n")
+    print(header())
+    for name, args in (("defaults", []), ("look-ahead off", ["--apollo-lookahead", "0"]),
+                       ("gain scheduler off", ["--apollo-no-gain-scheduler"]), ("R = 10", ["--apollo-r", "10"]),
+                       ("R = 100", ["--apollo-r", "100"])):
+        res = run_suite(a.latctl, vehicle, os.path.join(a.work, f"apollo_{len(name)}_{name[:4]}"), "apollo", args)
+        print(row(name, res), flush=True)
     print("\nPure pursuit (L_d = max(L_min, k v)):\n")
     print(header())
+    pp = []
     for lmin in (3.0, 5.0):
-        for kv in (0.5, 0.6, 0.75, 1.0, 1.5):
+        for kv in (0.5, 0.6, 0.75, 0.9, 1.0, 1.25, 1.5):
             res = run_suite(a.latctl, vehicle, os.path.join(a.work, f"pp_{lmin}_{kv}"), "pure_pursuit",
                             ["--pp-lookahead-min", str(lmin), "--pp-lookahead-gain", str(kv)])
             print(row(f"L_min {lmin} m, k {kv} s", res), flush=True)
+            pp.append((total(res), f"L_min {lmin} m, k {kv} s", res))
+    print(f"\nchosen: {chosen(pp)}")
 
 
 def sweep_lqr(a, base_text):

@@ -1,6 +1,8 @@
-// The baseline laws against closed forms on simple geometry, Apollo's feedforward against its formula with the
-// literal MKZ numbers, and the property that lets the simulator reuse tools/lqr's Apollo-style solver: from P0 = Q
-// the Riccati increments are positive semidefinite, so Apollo's stop test |max(P_next - P)| equals max |P_next - P|.
+// The baseline laws against closed forms on simple geometry (Stanley's published terms and its feedforward against
+// the bicycle model's steady turn, Apollo's scheduled Q and look-ahead), Apollo's feedforward against its formula
+// with the literal MKZ numbers, and the property that lets the simulator reuse tools/lqr's Apollo-style solver:
+// from P0 = Q the Riccati increments are positive semidefinite, so Apollo's stop test |max(P_next - P)| equals
+// max |P_next - P|.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -44,7 +46,7 @@ TEST(NearestPoint, OnAParabolaMatchesTheStationaryCondition) {
   EXPECT_NEAR(signed_offset(line, x, 1.4, 0.0), -1.2, 1e-12);
 }
 
-TEST(Stanley, StraightOffsetLineIsAtanOfGainTimesOffsetOverSpeed) {
+TEST(Stanley, StraightOffsetLineIsAtanOfGainTimesOffsetOverSoftenedSpeed) {
   StanleyLaw law(mkz(), StanleyParams{0.5});
   const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};  // centre 0.4 m to the right: vehicle left of it
   core::LawInput in;
@@ -52,8 +54,64 @@ TEST(Stanley, StraightOffsetLineIsAtanOfGainTimesOffsetOverSpeed) {
   in.centre = &centre;
   const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
-  EXPECT_NEAR(out.delta_rad, std::atan2(0.5 * -0.4, 20.0), 1e-12);  // steers right
+  EXPECT_NEAR(out.delta_rad, std::atan(0.5 * -0.4 / (1.0 + 20.0)), 1e-12);  // steers right; k_soft = 1 m/s
   EXPECT_NEAR(out.e_d_m, 0.4, 1e-12);
+  // At standstill the soft speed keeps the term finite: atan(k e / k_soft).
+  in.speed_mps = 0.0;
+  EXPECT_NEAR(law.steer(in).delta_rad, std::atan(0.5 * -0.4 / 1.0), 1e-12);
+}
+
+// Hoffmann et al.'s damping terms on a straight line: yaw-rate damping k_yaw (v kappa - r) with kappa = 0, then the
+// steering-delay damping u = (delta + k_steer delta_meas) / (1 + k_steer).
+TEST(Stanley, YawRateAndSteeringDelayDampingAsPublished) {
+  StanleyParams p;
+  p.gain_k = 0.5;
+  p.yaw_damping_s = 0.2;
+  p.steer_damping = 1.0;
+  StanleyLaw law(mkz(), p);
+  const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};
+  core::LawInput in;
+  in.speed_mps = 20.0;
+  in.yaw_rate_rps = 0.05;
+  in.swa_meas_rad = 0.16;  // 0.01 rad at the front wheel (ratio 16)
+  in.centre = &centre;
+  const double delta = std::atan(0.5 * -0.4 / 21.0) + 0.2 * (0.0 - 0.05);
+  EXPECT_NEAR(law.steer(in).delta_rad, (delta + 1.0 * 0.01) / 2.0, 1e-12);
+}
+
+// With the feedforward, a car in the steady turn of the bicycle model (front axle on the line, e = 0) is commanded
+// exactly the steady wheel angle (L + Kv v^2) kappa: the body's angle to the tangent at the front axle is
+// -(vy + lf r) / v with vy = r (lr - lf m v^2 / (Cr L)) (docs/plant.md) and r = v kappa, and the feedforward adds
+// the front tyre's slip angle m v^2 kappa lr / (Cf L).
+TEST(Stanley, TheCurvatureFeedforwardHoldsTheBicycleModelsSteadyTurn) {
+  core::VehicleParams car = mkz();
+  car.cf_axle_n_per_rad = 120000.0;  // an understeering car: Kv > 0
+  const double l = car.wheelbase_m();
+  const double kv = car.lr_m * car.mass_kg / (car.cf_axle_n_per_rad * l) -
+                    car.lf_m * car.mass_kg / (car.cr_axle_n_per_rad * l);
+  ASSERT_GT(kv, 0.0);
+  StanleyParams p;
+  p.gain_k = 2.0;
+  p.yaw_damping_s = 0.3;
+  StanleyLaw law(car, p);
+  const double v = 25.0;
+  const double kappa = 1.0 / 400.0;
+  const double r = v * kappa;
+  const double vy = r * (car.lr_m - car.lf_m * car.mass_kg * v * v / (car.cr_axle_n_per_rad * l));
+  const double t = std::tan((vy + car.lf_m * r) / v);  // the line's slope at the front axle, vehicle frame
+  const double lf = car.lf_m;
+  // y(x) through (lf, 0) with slope t and second derivative kappa there.
+  const core::LanePolynomial centre{-lf * t + 0.5 * kappa * lf * lf, t - kappa * lf, 0.5 * kappa, 0.0};
+  core::LawInput in;
+  in.speed_mps = v;
+  in.yaw_rate_rps = v * centre.curvature(lf);
+  in.centre = &centre;
+  const LawOutput out = law.steer(in);
+  ASSERT_TRUE(out.valid);
+  EXPECT_NEAR(out.delta_ff_rad, car.mass_kg * v * v * centre.curvature(lf) * car.lr_m / (car.cf_axle_n_per_rad * l),
+              1e-12);
+  // (1 + t^2)^-1.5 in the curvature and atan(t) against t leave a relative 1e-4.
+  EXPECT_NEAR(out.delta_rad, (l + kv * v * v) * kappa, 1e-4 * (l + kv * v * v) * kappa);
 }
 
 TEST(Stanley, HeadingTermOnAParallelTiltedLine) {
@@ -154,23 +212,53 @@ TEST(Apollo, RiccatiIncrementsFromQArePositiveSemidefinite) {
   }
 }
 
-TEST(Apollo, UsesTheSameRScheduleAsTheGainTable) {
-  // R(v) = r (1 + (v / v_ref)^n) from [lqr]: at 20 m/s with r = 10, v_ref = 9, n = 6 the weight is
-  // 10 (1 + (20/9)^6), and the law's K must be Apollo's recursion at exactly that R.
-  ApolloParams p;
-  p.lqr.r = 10.0;
-  p.lqr.r_speed_exponent = 6.0;
-  p.lqr.r_reference_speed_mps = 9.0;
-  ApolloLaw law(mkz(), p);
+// Apollo's control_conf.pb.txt: matrix_q 0.05, 0, 1, 0; lat_err_gain_scheduler 1.0, 0.6, 0.2, 0.1, 0.05 and
+// heading_err_gain_scheduler 1.0, 0.6, 0.4, 0.2, 0.1 at 4, 8, 12, 20, 25 m/s; R the identity.
+TEST(Apollo, SolvesWithApollosScheduledQAndUnitR) {
+  ApolloLaw law(mkz(), ApolloParams{});
+  // The interpolating spline passes through the knots and holds the end values outside them.
+  const double knots[] = {4.0, 8.0, 12.0, 20.0, 25.0};
+  const double lat[] = {1.0, 0.6, 0.2, 0.1, 0.05};
+  const double head[] = {1.0, 0.6, 0.4, 0.2, 0.1};
+  for (int i = 0; i < 5; ++i) {
+    const std::array<double, 4> q = law.q_at(knots[i]);
+    EXPECT_NEAR(q[0], 0.05 * lat[i], 1e-9) << knots[i];
+    EXPECT_EQ(q[1], 0.0);
+    EXPECT_NEAR(q[2], 1.0 * head[i], 1e-9) << knots[i];
+    EXPECT_EQ(q[3], 0.0);
+  }
+  EXPECT_EQ(law.q_at(1.0)[0], law.q_at(4.0)[0]);
+  EXPECT_EQ(law.q_at(35.0)[2], law.q_at(25.0)[2]);
   const core::LanePolynomial centre{0.0, 0.0, 0.0, 0.0};
   core::LawInput in;
   in.centre = &centre;
   in.speed_mps = 20.0;
   const LawOutput out = law.steer(in);
-  const double r = 10.0 * (1.0 + std::pow(20.0 / 9.0, 6.0));
-  const lqr::ApolloStyleResult want = lqr::apollo_style_solve(
-      lqr::discretize(core::error_model(mkz(), 20.0), 0.01, config::Discretization::tustin), {1, 1, 1, 1}, r);
+  const lqr::ApolloStyleResult want =
+      lqr::apollo_style_solve(lqr::discretize(core::error_model(mkz(), 20.0), 0.01, config::Discretization::tustin),
+                              law.q_at(20.0), 1.0);
   for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(out.k(i), want.k(i)) << i;
+}
+
+// ComputeLateralErrors with the look-ahead on a straight line at an angle: the heading error is the same at the
+// look-ahead point, the lateral error grows by L_a sin(e2); e1_dot = v sin(e2), e2_dot = r (kappa = 0).
+TEST(Apollo, TheLookAheadExtrapolatesTheLateralError) {
+  ApolloLaw law(mkz(), ApolloParams{});
+  const double slope = -0.03;  // the line turns right relative to the vehicle: heading error +atan(0.03)
+  const core::LanePolynomial centre{-0.2, slope, 0.0, 0.0};
+  core::LawInput in;
+  in.centre = &centre;
+  in.speed_mps = 20.0;
+  in.yaw_rate_rps = 0.01;
+  const LawOutput out = law.steer(in);
+  ASSERT_TRUE(out.valid);
+  const double e2 = std::atan(0.03);
+  const double e1 = 0.2 * std::cos(e2);  // distance from the CG to the line
+  EXPECT_NEAR(out.e_d_m, e1, 1e-12);
+  EXPECT_NEAR(out.e_phi_rad, e2, 1e-12);
+  const double e1_la = e1 + 1.4224 * std::sin(e2);
+  EXPECT_NEAR(out.delta_rad,
+              -(out.k(0) * e1_la + out.k(1) * 20.0 * std::sin(e2) + out.k(2) * e2 + out.k(3) * 0.01), 1e-12);
 }
 
 TEST(BaselineLaw, TheCommandIsTheFrontWheelAngleTimesTheRatioWithoutAnInnerLoop) {
@@ -178,12 +266,12 @@ TEST(BaselineLaw, TheCommandIsTheFrontWheelAngleTimesTheRatioWithoutAnInnerLoop)
   const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};
   core::LawInput in;
   in.speed_mps = 20.0;
-  in.swa_meas_rad = 0.3;  // no inner loop: the measured angle does not enter
+  in.swa_meas_rad = 0.3;  // no inner loop (and no steering damping): the measured angle does not enter
   in.centre = &centre;
   const core::LawReference r = law.compute(in);
   ASSERT_TRUE(r.valid);
   ASSERT_TRUE(r.finite);
-  EXPECT_NEAR(r.swa_cmd_rad, 16.0 * std::atan2(0.5 * -0.4, 20.0), 1e-12);
+  EXPECT_NEAR(r.swa_cmd_rad, 16.0 * std::atan(0.5 * -0.4 / 21.0), 1e-12);
   core::Diagnostics d;
   law.after_limit(core::LawFeedback{}, d);
   EXPECT_NEAR(d.e_d_m, 0.4, 1e-12);
@@ -220,7 +308,7 @@ TEST(Apollo, UnconvergedAtLowSpeedConvergedAtHighSpeed) {
   EXPECT_EQ(law.stats().unconverged, 1u);
   EXPECT_EQ(law.stats().max_iterations_used, 150);
   const lqr::ApolloStyleResult direct = lqr::apollo_style_solve(
-      lqr::discretize(core::error_model(mkz(), 2.0), 0.01, config::Discretization::tustin), {1, 1, 1, 1}, 10.0);
+      lqr::discretize(core::error_model(mkz(), 2.0), 0.01, config::Discretization::tustin), law.q_at(2.0), 1.0);
   EXPECT_FALSE(direct.converged);
 }
 

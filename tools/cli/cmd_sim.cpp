@@ -61,10 +61,19 @@ sim::SimSetup setup_for(const SimOptions& o) {
   if (!o.gain_table.empty()) so.gain_table = o.gain_table;
   sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
   std::fprintf(stderr, "latctl sim: lqr runs on %s\n", setup.table_description.c_str());
-  const sim::ApolloParams apollo = setup.baselines.apollo;  // Q, R, T come from [lqr]
+  sim::ApolloParams apollo = o.baselines.apollo;  // Apollo's own Q, R, schedule and look-ahead; T from [lqr]
+  apollo.lqr = setup.baselines.apollo.lqr;
+  apollo.enable_look_ahead = apollo.lookahead_station_m > 0.0;
   setup.baselines = o.baselines;
   setup.baselines.apollo = apollo;
+  if (!(apollo.lookahead_station_m >= 0.0)) throw config::ConfigError("--apollo-lookahead: must be >= 0");
+  if (!(apollo.matrix_r > 0.0)) throw config::ConfigError("--apollo-r: must be > 0");
   if (!(setup.baselines.stanley.gain_k > 0.0)) throw config::ConfigError("--stanley-k: must be > 0");
+  if (!(setup.baselines.stanley.soft_speed_mps >= 0.0)) throw config::ConfigError("--stanley-soft-speed: must be >= 0");
+  if (!(setup.baselines.stanley.yaw_damping_s >= 0.0)) throw config::ConfigError("--stanley-yaw-damping: must be >= 0");
+  if (!(setup.baselines.stanley.steer_damping >= 0.0)) {
+    throw config::ConfigError("--stanley-steer-damping: must be >= 0");
+  }
   if (!(setup.baselines.pure_pursuit.lookahead_min_m > 0.0)) {
     throw config::ConfigError("--pp-lookahead-min: must be > 0");
   }
@@ -290,8 +299,22 @@ void add_sim_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--gain-table", o->gain_table,
                   "lqr runs on this binary gain table (latctl gaingen --table) instead of solving [lqr]; refused "
                   "unless made from --vehicle");
+  cmd->add_option("--apollo-lookahead", o->baselines.apollo.lookahead_station_m,
+                  "Apollo lookahead_station (m; 0: look-ahead off)")
+      ->default_val(o->baselines.apollo.lookahead_station_m);
+  cmd->add_option("--apollo-r", o->baselines.apollo.matrix_r, "Apollo's R (its default: 1)")
+      ->default_val(o->baselines.apollo.matrix_r);
+  cmd->add_flag("!--apollo-no-gain-scheduler", o->baselines.apollo.enable_gain_scheduler,
+                "Apollo with its constant matrix_q (the scheduler off)");
   cmd->add_option("--stanley-k", o->baselines.stanley.gain_k, "Stanley gain k (1/s)")
       ->default_val(o->baselines.stanley.gain_k);
+  cmd->add_option("--stanley-soft-speed", o->baselines.stanley.soft_speed_mps, "Stanley soft-speed constant (m/s)")
+      ->default_val(o->baselines.stanley.soft_speed_mps);
+  cmd->add_option("--stanley-yaw-damping", o->baselines.stanley.yaw_damping_s, "Stanley yaw-rate damping k_d,yaw (s)")
+      ->default_val(o->baselines.stanley.yaw_damping_s);
+  cmd->add_option("--stanley-steer-damping", o->baselines.stanley.steer_damping,
+                  "Stanley steering-delay damping k_d,steer (-)")
+      ->default_val(o->baselines.stanley.steer_damping);
   cmd->add_option("--pp-lookahead-min", o->baselines.pure_pursuit.lookahead_min_m, "Pure pursuit L_min (m)")
       ->default_val(o->baselines.pure_pursuit.lookahead_min_m);
   cmd->add_option("--pp-lookahead-gain", o->baselines.pure_pursuit.lookahead_gain_s,

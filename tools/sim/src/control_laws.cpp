@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <unsupported/Eigen/Splines>
+
 #include "latctl/core/angle.hpp"
 #include "latctl/core/model.hpp"
 #include "latctl/lqr/apollo_style.hpp"
@@ -65,6 +67,57 @@ double apollo_feedforward_rad(const core::VehicleParams& p, double k3, double v,
   return l * kappa + kv * v * v * kappa - k3 * (p.lr_m * kappa - p.lf_m * m * v * v * kappa / 2.0 / cr / l);
 }
 
+ApolloSchedule::ApolloSchedule(const ApolloGainScheduler& s) : v0_(s.speed_mps.front()), v1_(s.speed_mps.back()) {
+  using Spline = Eigen::Spline<double, 1>;
+  const auto n = static_cast<Eigen::Index>(s.speed_mps.size());
+  Eigen::RowVectorXd x(n);
+  Eigen::RowVectorXd y(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    x(i) = (s.speed_mps[static_cast<std::size_t>(i)] - v0_) / (v1_ - v0_);
+    y(i) = s.ratio[static_cast<std::size_t>(i)];
+  }
+  const Spline spline = Eigen::SplineFitting<Spline>::Interpolate(y, std::min<int>(static_cast<int>(n) - 1, 3), x);
+  const auto steps = static_cast<std::size_t>(std::llround((v1_ - v0_) / 0.01));
+  table_.resize(steps + 1);
+  for (std::size_t i = 0; i <= steps; ++i) {
+    table_[i] = spline(static_cast<double>(i) / static_cast<double>(steps))(0);
+  }
+}
+
+double ApolloSchedule::ratio(double v) const noexcept {
+  if (!(v > v0_)) return table_.front();
+  if (!(v < v1_)) return table_.back();
+  const double pos = (v - v0_) / (v1_ - v0_) * static_cast<double>(table_.size() - 1);
+  const auto i = std::min(static_cast<std::size_t>(pos), table_.size() - 2);
+  const double f = pos - static_cast<double>(i);
+  return table_[i] + f * (table_[i + 1] - table_[i]);
+}
+
+std::array<double, 4> ApolloLaw::q_at(double v) const noexcept {
+  std::array<double, 4> q = params_.matrix_q;
+  if (params_.enable_gain_scheduler) {
+    q[0] *= lat_schedule_.ratio(std::fabs(v));
+    q[2] *= heading_schedule_.ratio(std::fabs(v));
+  }
+  return q;
+}
+
+namespace {
+
+// x of the point of the polynomial an arc length ds beyond x0 (midpoint steps of 0.1 m at most).
+double advance_along(const core::LanePolynomial& c, double x0, double ds) noexcept {
+  const int n = std::max(1, static_cast<int>(std::ceil(ds / 0.1)));
+  const double h = ds / n;
+  double x = x0;
+  for (int i = 0; i < n; ++i) {
+    const double mid = x + 0.5 * h * std::cos(c.heading(x));
+    x += h * std::cos(c.heading(mid));
+  }
+  return x;
+}
+
+}  // namespace
+
 LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
   LawOutput out;
   if (in.centre == nullptr) return out;
@@ -73,10 +126,20 @@ LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
   if (!nearest_point_x(c, 0.0, 0.0, &x0)) return out;
   const double v = in.speed_mps;
   const double kappa = c.curvature(x0);
-  const double e_phi = core::wrap_angle(-c.heading(x0));
+  const double heading_error = core::wrap_angle(-c.heading(x0));
+  const double lateral_error = signed_offset(c, x0, 0.0, 0.0);
+  double e_d = lateral_error;
+  double e_phi = heading_error;
+  if (params_.enable_look_ahead) {
+    // ComputeLateralErrors: the heading error against the path point reached lookahead_station / cos(e2) further
+    // on (QueryNearestPointByRelativeTime at L_a / (v cos e2)), the lateral error extrapolated by L_a sin(e2).
+    const double ds = params_.lookahead_station_m / std::max(std::cos(heading_error), 0.1);
+    e_phi = core::wrap_angle(-c.heading(advance_along(c, x0, ds)));
+    e_d = lateral_error + params_.lookahead_station_m * std::sin(heading_error);
+  }
   core::Vec4 e;
-  e(0) = signed_offset(c, x0, 0.0, 0.0);
-  e(1) = v * std::sin(e_phi);
+  e(0) = e_d;
+  e(1) = v * std::sin(heading_error);
   e(2) = e_phi;
   e(3) = in.yaw_rate_rps - kappa * v;
 
@@ -88,7 +151,7 @@ LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
     ++stats_.failed;
     return out;
   }
-  const lqr::ApolloStyleResult sol = lqr::apollo_style_solve(dm, params_.lqr.q, params_.lqr.r_at(v_model),
+  const lqr::ApolloStyleResult sol = lqr::apollo_style_solve(dm, q_at(v), params_.matrix_r,
                                                              lqr::ApolloStyleSettings{params_.max_iterations, params_.eps});
   ++stats_.solves;
   if (!sol.converged) ++stats_.unconverged;
@@ -98,8 +161,8 @@ LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
   const double ff = apollo_feedforward_rad(vehicle_, sol.k(2), v, kappa);
   out.delta_rad = fb + ff;
   out.valid = std::isfinite(out.delta_rad);
-  out.e_d_m = e(0);
-  out.e_phi_rad = e_phi;
+  out.e_d_m = lateral_error;
+  out.e_phi_rad = heading_error;
   out.curvature_per_m = kappa;
   out.delta_ff_rad = ff;
   out.k = sol.k;
@@ -117,11 +180,20 @@ LawOutput StanleyLaw::steer(const core::LawInput& in) noexcept {
   const double psi = c.heading(xf);
   const double e_front = -signed_offset(c, xf, lf, 0.0);
   const double v = std::max(in.speed_mps, 0.0);
-  out.delta_rad = psi + std::atan2(params_.gain_k * e_front, v);
+  const double kappa = c.curvature(xf);
+  const double l = vehicle_.wheelbase_m();
+  const double ff = params_.curvature_feedforward
+                        ? vehicle_.mass_kg * v * v * kappa * vehicle_.lr_m / (vehicle_.cf_axle_n_per_rad * l)
+                        : 0.0;
+  const double delta = psi + std::atan(params_.gain_k * e_front / (params_.soft_speed_mps + v)) +
+                       params_.yaw_damping_s * (v * kappa - in.yaw_rate_rps) + ff;
+  const double delta_meas = in.swa_meas_rad / vehicle_.steering_ratio;
+  out.delta_rad = (delta + params_.steer_damping * delta_meas) / (1.0 + params_.steer_damping);
   out.valid = std::isfinite(out.delta_rad);
   out.e_d_m = -e_front;
   out.e_phi_rad = -psi;
-  out.curvature_per_m = c.curvature(xf);
+  out.curvature_per_m = kappa;
+  out.delta_ff_rad = ff;
   return out;
 }
 

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/lane_polynomial.hpp"
@@ -54,18 +55,47 @@ class BaselineLaw : public core::LateralLaw {
   double delta_rad_ = 0.0;
 };
 
-// Apollo's lat_controller (modules/control/controller/lat_controller.cc) as it runs on a car: error at the point
-// of the centre line nearest the vehicle (no preview), e1_dot = v sin(e2), e2_dot = r - kappa v; every cycle Ad by
-// Tustin and Bd = B T at the current speed, the Riccati recursion from P0 = Q (tools/lqr's apollo_style_solve, at
-// most 150 iterations, tolerance 0.01, K from the last P whether converged or not); feedforward of Rajamani
-// eq. 3.12 as Apollo writes it, with per-axle stiffness in A and B but "/ 2 / cf" in the feedforward.
-// Q, R(v) and T are the vehicle file's [lqr], so that apollo and lqr weigh the same things at every speed (Apollo's
-// own gain scheduler scales Q with speed; here the same R(v) schedule the gain table uses).
+// Apollo's lat_controller (modules/control/controller/lat_controller.cc) with its default configuration
+// (control_conf.pb.txt: matrix_q, the two gain schedulers, enable_gain_scheduler; lookahead_station and
+// enable_look_ahead_back_control of the LQR controller's conf) as it runs on a car: errors at the point of the
+// centre line nearest the vehicle, with the look-ahead: e1 = lateral error + L_a sin(e2), e2 = the heading error to
+// the path point L_a further on, e1_dot = v sin(heading error), e2_dot = r - kappa v; every cycle Ad by Tustin and
+// Bd = B T at the current speed, Q = diag(q0 s_lat(v), q1, q2 s_head(v), q3) and R = 1, the Riccati recursion from
+// P0 = Q (tools/lqr's apollo_style_solve, at most 150 iterations, tolerance 0.01, K from the last P whether
+// converged or not); feedforward of Rajamani eq. 3.12 as Apollo writes it, with per-axle stiffness in A and B but
+// "/ 2 / cf" in the feedforward. T is the vehicle file's [lqr] period (Apollo's ts is 0.01 s too).
+struct ApolloGainScheduler {
+  // (speed m/s, ratio) knots; Apollo interpolates them with a cubic B-spline through the knots (Interpolation1D:
+  // Eigen's SplineFitting, degree min(n - 1, 3), x scaled to [0, 1]) and holds the end values outside.
+  std::array<double, 5> speed_mps{4.0, 8.0, 12.0, 20.0, 25.0};
+  std::array<double, 5> ratio{1.0, 0.6, 0.2, 0.1, 0.05};
+};
+
 struct ApolloParams {
-  config::LqrSettings lqr{};
+  config::LqrSettings lqr{};  // only period_s is used
+  std::array<double, 4> matrix_q{0.05, 0.0, 1.0, 0.0};
+  double matrix_r = 1.0;
+  bool enable_gain_scheduler = true;
+  ApolloGainScheduler lat_err_scheduler{};
+  ApolloGainScheduler heading_err_scheduler{{4.0, 8.0, 12.0, 20.0, 25.0}, {1.0, 0.6, 0.4, 0.2, 0.1}};
+  bool enable_look_ahead = true;
+  double lookahead_station_m = 1.4224;
   int max_iterations = 150;
   double eps = 0.01;
   double minimum_speed_protection_mps = 0.1;  // Apollo's default
+};
+
+// Apollo's scheduler curve, tabulated at construction every 0.01 m/s between the first and last knot (the spline
+// allocates; the cycle only reads the table, linearly interpolated: the table's step is 100x finer than the knots').
+class ApolloSchedule {
+ public:
+  explicit ApolloSchedule(const ApolloGainScheduler& s);
+  [[nodiscard]] double ratio(double speed_mps) const noexcept;
+
+ private:
+  double v0_ = 0.0;
+  double v1_ = 0.0;
+  std::vector<double> table_;
 };
 
 struct ApolloStats {
@@ -81,21 +111,40 @@ struct ApolloStats {
 
 class ApolloLaw final : public BaselineLaw {
  public:
-  ApolloLaw(const core::VehicleParams& vehicle, const ApolloParams& params) : BaselineLaw(vehicle), params_(params) {}
+  ApolloLaw(const core::VehicleParams& vehicle, const ApolloParams& params)
+      : BaselineLaw(vehicle),
+        params_(params),
+        lat_schedule_(params.lat_err_scheduler),
+        heading_schedule_(params.heading_err_scheduler) {}
   [[nodiscard]] const char* name() const noexcept override { return "apollo"; }
   [[nodiscard]] LawOutput steer(const core::LawInput& in) noexcept override;
   [[nodiscard]] const ApolloStats& stats() const noexcept { return stats_; }
+  // The Q the law solves with at this speed (the scheduler applied to matrix_q).
+  [[nodiscard]] std::array<double, 4> q_at(double speed_mps) const noexcept;
 
  private:
   ApolloParams params_;
+  ApolloSchedule lat_schedule_;
+  ApolloSchedule heading_schedule_;
   ApolloStats stats_{};
 };
 
-// Stanley (Hoffmann et al. 2007, the form without the damping terms): delta = psi + atan2(k e, v) with psi the
-// centre line's heading relative to the vehicle and e the centre line's lateral offset from the front axle (left +),
-// both at the centre-line point nearest the front axle: it steers towards the line.
+// Stanley as published (Hoffmann, Tomlin, Montemerlo, Thrun 2007, the form with its damping terms), plus the
+// curvature feedforward practical implementations add:
+//   delta = psi + atan(k e / (k_soft + v)) + k_yaw (r_traj - r_meas) + delta_ff, then the steering-delay damping
+//   u = delta + k_steer (delta_meas - u), i.e. u = (delta + k_steer delta_meas) / (1 + k_steer),
+// with psi the centre line's heading relative to the vehicle and e its lateral offset from the front axle (left +),
+// both at the centre-line point nearest the front axle; r_traj = v kappa there; delta_meas the measured front-wheel
+// angle. The paper's damping term k_steer (delta_meas(i) - delta_meas(i+1)) needs the next angle, which a causal
+// controller has only as the command it is computing. delta_ff = m v^2 kappa lr / (Cf L) of the configured car:
+// the front tyre's steady slip angle, what the geometric terms lack for e = 0 in a steady turn (docs/sim.md).
 struct StanleyParams {
-  double gain_k = 0.2;  // 1/s; choice and sweep in docs/sim.md
+  // The tuned values of the sweep in docs/sim.md (scripts/sim_sweep.py baselines) on the nominal plant.
+  double gain_k = 1.0;           // 1/s
+  double soft_speed_mps = 1.0;   // Hoffmann's k_soft (1 m/s in the paper; not swept)
+  double yaw_damping_s = 0.05;   // k_d,yaw
+  double steer_damping = 0.0;    // k_d,steer
+  bool curvature_feedforward = true;
 };
 
 class StanleyLaw final : public BaselineLaw {
@@ -112,8 +161,8 @@ class StanleyLaw final : public BaselineLaw {
 // L_d = max(L_min, k v) around the rear axle; alpha its bearing from the vehicle's heading;
 // delta = atan(2 L sin(alpha) / L_d).
 struct PurePursuitParams {
-  double lookahead_min_m = 5.0;
-  double lookahead_gain_s = 0.75;  // choice and sweep in docs/sim.md
+  double lookahead_min_m = 3.0;    // choice and sweep in docs/sim.md
+  double lookahead_gain_s = 0.75;
 };
 
 class PurePursuitLaw final : public BaselineLaw {

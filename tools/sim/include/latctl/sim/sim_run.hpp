@@ -32,7 +32,7 @@ enum class ControllerKind : std::uint8_t { lqr, apollo, stanley, pure_pursuit };
 [[nodiscard]] const std::vector<ControllerKind>& all_controllers();
 
 struct BaselineSettings {
-  ApolloParams apollo;  // [lqr] of the vehicle file (same Q, R(v), T as lqr)
+  ApolloParams apollo;  // Apollo's default configuration; the period T from the vehicle file's [lqr]
   StanleyParams stanley;
   PurePursuitParams pure_pursuit;
 };
