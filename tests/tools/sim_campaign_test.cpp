@@ -322,6 +322,8 @@ TEST(CampaignCli, WritesCampaignJsonAndTableAndRefusesBadInput) {
   const std::string latctl = (test::bin_dir() / "latctl").string();
   const auto dir = std::filesystem::temp_directory_path() / ("latctl_campaign_cli_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "campaign.png") << "a previous run's figure";  // must not survive a run without --plot
   const test::CommandResult ok =
       test::run_command(latctl + " sim --campaign 2 --seed 3 --controllers lqr,stanley --out " + dir.string());
   ASSERT_TRUE(ok.exit_code == 0 || ok.exit_code == 1) << ok.output;
@@ -331,6 +333,7 @@ TEST(CampaignCli, WritesCampaignJsonAndTableAndRefusesBadInput) {
   EXPECT_NE(js.find("\"stanley\""), std::string::npos);
   EXPECT_EQ(js.find("\"apollo\""), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "campaign.json.tmp"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "campaign.png"));
   EXPECT_NE(read_file(dir / "campaign.md").find("| metric | statistic | lqr | stanley |"), std::string::npos);
   std::filesystem::remove_all(dir);
 

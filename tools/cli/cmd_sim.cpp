@@ -239,6 +239,11 @@ int run_campaign(const SimOptions& o) {
     }
     return violations == 0 ? kExitOk : kExitFailure;
   }
+  // A previous run's files would look like this run's if it fails: they go first.
+  for (const char* f : {"/campaign.json", "/campaign.md", "/timing.txt", "/campaign.png"}) {
+    std::error_code rm;
+    fs::remove(o.out + f, rm);
+  }
   const sim::CampaignResult r = sim::run_campaign(setup, co);
   // Written to a temporary name and renamed: a failed run never leaves a valid-looking campaign.json.
   sim::write_text_file(o.out + "/campaign.json.tmp", sim::campaign_json(r, setup));

@@ -110,7 +110,8 @@ std::vector<CampaignCase> draw_campaign(std::size_t n, std::uint64_t seed) {
     } else if (road < 0.55) {
       // From R 100 m at 15 m/s to R 800 m at 33 m/s: radius log-uniform, speed along with it (a_y 1.4-2.3 m/s^2).
       c.road = "curve";
-      c.radius_m = (left ? 1.0 : -1.0) * 100.0 * std::pow(8.0, u);
+      // exp(u log 8), not pow: exp and log round alike on amd64 and aarch64, pow is not known to.
+      c.radius_m = (left ? 1.0 : -1.0) * 100.0 * std::exp(u * std::log(8.0));
       c.speed_mps = 15.0 + 18.0 * u;
     } else if (road < 0.65) {
       c.road = "lane_change";
