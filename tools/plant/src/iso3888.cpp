@@ -50,7 +50,7 @@ struct SolvedS {
 
 // The S-curve that moves dy sideways while advancing exactly dx (both > 0 here; the caller mirrors).
 SolvedS solve_s(double dx, double dy, double ramp_fraction) {
-  double length = std::hypot(dx, dy);
+  double length = std::sqrt(dx * dx + dy * dy);  // not hypot: it rounds differently on amd64 and aarch64
   double kappa = 0.0;
   for (int outer = 0; outer < 60; ++outer) {
     const double half = 0.5 * length;
