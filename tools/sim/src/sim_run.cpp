@@ -137,7 +137,7 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     }
   }
 
-  plant::Plant plant(setup.vehicle, setup.plant, scenario, res.seed);
+  plant::Plant plant(setup.plant_vehicle.value_or(setup.vehicle), setup.plant, scenario, res.seed);
   const std::unique_ptr<Ecu> ecu = make_ecu(setup, scenario, k);
   VehicleFrameEncoder encoder;
   EcuFrameDecoder decoder;
@@ -182,6 +182,7 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     }
 
     TraceRow row = make_trace_row(t, plant.truth(), decoder, encoder);
+    row.swa_cmd_ctrl_deg = ecu->outputs().swa_cmd_deg;
     fill_jerk(res.trace.empty() ? nullptr : &res.trace.back(), row);
     res.trace.push_back(row);
   }
