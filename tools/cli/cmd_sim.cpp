@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "latctl/hal/candump.hpp"
 #include "latctl/plant/scenario.hpp"
 #include "latctl/sim/report.hpp"
 #include "latctl/sim/sim_run.hpp"
@@ -41,6 +42,7 @@ struct SimOptions {
   std::string controller = "lqr";
   std::string seed;  // parsed by parse_seed: CLI11 would wrap "-1" to 2^64 - 1
   std::string out;
+  std::string can_log;  // single run: the bus as a candump -l trace
   bool plot = false;
   bool suite = false;
   unsigned jobs = 2;
@@ -113,14 +115,35 @@ bool run_script(const std::string& script, const std::string& args) {
   return true;
 }
 
+// The run's bus as `candump -l` lines on interface "sim", stamped on the simulated clock (scenario time 0 = 0 s): the
+// vehicle's frames and the controller's, what a candump on the car would have recorded. Written to FILE.tmp and
+// renamed, so a failed run leaves no trace that looks complete.
+void write_can_log(const std::string& path, const std::vector<hal::CanFrame>& frames) {
+  const std::string tmp = path + ".tmp";
+  try {
+    hal::candump::LogWriter w(tmp);
+    for (const hal::CanFrame& f : frames) w.write(f, "sim");
+    w.flush();
+  } catch (const hal::candump::CandumpError& e) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw config::ConfigError("--can-log " + path + ": " + e.what());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw config::ConfigError("--can-log " + path + ": cannot rename " + tmp + ": " + ec.message());
+  std::printf("wrote %s (%zu frames)\n", path.c_str(), frames.size());
+}
+
 int run_single(const SimOptions& o) {
   if (o.scenario.empty()) throw config::ConfigError("--scenario is required (or --suite)");
   const sim::ControllerKind kind = sim::parse_controller(o.controller);
   const sim::SimSetup setup = setup_for(o);
   const plant::Scenario scenario = plant::load_scenario_file(plant::resolve_scenario(o.scenario));
   make_dir(o.out);
-  const sim::RunResult r = sim::run_scenario(setup, scenario, kind, parse_seed(o.seed));
+  const sim::RunResult r = sim::run_scenario(setup, scenario, kind, parse_seed(o.seed), !o.can_log.empty());
   sim::write_run(o.out, r, setup.vehicle_name);
+  if (!o.can_log.empty()) write_can_log(o.can_log, r.bus_log);
   const sim::Summary& s = r.summary;
   std::printf("sim %s / %s (seed %llu): max|e| %.3f m, rms %.3f m, settle %s, a_y %.2f m/s^2, jerk %.2f m/s^3, "
               "limit violations %llu, %.0fx real time\n",
@@ -141,6 +164,7 @@ int run_suite(const SimOptions& o) {
     so.controllers.clear();
     for (const std::string& c : split_list(o.controllers, "--controllers")) so.controllers.push_back(sim::parse_controller(c));
   }
+  if (!o.can_log.empty()) throw config::ConfigError("--can-log: one run only (not with --suite)");
   if (o.jobs == 0) throw config::ConfigError("--jobs: must be >= 1");
   so.jobs = o.jobs;
   so.seed = parse_seed(o.seed);
@@ -188,6 +212,8 @@ void add_sim_command(CLI::App& app, CommandContext& ctx) {
       ->default_val("lqr");
   cmd->add_option("--seed", o->seed, "Noise seed (default: the scenario's)");
   cmd->add_option("--out", o->out, "Output directory")->required();
+  cmd->add_option("--can-log", o->can_log,
+                  "Also write the run's bus (vehicle and controller frames) as a candump -l trace, e.g. for replay");
   cmd->add_flag("--plot", o->plot, "Also write PNG plots (matplotlib)");
   cmd->add_flag("--suite", o->suite, "Run every scenario x controller; write suite.json and the tables");
   cmd->add_option("--jobs", o->jobs, "Suite worker threads")->default_val(2);

@@ -116,7 +116,7 @@ std::unique_ptr<Ecu> make_ecu(const SimSetup& setup, const plant::Scenario& scen
 }
 
 RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, ControllerKind k,
-                       std::optional<std::uint64_t> seed) {
+                       std::optional<std::uint64_t> seed, bool record_bus) {
   const auto wall0 = std::chrono::steady_clock::now();
   RunResult res;
   res.scenario = scenario.name;
@@ -128,8 +128,13 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
   hal::MemoryBus bus("sim", clock);
   auto vehicle_node = bus.connect("vehicle");
   auto ecu_node = bus.connect("ecu");
-  for (hal::CanBus* node : {static_cast<hal::CanBus*>(vehicle_node.get()), static_cast<hal::CanBus*>(ecu_node.get())}) {
-    if (!node->open() || !node->activate()) throw std::runtime_error("in-memory bus: cannot open " + node->name());
+  // A listener that only receives: what a candump on this bus would record (both sides, in bus order).
+  auto log_node = record_bus ? bus.connect("log") : nullptr;
+  for (hal::CanBus* node : {static_cast<hal::CanBus*>(vehicle_node.get()), static_cast<hal::CanBus*>(ecu_node.get()),
+                            static_cast<hal::CanBus*>(log_node.get())}) {
+    if (node && (!node->open() || !node->activate())) {
+      throw std::runtime_error("in-memory bus: cannot open " + node->name());
+    }
   }
 
   plant::Plant plant(setup.vehicle, setup.plant, scenario, res.seed);
@@ -168,11 +173,23 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     const SteeringCommandRx& cmd = decoder.command();
     if (cmd.valid && cmd.time_ns == now_ns) plant.command_steering(cmd.swa_cmd_deg * core::kRadPerDeg, cmd.request);
 
+    if (log_node) {
+      for (;;) {
+        const std::size_t n = log_node->receive(std::span<hal::CanFrame>(rx.data(), rx.size()));
+        res.bus_log.insert(res.bus_log.end(), rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(n));
+        if (n < rx.size()) break;
+      }
+    }
+
     TraceRow row = make_trace_row(t, plant.truth(), decoder, encoder);
     fill_jerk(res.trace.empty() ? nullptr : &res.trace.back(), row);
     res.trace.push_back(row);
   }
 
+  if (log_node && log_node->health().counters.rx_dropped != 0) {
+    throw std::runtime_error("bus recording lost " + std::to_string(log_node->health().counters.rx_dropped) +
+                             " frames (listener queue full)");
+  }
   res.summary = summarize(res.trace, metrics_spec_for(setup, scenario), limit_model_for(setup, scenario));
   res.stats.vehicle_tx = encoder.stats();
   res.stats.ecu_frames = decoder.stats();

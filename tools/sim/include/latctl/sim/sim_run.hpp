@@ -14,6 +14,7 @@
 #include "latctl/core/controller_params.hpp"
 #include "latctl/core/gain_table.hpp"
 #include "latctl/core/vehicle.hpp"
+#include "latctl/hal/can_frame.hpp"
 #include "latctl/plant/plant_params.hpp"
 #include "latctl/plant/scenario.hpp"
 #include "latctl/sim/control_laws.hpp"
@@ -88,12 +89,14 @@ struct RunResult {
   std::vector<TraceRow> trace;
   Summary summary;
   RunStats stats;
+  std::vector<hal::CanFrame> bus_log;  // with record_bus: every frame on the bus, in bus order, simulated stamps
 };
 
 [[nodiscard]] std::unique_ptr<Ecu> make_ecu(const SimSetup& setup, const plant::Scenario& scenario, ControllerKind k);
 
-// seed: the scenario file's seed when empty. Throws std::runtime_error if the plant becomes non-finite.
+// seed: the scenario file's seed when empty. record_bus: keep every frame both sides sent (RunResult::bus_log), e.g.
+// as a candump trace for replay. Throws std::runtime_error if the plant becomes non-finite.
 [[nodiscard]] RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, ControllerKind k,
-                                     std::optional<std::uint64_t> seed = std::nullopt);
+                                     std::optional<std::uint64_t> seed = std::nullopt, bool record_bus = false);
 
 }  // namespace latctl::sim
