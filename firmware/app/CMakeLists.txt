@@ -22,6 +22,7 @@ add_library(latctl_fwhost STATIC
   src/gain_selection.cpp
   src/fw_report.cpp
   src/replay.cpp
+  src/inputs_csv.cpp
 )
 add_library(latctl::fwhost ALIAS latctl_fwhost)
 target_include_directories(latctl_fwhost PUBLIC include)

@@ -19,6 +19,9 @@ list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_params.cpp)
 # replay: the firmware cycle (firmware/app) on a candump trace.
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_replay.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::fwhost)
+# replay --manifest, replay-report, replay-diff: corpus replay (tools/fleet).
+list(APPEND LATCTL_CLI_FULL_SOURCES cmd_fleet.cpp)
+list(APPEND LATCTL_CLI_FULL_LIBS latctl::fleet)
 # sim: the closed-loop simulator and scenario suite; plots through Debian's python.
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_sim.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::sim)

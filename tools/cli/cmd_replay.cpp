@@ -1,6 +1,8 @@
-// `latctl replay --config FILE --in TRACE.log --out OUT.log [--summary OUT.json]`: the firmware's RX checks,
-// controller step and TX encoding (latctl::fwcycle, the code latctl-fw runs) on a candump trace, on the trace's
-// own clock; writes what the firmware would have sent, in candump -l form. Deterministic: same input, same bytes.
+// `latctl replay --config FILE --in TRACE.log --out OUT.log [--summary OUT.json] [--inputs-csv IN.csv]`: the
+// firmware's RX checks, controller step and TX encoding (latctl::fwcycle, the code latctl-fw runs) on a candump
+// trace, on the trace's own clock; writes what the firmware would have sent, in candump -l form. Deterministic: same
+// input, same bytes. `latctl replay --manifest FILE --out-dir DIR [--jobs N] [--shard I/K]` does the same for every
+// trace of a corpus manifest (tools/fleet, docs/fleet.md).
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -10,6 +12,7 @@
 #include "latctl/app/fw_config.hpp"
 #include "latctl/app/replay.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "cmd_fleet.hpp"
 
 namespace latctl::cli {
 
@@ -19,12 +22,30 @@ struct ReplayCliOptions {
   std::string config;
   app::ReplayOptions replay;
   std::string summary;
+  std::string inputs_csv;
+  fleet::FleetCliOptions fleet;
 };
 
-int run_replay_command(const ReplayCliOptions& o) {
+int run_replay_command(ReplayCliOptions o) {
+  if (!o.fleet.manifest.empty()) {
+    if (!o.config.empty() || !o.replay.in.empty() || !o.replay.out.empty() || !o.summary.empty() ||
+        !o.inputs_csv.empty() || !o.replay.interface_filter.empty()) {
+      throw config::ConfigError(
+          "--manifest: replaces --config, --in, --out, --summary, --inputs-csv and --interface (its columns)");
+    }
+    o.fleet.tx_interface = o.replay.tx_interface;
+    o.fleet.max_gap_s = o.replay.max_gap_s;
+    return fleet::run_fleet_command(o.fleet);
+  }
+  if (o.config.empty() || o.replay.in.empty() || o.replay.out.empty()) {
+    throw config::ConfigError("--config, --in and --out are required (or --manifest and --out-dir)");
+  }
+  if (!o.fleet.out_dir.empty() || !o.fleet.shard.empty()) throw config::ConfigError("--out-dir/--shard need --manifest");
   const app::FwConfig cfg = app::load_fw_config(o.config);
   app::ConfiguredCycle cc = app::build_cycle(cfg);
+  fleet::InputsCsvFile inputs(o.inputs_csv, o.replay);
   const app::ReplaySummary s = app::run_replay(*cc.cycle, o.replay);
+  inputs.commit();
   const std::string json = app::replay_summary_json(s, *cc.cycle);
   if (!o.summary.empty()) {
     std::ofstream f(o.summary);
@@ -44,10 +65,12 @@ int run_replay_command(const ReplayCliOptions& o) {
 void add_replay_command(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<ReplayCliOptions>();
   auto* cmd = app.add_subcommand("replay", "run the firmware cycle on a candump trace, on the trace's clock");
-  cmd->add_option("--config", o->config, "firmware configuration TOML (as latctl-fw --config)")->required();
-  cmd->add_option("--in", o->replay.in, "candump log to replay ('-' = stdin)")->required();
-  cmd->add_option("--out", o->replay.out, "candump -l log of what the firmware sends ('-' = stdout)")->required();
+  cmd->add_option("--config", o->config, "firmware configuration TOML (as latctl-fw --config)");
+  cmd->add_option("--in", o->replay.in, "candump log to replay ('-' = stdin)");
+  cmd->add_option("--out", o->replay.out, "candump -l log of what the firmware sends ('-' = stdout)");
   cmd->add_option("--summary", o->summary, "summary JSON (cycles, frames, modes, faults)");
+  cmd->add_option("--inputs-csv", o->inputs_csv, "per-cycle inputs the firmware built (t_s, speed_mps, ...)");
+  fleet::add_fleet_replay_options(*cmd, o->fleet);
   cmd->add_option("--interface", o->replay.interface_filter, "replay only frames logged on this interface");
   cmd->add_option("--tx-interface", o->replay.tx_interface, "interface name on the output lines")
       ->capture_default_str();

@@ -24,7 +24,8 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   const auto max_gap_ns = static_cast<std::int64_t>(o.max_gap_s * 1e9);
 
   const LoopReport loop{};  // a trace has no wake-ups: the loop fields stay 0
-  const auto emit = [&](const TxFrames& tx) {
+  const auto emit = [&](std::int64_t tick_ns, const TxFrames& tx) {
+    if (o.on_cycle) o.on_cycle(tick_ns, fw);
     if (writer) {
       writer->write(tx.steering_command, o.tx_interface);
       writer->write(tx.status, o.tx_interface);
@@ -56,7 +57,7 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
     }
     // Every tick before this frame's time is a cycle that has seen everything up to it.
     while (t > tick) {
-      emit(fw.step(tick, loop));
+      emit(tick, fw.step(tick, loop));
       tick += period_ns;
     }
     if (!filter.empty() && rec.interface_name != filter) {
@@ -66,7 +67,7 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
     (void)fw.receive(rec.frame, t);
   }
   if (started) {
-    emit(fw.step(tick, loop));  // the cycle that consumes the last frames
+    emit(tick, fw.step(tick, loop));  // the cycle that consumes the last frames
     s.last_ns = previous_ns;
   }
   if (writer) writer->flush();

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "latctl/app/fw_cycle.hpp"
@@ -19,6 +20,8 @@ struct ReplayOptions {
   std::string tx_interface = "can0";  // interface name written on the output lines
   double max_gap_s = 600.0;       // a longer silence in the trace is an error (a corrupt timestamp would
                                   // otherwise mean billions of cycles)
+  // Called after every cycle with its tick (trace clock) and the cycle (e.g. for the inputs CSV); may throw.
+  std::function<void(std::int64_t tick_ns, const FwCycle& fw)> on_cycle;
 };
 
 struct ReplaySummary {

@@ -1,0 +1,70 @@
+// Front ends of the corpus commands: `latctl replay --manifest`, `latctl replay-report`, `latctl replay-diff`
+// (tools/fleet, docs/fleet.md).
+#include "cmd_fleet.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "latctl/config/toml_section.hpp"
+#include "latctl/fleet/fleet_replay.hpp"
+#include "latctl/fleet/manifest.hpp"
+
+namespace latctl::fleet {
+
+namespace fs = std::filesystem;
+
+void add_fleet_replay_options(CLI::App& replay, FleetCliOptions& o) {
+  replay.add_option("--manifest", o.manifest, "corpus manifest (id,trace,config,interface,tags; docs/fleet.md)");
+  replay.add_option("--out-dir", o.out_dir, "with --manifest: per-trace ID.log, ID.inputs.csv, ID.summary.json");
+  replay.add_option("--jobs", o.jobs, "with --manifest: traces replayed in parallel (threads)")->capture_default_str();
+  replay.add_option("--shard", o.shard, "with --manifest: replay entries I, I+K, I+2K, ... (I/K, 0 <= I < K)");
+}
+
+int run_fleet_command(const FleetCliOptions& o) {
+  if (o.out_dir.empty()) throw config::ConfigError("--manifest needs --out-dir");
+  const Manifest m = read_manifest(o.manifest);
+  FleetOptions fo;
+  fo.out_dir = o.out_dir;
+  fo.jobs = o.jobs;
+  if (!o.shard.empty()) fo.shard = parse_shard(o.shard);
+  fo.tx_interface = o.tx_interface;
+  fo.max_gap_s = o.max_gap_s;
+  const FleetRunStats st = run_fleet(m, fo);
+  for (const std::string& f : st.failures) std::cerr << "latctl replay: FAILED " << f << "\n";
+  const double wall = st.wall_s > 0.0 ? st.wall_s : 1e-9;
+  std::fprintf(stderr,
+               "latctl replay: shard %zu/%zu: %zu traces (%zu ok, %zu failed), %llu frames, %llu cycles, %.1f s of "
+               "driving in %.3f s wall with %u jobs (%.1f traces/s, %.0f frames/s)\n",
+               fo.shard.index, fo.shard.count, st.traces, st.ok, st.failed,
+               static_cast<unsigned long long>(st.frames_in), static_cast<unsigned long long>(st.cycles),
+               st.trace_duration_s, st.wall_s, fo.jobs, static_cast<double>(st.traces) / wall,
+               static_cast<double>(st.frames_in) / wall);
+  return st.failed == 0 ? cli::kExitOk : cli::kExitFailure;
+}
+
+InputsCsvFile::InputsCsvFile(const std::string& path, app::ReplayOptions& replay) : path_(path) {
+  if (path_.empty()) return;
+  tmp_ = path_ + ".tmp";
+  writer_.emplace(tmp_);
+  replay.on_cycle = [this](std::int64_t tick_ns, const app::FwCycle& fw) { writer_->row(tick_ns, fw.inputs()); };
+}
+
+InputsCsvFile::~InputsCsvFile() {
+  if (path_.empty() || committed_) return;
+  writer_.reset();
+  std::error_code ec;
+  fs::remove(tmp_, ec);
+}
+
+void InputsCsvFile::commit() {
+  if (path_.empty()) return;
+  writer_->close();
+  std::error_code ec;
+  fs::rename(tmp_, path_, ec);
+  if (ec) throw config::ConfigError("--inputs-csv " + path_ + ": cannot rename " + tmp_ + ": " + ec.message());
+  committed_ = true;
+}
+
+}  // namespace latctl::fleet

@@ -1,0 +1,196 @@
+// Corpus replay: per-trace outputs, worker threads, write-then-rename.
+#include "latctl/fleet/fleet_replay.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "latctl/app/fw_config.hpp"
+#include "latctl/app/fw_report.hpp"
+#include "latctl/app/inputs_csv.hpp"
+#include "latctl/app/replay.hpp"
+#include "latctl/config/toml_section.hpp"
+
+namespace latctl::fleet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A temporary name beside `path` that no other process or thread uses, and that the report's glob does not match.
+std::string temp_name(const std::string& path) {
+  static std::atomic<unsigned long> serial{0};
+  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial.fetch_add(1));
+}
+
+void rename_or_throw(const std::string& from, const std::string& to) {
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (ec) {
+    fs::remove(from, ec);
+    throw std::runtime_error(to + ": cannot rename " + from + " to it: " + ec.message());
+  }
+}
+
+std::string tags_json(const std::vector<std::string>& tags) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < tags.size(); ++i) {
+    if (i > 0) s += ", ";
+    s.append(app::json_string(tags[i]));
+  }
+  return s + "]";
+}
+
+struct TraceOutcome {
+  bool ok = false;
+  std::string error;
+  std::uint64_t frames_in = 0;
+  std::uint64_t cycles = 0;
+  double duration_s = 0.0;
+};
+
+TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
+  const fs::path dir(o.out_dir);
+  const std::string log = (dir / log_name(e.id)).string();
+  const std::string csv = (dir / inputs_csv_name(e.id)).string();
+  const std::string summary = (dir / summary_name(e.id)).string();
+  const std::string log_tmp = temp_name(log);
+  const std::string csv_tmp = temp_name(csv);
+  app::JsonObject head;
+  head.add("id", e.id);
+  head.add("trace", e.trace);
+  head.add("config", e.config);
+  head.add("interface", e.interface);
+  head.add_raw("tags", tags_json(e.tags));
+  TraceOutcome out;
+  bool output_is_input = false;  // then the "stale output" is the trace itself: keep it
+  try {
+    std::error_code ec;
+    for (const std::string& output : {log, csv, summary}) {
+      if (fs::exists(output, ec) && fs::equivalent(e.trace_path, output, ec)) {
+        output_is_input = true;
+        throw std::runtime_error(e.trace_path + ": is this trace's own output " + output +
+                                 " (choose another --out-dir)");
+      }
+    }
+    const app::FwConfig cfg = app::load_fw_config(e.config_path);
+    app::ConfiguredCycle cc = app::build_cycle(cfg);
+    if (!fs::is_regular_file(e.trace_path, ec)) {
+      throw std::runtime_error(e.trace_path + ": not a regular file (missing, a directory or a device)");
+    }
+    std::optional<app::InputsCsvWriter> inputs;
+    inputs.emplace(csv_tmp);
+    app::ReplayOptions ro;
+    ro.in = e.trace_path;
+    ro.out = log_tmp;
+    ro.interface_filter = e.interface;
+    ro.tx_interface = o.tx_interface;
+    ro.max_gap_s = o.max_gap_s;
+    ro.on_cycle = [&inputs](std::int64_t tick_ns, const app::FwCycle& fw) { inputs->row(tick_ns, fw.inputs()); };
+    const app::ReplaySummary s = app::run_replay(*cc.cycle, ro);
+    inputs->close();
+    if (s.frames_in == 0) throw std::runtime_error(e.trace_path + ": holds no frame");
+    head.add("status", "ok");
+    head.add_raw("replay", app::replay_summary_json(s, *cc.cycle));
+    out.frames_in = s.frames_in;
+    out.cycles = cc.cycle->counters().cycles;
+    out.duration_s = static_cast<double>(s.last_ns - s.first_ns) * 1e-9;
+    rename_or_throw(log_tmp, log);
+    rename_or_throw(csv_tmp, csv);
+    write_file_atomically(summary, head.str() + "\n");
+    out.ok = true;
+    return out;
+  } catch (const std::exception& ex) {
+    out.error = ex.what();
+  }
+  // Failed: nothing of this trace may look valid, including what an earlier run left.
+  std::error_code ec;
+  for (const std::string& f : {log_tmp, csv_tmp}) fs::remove(f, ec);
+  if (!output_is_input) {
+    for (const std::string& f : {log, csv}) fs::remove(f, ec);
+  }
+  app::JsonObject failed;
+  failed.add("id", e.id);
+  failed.add("trace", e.trace);
+  failed.add("config", e.config);
+  failed.add("interface", e.interface);
+  failed.add_raw("tags", tags_json(e.tags));
+  failed.add("status", "failed");
+  failed.add("error", out.error);
+  try {
+    write_file_atomically(summary, failed.str() + "\n");
+  } catch (const std::exception& ex) {
+    out.error += std::string("; and the failure summary could not be written: ") + ex.what();
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string log_name(const std::string& id) { return id + ".log"; }
+std::string inputs_csv_name(const std::string& id) { return id + ".inputs.csv"; }
+std::string summary_name(const std::string& id) { return id + ".summary.json"; }
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = temp_name(path);
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << text;
+    f.flush();
+    if (!f) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error(path + ": cannot write (temporary " + tmp + ")");
+    }
+  }
+  rename_or_throw(tmp, path);
+}
+
+FleetRunStats run_fleet(const Manifest& manifest, const FleetOptions& o) {
+  if (o.jobs == 0) throw config::ConfigError("--jobs: must be >= 1");
+  if (o.out_dir.empty()) throw config::ConfigError("--out-dir: empty");
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (!fs::is_directory(o.out_dir, ec)) throw config::ConfigError("--out-dir " + o.out_dir + ": cannot create it");
+  const std::vector<ManifestEntry> entries = select_shard(manifest, o.shard);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<TraceOutcome> outcomes(entries.size());
+  std::atomic<std::size_t> next{0};
+  const auto worker = [&] {
+    for (std::size_t i = next.fetch_add(1); i < entries.size(); i = next.fetch_add(1)) {
+      outcomes[i] = replay_one(entries[i], o);
+    }
+  };
+  const unsigned n = static_cast<unsigned>(std::min<std::size_t>(o.jobs, std::max<std::size_t>(entries.size(), 1)));
+  std::vector<std::thread> threads;
+  for (unsigned k = 1; k < n; ++k) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  FleetRunStats st;
+  st.traces = entries.size();
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const TraceOutcome& r = outcomes[i];
+    if (r.ok) {
+      ++st.ok;
+      st.frames_in += r.frames_in;
+      st.cycles += r.cycles;
+      st.trace_duration_s += r.duration_s;
+    } else {
+      ++st.failed;
+      st.failures.push_back(entries[i].id + ": " + r.error);
+    }
+  }
+  st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return st;
+}
+
+}  // namespace latctl::fleet
