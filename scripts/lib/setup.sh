@@ -11,6 +11,7 @@ PY=/usr/bin/python3
 LATCTL_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev libtomlplusplus-dev libcli11-dev
+  nlohmann-json3-dev
   python3 python3-scipy python3-matplotlib python3-can
   clang-14 libclang-rt-14-dev
   can-utils iproute2

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "app/hand_trace.hpp"
+#include "fleet_corpus.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/fleet/manifest.hpp"
 #include "support/test_paths.hpp"
@@ -25,95 +25,8 @@ namespace fleet = latctl::fleet;
 namespace hf = latctl::apptest;
 using latctl::test::run_command;
 
-namespace {
+using namespace latctl::fleettest;  // NOLINT(google-build-using-namespace): the corpus helpers
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void spit(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("latctl_fleet_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string latctl_bin() { return (latctl::test::bin_dir() / "latctl").string(); }
-std::string fw_config() { return (latctl::test::source_dir() / "firmware/config/latctl-fw.toml").string(); }
-
-// Every file of a directory, name -> contents.
-std::map<std::string, std::string> files_of(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::directory_iterator(dir)) out[e.path().filename().string()] = slurp(e.path());
-  return out;
-}
-
-// A small corpus: driving traces of different lengths, one with a bad checksum every 7th tick, one with the driver
-// overriding, one missing file and one with a malformed line.
-struct Corpus {
-  fs::path dir;
-  fs::path manifest;
-  std::vector<std::string> good;  // ids that replay
-  std::vector<std::string> bad;   // ids that fail
-};
-
-Corpus make_corpus(const std::string& name) {
-  Corpus c;
-  c.dir = temp_dir(name);
-  fs::create_directories(c.dir / "traces");
-  const auto trace = [&](const std::string& id, const hf::TraceOptions& o) {
-    hf::write_driving_trace((c.dir / "traces" / (id + ".log")).string(), o);
-  };
-  hf::TraceOptions o;
-  for (int ticks : {120, 300, 450, 200}) {
-    o.ticks = ticks;
-    trace("drive_" + std::to_string(ticks), o);
-    c.good.push_back("drive_" + std::to_string(ticks));
-  }
-  o.ticks = 250;
-  o.extra = [](int tick, std::string& lines, std::int64_t t) {
-    if (tick % 7 == 3) {
-      auto f = hf::vehicle_dynamics(0, 20.0, 0.0);
-      f.data[0] ^= 0x5A;  // checksum broken
-      lines += hf::candump_line(t + 1000, "can0", f);
-    }
-  };
-  trace("bad_crc", o);
-  c.good.push_back("bad_crc");
-  o.extra = [](int tick, std::string& lines, std::int64_t t) {
-    if (tick > 150) lines += hf::candump_line(t + 2000, "can0", hf::eps_status(0, 1, 0.0, 0.0, 4.0));
-  };
-  trace("override", o);
-  c.good.push_back("override");
-  spit(c.dir / "traces" / "malformed.log", slurp(c.dir / "traces" / "drive_120.log") + "(1.0) can0 12G#00\n");
-  c.bad = {"missing", "malformed"};
-  std::string m = "# a test corpus\nid,trace,config,tags\n";
-  const std::string cfg = fs::relative(fw_config(), c.dir).string();
-  for (const std::string& id : {std::string("drive_120"), std::string("missing"), std::string("drive_300"),
-                                std::string("bad_crc"), std::string("drive_450"), std::string("malformed"),
-                                std::string("override"), std::string("drive_200")}) {
-    m += id + ",traces/" + id + ".log," + cfg + ",hand;" + (id.rfind("drive", 0) == 0 ? "clean" : "special") + "\n";
-  }
-  spit(c.manifest = c.dir / "corpus.csv", m);
-  return c;
-}
-
-std::string run_fleet(const Corpus& c, const fs::path& out, const std::string& extra, int* rc) {
-  const auto r = run_command(latctl_bin() + " replay --manifest " + c.manifest.string() + " --out-dir " + out.string() +
-                             " " + extra);
-  *rc = r.exit_code;
-  return r.output;
-}
-
-}  // namespace
 
 TEST(FleetReplay, EachTraceGetsTheSingleReplaysOutputsAndFailuresAreRecordedPerTrace) {
   const Corpus c = make_corpus("single");
@@ -152,6 +65,7 @@ TEST(FleetReplay, EachTraceGetsTheSingleReplaysOutputsAndFailuresAreRecordedPerT
   // Nothing else in the folder: no temporary left behind.
   EXPECT_EQ(files_of(c.dir / "out").size(), c.good.size() * 3 + c.bad.size());
   EXPECT_NE(out.find("8 traces (6 ok, 2 failed)"), std::string::npos) << out;
+  fs::remove_all(c.dir);
 }
 
 TEST(FleetReplay, SameBytesForAnyJobsAndAnySharding) {
@@ -184,6 +98,7 @@ TEST(FleetReplay, SameBytesForAnyJobsAndAnySharding) {
     }
     EXPECT_EQ(seen.size(), reference.size()) << "k = " << k;
   }
+  fs::remove_all(c.dir);
 }
 
 TEST(FleetReplay, AFailedRerunLeavesNoStaleOutputAndAnOutputIsNeverItsOwnInput) {
@@ -208,6 +123,7 @@ TEST(FleetReplay, AFailedRerunLeavesNoStaleOutputAndAnOutputIsNeverItsOwnInput) 
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_EQ(slurp(c.dir / "self.log"), before);
   EXPECT_NE(slurp(c.dir / "self.summary.json").find("own output"), std::string::npos);
+  fs::remove_all(c.dir);
 }
 
 TEST(FleetReplay, InputsCsvHoldsTheValuesTheTraceEncodes) {
@@ -250,6 +166,7 @@ TEST(FleetReplay, InputsCsvHoldsTheValuesTheTraceEncodes) {
   // On the wire at 1/256 m: +1.5 exactly, -2.1 as round(-2.1 * 256) / 256.
   EXPECT_EQ(std::stod(r[12]), 1.5);
   EXPECT_EQ(std::stod(r[15]), std::round(-2.1 * 256.0) / 256.0);
+  fs::remove_all(c.dir);
 }
 
 TEST(FleetManifest, ErrorsNameFileLineAndValue) {
@@ -295,6 +212,7 @@ TEST(FleetManifest, ErrorsNameFileLineAndValue) {
                              (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("m2.csv:1: unknown column \"colour\""), std::string::npos) << r.output;
+  fs::remove_all(dir);
 }
 
 TEST(FleetManifest, ReadsColumnsInAnyOrderAndResolvesPathsAgainstItsFolder) {
@@ -315,6 +233,7 @@ TEST(FleetManifest, ReadsColumnsInAnyOrderAndResolvesPathsAgainstItsFolder) {
   EXPECT_EQ(m.entries[1].trace_path, "/data/y.log");
   EXPECT_TRUE(m.entries[1].tags.empty());
   EXPECT_TRUE(m.entries[1].interface.empty());
+  fs::remove_all(dir);
 }
 
 TEST(FleetShard, SelectsEveryKthEntryAndRefusesBadText) {

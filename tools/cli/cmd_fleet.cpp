@@ -1,15 +1,19 @@
 // Front ends of the corpus commands: `latctl replay --manifest`, `latctl replay-report`, `latctl replay-diff`
 // (tools/fleet, docs/fleet.md).
 #include "cmd_fleet.hpp"
+#include "commands.hpp"
 
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "latctl/config/toml_section.hpp"
 #include "latctl/fleet/fleet_replay.hpp"
 #include "latctl/fleet/manifest.hpp"
+#include "latctl/fleet/report.hpp"
 
 namespace latctl::fleet {
 
@@ -68,3 +72,37 @@ void InputsCsvFile::commit() {
 }
 
 }  // namespace latctl::fleet
+
+namespace latctl::cli {
+
+namespace {
+
+struct ReportCliOptions {
+  std::vector<std::string> dirs;
+  std::string json;
+  std::string markdown;
+};
+
+int run_report_command(const ReportCliOptions& o) {
+  const fleet::Report r = fleet::build_report(o.dirs);
+  if (!o.json.empty()) fleet::write_file_atomically(o.json, r.json);
+  if (!o.markdown.empty()) fleet::write_file_atomically(o.markdown, r.markdown);
+  if (o.json.empty() && o.markdown.empty()) std::cout << r.markdown;
+  std::fprintf(stderr, "latctl replay-report: %zu traces from %zu folders, %zu failed\n", r.traces, o.dirs.size(),
+               r.failed);
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_replay_report_command(CLI::App& app, CommandContext& ctx) {
+  auto o = std::make_shared<ReportCliOptions>();
+  auto* cmd = app.add_subcommand("replay-report", "merge the per-trace summaries of corpus-replay folders");
+  cmd->add_option("dirs", o->dirs, "folders written by latctl replay --manifest --out-dir (one per shard)")
+      ->required();
+  cmd->add_option("--json", o->json, "report as JSON (written to a temporary, then renamed)");
+  cmd->add_option("--markdown", o->markdown, "report as Markdown (default: Markdown on stdout)");
+  cmd->callback([&ctx, o] { run_guarded(ctx, "replay-report", [&] { return run_report_command(*o); }); });
+}
+
+}  // namespace latctl::cli

@@ -43,8 +43,3 @@ class InputsCsvFile {
 };
 
 }  // namespace latctl::fleet
-
-namespace latctl::cli {
-void add_replay_report_command(CLI::App& app, CommandContext& ctx);  // cmd_fleet.cpp
-void add_replay_diff_command(CLI::App& app, CommandContext& ctx);    // cmd_fleet.cpp
-}  // namespace latctl::cli

@@ -4,10 +4,11 @@
 add_library(latctl_fleet STATIC
   src/manifest.cpp
   src/fleet_replay.cpp
+  src/summary_reader.cpp
+  src/report.cpp
 )
 add_library(latctl::fleet ALIAS latctl_fleet)
 target_include_directories(latctl_fleet PUBLIC include)
-find_package(Threads REQUIRED)
 target_link_libraries(latctl_fleet
   PUBLIC latctl::fwhost latctl::config
-  PRIVATE Threads::Threads latctl::warnings)
+  PRIVATE Threads::Threads nlohmann_json::nlohmann_json latctl::warnings)

@@ -1,0 +1,323 @@
+// The merged report of corpus-replay folders.
+#include "latctl/fleet/report.hpp"
+
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "latctl/app/fw_report.hpp"
+#include "latctl/config/toml_section.hpp"
+#include "summary_reader.hpp"
+
+namespace latctl::fleet {
+
+namespace {
+
+using detail::TraceFiles;
+
+// The modes in the firmware's order (core::Mode); a name outside the list is kept, after them, in name order.
+const std::vector<std::string> kModes = {"OFF", "STANDBY", "ACTIVE", "RAMP_OUT", "FAULT"};
+
+struct Sums {
+  std::size_t traces = 0;
+  std::size_t ok = 0;
+  std::size_t failed = 0;
+  double duration_s = 0.0;
+  std::uint64_t cycles = 0;
+  std::uint64_t frames_in = 0;
+  std::uint64_t frames_accepted = 0;
+  std::uint64_t frames_rejected = 0;
+  std::uint64_t frames_ignored = 0;
+  std::uint64_t frames_out = 0;
+  std::uint64_t frames_out_of_order = 0;
+  std::uint64_t mode_transitions = 0;
+  std::uint64_t command_saturations = 0;
+  std::uint64_t command_encode_failures = 0;
+  std::optional<std::uint64_t> guard_interventions;  // absent until a summary carries it
+  std::map<std::string, std::uint64_t> rejected_by_class;
+  std::map<std::string, double> time_in_mode_s;
+  std::map<std::string, std::uint64_t> fault_cycles;
+  std::map<std::string, std::uint64_t> fault_traces;
+  std::map<std::string, std::uint64_t> final_mode;
+};
+
+std::vector<std::string> object_keys(const TraceFiles& t, const char* key) {
+  std::vector<std::string> keys;
+  if (!detail::has(t, {key})) return keys;
+  const nlohmann::json& o = t.summary["replay"][key];
+  if (!o.is_object()) throw config::ConfigError(t.summary_path + ": key \"replay." + key + "\": expected an object");
+  for (auto it = o.begin(); it != o.end(); ++it) keys.push_back(it.key());
+  return keys;  // nlohmann's object is a std::map: sorted
+}
+
+void add(Sums& s, const TraceFiles& t) {
+  ++s.traces;
+  if (!detail::ok(t)) {
+    ++s.failed;
+    return;
+  }
+  ++s.ok;
+  s.duration_s += detail::number_at(t, {"trace_duration_s"});
+  s.cycles += detail::count_at(t, {"cycles"});
+  s.frames_in += detail::count_at(t, {"frames_in"});
+  s.frames_accepted += detail::count_at(t, {"frames_accepted"});
+  s.frames_rejected += detail::count_at(t, {"frames_rejected"});
+  s.frames_ignored += detail::count_at(t, {"frames_ignored"});
+  s.frames_out += detail::count_at(t, {"frames_out"});
+  s.frames_out_of_order += detail::count_at(t, {"frames_out_of_order"});
+  s.mode_transitions += detail::count_at(t, {"mode_transitions"});
+  s.command_saturations += detail::count_at(t, {"tx", "command_saturations"});
+  s.command_encode_failures += detail::count_at(t, {"tx", "command_encode_failures"});
+  if (detail::has(t, {"tx_guard", "interventions"})) {
+    s.guard_interventions = s.guard_interventions.value_or(0) + detail::count_at(t, {"tx_guard", "interventions"});
+  }
+  for (const std::string& k : object_keys(t, "rejected_by_class")) {
+    s.rejected_by_class[k] += detail::count_at(t, {"rejected_by_class", k});
+  }
+  for (const std::string& k : object_keys(t, "time_in_mode_s")) {
+    s.time_in_mode_s[k] += detail::number_at(t, {"time_in_mode_s", k});
+  }
+  for (const std::string& k : object_keys(t, "faults_seen_cycles")) {
+    const std::uint64_t n = detail::count_at(t, {"faults_seen_cycles", k});
+    s.fault_cycles[k] += n;
+    if (n > 0) ++s.fault_traces[k];
+  }
+  if (detail::has(t, {"final_mode"})) {
+    const nlohmann::json& m = t.summary["replay"]["final_mode"];
+    if (!m.is_string()) throw config::ConfigError(t.summary_path + ": key \"replay.final_mode\": expected a string");
+    ++s.final_mode[m.get<std::string>()];
+  }
+}
+
+std::vector<std::string> modes_in(const std::map<std::string, double>& m) {
+  std::vector<std::string> out = kModes;
+  for (const auto& [k, v] : m) {
+    bool known = false;
+    for (const auto& x : kModes) known = known || x == k;
+    if (!known) out.push_back(k);
+  }
+  return out;
+}
+
+template <typename V>
+app::JsonObject map_json(const std::map<std::string, V>& m) {
+  app::JsonObject o;
+  for (const auto& [k, v] : m) o.add(k, v);
+  return o;
+}
+
+app::JsonObject modes_json(const std::map<std::string, double>& m) {
+  app::JsonObject o;
+  for (const std::string& k : modes_in(m)) {
+    const auto it = m.find(k);
+    o.add(k, it == m.end() ? 0.0 : it->second);
+  }
+  return o;
+}
+
+app::JsonObject sums_json(const Sums& s) {
+  app::JsonObject o;
+  o.add("traces", static_cast<std::uint64_t>(s.traces));
+  o.add("ok", static_cast<std::uint64_t>(s.ok));
+  o.add("failed", static_cast<std::uint64_t>(s.failed));
+  o.add("trace_duration_s", s.duration_s);
+  o.add("driving_hours", s.duration_s / 3600.0);
+  o.add("cycles", s.cycles);
+  o.add("frames_in", s.frames_in);
+  o.add("frames_accepted", s.frames_accepted);
+  o.add("frames_rejected", s.frames_rejected);
+  o.add("frames_ignored", s.frames_ignored);
+  o.add("frames_out", s.frames_out);
+  o.add("frames_out_of_order", s.frames_out_of_order);
+  o.add("rejected_by_class", map_json(s.rejected_by_class));
+  o.add("time_in_mode_s", modes_json(s.time_in_mode_s));
+  o.add("mode_transitions", s.mode_transitions);
+  o.add("final_mode", map_json(s.final_mode));
+  o.add("faults_seen_cycles", map_json(s.fault_cycles));
+  o.add("faults_seen_traces", map_json(s.fault_traces));
+  app::JsonObject guard;
+  guard.add("command_saturations", s.command_saturations);
+  guard.add("command_encode_failures", s.command_encode_failures);
+  if (s.guard_interventions) {
+    guard.add("tx_guard_interventions", *s.guard_interventions);
+  } else {
+    guard.add_raw("tx_guard_interventions", "null");
+  }
+  o.add("limit_guard", guard);
+  return o;
+}
+
+std::string tags_of(const TraceFiles& t) {
+  std::string s;
+  if (t.summary.contains("tags") && t.summary["tags"].is_array()) {
+    for (const auto& tag : t.summary["tags"]) {
+      if (!tag.is_string()) throw config::ConfigError(t.summary_path + ": key \"tags\": expected strings");
+      s += (s.empty() ? "" : ";") + tag.get<std::string>();
+    }
+  }
+  return s;
+}
+
+std::string str_field(const TraceFiles& t, const char* key) {
+  return t.summary.contains(key) && t.summary[key].is_string() ? t.summary[key].get<std::string>() : std::string();
+}
+
+// Markdown: a table cell cannot hold '|' or a newline.
+std::string cell(std::string s) {
+  for (char& c : s) {
+    if (c == '|' || c == '\n' || c == '\r') c = ' ';
+  }
+  return s;
+}
+
+// Fixed decimals (Markdown only; the JSON has the exact values).
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string u(std::uint64_t v) { return std::to_string(v); }
+
+}  // namespace
+
+Report build_report(const std::vector<std::string>& dirs) {
+  const std::map<std::string, TraceFiles> traces = detail::read_summaries(dirs);
+  Sums total;
+  std::map<std::string, Sums> by_tag;
+  std::string per_trace = "[";
+  std::string failures = "[";
+  std::string md_traces;
+  std::string md_failures;
+  for (const auto& [id, t] : traces) {  // id order
+    add(total, t);
+    if (t.summary.contains("tags") && t.summary["tags"].is_array()) {
+      for (const auto& tag : t.summary["tags"]) {
+        if (tag.is_string()) add(by_tag[tag.get<std::string>()], t);
+      }
+    }
+    Sums one;
+    add(one, t);
+    app::JsonObject row;
+    row.add("id", id);
+    row.add("trace", str_field(t, "trace"));
+    row.add("config", str_field(t, "config"));
+    row.add("tags", tags_of(t));
+    row.add("status", str_field(t, "status"));
+    if (detail::ok(t)) {
+      row.add("trace_duration_s", one.duration_s);
+      row.add("cycles", one.cycles);
+      row.add("frames_in", one.frames_in);
+      row.add("frames_rejected", one.frames_rejected);
+      row.add("rejected_by_class", map_json(one.rejected_by_class));
+      row.add("time_in_mode_s", modes_json(one.time_in_mode_s));
+      row.add("mode_transitions", one.mode_transitions);
+      row.add("final_mode", one.final_mode.empty() ? std::string() : one.final_mode.begin()->first);
+      row.add("faults_seen_cycles", map_json(one.fault_cycles));
+      row.add("command_saturations", one.command_saturations);
+      if (one.guard_interventions) {
+        row.add("tx_guard_interventions", *one.guard_interventions);
+      } else {
+        row.add_raw("tx_guard_interventions", "null");
+      }
+      const double active = one.time_in_mode_s.count("ACTIVE") ? one.time_in_mode_s.at("ACTIVE") : 0.0;
+      std::string faults;
+      for (const auto& [k, v] : one.fault_cycles) faults += (faults.empty() ? "" : ", ") + k + " " + u(v);
+      md_traces += "| " + cell(id) + " | ok | " + fixed(one.duration_s, 2) + " | " + u(one.frames_in) + " | " +
+                   u(one.frames_rejected) + " | " + fixed(active, 2) + " | " + u(one.mode_transitions) + " | " +
+                   cell(one.final_mode.empty() ? "" : one.final_mode.begin()->first) + " | " +
+                   u(one.command_saturations) + " | " +
+                   (one.guard_interventions ? u(*one.guard_interventions) : "n/a") + " | " + cell(faults) + " |\n";
+    } else {
+      const std::string error = str_field(t, "error");
+      row.add("error", error);
+      app::JsonObject f;
+      f.add("id", id);
+      f.add("trace", str_field(t, "trace"));
+      f.add("error", error);
+      failures += (failures.size() > 1 ? ", " : "") + f.str();
+      md_failures += "- `" + cell(id) + "` (" + cell(str_field(t, "trace")) + "): " + cell(error) + "\n";
+      md_traces += "| " + cell(id) + " | **failed** | | | | | | | | | |\n";
+    }
+    per_trace += (per_trace.size() > 1 ? ", " : "") + row.str();
+  }
+  per_trace += "]";
+  failures += "]";
+  app::JsonObject tags;
+  for (const auto& [tag, s] : by_tag) tags.add(tag, sums_json(s));
+  app::JsonObject root;
+  root.add("report", "latctl corpus replay");
+  root.add("totals", sums_json(total));
+  root.add_raw("failures", failures);
+  root.add("by_tag", tags);
+  root.add_raw("per_trace", per_trace);
+
+  Report r;
+  r.traces = total.traces;
+  r.failed = total.failed;
+  r.json = root.str() + "\n";
+
+  std::string md = "# Corpus replay report\n\n";
+  md += u(total.traces) + " traces: " + u(total.ok) + " replayed, " + u(total.failed) + " failed; " +
+        fixed(total.duration_s / 3600.0, 3) + " h of driving (" + fixed(total.duration_s, 1) + " s), " +
+        u(total.cycles) + " cycles.\n\n";
+  md += "## Frames\n\n| in | accepted | rejected | ignored | out of order | sent |\n|---:|---:|---:|---:|---:|---:|\n";
+  md += "| " + u(total.frames_in) + " | " + u(total.frames_accepted) + " | " + u(total.frames_rejected) + " | " +
+        u(total.frames_ignored) + " | " + u(total.frames_out_of_order) + " | " + u(total.frames_out) + " |\n\n";
+  md += "## Rejections by class\n\n";
+  if (total.rejected_by_class.empty()) {
+    md += "None.\n\n";
+  } else {
+    md += "| class | frames |\n|---|---:|\n";
+    for (const auto& [k, v] : total.rejected_by_class) md += "| " + cell(k) + " | " + u(v) + " |\n";
+    md += "\n";
+  }
+  md += "## Time in each mode\n\n| mode | s | share |\n|---|---:|---:|\n";
+  double all_modes = 0.0;
+  for (const auto& [k, v] : total.time_in_mode_s) all_modes += v;
+  for (const std::string& k : modes_in(total.time_in_mode_s)) {
+    const double v = total.time_in_mode_s.count(k) ? total.time_in_mode_s.at(k) : 0.0;
+    md += "| " + cell(k) + " | " + fixed(v, 2) + " | " +
+          (all_modes > 0.0 ? fixed(100.0 * v / all_modes, 1) + " %" : std::string("-")) + " |\n";
+  }
+  md += "\n" + u(total.mode_transitions) + " mode transitions. Final mode: ";
+  std::string finals;
+  for (const auto& [k, v] : total.final_mode) finals += (finals.empty() ? "" : ", ") + k + " " + u(v);
+  md += (finals.empty() ? "-" : finals) + ".\n\n";
+  md += "## Faults seen\n\n";
+  if (total.fault_cycles.empty()) {
+    md += "None.\n\n";
+  } else {
+    md += "| fault bit | cycles | traces |\n|---|---:|---:|\n";
+    for (const auto& [k, v] : total.fault_cycles) {
+      md += "| " + cell(k) + " | " + u(v) + " | " + u(total.fault_traces[k]) + " |\n";
+    }
+    md += "\n";
+  }
+  md += "## Limit guard\n\n| command saturations | encode failures | TX guard interventions |\n|---:|---:|---:|\n";
+  md += "| " + u(total.command_saturations) + " | " + u(total.command_encode_failures) + " | " +
+        (total.guard_interventions ? u(*total.guard_interventions)
+                                   : std::string("n/a (no summary reports tx_guard)")) +
+        " |\n\n";
+  md += "## Failures\n\n" + (md_failures.empty() ? std::string("None.\n") : md_failures) + "\n";
+  md += "## By tag\n\n";
+  if (by_tag.empty()) {
+    md += "No tags.\n\n";
+  } else {
+    md += "| tag | traces | failed | h | rejected | ACTIVE s | transitions |\n|---|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& [tag, s] : by_tag) {
+      const double active = s.time_in_mode_s.count("ACTIVE") ? s.time_in_mode_s.at("ACTIVE") : 0.0;
+      md += "| " + cell(tag) + " | " + u(s.traces) + " | " + u(s.failed) + " | " + fixed(s.duration_s / 3600.0, 3) +
+            " | " + u(s.frames_rejected) + " | " + fixed(active, 2) + " | " + u(s.mode_transitions) + " |\n";
+    }
+    md += "\n";
+  }
+  md += "## Per trace\n\n| id | status | s | frames | rejected | ACTIVE s | transitions | final | saturations | "
+        "guard | faults (cycles) |\n|---|---|---:|---:|---:|---:|---:|---|---:|---:|---|\n";
+  md += md_traces;
+  r.markdown = md;
+  return r;
+}
+
+}  // namespace latctl::fleet
