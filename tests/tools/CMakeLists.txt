@@ -38,6 +38,6 @@ latctl_add_gtest(latctl_hil_tests LABEL tools
 
 # Corpus replay: the manifest, per-trace outputs through the CLI, sharding, the report and the diff.
 latctl_add_gtest(latctl_fleet_tests LABEL tools
-  SOURCES fleet_replay_test.cpp fleet_report_test.cpp
+  SOURCES fleet_replay_test.cpp fleet_report_test.cpp fleet_diff_test.cpp
   LIBS latctl::fleet latctl::hal nlohmann_json::nlohmann_json)
 add_dependencies(latctl_fleet_tests latctl)

@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "latctl/config/toml_section.hpp"
+#include "latctl/fleet/diff.hpp"
 #include "latctl/fleet/fleet_replay.hpp"
 #include "latctl/fleet/manifest.hpp"
 #include "latctl/fleet/report.hpp"
@@ -93,7 +95,40 @@ int run_report_command(const ReportCliOptions& o) {
   return kExitOk;
 }
 
+struct DiffCliOptions {
+  std::string base;
+  std::string next;
+  std::optional<double> tolerance;
+  std::string json;
+  std::string markdown;
+};
+
+int run_diff_command(const DiffCliOptions& o) {
+  fleet::DiffOptions d;
+  d.angle_tolerance_deg = o.tolerance;
+  const fleet::DiffResult r = fleet::diff_runs(o.base, o.next, d);
+  if (!o.json.empty()) fleet::write_file_atomically(o.json, r.json);
+  if (!o.markdown.empty()) fleet::write_file_atomically(o.markdown, r.markdown);
+  if (o.json.empty() && o.markdown.empty()) std::cout << r.markdown;
+  std::fprintf(stderr, "latctl replay-diff: %zu traces, %zu differ, %zu beyond the tolerance\n", r.traces,
+               r.differing, r.regressions);
+  return r.regressions == 0 ? kExitOk : kExitFailure;
+}
+
 }  // namespace
+
+void add_replay_diff_command(CLI::App& app, CommandContext& ctx) {
+  auto o = std::make_shared<DiffCliOptions>();
+  auto* cmd = app.add_subcommand("replay-diff",
+                                 "per trace, what differs between two corpus replays; exit 1 beyond the tolerance");
+  cmd->add_option("base", o->base, "folder of the reference run (latctl replay --manifest --out-dir)")->required();
+  cmd->add_option("new", o->next, "folder of the run under test")->required();
+  cmd->add_option("--angle-tolerance-deg", o->tolerance,
+                  "accept commanded angles that differ by at most this (default: byte-identical output required)");
+  cmd->add_option("--json", o->json, "diff as JSON (written to a temporary, then renamed)");
+  cmd->add_option("--markdown", o->markdown, "diff as Markdown (default: Markdown on stdout)");
+  cmd->callback([&ctx, o] { run_guarded(ctx, "replay-diff", [&] { return run_diff_command(*o); }); });
+}
 
 void add_replay_report_command(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<ReportCliOptions>();

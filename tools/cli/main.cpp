@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   // Full set:
   latctl::cli::add_replay_command(app, ctx);
   latctl::cli::add_replay_report_command(app, ctx);
+  latctl::cli::add_replay_diff_command(app, ctx);
   latctl::cli::add_sim_command(app, ctx);
   latctl::cli::add_plant_command(app, ctx);
 

@@ -6,9 +6,10 @@ add_library(latctl_fleet STATIC
   src/fleet_replay.cpp
   src/summary_reader.cpp
   src/report.cpp
+  src/diff.cpp
 )
 add_library(latctl::fleet ALIAS latctl_fleet)
 target_include_directories(latctl_fleet PUBLIC include)
 target_link_libraries(latctl_fleet
   PUBLIC latctl::fwhost latctl::config
-  PRIVATE Threads::Threads nlohmann_json::nlohmann_json latctl::warnings)
+  PRIVATE Threads::Threads nlohmann_json::nlohmann_json latctl::dbc_latctl latctl::hal latctl::warnings)
