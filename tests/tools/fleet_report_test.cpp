@@ -58,6 +58,20 @@ TEST(FleetReport, ByteIdenticalForEveryShardingAndFolderOrder) {
     EXPECT_EQ(fwd.rc, 0) << fwd.output;
     EXPECT_EQ(fwd.json, ref.json) << k << " shards";
     EXPECT_EQ(fwd.markdown, ref.markdown) << k << " shards";
+    // Checked against the manifest: the same report with every shard; an error naming the traces without one.
+    const auto checked = run_command(latctl_bin() + " replay-report " + [&] {
+      std::string all;
+      for (const auto& d : dirs) all.append(d.string()).append(" ");
+      return all;
+    }() + "--manifest " + c.manifest.string(), false);
+    EXPECT_EQ(checked.exit_code, 0);
+    EXPECT_EQ(checked.output, ref.markdown);
+    const auto lost = run_command(latctl_bin() + " replay-report " + dirs.front().string() + " --manifest " +
+                                  c.manifest.string());
+    EXPECT_EQ(lost.exit_code, 2) << lost.output;
+    EXPECT_NE(lost.output.find("corpus.csv: " + std::to_string(8 - (8 + k - 1) / k) + " traces have no summary"),
+              std::string::npos)
+        << lost.output;
     std::reverse(dirs.begin(), dirs.end());
     std::rotate(dirs.begin(), dirs.begin() + 1, dirs.end());
     const ReportOut rev = report(dirs, c.dir / ("rev" + std::to_string(k)));

@@ -81,12 +81,13 @@ namespace {
 
 struct ReportCliOptions {
   std::vector<std::string> dirs;
+  std::string manifest;
   std::string json;
   std::string markdown;
 };
 
 int run_report_command(const ReportCliOptions& o) {
-  const fleet::Report r = fleet::build_report(o.dirs);
+  const fleet::Report r = fleet::build_report(o.dirs, o.manifest);
   if (!o.json.empty()) fleet::write_file_atomically(o.json, r.json);
   if (!o.markdown.empty()) fleet::write_file_atomically(o.markdown, r.markdown);
   if (o.json.empty() && o.markdown.empty()) std::cout << r.markdown;
@@ -135,6 +136,7 @@ void add_replay_report_command(CLI::App& app, CommandContext& ctx) {
   auto* cmd = app.add_subcommand("replay-report", "merge the per-trace summaries of corpus-replay folders");
   cmd->add_option("dirs", o->dirs, "folders written by latctl replay --manifest --out-dir (one per shard)")
       ->required();
+  cmd->add_option("--manifest", o->manifest, "require exactly this manifest's traces (none missing, none extra)");
   cmd->add_option("--json", o->json, "report as JSON (written to a temporary, then renamed)");
   cmd->add_option("--markdown", o->markdown, "report as Markdown (default: Markdown on stdout)");
   cmd->callback([&ctx, o] { run_guarded(ctx, "replay-report", [&] { return run_report_command(*o); }); });

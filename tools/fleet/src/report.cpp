@@ -8,6 +8,7 @@
 
 #include "latctl/app/fw_report.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "latctl/fleet/manifest.hpp"
 #include "summary_reader.hpp"
 
 namespace latctl::fleet {
@@ -180,10 +181,36 @@ std::string fixed(double v, int decimals) {
 
 std::string u(std::uint64_t v) { return std::to_string(v); }
 
+void check_against_manifest(const std::map<std::string, TraceFiles>& traces, const std::string& path) {
+  const Manifest m = read_manifest(path);
+  std::set<std::string> listed;
+  std::vector<std::string> missing;
+  std::vector<std::string> extra;
+  for (const ManifestEntry& e : m.entries) {
+    listed.insert(e.id);
+    if (traces.count(e.id) == 0) missing.push_back(e.id);
+  }
+  for (const auto& [id, t] : traces) {
+    if (listed.count(id) == 0) extra.push_back(t.summary_path);
+  }
+  if (missing.empty() && extra.empty()) return;
+  const auto some = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (std::size_t i = 0; i < v.size() && i < 10; ++i) s += (i ? ", " : "") + v[i];
+    return s + (v.size() > 10 ? ", ..." : "");
+  };
+  std::string why = path + ": ";
+  if (!missing.empty()) why += std::to_string(missing.size()) + " traces have no summary in the folders (" + some(missing) + ")";
+  if (!missing.empty() && !extra.empty()) why += "; ";
+  if (!extra.empty()) why += std::to_string(extra.size()) + " summaries are of traces it does not list (" + some(extra) + ")";
+  throw config::ConfigError(why);
+}
+
 }  // namespace
 
-Report build_report(const std::vector<std::string>& dirs) {
+Report build_report(const std::vector<std::string>& dirs, const std::string& manifest) {
   const std::map<std::string, TraceFiles> traces = detail::read_summaries(dirs);
+  if (!manifest.empty()) check_against_manifest(traces, manifest);
   Sums total;
   std::map<std::string, Sums> by_tag;
   std::string per_trace = "[";

@@ -22,7 +22,9 @@ struct Report {
 };
 
 // Throws config::ConfigError naming the folder or file (and the key) for a folder that is not one or holds no
-// summary, a summary that cannot be read, and an id present twice.
-[[nodiscard]] Report build_report(const std::vector<std::string>& dirs);
+// summary, a summary that cannot be read, and an id present twice. With a manifest (non-empty path), the summaries
+// must be exactly its traces: a trace without a summary (a task that died) or a summary of a trace it does not
+// list is an error naming them.
+[[nodiscard]] Report build_report(const std::vector<std::string>& dirs, const std::string& manifest = {});
 
 }  // namespace latctl::fleet
