@@ -3,19 +3,21 @@
 #   1. release build + the whole ctest suite (every layer; the SciPy cross-check and the real-data tests included),
 #   2. the firmware-side suites (core, config, dbc, hal, app) again under ASan + UBSan (dev preset),
 #   3. a short libFuzzer smoke run of every harness (scripts/fuzz.sh),
-#   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh).
+#   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh),
+#   5. corpus replay of a generated corpus, locally and through a private single-node Slurm cluster
+#      (scripts/fleet-slurm-test.sh, docs/fleet.md).
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
 
-latctl_install_packages "${LATCTL_PACKAGES[@]}" qemu-system-x86 busybox-static rt-tests binutils
+latctl_install_packages "${LATCTL_PACKAGES[@]}" qemu-system-x86 busybox-static rt-tests binutils slurm-wlm munge
 
 if has_stage release; then
   echo "== [release] build"
@@ -46,5 +48,14 @@ if has_stage hil; then
   echo "== [hil] HIL in a VM (Debian kernel under QEMU/TCG, real vcan)"
   ./scripts/hil-vm.sh --bin-dir build/bin --out out/hil-vm
   echo "== [hil] done after $(( $(stamp) - t0 )) s"
+fi
+if has_stage fleet; then
+  echo "== [fleet] corpus replay, locally and through a private single-node Slurm cluster"
+  if ! has_stage release; then
+    cmake --preset release >/dev/null
+    cmake --build --preset release -j "$(nproc)" --target latctl
+  fi
+  ./scripts/fleet-slurm-test.sh --bin-dir build/bin --out out/fleet
+  echo "== [fleet] done after $(( $(stamp) - t0 )) s"
 fi
 echo "== all stages passed ($stages) in $(( $(stamp) - t0 )) s"
