@@ -35,8 +35,9 @@ TEST(FleetReplay, EachTraceGetsTheSingleReplaysOutputsAndFailuresAreRecordedPerT
   EXPECT_EQ(rc, 1) << out;  // two traces failed, the others went on
   for (const std::string& id : c.good) {
     const fs::path single = c.dir / ("single_" + id);
-    const auto r = run_command(latctl_bin() + " replay --config " + fw_config() + " --in " + (c.dir / "traces" / (id + ".log")).string() +
-                               " --out " + single.string() + ".log --summary " + single.string() + ".json --inputs-csv " +
+    const std::string trace = (c.dir / "traces" / (id + ".log")).string();
+    const auto r = run_command(latctl_bin() + " replay --config " + fw_config() + " --in " + trace + " --out " +
+                               single.string() + ".log --summary " + single.string() + ".json --inputs-csv " +
                                single.string() + ".csv");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_EQ(slurp(c.dir / "out" / (id + ".log")), slurp(single.string() + ".log")) << id;

@@ -40,7 +40,9 @@ int run_replay_command(ReplayCliOptions o) {
   if (o.config.empty() || o.replay.in.empty() || o.replay.out.empty()) {
     throw config::ConfigError("--config, --in and --out are required (or --manifest and --out-dir)");
   }
-  if (!o.fleet.out_dir.empty() || !o.fleet.shard.empty()) throw config::ConfigError("--out-dir/--shard need --manifest");
+  if (!o.fleet.out_dir.empty() || !o.fleet.shard.empty()) {
+    throw config::ConfigError("--out-dir/--shard need --manifest");
+  }
   const app::FwConfig cfg = app::load_fw_config(o.config);
   app::ConfiguredCycle cc = app::build_cycle(cfg);
   fleet::InputsCsvFile inputs(o.inputs_csv, o.replay);

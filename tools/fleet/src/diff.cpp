@@ -289,7 +289,9 @@ DiffResult diff_runs(const std::string& base_dir, const std::string& new_dir, co
   for (const std::string& id : ids) {
     const auto a = base.find(id);
     const auto b = next.find(id);
-    const TraceDiff d = diff_trace(id, a == base.end() ? nullptr : &a->second, b == next.end() ? nullptr : &b->second, o);
+    const TraceFiles* in_base = a == base.end() ? nullptr : &a->second;
+    const TraceFiles* in_new = b == next.end() ? nullptr : &b->second;
+    const TraceDiff d = diff_trace(id, in_base, in_new, o);
     ++r.traces;
     if (d.state != "same") ++r.differing;
     if (d.regression) ++r.regressions;

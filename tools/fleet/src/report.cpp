@@ -200,9 +200,13 @@ void check_against_manifest(const std::map<std::string, TraceFiles>& traces, con
     return s + (v.size() > 10 ? ", ..." : "");
   };
   std::string why = path + ": ";
-  if (!missing.empty()) why += std::to_string(missing.size()) + " traces have no summary in the folders (" + some(missing) + ")";
+  if (!missing.empty()) {
+    why += std::to_string(missing.size()) + " traces have no summary in the folders (" + some(missing) + ")";
+  }
   if (!missing.empty() && !extra.empty()) why += "; ";
-  if (!extra.empty()) why += std::to_string(extra.size()) + " summaries are of traces it does not list (" + some(extra) + ")";
+  if (!extra.empty()) {
+    why += std::to_string(extra.size()) + " summaries are of traces it does not list (" + some(extra) + ")";
+  }
   throw config::ConfigError(why);
 }
 

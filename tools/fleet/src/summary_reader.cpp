@@ -54,7 +54,9 @@ std::map<std::string, TraceFiles> read_summaries(const std::vector<std::string>&
       }
     }
     if (ec) throw ConfigError(dir + ": cannot list: " + ec.message());
-    if (files.empty()) throw ConfigError(dir + ": holds no *" + std::string(kSuffix) + " (not a corpus-replay folder?)");
+    if (files.empty()) {
+      throw ConfigError(dir + ": holds no *" + std::string(kSuffix) + " (not a corpus-replay folder?)");
+    }
     for (const fs::path& p : files) {
       TraceFiles t;
       t.dir = dir;
