@@ -134,9 +134,22 @@ TEST(FleetReport, TotalsAreTheCorpusCounts) {
   EXPECT_EQ(j["failures"][1]["id"], "missing");
   ASSERT_EQ(j["per_trace"].size(), 8u);
   EXPECT_EQ(j["per_trace"][0]["id"], "bad_crc");
-  // No summary of today's firmware carries the TX guard: null, and "n/a" in the Markdown.
-  EXPECT_TRUE(t["limit_guard"]["tx_guard_interventions"].is_null());
-  EXPECT_NE(r.markdown.find("n/a (no summary reports tx_guard)"), std::string::npos);
+  // The TX guard's interventions: the sum over the summaries that report them, null ("n/a") when none does.
+  std::uint64_t guard = 0;
+  bool any_guard = false;
+  for (const auto& id : c.good) {
+    const json s = json::parse(slurp(c.dir / "all" / (id + ".summary.json")))["replay"];
+    if (s.contains("tx_guard")) {
+      any_guard = true;
+      guard += s["tx_guard"]["interventions"].get<std::uint64_t>();
+    }
+  }
+  if (any_guard) {
+    EXPECT_EQ(t["limit_guard"]["tx_guard_interventions"], guard);
+  } else {
+    EXPECT_TRUE(t["limit_guard"]["tx_guard_interventions"].is_null());
+    EXPECT_NE(r.markdown.find("n/a (no summary reports tx_guard)"), std::string::npos);
+  }
   EXPECT_NE(r.markdown.find("8 traces: 6 replayed, 2 failed"), std::string::npos) << r.markdown;
   // Without --json/--markdown: the Markdown on stdout.
   const auto plain = run_command(latctl_bin() + " replay-report " + (c.dir / "all").string(), false);
@@ -150,13 +163,15 @@ TEST(FleetReport, SumsTheTxGuardWhereSummariesCarryIt) {
     spit(dir / (id + ".summary.json"), "{\"id\": \"" + id + "\", \"status\": \"ok\", \"replay\": {\"cycles\": 10" +
                                            guard + "}}\n");
   };
-  summary("a", ", \"tx_guard\": {\"interventions\": 3}");
+  summary("a", ", \"tx_guard\": {\"interventions\": 3, \"by_reason\": {\"angle\": 2, \"rate\": 1}}");
   summary("b", "");
-  summary("c", ", \"tx_guard\": {\"interventions\": 4}");
+  summary("c", ", \"tx_guard\": {\"interventions\": 4, \"by_reason\": {\"rate\": 4}}");
   const ReportOut r = report({dir}, dir / "rep");
   ASSERT_EQ(r.rc, 0) << r.output;
   const json j = json::parse(r.json);
   EXPECT_EQ(j["totals"]["limit_guard"]["tx_guard_interventions"], 7);
+  EXPECT_EQ(j["totals"]["limit_guard"]["tx_guard_by_reason"]["angle"], 2);
+  EXPECT_EQ(j["totals"]["limit_guard"]["tx_guard_by_reason"]["rate"], 5);
   EXPECT_EQ(j["totals"]["cycles"], 30);
   EXPECT_TRUE(j["per_trace"][1]["tx_guard_interventions"].is_null());
   EXPECT_EQ(j["per_trace"][2]["tx_guard_interventions"], 4);

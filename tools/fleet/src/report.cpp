@@ -36,6 +36,7 @@ struct Sums {
   std::uint64_t command_saturations = 0;
   std::uint64_t command_encode_failures = 0;
   std::optional<std::uint64_t> guard_interventions;  // absent until a summary carries it
+  std::map<std::string, std::uint64_t> guard_by_reason;  // replay.tx_guard.by_reason where present
   std::map<std::string, std::uint64_t> rejected_by_class;
   std::map<std::string, double> time_in_mode_s;
   std::map<std::string, std::uint64_t> fault_cycles;
@@ -43,11 +44,17 @@ struct Sums {
   std::map<std::string, std::uint64_t> final_mode;
 };
 
-std::vector<std::string> object_keys(const TraceFiles& t, const char* key) {
+std::vector<std::string> object_keys(const TraceFiles& t, const std::vector<std::string>& path) {
   std::vector<std::string> keys;
-  if (!detail::has(t, {key})) return keys;
-  const nlohmann::json& o = t.summary["replay"][key];
-  if (!o.is_object()) throw config::ConfigError(t.summary_path + ": key \"replay." + key + "\": expected an object");
+  if (!detail::has(t, path)) return keys;
+  const nlohmann::json* j = &t.summary["replay"];
+  std::string name = "replay";
+  for (const std::string& k : path) {
+    j = &(*j)[k];
+    name += "." + k;
+  }
+  const nlohmann::json& o = *j;
+  if (!o.is_object()) throw config::ConfigError(t.summary_path + ": key \"" + name + "\": expected an object");
   for (auto it = o.begin(); it != o.end(); ++it) keys.push_back(it.key());
   return keys;  // nlohmann's object is a std::map: sorted
 }
@@ -73,13 +80,16 @@ void add(Sums& s, const TraceFiles& t) {
   if (detail::has(t, {"tx_guard", "interventions"})) {
     s.guard_interventions = s.guard_interventions.value_or(0) + detail::count_at(t, {"tx_guard", "interventions"});
   }
-  for (const std::string& k : object_keys(t, "rejected_by_class")) {
+  for (const std::string& k : object_keys(t, {"tx_guard", "by_reason"})) {
+    s.guard_by_reason[k] += detail::count_at(t, {"tx_guard", "by_reason", k});
+  }
+  for (const std::string& k : object_keys(t, {"rejected_by_class"})) {
     s.rejected_by_class[k] += detail::count_at(t, {"rejected_by_class", k});
   }
-  for (const std::string& k : object_keys(t, "time_in_mode_s")) {
+  for (const std::string& k : object_keys(t, {"time_in_mode_s"})) {
     s.time_in_mode_s[k] += detail::number_at(t, {"time_in_mode_s", k});
   }
-  for (const std::string& k : object_keys(t, "faults_seen_cycles")) {
+  for (const std::string& k : object_keys(t, {"faults_seen_cycles"})) {
     const std::uint64_t n = detail::count_at(t, {"faults_seen_cycles", k});
     s.fault_cycles[k] += n;
     if (n > 0) ++s.fault_traces[k];
@@ -145,6 +155,7 @@ app::JsonObject sums_json(const Sums& s) {
   } else {
     guard.add_raw("tx_guard_interventions", "null");
   }
+  guard.add("tx_guard_by_reason", map_json(s.guard_by_reason));
   o.add("limit_guard", guard);
   return o;
 }
@@ -331,6 +342,11 @@ Report build_report(const std::vector<std::string>& dirs, const std::string& man
         (total.guard_interventions ? u(*total.guard_interventions)
                                    : std::string("n/a (no summary reports tx_guard)")) +
         " |\n\n";
+  if (!total.guard_by_reason.empty()) {
+    md += "| TX guard reason | frames replaced |\n|---|---:|\n";
+    for (const auto& [k, v] : total.guard_by_reason) md += "| " + cell(k) + " | " + u(v) + " |\n";
+    md += "\n";
+  }
   md += "## Failures\n\n" + (md_failures.empty() ? std::string("None.\n") : md_failures) + "\n";
   md += "## By tag\n\n";
   if (by_tag.empty()) {
