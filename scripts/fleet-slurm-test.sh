@@ -2,10 +2,11 @@
 # The corpus replay through a real Slurm cluster, on this machine: starts a private single-node cluster from
 # Debian's slurm-wlm and munge (its own munge key and socket, slurm.conf, state and spool folders under one
 # temporary folder, non-default ports; nothing in /etc, /run or /var is touched and a site's own Slurm keeps
-# running), generates the corpus (scripts/fleet-corpus.sh), replays it locally with --jobs 1 and --jobs 2, submits
-# it as an array of K tasks and a dependent report job (scripts/slurm/submit.sh), waits, and requires the Slurm
-# report to be byte-identical to the local run's. Then stops the daemons it started (by pid) and removes its
-# folder. Prints the wall times (docs/fleet.md). Needs root (slurmd runs the jobs).
+# running), generates the corpus (scripts/fleet-corpus.sh), replays it locally with --jobs 1 and --jobs 2 (equal
+# reports, and replay-diff finds no difference), submits it as an array of K tasks and a dependent report job
+# (scripts/slurm/submit.sh), waits, and requires the Slurm report and every per-trace file to be byte-identical to
+# the local run's. Then stops the daemons it started (by pid) and removes its folder. Prints the wall times
+# (docs/fleet.md). Needs root (slurmd runs the jobs).
 #
 #   scripts/fleet-slurm-test.sh [--bin-dir DIR] [--out DIR] [--shards K] [--seeds N] [--keep]
 set -euo pipefail
@@ -65,6 +66,8 @@ t_j2=$(secs "$t" "$(now)")
 "$bin/latctl" replay-report "$out/local-j1" --manifest "$manifest" --json "$out/local-j1.json" \
   --markdown "$out/local-j1.md"
 cmp "$out/local.json" "$out/local-j1.json" || { echo "FAIL: --jobs 1 and --jobs 2 reports differ" >&2; exit 1; }
+"$bin/latctl" replay-diff "$out/local-j1" "$out/local-j2" --markdown "$out/diff-j1-j2.md" ||
+  { echo "FAIL: replay-diff finds --jobs 1 and --jobs 2 different ($out/diff-j1-j2.md)" >&2; exit 1; }
 rm -rf "$out/local-j1"  # compared; about 125 MB of logs and inputs CSVs
 
 echo "== private Slurm cluster in $work"
@@ -149,6 +152,13 @@ if [ "$state" != COMPLETED ]; then
 fi
 cmp "$out/slurm/report.json" "$out/local.json" || { echo "FAIL: the Slurm report differs from the local one" >&2; exit 1; }
 cmp "$out/slurm/report.md" "$out/local.md" || { echo "FAIL: the Slurm Markdown differs from the local one" >&2; exit 1; }
+# And every per-trace file: each is in exactly one shard folder, with the local run's bytes.
+for f in "$out"/local-j2/*; do
+  name="${f##*/}"
+  copies=("$out"/slurm/shard-*/"$name")
+  [ "${#copies[@]}" -eq 1 ] && [ -f "${copies[0]}" ] || { echo "FAIL: $name is not in exactly one shard" >&2; exit 1; }
+  cmp -s "$f" "${copies[0]}" || { echo "FAIL: ${copies[0]} differs from $f" >&2; exit 1; }
+done
 traces=$(grep -c -v -e '^#' -e '^id,' "$manifest")
 echo "== fleet: $traces traces; corpus $t_corpus s; replay --jobs 1 $t_j1 s, --jobs 2 $t_j2 s; Slurm ($shards tasks +" \
-  "report, submit to report done) $t_slurm s; Slurm report == local report (byte-identical)"
+  "report, submit to report done) $t_slurm s; Slurm report and every per-trace file == local (byte-identical)"
