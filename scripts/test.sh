@@ -3,24 +3,26 @@
 #   1. release build + the whole ctest suite (every layer; the SciPy cross-check and the real-data tests included),
 #   2. the firmware-side suites (core, config, dbc, hal, app) again under ASan + UBSan (dev preset),
 #   3. a short libFuzzer smoke run of every harness (scripts/fuzz.sh),
-#   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh).
-#   5. aarch64: the cross-build (aarch64 preset, build-aarch64/), its firmware-side suites under qemu-user, and the
-#      same answers as the amd64 build (gain tables, SIL runs, replays, byte for byte).
-#   6. hil-arm64: the HIL checks on an emulated ARM ECU (scripts/hil-vm.sh --arch arm64) with the aarch64 binaries.
-#   7. service: the Debian packages (scripts/package.sh, lintian; arm64 too when the aarch64 stage ran), the amd64
+#   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh),
+#   5. fleet: corpus replay of a generated corpus, locally and through a private single-node Slurm cluster
+#      (scripts/fleet-slurm-test.sh, docs/fleet.md),
+#   6. aarch64: the cross-build (aarch64 preset, build-aarch64/), its firmware-side suites under qemu-user, and the
+#      same answers as the amd64 build (gain tables, SIL runs, replays, byte for byte),
+#   7. hil-arm64: the HIL checks on an emulated ARM ECU (scripts/hil-vm.sh --arch arm64) with the aarch64 binaries,
+#   8. service: the Debian packages (scripts/package.sh, lintian; arm64 too when the aarch64 stage ran), the amd64
 #      one installed and its service checked on a booted Debian 12 with systemd (scripts/service-vm.sh).
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil aarch64 hil-arm64 service") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil aarch64 hil-arm64 service}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
 
-latctl_install_packages "${LATCTL_PACKAGES[@]}" qemu-system-x86 busybox-static rt-tests binutils
+latctl_install_packages "${LATCTL_PACKAGES[@]}" qemu-system-x86 busybox-static rt-tests binutils slurm-wlm munge
 
 if has_stage release; then
   echo "== [release] build"
@@ -51,6 +53,17 @@ if has_stage hil; then
   echo "== [hil] HIL in a VM (Debian kernel under QEMU/TCG, real vcan)"
   ./scripts/hil-vm.sh --bin-dir build/bin --out out/hil-vm
   echo "== [hil] done after $(( $(stamp) - t0 )) s"
+fi
+
+if has_stage fleet; then
+  echo "== [fleet] corpus replay, locally and through a private single-node Slurm cluster"
+  ts=$(stamp)
+  if ! has_stage release; then
+    cmake --preset release >/dev/null
+    cmake --build --preset release -j "$(nproc)" --target latctl
+  fi
+  ./scripts/fleet-slurm-test.sh --bin-dir build/bin --out out/fleet
+  echo "== [fleet] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
 fi
 
 # The aarch64 stages build the host's latctl (the reference side, and the code generator through
