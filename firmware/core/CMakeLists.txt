@@ -4,6 +4,7 @@ add_library(latctl_core STATIC
   src/model.cpp
   src/gain_table.cpp
   src/gain_table_blob.cpp
+  src/gain_check.cpp
   src/crc32.cpp
   # the controller step and its stages, one per file; the LQR law behind the law seam (lateral_law.hpp)
   src/angle_loop.cpp

@@ -10,6 +10,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -159,6 +162,135 @@ TEST(FwStartup, AGainTableThatIsNotTheVehiclesStopsStartUp) {
                      "--bus null --duration 0.05 --no-mlock");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_NE(ok.output.find("gain table " + mkz_table.string()), std::string::npos) << ok.output;
+}
+
+// CRC-32 (zlib's polynomial, reflected), bit by bit: the gain table's checksum, written here from its definition.
+std::uint32_t crc32_by_hand(const std::string& bytes) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (const char ch : bytes) {
+    c ^= static_cast<unsigned char>(ch);
+    for (int k = 0; k < 8; ++k) c = (c & 1u) ? (c >> 1) ^ 0xEDB88320u : c >> 1;
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+// A copy of a table file (docs/gain-table.md: n at byte 12, speeds from 32, rows from 32 + 8n, CRC at 32 + 40n)
+// with its speeds or gains changed and the CRC made right again: header, input hash and period are the original's,
+// so only the check of the contents can refuse it.
+fs::path crafted(const fs::path& table, const std::string& name, double speed_shift,
+                 const std::function<void(std::size_t, double*)>& row_edit) {
+  std::string b = slurp(table);
+  std::uint32_t n = 0;
+  std::memcpy(&n, b.data() + 12, 4);
+  for (std::size_t i = 0; i < n; ++i) {
+    double v = 0.0;
+    std::memcpy(&v, b.data() + 32 + 8 * i, 8);
+    v += speed_shift;
+    std::memcpy(b.data() + 32 + 8 * i, &v, 8);
+    double row[4];
+    std::memcpy(row, b.data() + 32 + 8 * n + 32 * i, 32);
+    if (row_edit) row_edit(i, row);
+    std::memcpy(b.data() + 32 + 8 * n + 32 * i, row, 32);
+  }
+  const std::uint32_t crc = crc32_by_hand(b.substr(0, 32 + 40 * n));
+  std::memcpy(b.data() + 32 + 40 * n, &crc, 4);
+  const fs::path out = dir() / (name + ".bin");
+  std::ofstream(out, std::ios::binary) << b;
+  return out;
+}
+
+// Every front end that runs the controller on a table: latctl-fw, replay, sim and the HIL plant (which checks the
+// table the controller under test runs with). Each must exit 2 with every fragment of `mentions`.
+void expect_every_front_end_refuses(const std::string& vehicle_path, const fs::path& table, const std::string& name,
+                                    const std::vector<std::string>& mentions) {
+  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const fs::path cfg = config(name, "vehicle = \"" + vehicle_path + "\"\ngain_table = \"" + table.string() + "\"");
+  SCOPED_TRACE(name);
+  expect_startup_error(fw(cfg, "--bus null --duration 0.05 --no-mlock"), mentions);
+  const fs::path empty = dir() / "empty.log";
+  std::ofstream(empty).flush();
+  expect_startup_error(run_command(latctl + " replay --config " + cfg.string() + " --in " + empty.string() +
+                                   " --out " + (dir() / (name + ".out.log")).string()),
+                       mentions);
+  expect_startup_error(run_command(latctl + " sim --vehicle " + vehicle_path + " --scenario offset_left_20mps" +
+                                   " --gain-table " + table.string() + " --out " + (dir() / (name + ".sim")).string()),
+                       mentions);
+  expect_startup_error(run_command(latctl + " plant --vehicle " + vehicle_path + " --scenario offset_left_20mps" +
+                                   " --bus null --gain-table " + table.string() + " --out " +
+                                   (dir() / (name + ".plant")).string()),
+                       mentions);
+}
+
+TEST(FwStartup, GainsWithARightChecksumAndHashButWrongContentsStopEveryFrontEnd) {
+  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const std::string mkz = fs::path(vehicle("lincoln_mkz")).lexically_normal().string();
+  const fs::path good = dir() / "mkz_for_crafting.bin";
+  ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + mkz + " --table " + good.string()).exit_code, 0);
+  // The unchanged copy runs (the crafting itself keeps a table valid).
+  const fs::path same = crafted(good, "same", 0.0, nullptr);
+  EXPECT_EQ(slurp(same), slurp(good));
+  // The shipped grid is 1..40 m/s in steps of 0.1; entry 200 is 21 m/s.
+  expect_every_front_end_refuses(mkz, crafted(good, "zero", 0.0, [](std::size_t, double* k) {
+                                   for (int j = 0; j < 4; ++j) k[j] = 0.0;
+                                 }),
+                                 "zero", {"zero.bin", "gains refused", "at 1 m/s", "wrong sign", "k_ed = 0"});
+  expect_every_front_end_refuses(mkz, crafted(good, "negated", 0.0, [](std::size_t, double* k) {
+                                   for (int j = 0; j < 4; ++j) k[j] = -k[j];
+                                 }),
+                                 "negated", {"negated.bin", "at 1 m/s", "wrong sign", "k_ed = -"});
+  expect_every_front_end_refuses(mkz, crafted(good, "x100", 0.0, [](std::size_t, double* k) {
+                                   for (int j = 0; j < 4; ++j) k[j] *= 100.0;
+                                 }),
+                                 "x100", {"x100.bin", "not stable", "spectral radius"});
+  expect_every_front_end_refuses(mkz, crafted(good, "one_9e5", 0.0, [](std::size_t i, double* k) {
+                                   if (i == 200) k[0] = 9e5;
+                                 }),
+                                 "one_9e5", {"one_9e5.bin", "at 21 m/s", "above its bound", "k_ed = 900000"});
+  expect_every_front_end_refuses(mkz, crafted(good, "shifted", 30.0, nullptr), "shifted",
+                                 {"shifted.bin", "grid starts at 31 m/s", "engage_speed_min_mps = 4"});
+}
+
+TEST(FwStartup, VehicleFilesTheGeneratorCannotSolveStopEveryFrontEnd) {
+  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const std::string base = slurp(vehicle("lincoln_mkz"));
+  const struct {
+    const char* name;
+    std::string from, to, mention;
+  } cases[] = {
+      {"mass_1e30", "mass_kg = 2080.0", "mass_kg = 1e30", "vehicle.mass_kg = 1e+30: must be in [100, 60000]"},
+      {"r_1e300", "r = 10.0 ", "r = 1e300 ", "lqr.r = 1e+300: must be <= 100000000"},
+      {"exponent_300", "r_speed_exponent = 6.0", "r_speed_exponent = 300.0", "lqr.r_speed_exponent = 300"},
+      {"inertia_1e300", "yaw_inertia_kgm2 = 4208.0", "yaw_inertia_kgm2 = 1e300", "vehicle.yaw_inertia_kgm2"},
+      {"ratio_tiny", "steering_ratio = 16.0", "steering_ratio = 1e-9", "vehicle.steering_ratio = 1e-09"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::string text = base;
+    const auto at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, c.from.size(), c.to);
+    const fs::path v = dir() / (std::string(c.name) + ".toml");
+    std::ofstream(v) << text;
+    // The generator refuses it, and so does every front end (no fallback to the built-in table).
+    const fs::path table = dir() / (std::string(c.name) + ".gains.bin");
+    expect_startup_error(run_command(latctl + " gaingen --vehicle " + v.string() + " --table " + table.string()),
+                         {v.string(), c.mention});
+    EXPECT_FALSE(fs::exists(table));
+    const fs::path cfg = config(std::string(c.name) + ".fw", "vehicle = \"" + v.string() + "\"");
+    expect_startup_error(fw(cfg, "--bus null --duration 0.05 --no-mlock"), {v.string(), c.mention});
+    const fs::path empty = dir() / "empty.log";
+    std::ofstream(empty).flush();
+    expect_startup_error(run_command(latctl + " replay --config " + cfg.string() + " --in " + empty.string() +
+                                     " --out " + (dir() / (std::string(c.name) + ".out.log")).string()),
+                         {v.string(), c.mention});
+    expect_startup_error(run_command(latctl + " sim --vehicle " + v.string() + " --scenario offset_left_20mps --out " +
+                                     (dir() / (std::string(c.name) + ".sim")).string()),
+                         {v.string(), c.mention});
+    expect_startup_error(run_command(latctl + " plant --vehicle " + v.string() +
+                                     " --scenario offset_left_20mps --bus null --out " +
+                                     (dir() / (std::string(c.name) + ".plant")).string()),
+                         {v.string(), c.mention});
+  }
 }
 
 TEST(FwRun, ShortRunOnTheNullBusReportsAndReleases) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <tuple>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -135,12 +136,45 @@ TEST_F(BadConfig, NonFiniteValue) {
 
 TEST_F(BadConfig, NonPositivePhysicalValue) {
   for (const auto& k : kPositiveVehicle) {
-    expect_error(document({{"vehicle." + k, "0.0"}}), {"vehicle." + k + " = 0", "> 0"});
-    expect_error(document({{"vehicle." + k, "-3.5"}}), {"vehicle." + k + " = -3.5", "> 0"});
+    expect_error(document({{"vehicle." + k, "0.0"}}), {"vehicle." + k + " = 0", "must be in ["});
+    expect_error(document({{"vehicle." + k, "-3.5"}}), {"vehicle." + k + " = -3.5", "must be in ["});
   }
   for (const auto& k : kPositiveLqr) {
-    expect_error(document({{"lqr." + k, "-1.0"}}), {"lqr." + k + " = -1", "> 0"});
+    expect_error(document({{"lqr." + k, "-1.0"}}), {"lqr." + k + " = -1", "must be "});
   }
+}
+
+// The physical ranges of [vehicle] (a 100 kg quadricycle to a 60 t truck, as documented in vehicle.def), each key
+// just outside either end and far outside, with the range in the message: what `latctl gaingen` cannot solve
+// (mass 1e30, ...) never reaches a solver or a controller.
+TEST_F(BadConfig, ImplausibleVehicleValues) {
+  const std::vector<std::tuple<std::string, std::string, std::string, std::string>> ranges{
+      {"mass_kg", "99", "60001", "[100, 60000]"},
+      {"yaw_inertia_kgm2", "9.5", "2000001", "[10, 2e+06]"},
+      {"cg_to_front_axle_m", "0.09", "10.5", "[0.1, 10]"},
+      {"cg_to_rear_axle_m", "0.09", "10.5", "[0.1, 10]"},
+      {"cornering_stiffness_front_axle_n_per_rad", "999", "5000001", "[1000, 5e+06]"},
+      {"cornering_stiffness_rear_axle_n_per_rad", "999", "5000001", "[1000, 5e+06]"},
+      {"steering_ratio", "0.99", "50.5", "[1, 50]"},
+      {"max_steering_wheel_angle_deg", "0.5", "1801", "[1, 1800]"},
+      {"max_steering_wheel_rate_deg_s", "0.5", "2001", "[1, 2000]"},
+  };
+  for (const auto& [k, low, high, range] : ranges) {
+    expect_error(document({{"vehicle." + k, low}}), {"vehicle." + k + " = " + low, range});
+    expect_error(document({{"vehicle." + k, high}}), {"vehicle." + k + " = " + high, range});
+    expect_error(document({{"vehicle." + k, "1e30"}}), {"vehicle." + k + " = 1e+30", range});
+  }
+}
+
+// [lqr] weights and period the solver can use: 1e-6..1e8, 0.1 ms..1 s, a grid up to 100 m/s.
+TEST_F(BadConfig, ImplausibleLqrValues) {
+  expect_error(document({{"lqr.r", "1e300"}}), {"lqr.r = 1e+300", "must be <= 100000000"});
+  expect_error(document({{"lqr.r", "1e-7"}}), {"lqr.r = 1e-07", "must be >= 1e-06"});
+  expect_error(document({{"lqr.q", "[1.0, 1e9, 1.0, 1.0]"}}), {"lqr.q", "[1e-06, 100000000]", "element 1"});
+  expect_error(document({{"lqr.q", "[1.0, 1.0, 1e-7, 1.0]"}}), {"lqr.q", "element 2"});
+  expect_error(document({{"lqr.period_s", "5.0"}}), {"lqr.period_s = 5", "must be <= 1"});
+  expect_error(document({{"lqr.period_s", "1e-5"}}), {"lqr.period_s = 1e-05", "must be >= 0.0001"});
+  expect_error(document({{"lqr.speed_max_mps", "300.0"}}), {"lqr.speed_max_mps = 300", "must be <= 100"});
 }
 
 TEST_F(BadConfig, MinNotBelowMax) {
@@ -156,8 +190,8 @@ TEST_F(BadConfig, WeightsNotPositive) {
   expect_error(document({{"lqr.q", "[1.0, 0.0, 1.0, 1.0]"}}), {"lqr.q = [ 1.0, 0.0, 1.0, 1.0 ]", "element 1"});
   expect_error(document({{"lqr.q", "[1.0, 1.0, 1.0, -2.0]"}}), {"lqr.q", "-2.0", "element 3"});
   expect_error(document({{"lqr.q", "[1.0, 1.0, 1.0]"}}), {"lqr.q", "expected 4 elements, got 3"});
-  expect_error(document({{"lqr.r", "0"}}), {"lqr.r = 0", "> 0"});
-  expect_error(document({{"lqr.r", "-10.0"}}), {"lqr.r = -10", "> 0"});
+  expect_error(document({{"lqr.r", "0"}}), {"lqr.r = 0", "must be >= 1e-06"});
+  expect_error(document({{"lqr.r", "-10.0"}}), {"lqr.r = -10", "must be >= 1e-06"});
 }
 
 TEST_F(BadConfig, RSpeedScheduleValues) {
@@ -177,9 +211,12 @@ TEST_F(BadConfig, RSpeedScheduleValues) {
                {"lqr.r_reference_speed_mps = -9", "> 0"});
   expect_error(document({{"lqr.r", "10.0\nr_reference_speed_mps = 9.0"}}),
                {"lqr.r_reference_speed_mps = 9", "r_speed_exponent"});
-  // 10 * (40 / 1e-3)^400 overflows a double.
-  expect_error(document({{"lqr.r", sched + "400.0\nr_reference_speed_mps = 0.001"}}),
-               {"lqr.r_speed_exponent = 400", "overflow"});
+  // Exponents above 12 are refused outright (300 would overflow R(v) to inf), and R(40 m/s) of the schedule must
+  // stay a usable weight: 10 * (1 + (40 / 0.001)^6) = 4.1e28 > 1e8.
+  expect_error(document({{"lqr.r", sched + "300.0\nr_reference_speed_mps = 9.0"}}),
+               {"lqr.r_speed_exponent = 300", "must be <= 12"});
+  expect_error(document({{"lqr.r", sched + "6.0\nr_reference_speed_mps = 0.001"}}),
+               {"lqr.r_speed_exponent = 6", "makes R(speed_max_mps) = 4.096e+28", "more than 100000000"});
   expect_error(document({{"lqr.r", sched + "6.0\nr_reference_speed_mps = 9.0\nr_speed_exponent_x = 1.0"}}),
                {"lqr.r_speed_exponent_x = 1", "unknown key"});
 }

@@ -26,6 +26,10 @@ if(TARGET latctl::lqr)
   latctl_add_gtest(latctl_controller_closed_loop_tests LABEL core
     SOURCES closed_loop_test.cpp
     LIBS latctl::core latctl::config latctl::lqr)
+  # The start-up check of a gain table against the vehicle model, on generated and corrupted tables.
+  latctl_add_gtest(latctl_gain_check_tests LABEL core
+    SOURCES gain_check_test.cpp
+    LIBS latctl::core latctl::config latctl::lqr)
 endif()
 
 # Controller step allocates nothing after configure() (its own binary: the allocation counter replaces malloc and

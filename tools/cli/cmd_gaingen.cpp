@@ -6,12 +6,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "latctl/config/gain_trust.hpp"
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/lqr/gain_outputs.hpp"
 #include "latctl/lqr/lqr.hpp"
@@ -111,6 +113,13 @@ int run(const Outputs& o) {
   } catch (const lqr::LqrError& e) {
     std::fprintf(stderr, "latctl gaingen: %s: %s\n", o.vehicle.c_str(), e.what());
     return kExitFailure;
+  }
+  // The firmware checks every table against its vehicle model at start-up: one it would refuse is not written.
+  {
+    auto table = std::make_unique<core::GainTable>();
+    lqr::fill_table(grid, *table);
+    config::check_gain_trust(*table, "the gains solved from " + o.vehicle, file, file.controller, file.lqr.period_s,
+                             "");
   }
   const std::uint64_t hash = grid.identity.input_hash;
 

@@ -122,8 +122,8 @@ FwConfig load_fw_config(const std::string& path) {
 }
 
 GainSelection select_gain_table(const FwConfig& cfg) {
-  const LoopPeriod loop{cfg.controller.nominal_period_s, "controller.nominal_period_s, [controller] from " +
-                                                             cfg.controller_source};
+  const LoopPeriod loop{cfg.controller.nominal_period_s,
+                        "controller.nominal_period_s, [controller] from " + cfg.controller_source, &cfg.controller};
   return app::select_gain_table(cfg.vehicle, cfg.gain_table_path, loop, "[firmware] gain_table of " + cfg.path);
 }
 

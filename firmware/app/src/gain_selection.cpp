@@ -10,6 +10,7 @@
 #include "latctl/builtin_gains/builtin_gains.hpp"
 #include "latctl/config/gain_identity.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "latctl/config/gain_trust.hpp"
 #include "latctl/core/gain_table_blob.hpp"
 
 namespace latctl::app {
@@ -106,6 +107,9 @@ void check_gain_identity(const core::GainTable& table, const std::string& table_
                       "): give controller.nominal_period_s the table's period, or change lqr.period_s and remake the "
                       "table with: " + gaingen_command(vehicle.path, remake_path));
   }
+  config::check_gain_trust(table, table_name, vehicle,
+                           loop.controller != nullptr ? *loop.controller : vehicle.controller, loop.period_s,
+                           gaingen_command(vehicle.path, remake_path));
 }
 
 GainSelection select_gain_table(const config::VehicleFile& vehicle, const std::optional<std::string>& table_path,

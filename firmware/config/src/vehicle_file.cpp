@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "latctl/config/controller_section.hpp"
 #include "latctl/config/param_reader.hpp"
@@ -11,6 +12,37 @@
 #include "latctl/core/types.hpp"
 
 namespace latctl::config {
+
+namespace {
+
+// The shortest of %.15g / %.17g that reads back as v (1e-06, not 9.9999999999999995e-07).
+std::string exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// A computed value, to 6 digits.
+std::string approx(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+enum class Low : bool { open, closed };
+
+// A number in (lo, hi] or [lo, hi].
+double in_range(const TomlSection& s, const char* key, double lo, double hi, Low low = Low::closed) {
+  const double v = s.number(key);
+  if (low == Low::open ? !(v > lo) : !(v >= lo)) {
+    s.fail_value(key, std::string(low == Low::open ? "must be > " : "must be >= ") + exact(lo));
+  }
+  if (!(v <= hi)) s.fail_value(key, "must be <= " + exact(hi));
+  return v;
+}
+
+}  // namespace
 
 const char* to_string(Discretization d) noexcept { return d == Discretization::zoh ? "zoh" : "tustin"; }
 
@@ -26,6 +58,15 @@ core::VehicleParams parse_vehicle_section(const TomlSection& s, std::string* nam
   core::VehicleParams p;
   const std::string name = s.string("name");
   if (name.empty()) s.fail_value("name", "must not be empty");
+  // The name is printed in start-up reports and written into generated headers: no control characters.
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7F) {
+      char code[8];
+      std::snprintf(code, sizeof code, "0x%02X", u);
+      s.fail_value("name", std::string("must not contain control characters (found ") + code + ")");
+    }
+  }
   if (name_out) *name_out = name;
   // The numbers by their declarations (latctl/params/vehicle.def): required, finite, > 0, degrees converted once.
   read_params<core::VehicleParams>(s, params::kVehicle, core::kVehicleParamAccess, p);
@@ -34,11 +75,17 @@ core::VehicleParams parse_vehicle_section(const TomlSection& s, std::string* nam
 
 LqrSettings parse_lqr_section(const TomlSection& s) {
   LqrSettings l;
-  l.period_s = s.positive("period_s");
+  l.period_s = in_range(s, "period_s", kLqrMinPeriod_s, kLqrMaxPeriod_s);
   l.q = s.positive_array<4>("q");
-  l.r = s.positive("r");
+  for (std::size_t i = 0; i < l.q.size(); ++i) {
+    if (l.q[i] < kLqrMinWeight || l.q[i] > kLqrMaxWeight) {
+      s.fail_value("q", "every element must be in [" + exact(kLqrMinWeight) + ", " + exact(kLqrMaxWeight) +
+                            "] (element " + std::to_string(i) + ")");
+    }
+  }
+  l.r = in_range(s, "r", kLqrMinWeight, kLqrMaxWeight);
   l.speed_min_mps = s.positive("speed_min_mps");
-  l.speed_max_mps = s.positive("speed_max_mps");
+  l.speed_max_mps = in_range(s, "speed_max_mps", 0.0, kLqrMaxSpeed_mps, Low::open);
   if (!(l.speed_min_mps < l.speed_max_mps)) {
     s.fail_value("speed_max_mps", "must be greater than speed_min_mps = " + std::to_string(l.speed_min_mps));
   }
@@ -54,15 +101,17 @@ LqrSettings parse_lqr_section(const TomlSection& s) {
                                        std::to_string(core::kGainTableCapacity));
   }
   if (s.has("r_speed_exponent")) {
-    l.r_speed_exponent = s.non_negative_or("r_speed_exponent", 0.0);
+    l.r_speed_exponent = in_range(s, "r_speed_exponent", 0.0, kLqrMaxSpeedExponent);
     if (l.r_scheduled()) {
       l.r_reference_speed_mps = s.positive("r_reference_speed_mps");
     } else if (s.has("r_reference_speed_mps")) {
       l.r_reference_speed_mps = s.positive("r_reference_speed_mps");  // validated, unused while the exponent is 0
     }
-    // An exponent that overflows R at the top of the grid would reach the solver as inf.
-    if (!std::isfinite(l.r_at(l.speed_max_mps))) {
-      s.fail_value("r_speed_exponent", "makes R(speed_max_mps) overflow");
+    // R(v) grows with v: its value at the top of the grid must stay a weight the solver can use.
+    const double r_top = l.r_at(l.speed_max_mps);
+    if (!(r_top <= kLqrMaxWeight)) {
+      s.fail_value("r_speed_exponent", "makes R(speed_max_mps) = " + approx(r_top) + ", more than " +
+                                           exact(kLqrMaxWeight));
     }
   } else if (s.has("r_reference_speed_mps")) {
     s.fail_value("r_reference_speed_mps", "has no effect without r_speed_exponent");

@@ -29,6 +29,9 @@ struct GainSelection {
 struct LoopPeriod {
   double period_s = 0.0;
   std::string source;  // e.g. "controller.nominal_period_s of car.toml"
+  // The [controller] the table runs with (its engage speed range is what the grid must cover); null: the vehicle
+  // file's own [controller].
+  const core::ControllerParams* controller = nullptr;
 };
 
 // `latctl gaingen --vehicle V --table T`, each path shell-quoted where it needs to be.
@@ -43,9 +46,10 @@ struct LoopPeriod {
 [[nodiscard]] std::unique_ptr<core::GainTable> read_gain_table_file(const std::string& table_path,
                                                                     const std::string& vehicle_path);
 
-// Throws ConfigError unless table.identity() has the vehicle file's input hash and the loop's period.
-// `table_name` names the table in the message (its file, or "the built-in gain table (...)"), `remake_path` is the
-// --table of the gaingen command offered.
+// Throws ConfigError unless table.identity() has the vehicle file's input hash and the loop's period, and the
+// gains pass the firmware's check against its own vehicle model (config::check_gain_trust). `table_name` names the
+// table in the message (its file, or "the built-in gain table (...)"), `remake_path` is the --table of the gaingen
+// command offered.
 void check_gain_identity(const core::GainTable& table, const std::string& table_name, const std::string& remake_path,
                          const config::VehicleFile& vehicle, const LoopPeriod& loop);
 

@@ -17,6 +17,17 @@ enum class Discretization { zoh, tustin };
 
 [[nodiscard]] const char* to_string(Discretization d) noexcept;
 
+// Bounds of [lqr] (the reader refuses values outside them, naming the key): a sample period of 0.1 ms to 1 s,
+// weights (every q, r and R(v) over the grid) in [1e-6, 1e8], a speed schedule exponent of at most 12 and a grid
+// up to 100 m/s. The solver's own checks, and the firmware's check of the table it makes (core/gain_check.hpp),
+// come on top.
+inline constexpr double kLqrMinPeriod_s = 1e-4;
+inline constexpr double kLqrMaxPeriod_s = 1.0;
+inline constexpr double kLqrMinWeight = 1e-6;
+inline constexpr double kLqrMaxWeight = 1e8;
+inline constexpr double kLqrMaxSpeedExponent = 12.0;
+inline constexpr double kLqrMaxSpeed_mps = 100.0;
+
 // Offline LQR design settings ([lqr]); used by the gain-table generator, never on board.
 struct LqrSettings {
   double period_s = 0.01;
