@@ -5,6 +5,7 @@ add_library(latctl_fwcycle STATIC
   src/latctl_rx.cpp
   src/signal_store.cpp
   src/tx_encoder.cpp
+  src/tx_guard.cpp
   src/fw_cycle.cpp
   src/latency_histogram.cpp
 )

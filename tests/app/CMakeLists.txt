@@ -10,6 +10,11 @@ latctl_add_gtest(app_fw_cycle_test LABEL app
   SOURCES fw_cycle_test.cpp
   LIBS latctl::fwcycle latctl::config latctl::builtin_gains)
 
+# The TX guard: its limits against the golden table, every rule, and the cycle's wire values in saturation.
+latctl_add_gtest(app_tx_guard_test LABEL app
+  SOURCES tx_guard_test.cpp
+  LIBS latctl::fwcycle latctl::config latctl::builtin_gains latctl::dbc_latctl)
+
 # Own binary: the allocation counter replaces malloc and operator new.
 latctl_add_gtest(app_fw_cycle_alloc_test LABEL app
   SOURCES fw_cycle_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp

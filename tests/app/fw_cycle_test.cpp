@@ -67,11 +67,12 @@ TEST_F(CycleTest, EngagesAndItsCommandsDecodeToTheControllersOutputs) {
     car->clear_received();
     tick();
     const auto& out = fw->outputs();
-    ASSERT_EQ(car->received().size(), 2U) << "one command and one status per cycle";
+    ASSERT_EQ(car->received().size(), 3U) << "one command, one status and one safety status per cycle";
     const auto& cmd_frame = car->received()[0];
     const auto& status_frame = car->received()[1];
     ASSERT_EQ(cmd_frame.id, 0x200U);
     ASSERT_EQ(status_frame.id, 0x210U);
+    ASSERT_EQ(car->received()[2].id, 0x211U);
     const hf::Command cmd = hf::read_command(cmd_frame);
     const hf::Status st = hf::read_status(status_frame);
     EXPECT_TRUE(cmd.crc_ok);
@@ -181,7 +182,7 @@ TEST_F(CycleTest, StatusCarriesLoopOverrunsAndWorstWakeUpLatency) {
   car->send_tick(0);
   fw->run(*endpoint, clock.now_ns(), {300, 1'234'567}, 0);
   car->collect();
-  ASSERT_EQ(car->received().size(), 2U);
+  ASSERT_EQ(car->received().size(), 3U);
   const hf::Status st = hf::read_status(car->received()[1]);
   EXPECT_EQ(st.overruns, 255U);                // saturates
   EXPECT_NEAR(st.wakeup_latency_us, 1230.0, 1e-9);  // 1234.567 us at 10 us resolution

@@ -75,31 +75,34 @@ TEST(Replay, Rav4TraceRunsCleanStaysOffAndIsByteIdenticalTwice) {
   EXPECT_EQ(a.frames_accepted, 0U);
   // First frame 1533226487.584930 (SOURCES.md), last 1533226517.579594 (the log's last line, also its latest
   // time): 29.994664 s. Ticks at +0, +10 ms, ... up to the first tick at or after the last frame, +30.000 s:
-  // 3001 cycles, 2 frames each.
+  // 3001 cycles, 3 frames each (STEERING_COMMAND, LATCTL_STATUS, LATCTL_SAFETY).
   EXPECT_EQ(a.first_ns, 1533226487584930000LL);
   EXPECT_EQ(a.last_ns - a.first_ns, 29994664000LL);
   const std::uint64_t cycles = 3001;
-  EXPECT_EQ(a.frames_out, 2 * cycles);
+  EXPECT_EQ(a.frames_out, 3 * cycles);
   EXPECT_EQ(b.frames_out, a.frames_out);
 
   const auto frames = read_log(dir / "a.log");
-  ASSERT_EQ(frames.size(), 2 * cycles);
+  ASSERT_EQ(frames.size(), 3 * cycles);
   std::uint8_t counter = 0;
-  for (std::size_t i = 0; i < frames.size(); i += 2) {
+  for (std::size_t i = 0; i < frames.size(); i += 3) {
     ASSERT_EQ(frames[i].id, 0x200U);
     ASSERT_EQ(frames[i + 1].id, 0x210U);
+    ASSERT_EQ(frames[i + 2].id, 0x211U);
+    // LATCTL_SAFETY: no intervention of the TX guard (all 8 bytes 0: count 0, reason NONE, not replaced).
+    for (std::size_t b = 0; b < 8; ++b) EXPECT_EQ(frames[i + 2].data[b], 0U) << "cycle " << i / 3;
     const hf::Command c = hf::read_command(frames[i]);
     EXPECT_TRUE(c.crc_ok);
     EXPECT_FALSE(c.request);
     EXPECT_EQ(c.counter, counter);
     counter = static_cast<std::uint8_t>((counter + 1) % 16);
     const unsigned mode = hf::read_status(frames[i + 1]).mode;
-    EXPECT_TRUE(mode == 0 || mode == 1) << "cycle " << i / 2 << " mode " << mode;  // OFF or STANDBY only
+    EXPECT_TRUE(mode == 0 || mode == 1) << "cycle " << i / 3 << " mode " << mode;  // OFF or STANDBY only
     // On the trace's clock: cycle k at first frame + k * 10 ms.
-    EXPECT_EQ(frames[i].timestamp_ns, a.first_ns + static_cast<std::int64_t>(i / 2) * 10'000'000);
+    EXPECT_EQ(frames[i].timestamp_ns, a.first_ns + static_cast<std::int64_t>(i / 3) * 10'000'000);
   }
   for (const char* key : {"\"cycles\": 3001", "\"frames_in\": 49404", "\"frames_ignored\": 49404",
-                          "\"frames_rejected\": 0", "\"frames_out\": 6002", "\"ACTIVE\": 0", "\"RAMP_OUT\": 0",
+                          "\"frames_rejected\": 0", "\"frames_out\": 9003", "\"ACTIVE\": 0", "\"RAMP_OUT\": 0",
                           "\"FAULT\": 0", "\"time_in_mode_s\"", "\"faults_seen_cycles\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   }
@@ -148,9 +151,10 @@ TEST(Replay, ADrivingTraceEngagesAndSteersTowardsTheCentre) {
   const auto frames = read_log(dir / "out.log");
   bool engaged = false;
   double last_active = 0.0;
-  for (std::size_t i = 0; i + 1 < frames.size(); i += 2) {
+  for (std::size_t i = 0; i + 2 < frames.size(); i += 3) {
     const hf::Command c = hf::read_command(frames[i]);
     const hf::Status st = hf::read_status(frames[i + 1]);
+    EXPECT_EQ(frames[i + 2].id, 0x211U);
     EXPECT_TRUE(c.crc_ok);
     EXPECT_EQ(c.request, st.mode == 2 || st.mode == 3);  // request only in ACTIVE / RAMP_OUT
     if (st.mode == 2) {
@@ -162,6 +166,10 @@ TEST(Replay, ADrivingTraceEngagesAndSteersTowardsTheCentre) {
   EXPECT_TRUE(engaged);
   EXPECT_LT(last_active, 0.0);  // steering right, towards the centre
   EXPECT_NE(json.find("\"ACTIVE\": "), std::string::npos);
+  // Every command the controller made went out as it was: the TX guard judged each and replaced none.
+  EXPECT_NE(json.find("\"tx_guard\": {\"frames\": " + std::to_string(frames.size() / 3) + ", \"interventions\": 0,"),
+            std::string::npos)
+      << json;
 }
 
 TEST(Replay, BadInputIsAnErrorNamingTheLine) {

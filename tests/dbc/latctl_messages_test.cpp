@@ -47,7 +47,7 @@ TEST(LatctlInterface, MessageTableOfTheInterfaceSpecification) {
       {&li::LkaRequest::kDesc, 0x120, 50, true},      {&li::LkaLeftLaneA::kDesc, 0x766, 50, false},
       {&li::LkaLeftLaneB::kDesc, 0x767, 50, false},   {&li::LkaRightLaneA::kDesc, 0x768, 50, false},
       {&li::LkaRightLaneB::kDesc, 0x769, 50, false},  {&li::SteeringCommand::kDesc, 0x200, 10, true},
-      {&li::LatctlStatus::kDesc, 0x210, 10, false},
+      {&li::LatctlStatus::kDesc, 0x210, 10, false},   {&li::LatctlSafety::kDesc, 0x211, 10, false},
   };
   ASSERT_EQ(li::kMessages.size(), std::size(rows));
   for (const auto& r : rows) {
@@ -58,7 +58,7 @@ TEST(LatctlInterface, MessageTableOfTheInterfaceSpecification) {
     EXPECT_EQ(r.desc->e2e.profile != E2EProfile::kNone, r.e2e) << r.id;
     EXPECT_EQ(li::find_message(r.id, false), r.desc);
   }
-  EXPECT_EQ(li::kTxIds, (std::array<std::uint32_t, 2>{0x200, 0x210}));
+  EXPECT_EQ(li::kTxIds, (std::array<std::uint32_t, 3>{0x200, 0x210, 0x211}));
   EXPECT_EQ(li::kRxIds, (std::array<std::uint32_t, 7>{0x100, 0x110, 0x120, 0x766, 0x767, 0x768, 0x769}));
   EXPECT_EQ(li::find_message(0x100, true), nullptr);
 }

@@ -11,6 +11,7 @@ const char* describe(const FwConfigureResult& r) noexcept {
     case FwConfigureStatus::kController: return core::to_string(r.controller);
     case FwConfigureStatus::kRxTable: return to_string(r.rx);
     case FwConfigureStatus::kBadParams: return "max_rx_frames_per_cycle must be >= 1";
+    case FwConfigureStatus::kTxGuard: return "the TX guard refused the command message or the limits";
   }
   return "?";
 }
@@ -44,6 +45,14 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
     r.status = FwConfigureStatus::kRxTable;
     return r;
   }
+  // The guard's limits from the same vehicle and [controller] data, the wire quantum from the command signal's DBC
+  // factor; the controller's limiter quantises to that same quantum, so the limits hold on the wire.
+  if (guard_.configure(latctl_steering_command(), guard_limits(controller_.vehicle(), controller_.params())) !=
+          TxGuardConfigStatus::ok ||
+      !controller_.set_command_quantum(guard_.quantum_deg() * core::kRadPerDeg)) {
+    r.status = FwConfigureStatus::kTxGuard;
+    return r;
+  }
   store_.configure(cycle.store);
   params_ = cycle;
   start(0);
@@ -60,6 +69,7 @@ void FwCycle::start(std::int64_t epoch_ns) noexcept {
   rx_.reset();
   store_.reset();
   encoder_.reset();
+  guard_.reset();
   inputs_ = core::Inputs{};
   outputs_ = core::Outputs{};
   last_mode_ = core::Mode::off;
@@ -79,7 +89,9 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
   store_.fill(rx_, now_ns, epoch_ns_, inputs_);
   controller_.step(inputs_, outputs_);
   encoder_.steering_command(outputs_, true, now_ns, tx_.steering_command);
+  (void)guard_.check(tx_.steering_command, outputs_, inputs_);
   encoder_.status(outputs_, loop, now_ns, tx_.status);
+  encoder_.safety(guard_.stats(), now_ns, tx_.safety);
 
   ++counters_.cycles;
   const auto mode = static_cast<std::size_t>(outputs_.mode);
@@ -94,6 +106,7 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
 
 const hal::CanFrame& FwCycle::release(std::int64_t now_ns) noexcept {
   encoder_.steering_command(outputs_, false, now_ns, tx_.steering_command);
+  (void)guard_.check(tx_.steering_command, outputs_, inputs_);
   return tx_.steering_command;
 }
 
@@ -120,6 +133,7 @@ void FwCycle::run(hal::CanBus& bus, std::int64_t now_ns, const LoopReport& loop,
   const TxFrames& tx = step(now_ns, loop);
   send(bus, tx.steering_command);
   send(bus, tx.status);
+  send(bus, tx.safety);
 }
 
 void FwCycle::send_release(hal::CanBus& bus, std::int64_t now_ns) noexcept { send(bus, release(now_ns)); }

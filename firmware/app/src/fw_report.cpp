@@ -148,6 +148,17 @@ JsonObject rejections_json(const RxChecker& rx) {
   return o;
 }
 
+JsonObject tx_guard_json(const TxGuardStats& g) {
+  JsonObject o;
+  o.add("frames", g.frames);
+  o.add("interventions", g.interventions);
+  JsonObject by;
+  for (std::size_t i = 1; i < kTxGuardReasons; ++i) by.add(to_string(static_cast<TxGuardReason>(i)), g.by_reason[i]);
+  o.add("by_reason", by);
+  o.add("last_reason", to_string(g.last_reason));
+  return o;
+}
+
 JsonObject per_message_json(const RxChecker& rx) {
   JsonObject o;
   for (std::size_t i = 0; i < rx.size(); ++i) {

@@ -28,8 +28,9 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
     if (writer) {
       writer->write(tx.steering_command, o.tx_interface);
       writer->write(tx.status, o.tx_interface);
+      writer->write(tx.safety, o.tx_interface);
     }
-    s.frames_out += 2;
+    s.frames_out += 3;
   };
 
   cd::LogView rec;  // zero-copy: the interface name points into the reader's buffer
@@ -109,6 +110,7 @@ std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw) {
   txo.add("command_saturations", tx.command_saturations);
   txo.add("status_saturations", tx.status_saturations);
   o.add("tx", txo);
+  o.add("tx_guard", tx_guard_json(fw.tx_guard().stats()));
   return o.str();
 }
 

@@ -73,8 +73,15 @@ ConfigureStatus Controller::configure(const VehicleParams& vehicle, const Contro
   return ConfigureStatus::ok;
 }
 
+bool Controller::set_command_quantum(double quantum_rad) noexcept {
+  if (!(quantum_rad >= 0.0 && quantum_rad <= kRadPerDeg)) return false;
+  command_quantum_rad_ = quantum_rad;
+  return true;
+}
+
 void Controller::adopt(const VehicleParams& vehicle, const ControllerParams& params, LateralLaw& law) noexcept {
   vehicle_ = vehicle;
+  command_quantum_rad_ = 0.0;
   params_ = params;
   law_ = &law;
   centre_ = CentreLineEstimator(params.lane_width_default_m, params.lane_width_min_m, params.lane_width_max_m);
@@ -97,6 +104,7 @@ void Controller::reset() noexcept {
   swa_meas_rad_ = 0.0;
   supervisor_.reset();
   prev_cmd_rad_ = 0.0;
+  cmd_held_s_ = 0.0;
   ramp_target_rad_ = 0.0;
   law_->reset();
 }
@@ -251,7 +259,10 @@ void Controller::supervise(const CheckedInputs& in, const LawReference& ref, Cyc
 // through saturation and the rate limit against the command sent last cycle. Outside ACTIVE/RAMP_OUT the command is
 // the measured angle (clamped, so that no frame on the bus ever carries an out-of-limit command), request bit off.
 LawFeedback Controller::steer(const LawReference& ref, Cycle& c) noexcept {
-  const double meas_clamped = std::clamp(swa_meas_rad_, -c.limits.angle_rad, c.limits.angle_rad);
+  // On the wire's grid toward zero, so that the released command (and RAMP_OUT's target) is inside the limit as
+  // decoded too.
+  const double meas_clamped = quantize_toward_zero(std::clamp(swa_meas_rad_, -c.limits.angle_rad, c.limits.angle_rad),
+                                                   command_quantum_rad_);
   // RAMP_OUT goes to the angle the wheel had when it began, not to the angle measured each cycle: a driver who keeps
   // turning would otherwise be followed (the EPS moves the wheel to the command plus whatever the driver adds, the
   // command follows the wheel, and so on until the angle limit).
@@ -263,7 +274,8 @@ LawFeedback Controller::steer(const LawReference& ref, Cycle& c) noexcept {
     if (supervisor_.engaged()) prev_cmd_rad_ = meas_clamped;  // bumpless: start from where the wheel is
     const double ramp_step = params_.ramp_out_rate_rad_s * c.dt_s;
     fb.u_rad = c.mode == Mode::active ? ref.swa_cmd_rad : rate_limit(prev_cmd_rad_, ramp_target_rad_, ramp_step);
-    fb.limited = limit_command(fb.u_rad, prev_cmd_rad_, c.limits, c.dt_s);
+    fb.limited =
+        limit_command(fb.u_rad, prev_cmd_rad_, c.limits, c.dt_s, WireQuantum{command_quantum_rad_, cmd_held_s_});
     if (fb.limited.angle_limited || fb.limited.rate_limited) c.bits |= fault_bit::limit_active;
     if (!std::isfinite(fb.limited.swa_rad)) {
       c.bits |= fault_bit::internal_non_finite;
@@ -280,6 +292,7 @@ LawFeedback Controller::steer(const LawReference& ref, Cycle& c) noexcept {
     }
     c.mode = supervisor_.mode();
   }
+  cmd_held_s_ = c.cmd_rad == prev_cmd_rad_ ? cmd_held_s_ + c.dt_s : 0.0;
   prev_cmd_rad_ = c.cmd_rad;
   fb.mode = c.mode;
   return fb;

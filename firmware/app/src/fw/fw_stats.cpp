@@ -92,6 +92,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   txo.add("log_lines", txlog.lines());
   txo.add("log_write_errors", txlog.write_errors());
   o.add("tx", txo);
+  o.add("tx_guard", tx_guard_json(fw.tx_guard().stats()));
 
   const hal::BusHealth& h = bus.health();
   JsonObject b;

@@ -13,6 +13,7 @@
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/app/signal_store.hpp"
 #include "latctl/app/tx_encoder.hpp"
+#include "latctl/app/tx_guard.hpp"
 #include "latctl/core/controller.hpp"
 #include "latctl/core/inputs.hpp"
 #include "latctl/core/outputs.hpp"
@@ -29,7 +30,7 @@ struct FwCycleParams {
   std::size_t max_rx_frames_per_cycle = params::default_of<std::size_t>(params::kRx, "max_frames_per_cycle");
 };
 
-enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadParams };
+enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadParams, kTxGuard };
 
 struct FwConfigureResult {
   FwConfigureStatus status = FwConfigureStatus::kOk;
@@ -42,8 +43,9 @@ struct FwConfigureResult {
 [[nodiscard]] const char* describe(const FwConfigureResult& r) noexcept;
 
 struct TxFrames {
-  hal::CanFrame steering_command;
+  hal::CanFrame steering_command;  // as the TX guard let it out (or replaced it)
   hal::CanFrame status;
+  hal::CanFrame safety;            // LATCTL_SAFETY: the guard's state after this cycle's command
 };
 
 struct TxSendStats {
@@ -102,6 +104,7 @@ class FwCycle {
   [[nodiscard]] const RxChecker& rx() const noexcept { return rx_; }
   [[nodiscard]] const SignalStore& store() const noexcept { return store_; }
   [[nodiscard]] const TxEncoder& tx_encoder() const noexcept { return encoder_; }
+  [[nodiscard]] const TxGuard& tx_guard() const noexcept { return guard_; }
   [[nodiscard]] const TxSendStats& tx_send_stats() const noexcept { return send_stats_; }
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const core::Controller& controller() const noexcept { return controller_; }
@@ -118,6 +121,7 @@ class FwCycle {
   RxChecker rx_;
   SignalStore store_;
   TxEncoder encoder_;
+  TxGuard guard_;
   FwCycleParams params_{};
   std::array<hal::CanFrame, 64> batch_{};
 

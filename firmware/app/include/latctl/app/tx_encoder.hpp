@@ -6,6 +6,7 @@
 
 #include <cstdint>
 
+#include "latctl/app/tx_guard.hpp"
 #include "latctl/core/outputs.hpp"
 #include "latctl/hal/can_frame.hpp"
 
@@ -23,6 +24,7 @@ struct TxEncodeStats {
   std::uint64_t command_encode_failures = 0;  // non-finite command: sent as a release at 0 deg
   std::uint64_t command_saturations = 0;      // outside the DBC range: sent as a release at the clamped angle
   std::uint64_t status_saturations = 0;       // a diagnostic beyond its field (e.g. |e_d| > 2.048 m): clamped
+  std::uint64_t safety_frames = 0;
 };
 
 class TxEncoder {
@@ -34,6 +36,9 @@ class TxEncoder {
   void steering_command(const core::Outputs& out, bool allow_request, std::int64_t t_ns,
                         hal::CanFrame& frame) noexcept;
   void status(const core::Outputs& out, const LoopReport& loop, std::int64_t t_ns, hal::CanFrame& frame) noexcept;
+  // LATCTL_SAFETY: the TX guard's interventions (saturating at 65535), last reason, and whether it replaced the
+  // command of this cycle.
+  void safety(const TxGuardStats& guard, std::int64_t t_ns, hal::CanFrame& frame) noexcept;
 
   [[nodiscard]] std::uint8_t next_counter() const noexcept { return counter_; }
   [[nodiscard]] const TxEncodeStats& stats() const noexcept { return stats_; }

@@ -46,6 +46,12 @@ class Controller {
   // Back to the state right after configure() (mode OFF, no lane memory, no time), the law's state included.
   void reset() noexcept;
 
+  // The resolution of the steering command on the wire (rad; the TX signal's DBC factor), so that the angle and
+  // rate limits hold for the decoded values (command_limiter.hpp). 0 (the default after configure()): double
+  // precision limits. False, and nothing changed, unless finite and in [0, 1 deg].
+  [[nodiscard]] bool set_command_quantum(double quantum_rad) noexcept;
+  [[nodiscard]] double command_quantum_rad() const noexcept { return command_quantum_rad_; }
+
   // One cycle. Real-time safe: noexcept, no heap, no I/O, bounded time.
   void step(const Inputs& in, Outputs& out) noexcept;
 
@@ -102,6 +108,7 @@ class Controller {
   ControllerParams params_{};
   LqrLaw lqr_;                  // latctl's law (holds the gain table)
   LateralLaw* law_ = &lqr_;     // the law in use: lqr_ or the one given to configure()
+  double command_quantum_rad_ = 0.0;  // the wire's resolution (set_command_quantum)
 
   // State (all of it; reset() clears it).
   bool have_time_ = false;
@@ -117,6 +124,7 @@ class Controller {
   double swa_meas_rad_ = 0.0;
   Supervisor supervisor_;
   double prev_cmd_rad_ = 0.0;    // the command sent last cycle
+  double cmd_held_s_ = 0.0;      // how long prev_cmd_rad_ has stood unchanged (the quantised rate limit's window)
   double ramp_target_rad_ = 0.0; // where RAMP_OUT takes the command: the wheel's angle when it began
 };
 
