@@ -188,4 +188,32 @@ TEST_F(CycleTest, StatusCarriesLoopOverrunsAndWorstWakeUpLatency) {
   EXPECT_NEAR(st.wakeup_latency_us, 1230.0, 1e-9);  // 1234.567 us at 10 us resolution
 }
 
+// Another node sends on our STEERING_COMMAND id (request on, +100 deg): panda's relay malfunction. The firmware
+// goes to FAULT in the same cycle, releases, and stays there: the switch going off and on does not clear it.
+TEST_F(CycleTest, OurOwnCommandIdFromTheBusLatchesFault) {
+  car->state.left_c0_m = 1.5;
+  car->state.right_c0_m = -2.1;
+  for (int i = 0; i < 100 && fw->outputs().mode != Mode::active; ++i) tick();
+  ASSERT_EQ(fw->outputs().mode, Mode::active);
+  latctl::hal::CanFrame foreign = hf::base(0x200, 4, clock.now_ns());
+  foreign.data = {0x00, 0x10, 0xE8, 0x03};
+  ASSERT_EQ(car->endpoint().send(foreign), latctl::hal::SendResult::kSent);
+  car->clear_received();
+  tick();
+  EXPECT_EQ(fw->outputs().mode, Mode::fault);
+  ASSERT_EQ(car->received().size(), 3U);
+  EXPECT_FALSE(hf::read_command(car->received()[0]).request);
+  EXPECT_TRUE(fw->rx().relay_malfunction());
+  // LATCTL_SAFETY bit 21: RELAY_MALFUNCTION.
+  EXPECT_EQ((car->received()[2].data[2] >> 5) & 1U, 1U);
+  car->state.lka_switch = false;
+  for (int i = 0; i < 30; ++i) tick();
+  car->state.lka_switch = true;
+  for (int i = 0; i < 100; ++i) {
+    tick();
+    ASSERT_EQ(fw->outputs().mode, Mode::fault) << i;
+  }
+}
+
 }  // namespace
+

@@ -329,4 +329,94 @@ TEST(RxTable, RejectsTablesItCannotCheck) {
   EXPECT_EQ(c.check(hf::base(0x10, 1, 0), 0).result, RxResult::kAccepted);
 }
 
+// The timeout judged exactly: VEHICLE_DYNAMICS (10 ms, 5 periods) at gaps of 4.9 periods is fresh on every cycle;
+// at 5.1 periods the frame after the gap arrives between two cycles, none of which saw the message stale, and the
+// gap is judged on arrival: the next cycle sees it stale, once, and the timeout is counted.
+TEST_F(RxTest, TimeoutsAreExactAtTheBoundaryAndJudgedOnArrival) {
+  std::uint8_t c = 0;
+  std::int64_t t = 500'000;  // frames 0.5 ms after a cycle tick
+  ASSERT_EQ(feed(hf::vehicle_dynamics(c++, 10.0, 0.0), t), RxResult::kAccepted);
+  for (int k = 0; k < 20; ++k) {
+    const std::int64_t next = t + 49 * kMs;  // 4.9 periods
+    for (std::int64_t tick = (t / (10 * kMs) + 1) * 10 * kMs; tick < next; tick += 10 * kMs) {
+      ASSERT_EQ(inputs(tick).speed_health, Health::fresh) << k << " " << tick;
+    }
+    t = next;
+    ASSERT_EQ(feed(hf::vehicle_dynamics(c, 10.0, 0.0), t), RxResult::kAccepted);
+    c = static_cast<std::uint8_t>((c + 1) % 16);
+  }
+  EXPECT_EQ(rx.stats(kVd).timeouts, 0U);
+  // 5.1 periods: every cycle tick before the frame still sees it fresh (the last one 49.x ms after the frame) ...
+  const std::int64_t gap_end = t + 51 * kMs;
+  for (std::int64_t tick = (t / (10 * kMs) + 1) * 10 * kMs; tick < gap_end; tick += 10 * kMs) {
+    const std::int64_t age = tick - t;
+    ASSERT_EQ(inputs(tick).speed_health, age <= 50 * kMs ? Health::fresh : Health::stale) << tick;
+  }
+  // ... but the gap is seen when the frame arrives: the next cycle is stale, the one after fresh again.
+  ASSERT_EQ(feed(hf::vehicle_dynamics(c, 10.0, 0.0), gap_end), RxResult::kAccepted);
+  const std::int64_t tick = (gap_end / (10 * kMs) + 1) * 10 * kMs;
+  EXPECT_EQ(inputs(tick).speed_health, Health::stale);
+  EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
+  EXPECT_EQ(inputs(tick + 10 * kMs).speed_health, Health::fresh);
+  EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
+}
+
+TEST_F(RxTest, AFrameStampedBeforeThePreviousOneIsRejectedAndTheGenuineOneAccepted) {
+  ASSERT_EQ(feed(hf::vehicle_dynamics(1, 10.0, 0.0), 20 * kMs), RxResult::kAccepted);
+  // Valid CRC and the next counter, but stamped 10 ms before the frame already accepted.
+  EXPECT_EQ(feed(hf::vehicle_dynamics(2, 30.0, 0.0), 10 * kMs), RxResult::kOutOfOrder);
+  EXPECT_NEAR(inputs(25 * kMs).speed_mps, 10.0, 1e-9);
+  EXPECT_NEAR(store.age_s(latctl::app::SignalId::kSpeed, 25 * kMs), 0.005, 1e-12);  // not aged by it
+  EXPECT_EQ(feed(hf::vehicle_dynamics(2, 11.0, 0.0), 30 * kMs), RxResult::kAccepted);
+  EXPECT_EQ(rx.total(RxResult::kOutOfOrder), 1U);
+  EXPECT_EQ(rx.stats(kVd).by_result[static_cast<std::size_t>(RxResult::kOutOfOrder)], 1U);
+  EXPECT_EQ(rx.e2e_score(kVd), 0U);  // not an E2E failure
+}
+
+// One corrupt frame in eight: only the corrupt ones are lost (12.5 %), not also the good frame after each (the
+// counter may skip as many steps as frames were lost), the leaky score stays far below its threshold, and the
+// score the status reports is the per-message maximum.
+TEST_F(RxTest, OneBadChecksumInEightLosesOnlyTheBadFrames) {
+  int accepted = 0;
+  int bad = 0;
+  for (int k = 0; k < 80; ++k) {
+    CanFrame f = hf::vehicle_dynamics(static_cast<std::uint8_t>(k % 16), 10.0, 0.0);
+    if (k % 8 == 7) {
+      f.data[0] ^= 0x5A;
+      ++bad;
+    }
+    if (feed(f, k * 10 * kMs) == RxResult::kAccepted) ++accepted;
+  }
+  EXPECT_EQ(bad, 10);
+  EXPECT_EQ(accepted, 70);
+  EXPECT_EQ(rx.total(RxResult::kCounterJump), 0U);
+  EXPECT_EQ(rx.total(RxResult::kBadChecksum), 10U);
+  EXPECT_FALSE(rx.e2e_failed(kVd));
+  // +3 for the bad frame, -1 for each of the 7 good ones: at most 3 right after a bad frame.
+  EXPECT_LE(rx.e2e_score_max(), 3U);
+  // A real jump (two frames lost without a trace) is still one.
+  EXPECT_EQ(feed(hf::vehicle_dynamics(static_cast<std::uint8_t>((80 + 2) % 16), 10.0, 0.0), 800 * kMs),
+            RxResult::kCounterJump);
+}
+
+TEST(RxOwnId, OurCommandIdOnTheBusIsARelayMalfunctionLatchedUntilReset) {
+  app::RxChecker rx;
+  const auto table = app::latctl_rx_table();
+  ASSERT_EQ(rx.configure(table, {}, app::latctl_command_ids()), app::RxTableStatus::kOk);
+  CanFrame f = hf::base(0x200, 4, 0);
+  f.data = {0x00, 0x10, 0xE8, 0x03};  // request on, +100 deg
+  EXPECT_FALSE(rx.relay_malfunction());
+  EXPECT_EQ(rx.check(f, 0).result, RxResult::kOwnId);
+  EXPECT_TRUE(rx.relay_malfunction());
+  EXPECT_EQ(rx.check(hf::vehicle_dynamics(0, 10.0, 0.0), 1).result, RxResult::kAccepted);
+  EXPECT_TRUE(rx.relay_malfunction());  // latched
+  EXPECT_EQ(rx.frames_rejected(), 1U);
+  rx.reset();
+  EXPECT_FALSE(rx.relay_malfunction());
+  // An own id that is also a receive id is a configuration error.
+  const std::uint32_t clash[] = {0x100};
+  EXPECT_EQ(rx.configure(table, {}, clash), app::RxTableStatus::kOwnIdInTable);
+}
+
 }  // namespace
+

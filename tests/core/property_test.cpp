@@ -248,7 +248,9 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
   std::cout << "steps " << total_steps << ", requested " << total_requested << ", engagements " << total_engagements
             << ", limited " << total_limited << ", ramp-out " << total_ramp << ", fault " << total_faults
             << ", limit conflicts " << total_conflicts << "\n";
-  EXPECT_GT(total_requested, total_steps / 10);
+  // (A disengage on lost data needs the switch seen off before the next engagement, which the random switch gives
+  // less often: 7 % of the steps request.)
+  EXPECT_GT(total_requested, total_steps / 20);
   EXPECT_GT(total_engagements, 5000);
   EXPECT_GT(total_limited, total_requested / 10);
   EXPECT_GT(total_ramp, 10000);

@@ -257,3 +257,69 @@ TEST_F(SupervisorTest, AbortToStandbyAndEnterFaultOverrideTheDecision) {
 
 }  // namespace
 }  // namespace latctl::core
+
+namespace latctl::core {
+namespace {
+
+class SupervisorRearm : public ::testing::Test {
+ protected:
+  void SetUp() override { sup.configure(params); }
+  SupervisorInputs ok() {
+    SupervisorInputs s;
+    s.request_on = true;
+    s.signals_ok = true;
+    s.speed_in_range = true;
+    s.eps_ready = true;
+    s.lane_available = true;
+    s.target_valid = true;
+    s.driver_hands_light = true;
+    s.swa_within_limit = true;
+    s.ramp_agrees = true;  // RAMP_OUT ends at once
+    s.dt_s = 0.01;
+    return s;
+  }
+  ControllerParams params{};
+  Supervisor sup;
+};
+
+TEST_F(SupervisorRearm, AfterLostDataTheSwitchMustBeSeenOffBeforeEngagingAgain) {
+  ASSERT_EQ(sup.step(ok()), Mode::standby);
+  ASSERT_EQ(sup.step(ok()), Mode::active);
+  SupervisorInputs lost = ok();
+  lost.signals_ok = false;  // e.g. VEHICLE_DYNAMICS timed out
+  EXPECT_EQ(sup.step(lost), Mode::ramp_out);
+  EXPECT_TRUE(sup.rearm_needed());
+  EXPECT_EQ(sup.step(ok()), Mode::standby);
+  // The data is back, for 100 cycles: no engagement of its own.
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(sup.step(ok()), Mode::standby) << i;
+  SupervisorInputs off = ok();
+  off.request_on = false;
+  EXPECT_EQ(sup.step(off), Mode::off);
+  EXPECT_FALSE(sup.rearm_needed());
+  EXPECT_EQ(sup.step(ok()), Mode::standby);  // the rising edge
+  EXPECT_EQ(sup.step(ok()), Mode::active);
+}
+
+TEST_F(SupervisorRearm, AnEpsThatStopsBeingReadyAlsoNeedsARisingEdge) {
+  ASSERT_EQ(sup.step(ok()), Mode::standby);
+  ASSERT_EQ(sup.step(ok()), Mode::active);
+  SupervisorInputs eps = ok();
+  eps.eps_ready = false;
+  EXPECT_EQ(sup.step(eps), Mode::ramp_out);
+  EXPECT_EQ(sup.step(ok()), Mode::standby);
+  EXPECT_EQ(sup.step(ok()), Mode::standby);
+}
+
+TEST_F(SupervisorRearm, LaneLossAndSpeedRangeResumeOnTheirOwn) {
+  ASSERT_EQ(sup.step(ok()), Mode::standby);
+  ASSERT_EQ(sup.step(ok()), Mode::active);
+  SupervisorInputs slow = ok();
+  slow.speed_in_range = false;
+  EXPECT_EQ(sup.step(slow), Mode::ramp_out);
+  EXPECT_FALSE(sup.rearm_needed());
+  EXPECT_EQ(sup.step(ok()), Mode::standby);
+  EXPECT_EQ(sup.step(ok()), Mode::active);
+}
+
+}  // namespace
+}  // namespace latctl::core

@@ -40,7 +40,7 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
     return r;
   }
   const auto rx_table = latctl_rx_table(cycle.timeouts);
-  r.rx = rx_.configure(rx_table, cycle.e2e);
+  r.rx = rx_.configure(rx_table, cycle.e2e, latctl_command_ids());
   if (r.rx != RxTableStatus::kOk) {
     r.status = FwConfigureStatus::kRxTable;
     return r;
@@ -91,7 +91,7 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
   encoder_.steering_command(outputs_, true, now_ns, tx_.steering_command);
   (void)guard_.check(tx_.steering_command, outputs_, inputs_);
   encoder_.status(outputs_, loop, now_ns, tx_.status);
-  encoder_.safety(guard_.stats(), now_ns, tx_.safety);
+  encoder_.safety(guard_.stats(), rx_.relay_malfunction(), rx_.e2e_score_max(), now_ns, tx_.safety);
 
   ++counters_.cycles;
   const auto mode = static_cast<std::size_t>(outputs_.mode);

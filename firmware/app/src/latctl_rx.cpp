@@ -19,6 +19,11 @@ std::array<RxSpec, kLatctlRxCount> latctl_rx_table(const RxTimeouts& t) noexcept
   return table;
 }
 
+std::span<const std::uint32_t> latctl_command_ids() noexcept {
+  static constexpr std::uint32_t kIds[] = {msg::SteeringCommand::kId};
+  return kIds;
+}
+
 // Every message the DBC says LATCTL receives is in the table, and nothing else.
 static_assert(msg::kRxIds.size() == kLatctlRxCount, "latctl.dbc's RX set changed: update LatctlRx and the store");
 static_assert(msg::kRxIds[0] == msg::VehicleDynamics::kId && msg::kRxIds[1] == msg::EpsStatus::kId &&

@@ -16,6 +16,8 @@ const char* to_string(RxResult r) noexcept {
     case RxResult::kWrongFormat: return "wrong_format";
     case RxResult::kTruncated: return "truncated";
     case RxResult::kWrongDlc: return "wrong_dlc";
+    case RxResult::kOwnId: return "own_id";
+    case RxResult::kOutOfOrder: return "out_of_order";
     case RxResult::kBadChecksum: return "bad_checksum";
     case RxResult::kCounterRepeated: return "counter_repeated";
     case RxResult::kCounterJump: return "counter_jump";
@@ -39,12 +41,15 @@ const char* to_string(RxTableStatus s) noexcept {
     case RxTableStatus::kBadId: return "RX message id out of range for its format";
     case RxTableStatus::kBadE2E: return "RX message E2E profile does not fit its payload";
     case RxTableStatus::kBadParams: return "E2E error weight and threshold must be >= 1";
+    case RxTableStatus::kOwnIdInTable: return "an own transmit id is also received, or more than kMaxOwnTxIds";
   }
   return "?";
 }
 
-RxTableStatus RxChecker::configure(std::span<const RxSpec> table, const RxCheckParams& params) noexcept {
+RxTableStatus RxChecker::configure(std::span<const RxSpec> table, const RxCheckParams& params,
+                                   std::span<const std::uint32_t> own_tx_ids) noexcept {
   size_ = 0;
+  own_tx_count_ = 0;
   standard_index_.fill(kNoMessage);
   if (table.empty()) return RxTableStatus::kEmpty;
   if (table.size() > kMaxRxMessages) return RxTableStatus::kTooMany;
@@ -61,7 +66,16 @@ RxTableStatus RxChecker::configure(std::span<const RxSpec> table, const RxCheckP
       if (table[j].desc->id == d->id && table[j].desc->extended == d->extended) return RxTableStatus::kDuplicateId;
     }
   }
+  if (own_tx_ids.size() > kMaxOwnTxIds) return RxTableStatus::kOwnIdInTable;
+  for (const std::uint32_t id : own_tx_ids) {
+    if (id > hal::kMaxStandardId) return RxTableStatus::kBadId;
+    for (const RxSpec& r : table) {
+      if (!r.desc->extended && r.desc->id == id) return RxTableStatus::kOwnIdInTable;
+    }
+  }
   params_ = params;
+  for (std::size_t i = 0; i < own_tx_ids.size(); ++i) own_tx_ids_[i] = own_tx_ids[i];
+  own_tx_count_ = own_tx_ids.size();
   for (std::size_t i = 0; i < table.size(); ++i) {
     specs_[i] = table[i];
     timeout_ns_[i] = static_cast<std::int64_t>(table[i].timeout_periods) *
@@ -77,6 +91,7 @@ void RxChecker::reset() noexcept {
   for (std::size_t i = 0; i < size_; ++i) states_[i] = State{};
   totals_.fill(0);
   frames_checked_ = 0;
+  relay_malfunction_ = false;
 }
 
 std::uint8_t RxChecker::index_of(std::uint32_t id, bool extended) const noexcept {
@@ -95,6 +110,14 @@ RxChecker::Verdict RxChecker::check(const hal::CanFrame& frame, std::int64_t rx_
   } else {
     v.index = index_of(frame.id, frame.extended);
     v.result = v.index == kNoMessage ? RxResult::kUnknownId : judge(v.index, frame, rx_time_ns);
+    if (v.index == kNoMessage && !frame.extended) {
+      for (std::size_t i = 0; i < own_tx_count_; ++i) {
+        if (own_tx_ids_[i] == frame.id) {
+          v.result = RxResult::kOwnId;
+          relay_malfunction_ = true;
+        }
+      }
+    }
   }
   ++totals_[static_cast<std::size_t>(v.result)];
   if (v.index != kNoMessage) ++states_[v.index].stats.by_result[static_cast<std::size_t>(v.result)];
@@ -108,15 +131,33 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
   if (frame.len < d.length) return RxResult::kTruncated;
   if (frame.len > d.length || frame.len8_dlc != 0) return RxResult::kWrongDlc;
   const std::span<const std::uint8_t> payload(frame.data.data(), d.length);
+  if (s.seen && rx_time_ns < s.last_accepted_ns) return RxResult::kOutOfOrder;
+  if (s.seen && rx_time_ns - s.last_accepted_ns > timeout_ns_[index]) {
+    // The gap fell between two cycles, none of which saw the message stale: a timeout all the same, judged on
+    // arrival, and shown to the next cycle.
+    if (s.fresh) {
+      ++s.stats.timeouts;
+      s.gap_pending = true;
+    }
+    s.fresh = false;
+    s.have_counter = false;
+  }
 
   if (d.e2e.profile != dbc::E2EProfile::kNone) {
     const dbc::E2ECheck e = dbc::verify_e2e(d.e2e, d.id, payload);
     if (!e.usable || !e.checksum_ok) {
-      // A corrupt frame says nothing reliable about the sender's counter: the sequence is left as it was.
+      // A corrupt frame says nothing reliable about the sender's counter: the sequence is left as it was, and the
+      // next good frame may be as many steps ahead as frames were lost to corruption (else one bad CRC would cost
+      // the good frame after it too, as a counter jump).
+      if (s.bad_crc_run < dbc::kCounterModulus - 2) ++s.bad_crc_run;
       score_e2e(s, true);
       return RxResult::kBadChecksum;
     }
-    if (s.have_counter && !dbc::counter_follows(s.last_counter, e.counter)) {
+    const std::uint8_t ahead = static_cast<std::uint8_t>((e.counter + dbc::kCounterModulus - s.last_counter) %
+                                                         dbc::kCounterModulus);
+    const bool follows = ahead >= 1 && ahead <= 1 + s.bad_crc_run;
+    s.bad_crc_run = 0;
+    if (s.have_counter && !follows) {
       const bool repeated = e.counter == s.last_counter;
       // Resynchronise on the frame (its CRC is good, so the counter is what the sender sent): after one lost
       // frame the next one is accepted again.
@@ -169,8 +210,10 @@ void RxChecker::update(std::int64_t now_ns) noexcept {
   for (std::size_t i = 0; i < size_; ++i) {
     State& s = states_[i];
     if (!s.seen) continue;
-    const bool fresh = now_ns - s.last_accepted_ns <= timeout_ns_[i];
-    if (s.fresh && !fresh) {
+    s.gap_this_cycle = s.gap_pending;
+    s.gap_pending = false;
+    const bool fresh = now_ns - s.last_accepted_ns <= timeout_ns_[i] && !s.gap_this_cycle;
+    if (s.fresh && !fresh && !s.gap_this_cycle) {  // (a gap judged on arrival was counted there)
       ++s.stats.timeouts;
       s.have_counter = false;
     }
@@ -180,6 +223,7 @@ void RxChecker::update(std::int64_t now_ns) noexcept {
 
 core::Health RxChecker::health(std::uint8_t index, std::int64_t now_ns) const noexcept {
   if (index >= size_ || !states_[index].seen) return core::Health::invalid;
+  if (states_[index].gap_this_cycle) return core::Health::stale;
   return now_ns - states_[index].last_accepted_ns <= timeout_ns_[index] ? core::Health::fresh : core::Health::stale;
 }
 
@@ -189,6 +233,12 @@ double RxChecker::age_s(std::uint8_t index, std::int64_t now_ns) const noexcept 
 }
 
 bool RxChecker::e2e_failed(std::uint8_t index) const noexcept { return index < size_ && states_[index].e2e_failed; }
+
+std::uint32_t RxChecker::e2e_score_max() const noexcept {
+  std::uint32_t m = 0;
+  for (std::size_t i = 0; i < size_; ++i) m = states_[i].e2e_score > m ? states_[i].e2e_score : m;
+  return m;
+}
 
 std::uint32_t RxChecker::e2e_score(std::uint8_t index) const noexcept {
   return index < size_ ? states_[index].e2e_score : 0;

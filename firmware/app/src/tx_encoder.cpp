@@ -68,13 +68,16 @@ void TxEncoder::status(const core::Outputs& out, const LoopReport& loop, std::in
   ++stats_.status_frames;
 }
 
-void TxEncoder::safety(const TxGuardStats& guard, std::int64_t t_ns, hal::CanFrame& f) noexcept {
+void TxEncoder::safety(const TxGuardStats& guard, bool relay_malfunction, std::uint32_t e2e_score_max,
+                       std::int64_t t_ns, hal::CanFrame& f) noexcept {
   frame_header(msg::LatctlSafety::kId, msg::LatctlSafety::kLength, t_ns, f);
   msg::LatctlSafety m;
   m.tx_guard_interventions = static_cast<std::uint16_t>(guard.interventions > 65535 ? 65535 : guard.interventions);
   using Reason = msg::LatctlSafety::TxGuardLastReason;
   m.tx_guard_last_reason = static_cast<Reason>(static_cast<std::uint8_t>(guard.last_reason));
   m.tx_guard_replaced = guard.replaced_last;
+  m.relay_malfunction = relay_malfunction;
+  m.rx_e2e_score_max = static_cast<std::uint8_t>(e2e_score_max > 255 ? 255 : e2e_score_max);
   (void)msg::encode(m, std::span<std::uint8_t>(f.data.data(), msg::LatctlSafety::kLength));
   ++stats_.safety_frames;
 }

@@ -75,6 +75,7 @@ CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const Contr
 
   c.e2e_failure = in.e2e.any();
   if (c.e2e_failure) c.fault_bits |= fault_bit::e2e_failure;
+  c.relay_malfunction = in.relay_malfunction;
   return c;
 }
 

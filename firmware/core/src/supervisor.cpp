@@ -18,6 +18,7 @@ void Supervisor::reset() noexcept {
   mode_ = Mode::off;
   engaged_ = false;
   override_detected_ = false;
+  rearm_needed_ = false;
   override_time_s_ = 0.0;
   ramp_time_s_ = 0.0;
   ramp_cycles_ = 0;
@@ -25,6 +26,7 @@ void Supervisor::reset() noexcept {
 
 void Supervisor::enter(Mode m) noexcept {
   engaged_ = m == Mode::active && mode_ != Mode::active;
+  if (m == Mode::off) rearm_needed_ = false;  // the request was seen off: the next one is a fresh rising edge
   if (m == Mode::ramp_out && mode_ != Mode::ramp_out) {
     ramp_time_s_ = 0.0;
     ramp_cycles_ = 0;
@@ -59,7 +61,7 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
     case Mode::standby: {
       const bool engage_ok = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready &&
                              in.lane_available && in.target_valid && !in.driver_torque_high && in.driver_hands_light &&
-                             in.swa_within_limit;
+                             in.swa_within_limit && !rearm_needed_;
       if (!in.request_on) {
         enter(Mode::off);
       } else if (engage_ok) {
@@ -70,7 +72,11 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
     case Mode::active: {
       const bool keep = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready && in.target_valid &&
                         !in.lane_hold_expired && !override_detected_;
-      if (!keep) enter(Mode::ramp_out);
+      if (!keep) {
+        // Lost data or EPS: a fault-driven disengage. Lane, speed range and the driver's override are not.
+        if (!in.signals_ok || !in.eps_ready) rearm_needed_ = true;
+        enter(Mode::ramp_out);
+      }
       break;
     }
     case Mode::ramp_out:

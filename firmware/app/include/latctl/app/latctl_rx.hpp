@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/params/firmware.hpp"
@@ -34,5 +35,10 @@ struct RxTimeouts {
 };
 
 [[nodiscard]] std::array<RxSpec, kLatctlRxCount> latctl_rx_table(const RxTimeouts& timeouts = {}) noexcept;
+
+// The command ids latctl transmits (STEERING_COMMAND): one of them arriving from the bus is the relay-malfunction
+// fault. Only the command: the status ids carry no authority (and 0x210 / 0x211 are taken by other nodes on some
+// cars' buses, e.g. the RAV4 recording).
+[[nodiscard]] std::span<const std::uint32_t> latctl_command_ids() noexcept;
 
 }  // namespace latctl::app

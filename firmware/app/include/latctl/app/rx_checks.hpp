@@ -25,6 +25,8 @@ enum class RxResult : std::uint8_t {
   kWrongFormat,      // a table id, but remote or CAN FD where the DBC has a classic data frame
   kTruncated,        // fewer payload bytes than the DBC length
   kWrongDlc,         // more payload bytes than the DBC length, or a raw DLC 9..15 on an 8-byte frame
+  kOwnId,            // one of our own transmit ids from the bus: another node sends on it (relay malfunction)
+  kOutOfOrder,       // stamped before the last accepted frame of its message
   kBadChecksum,      // CRC-8/SAE-J1850 mismatch
   kCounterRepeated,  // the same counter as the previous frame
   kCounterJump,      // a counter that is not previous + 1 (mod 16)
@@ -44,7 +46,8 @@ inline constexpr std::size_t kRxResultCount = static_cast<std::size_t>(RxResult:
 [[nodiscard]] constexpr bool is_rejected(RxResult r) noexcept {
   return r != RxResult::kAccepted && !is_ignored(r);
 }
-// Failures that feed the E2E score (the frame may be corrupt or the sender broken, not merely absent).
+// Failures that feed the E2E score (the frame may be corrupt or the sender broken, not merely absent). An
+// out-of-order frame is rejected without touching the counter sequence, so the genuine frame after it is accepted.
 [[nodiscard]] constexpr bool is_e2e_failure(RxResult r) noexcept {
   return r == RxResult::kBadChecksum || r == RxResult::kCounterRepeated || r == RxResult::kCounterJump;
 }
@@ -68,7 +71,7 @@ inline constexpr std::size_t kMaxRxMessages = 16;
 
 struct RxMessageStats {
   std::array<std::uint64_t, kRxResultCount> by_result{};  // kAccepted and the rejection classes
-  std::uint64_t timeouts = 0;         // transitions from fresh to stale
+  std::uint64_t timeouts = 0;         // transitions from fresh to stale (at a cycle, or a gap seen on arrival)
   std::uint64_t e2e_failure_onsets = 0;  // transitions into persistent E2E failure
 };
 
@@ -84,7 +87,10 @@ enum class RxTableStatus : std::uint8_t {
   kBadId,           // id out of range for its format
   kBadE2E,          // an E2E profile the payload cannot hold
   kBadParams,       // e2e_error_weight or e2e_threshold == 0
+  kOwnIdInTable,    // an own transmit id is also a receive id, or too many own ids
 };
+
+inline constexpr std::size_t kMaxOwnTxIds = 8;
 
 [[nodiscard]] const char* to_string(RxTableStatus s) noexcept;
 
@@ -99,13 +105,19 @@ class RxChecker {
 
   // Validates and copies the table (the descriptors themselves must outlive the checker: they are the generated
   // constexpr tables, or a test's statics). On error the checker is left empty: every frame is unknown.
-  [[nodiscard]] RxTableStatus configure(std::span<const RxSpec> table, const RxCheckParams& params = {}) noexcept;
+  // own_tx_ids: the standard ids this node transmits. A SocketCAN socket does not receive its own frames, so one of
+  // them on the bus means another node sends on our id (panda's relay malfunction): the frame is rejected as
+  // kOwnId and relay_malfunction() latches until reset().
+  [[nodiscard]] RxTableStatus configure(std::span<const RxSpec> table, const RxCheckParams& params = {},
+                                        std::span<const std::uint32_t> own_tx_ids = {}) noexcept;
 
   // Back to the state right after configure(): nothing received, statistics zero; the table is kept.
   void reset() noexcept;
 
   // Checks one frame received at rx_time_ns (on the caller's loop clock). Accepted frames refresh the message;
-  // every frame is counted.
+  // every frame is counted. A frame that arrives more than the timeout after the last accepted one of its message
+  // is a timeout judged on arrival (the gap fell between two cycles): it is counted, restarts the counter
+  // sequence, and the message is stale for the cycle that follows, whatever the frame.
   Verdict check(const hal::CanFrame& frame, std::int64_t rx_time_ns) noexcept;
 
   // Once per cycle, before the store is read: timeouts (counted on the fresh -> stale edge; a timed-out message
@@ -119,6 +131,9 @@ class RxChecker {
   // Seconds since the last accepted frame (infinity when none yet).
   [[nodiscard]] double age_s(std::uint8_t index, std::int64_t now_ns) const noexcept;
   [[nodiscard]] bool e2e_failed(std::uint8_t index) const noexcept;
+  [[nodiscard]] bool relay_malfunction() const noexcept { return relay_malfunction_; }
+  // The largest E2E score over the table (0 .. 2 * threshold): the error rate's leaky counter, as reported.
+  [[nodiscard]] std::uint32_t e2e_score_max() const noexcept;
   [[nodiscard]] std::uint32_t e2e_score(std::uint8_t index) const noexcept;
   [[nodiscard]] std::int64_t timeout_ns(std::uint8_t index) const noexcept;
   [[nodiscard]] const dbc::MessageDesc& desc(std::uint8_t index) const noexcept { return *specs_[index].desc; }
@@ -139,6 +154,9 @@ class RxChecker {
     bool have_counter = false;    // the counter sequence is established
     std::uint8_t last_counter = 0;
     std::int64_t last_accepted_ns = 0;
+    bool gap_pending = false;     // a timeout seen on arrival, not yet shown to a cycle
+    bool gap_this_cycle = false;  // stale for the cycle after update()
+    std::uint8_t bad_crc_run = 0;  // corrupt frames since the last good one (their counters are unknown)
     std::uint32_t e2e_score = 0;
     bool e2e_failed = false;
     RxMessageStats stats;
@@ -156,6 +174,9 @@ class RxChecker {
   std::array<std::uint8_t, 2048> standard_index_{};
   std::array<std::uint64_t, kRxResultCount> totals_{};
   std::uint64_t frames_checked_ = 0;
+  std::array<std::uint32_t, kMaxOwnTxIds> own_tx_ids_{};
+  std::size_t own_tx_count_ = 0;
+  bool relay_malfunction_ = false;
 };
 
 }  // namespace latctl::app

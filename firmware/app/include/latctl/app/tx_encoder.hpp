@@ -37,8 +37,9 @@ class TxEncoder {
                         hal::CanFrame& frame) noexcept;
   void status(const core::Outputs& out, const LoopReport& loop, std::int64_t t_ns, hal::CanFrame& frame) noexcept;
   // LATCTL_SAFETY: the TX guard's interventions (saturating at 65535), last reason, and whether it replaced the
-  // command of this cycle.
-  void safety(const TxGuardStats& guard, std::int64_t t_ns, hal::CanFrame& frame) noexcept;
+  // command of this cycle; the relay malfunction latch and the largest E2E score of the RX checks.
+  void safety(const TxGuardStats& guard, bool relay_malfunction, std::uint32_t e2e_score_max, std::int64_t t_ns,
+              hal::CanFrame& frame) noexcept;
 
   [[nodiscard]] std::uint8_t next_counter() const noexcept { return counter_; }
   [[nodiscard]] const TxEncodeStats& stats() const noexcept { return stats_; }

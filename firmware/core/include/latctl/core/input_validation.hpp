@@ -31,6 +31,7 @@ struct CheckedInputs {
   CheckedLane left;
   CheckedLane right;
   bool e2e_failure = false;
+  bool relay_malfunction = false;  // no fault bit of its own (all 16 are taken): LATCTL_SAFETY carries it
   std::uint16_t fault_bits = 0;  // the *_invalid, eps_fault and e2e_failure bits of fault_bit
 };
 

@@ -65,6 +65,9 @@ struct Inputs {
   Health request_health = Health::invalid;
 
   E2eFailures e2e;
+  // Another node transmits on our own command id (the RX layer saw it on the bus): panda's relay malfunction.
+  // A FAULT condition for as long as it is set (the RX layer latches it until restart).
+  bool relay_malfunction = false;
 };
 
 }  // namespace latctl::core

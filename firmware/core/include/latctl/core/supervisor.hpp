@@ -42,6 +42,10 @@ class Supervisor {
   [[nodiscard]] bool engaged() const noexcept { return engaged_; }
   [[nodiscard]] bool override_detected() const noexcept { return override_detected_; }
   [[nodiscard]] double ramp_time_s() const noexcept { return ramp_time_s_; }
+  // ACTIVE ended because signals or the EPS failed: STANDBY does not engage again until the request has been seen
+  // off (a fresh rising edge of the driver's request, as panda requires), so intermittent data cannot make the
+  // controller re-engage on its own again and again.
+  [[nodiscard]] bool rearm_needed() const noexcept { return rearm_needed_; }
 
  private:
   void enter(Mode m) noexcept;
@@ -53,6 +57,7 @@ class Supervisor {
   Mode mode_ = Mode::off;
   bool engaged_ = false;
   bool override_detected_ = false;
+  bool rearm_needed_ = false;
   double override_time_s_ = 0.0;
   double ramp_time_s_ = 0.0;
   std::uint32_t ramp_cycles_ = 0;
