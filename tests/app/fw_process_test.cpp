@@ -320,7 +320,15 @@ TEST(FwRun, ShortRunOnTheNullBusReportsAndReleases) {
 }
 
 // Spawns latctl-fw with stdout/stderr into a file; returns the pid.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& output) {
+// blocked: signals the child starts with blocked (they stay pending until it unblocks them).
+pid_t spawn(const std::vector<std::string>& args, const fs::path& output, const std::vector<int>& blocked = {}) {
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t set;
+  sigemptyset(&set);
+  for (const int b : blocked) sigaddset(&set, b);
+  posix_spawnattr_setsigmask(&attr, &set);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -329,8 +337,9 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& output) {
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, argv[0], &fa, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
   return rc == 0 ? pid : -1;
 }
 
@@ -352,9 +361,13 @@ TEST(FwRun, SigtermWhileSteeringSendsOneReleaseAndExitsZero) {
   hf::TraceOptions o;
   o.ticks = 6000;  // 60 s of driving: far longer than the test waits
   hf::write_driving_trace(trace.string(), o);
+  // SIGTERM, and two signals whose default action killed the firmware with the request still set.
+  for (const auto& [sig, name] : {std::pair{SIGTERM, "SIGTERM"}, std::pair{SIGHUP, "SIGHUP"},
+                                  std::pair{SIGUSR1, "SIGUSR1"}}) {
+  SCOPED_TRACE(name);
   const fs::path cfg = config("sigterm", "vehicle = \"" + vehicle("lincoln_mkz") + "\"");
-  const fs::path txlog = dir() / "sigterm_tx.log";
-  const fs::path output = dir() / "sigterm_out.txt";
+  const fs::path txlog = dir() / (std::string(name) + "_tx.log");
+  const fs::path output = dir() / (std::string(name) + "_out.txt");
   const pid_t pid = spawn({fw_bin(), "--config", cfg.string(), "--bus", "candump:" + trace.string(), "--no-mlock",
                            "--tx-log", txlog.string()},
                           output);
@@ -368,11 +381,12 @@ TEST(FwRun, SigtermWhileSteeringSendsOneReleaseAndExitsZero) {
       if (l.id == 0x200 && hf::read_command(l.frame).request) steering = true;
     }
   }
-  ::kill(pid, SIGTERM);
+  ::kill(pid, sig);
   const int code = wait_exit(pid, std::chrono::seconds(30));
   ASSERT_TRUE(steering) << slurp(output);
   EXPECT_EQ(code, 0) << slurp(output);
   EXPECT_NE(slurp(output).find("\"stop_reason\": \"signal\""), std::string::npos) << slurp(output);
+  EXPECT_NE(slurp(output).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos);
 
   std::vector<hf::Command> commands;
   for (const Line& l : tx_lines(txlog)) {
@@ -386,6 +400,37 @@ TEST(FwRun, SigtermWhileSteeringSendsOneReleaseAndExitsZero) {
   EXPECT_EQ(release.counter, (before.counter + 1) % 16);
   EXPECT_TRUE(before.request) << "the firmware was still steering when the signal came";
   EXPECT_NEAR(release.angle_deg, before.angle_deg, 1e-9);  // released where it was, not snapped to 0
+  }
+}
+
+// A stop signal that arrives during start-up: the child starts with the signal blocked and it is sent at once, so
+// it is pending before main() runs (deterministic, no timing). The firmware must still start, release and write
+// its statistics, for every terminating signal.
+TEST(FwRun, EveryTerminatingSignalDuringStartUpEndsInTheReleaseAndTheStatistics) {
+  const fs::path cfg = config("early_signal", "vehicle = \"" + vehicle("lincoln_mkz") + "\"");
+  for (const auto& [sig, name] :
+       {std::pair{SIGHUP, "SIGHUP"}, std::pair{SIGUSR1, "SIGUSR1"}, std::pair{SIGUSR2, "SIGUSR2"},
+        std::pair{SIGQUIT, "SIGQUIT"}, std::pair{SIGPIPE, "SIGPIPE"}, std::pair{SIGALRM, "SIGALRM"},
+        std::pair{SIGINT, "SIGINT"}, std::pair{SIGTERM, "SIGTERM"}, std::pair{SIGXCPU, "SIGXCPU"}}) {
+    SCOPED_TRACE(name);
+    const fs::path txlog = dir() / (std::string("early_") + name + "_tx.log");
+    const fs::path output = dir() / (std::string("early_") + name + "_out.txt");
+    const fs::path stats = dir() / (std::string("early_") + name + "_stats.json");
+    const pid_t pid = spawn({fw_bin(), "--config", cfg.string(), "--bus", "null", "--duration", "60", "--no-mlock",
+                             "--tx-log", txlog.string(), "--stats-json", stats.string()},
+                            output, {sig});
+    ASSERT_GT(pid, 0);
+    ASSERT_EQ(::kill(pid, sig), 0);
+    const int code = wait_exit(pid, std::chrono::seconds(30));
+    EXPECT_EQ(code, 0) << slurp(output);
+    EXPECT_NE(slurp(stats).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos)
+        << slurp(output);
+    const auto lines = tx_lines(txlog);
+    ASSERT_FALSE(lines.empty());
+    EXPECT_EQ(lines.back().id, 0x200U);
+    EXPECT_FALSE(hf::read_command(lines.back().frame).request);
+    EXPECT_TRUE(hf::read_command(lines.back().frame).crc_ok);
+  }
 }
 
 }  // namespace

@@ -21,16 +21,34 @@ namespace latctl::app::fw {
 
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int) { g_stop = 1; }
+volatile std::sig_atomic_t g_stop = 0;  // the signal that asked for the stop (0: none)
+extern "C" void on_stop_signal(int signo) { g_stop = signo; }
 
-void install_stop_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;
-  (void)::sigaction(SIGINT, &sa, nullptr);
-  (void)::sigaction(SIGTERM, &sa, nullptr);
+// Every signal whose default action terminates the process without a core dump: each would otherwise kill the
+// firmware with the last STEERING_COMMAND still requesting. (SIGPIPE too: a closed stdout pipe must not cost the
+// release.) SIGKILL and SIGSTOP cannot be caught; the core-dumping faults (SIGSEGV, SIGBUS, ...) are not stops.
+constexpr int kStopSignals[] = {SIGINT,  SIGTERM,   SIGHUP,  SIGQUIT, SIGUSR1, SIGUSR2, SIGPIPE,
+                                SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU, SIGXFSZ, SIGIO,   SIGPWR};
+
+const char* signal_name(int s) noexcept {
+  switch (s) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    case SIGQUIT: return "SIGQUIT";
+    case SIGUSR1: return "SIGUSR1";
+    case SIGUSR2: return "SIGUSR2";
+    case SIGPIPE: return "SIGPIPE";
+    case SIGALRM: return "SIGALRM";
+    case SIGVTALRM: return "SIGVTALRM";
+    case SIGPROF: return "SIGPROF";
+    case SIGXCPU: return "SIGXCPU";
+    case SIGXFSZ: return "SIGXFSZ";
+    case SIGIO: return "SIGIO";
+    case SIGPWR: return "SIGPWR";
+    default: break;
+  }
+  return "signal";
 }
 
 // CLOCK_REALTIME - CLOCK_MONOTONIC, read as close together as the clocks allow.
@@ -55,7 +73,24 @@ void report_rt(std::ostream& err, const char* what, const RtReport& r) {
 
 }  // namespace
 
+void install_stop_handlers() noexcept {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigset_t set;
+  sigemptyset(&set);
+  for (const int s : kStopSignals) {
+    (void)::sigaction(s, &sa, nullptr);
+    sigaddset(&set, s);
+  }
+  // Handlers first, then unblock: a stop signal that arrived while the parent had them blocked (or during exec)
+  // is delivered to the handler now, never to the default action.
+  (void)::sigprocmask(SIG_UNBLOCK, &set, nullptr);
+}
+
 int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
+  install_stop_handlers();  // before anything else: a signal during start-up also ends in the release
   FwConfig cfg;
   ConfiguredCycle cc;
   hal::BusSpec spec;
@@ -108,7 +143,6 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
 
   // ---- Real-time set-up: each step optional, each reported, none fatal. Memory is locked last, once
   // everything the loop touches exists. ----
-  install_stop_handlers();
   if (cfg.rt.cpu >= 0) stats->cpu = {true, hal::set_cpu_affinity(cfg.rt.cpu)};
   if (cfg.rt.priority > 0) stats->priority = {true, hal::set_fifo_priority(cfg.rt.priority)};
   if (cfg.rt.timer_slack_ns > 0) stats->slack = {true, hal::set_timer_slack(cfg.rt.timer_slack_ns)};
@@ -130,25 +164,25 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   timer.start(start_ns + period_ns);
   stats->stop_reason = "duration";
   while (true) {
-    if (g_stop != 0) {
-      stats->stop_reason = "signal";
-      break;
-    }
+    if (g_stop != 0) break;
     const hal::Wake w = timer.wait();
-    if (g_stop != 0) {
-      stats->stop_reason = "signal";
-      break;
-    }
+    if (g_stop != 0) break;
     if (w.deadline_ns > end_ns) break;
     const std::int64_t rt_offset = realtime_minus_monotonic();
     fwc.run(*bus, w.wake_ns, LoopReport{timer.overruns(), timer.max_latency_ns()}, realtime_stamps ? rt_offset : 0);
     if (txlog.is_open()) {
       txlog.record(fwc.tx_frames().steering_command, fwc.tx_frames().steering_command.timestamp_ns + rt_offset);
       txlog.record(fwc.tx_frames().status, fwc.tx_frames().status.timestamp_ns + rt_offset);
+      txlog.record(fwc.tx_frames().safety, fwc.tx_frames().safety.timestamp_ns + rt_offset);
       txlog.flush();
     }
     stats->wakeup.record(w.latency_ns);
     stats->compute.record(hal::monotonic_now_ns() - w.wake_ns);
+  }
+
+  if (g_stop != 0) {
+    stats->stop_reason = "signal";
+    stats->stop_signal = signal_name(g_stop);
   }
 
   // ---- Release: one last command with the request bit off, then leave the bus. ----

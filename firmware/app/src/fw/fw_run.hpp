@@ -36,6 +36,7 @@ struct RunStats {
   std::uint64_t missed_deadlines = 0;
   double duration_s = 0.0;
   std::string stop_reason;  // "duration" or "signal"
+  std::string stop_signal;  // which one ("SIGHUP", ...), empty for "duration"
   LatencyHistogram wakeup;
   LatencyHistogram compute;
   RtReport priority, cpu, mlock, slack;
@@ -44,5 +45,10 @@ struct RunStats {
 // Everything latctl-fw does; returns its exit code (0 ok, 2 start-up problem). `out` gets the exit statistics,
 // `err` the start-up report and problems.
 int run(const RunOptions& options, std::ostream& out, std::ostream& err);
+
+// Catches every terminating signal (SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1/2, SIGPIPE, SIGALRM, ...) as a stop
+// request and unblocks them: run() then ends the loop within one period and sends the release. main() calls it
+// first thing; run() again (harmless).
+void install_stop_handlers() noexcept;
 
 }  // namespace latctl::app::fw

@@ -57,6 +57,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   JsonObject o;
   o.add("latctl_fw_stats", 1);
   o.add("stop_reason", s.stop_reason);
+  if (!s.stop_signal.empty()) o.add("stop_signal", s.stop_signal);
   o.add("cycles", s.cycles);
   o.add("overruns", s.overruns);
   o.add("missed_deadlines", s.missed_deadlines);

@@ -9,6 +9,7 @@
 
 int main(int argc, char** argv) {
   namespace fw = latctl::app::fw;
+  fw::install_stop_handlers();  // the first thing: a stop signal during start-up still ends in the release
   CLI::App app{"latctl-fw: 100 Hz lane-keeping lateral controller firmware", "latctl-fw"};
   fw::RunOptions o;
   int rt_priority = 0;
