@@ -307,10 +307,11 @@ TEST(FwRun, ShortRunOnTheNullBusReportsAndReleases) {
   }
   EXPECT_NE(r.output.find(json.substr(0, json.size() - 1)), std::string::npos) << "the same JSON line on stdout";
   const auto lines = tx_lines(txlog);
-  std::size_t commands = 0, statuses = 0;
-  for (const Line& l : lines) (l.id == 0x200 ? commands : statuses) += 1;
+  std::size_t commands = 0, statuses = 0, safety = 0;
+  for (const Line& l : lines) (l.id == 0x200 ? commands : l.id == 0x210 ? statuses : safety) += 1;
   ASSERT_GE(statuses, 1U);
   EXPECT_EQ(commands, statuses + 1);  // one per cycle, plus the release
+  EXPECT_EQ(safety, statuses);        // LATCTL_SAFETY with every status
   const std::size_t cycles_at = json.find("\"cycles\": ");
   EXPECT_EQ(std::stoul(json.substr(cycles_at + 10)), statuses);
   ASSERT_EQ(lines.back().id, 0x200U);
