@@ -154,19 +154,40 @@ TEST_F(CycleTest, SwitchOffMeansNoRequest) {
   EXPECT_TRUE(fw->outputs().mode == Mode::off || fw->outputs().mode == Mode::standby);
 }
 
-TEST_F(CycleTest, AFloodIsDrainedAtMostTheLimitPerCycle) {
-  // 600 foreign frames in one cycle: 256 per cycle (the default limit), the rest in the following cycles.
+TEST_F(CycleTest, AFloodIsReadWithinBoundsAndOnlyTheNewestFramesAreChecked) {
+  // 600 foreign frames in one cycle: all read (up to 4 x 256), the newest 256 (the default limit) checked, the 344
+  // oldest dropped and counted; nothing is left for the next cycle.
   for (int i = 0; i < 600; ++i) (void)car->endpoint().send(hf::base(0x7FF, 8, 0));
   fw->run(*endpoint, clock.now_ns(), {}, 0);
-  EXPECT_EQ(fw->counters().frames_drained, 256U);
+  EXPECT_EQ(fw->counters().frames_drained, 600U);
+  EXPECT_EQ(fw->rx().frames_checked(), 256U);
+  EXPECT_EQ(fw->counters().frames_dropped_backlog, 344U);
   EXPECT_EQ(fw->counters().cycles_with_backlog, 1U);
   clock.advance_ns(kPeriod);
   fw->run(*endpoint, clock.now_ns(), {}, 0);
-  clock.advance_ns(kPeriod);
-  fw->run(*endpoint, clock.now_ns(), {}, 0);
   EXPECT_EQ(fw->counters().frames_drained, 600U);
-  EXPECT_EQ(fw->rx().frames_ignored(), 600U);
-  EXPECT_EQ(fw->counters().cycles, 3U);
+  EXPECT_EQ(fw->counters().cycles_with_backlog, 1U);
+  EXPECT_EQ(fw->counters().cycles, 2U);
+}
+
+// 1000 foreign frames per cycle for 1 s while the car keeps sending: the loop checks 256 per cycle and the backlog
+// never grows; one cycle after the flood stops every frame is the car's again and the signals are fresh.
+TEST_F(CycleTest, TheLoopRecoversWithinACycleAfterAFlood) {
+  car->state.left_c0_m = 1.5;
+  car->state.right_c0_m = -2.1;
+  for (int i = 0; i < 100; ++i) {
+    for (int j = 0; j < 1000; ++j) (void)car->endpoint().send(hf::base(0x7FF, 8, 0));
+    tick();
+  }
+  EXPECT_EQ(fw->counters().cycles_with_backlog, 100U);
+  const std::uint64_t drained = fw->counters().frames_drained;
+  tick();
+  // The cycle after the flood read only the car's frames of this tick (7) and left nothing behind.
+  EXPECT_LE(fw->counters().frames_drained - drained, 10U);
+  EXPECT_EQ(fw->counters().cycles_with_backlog, 100U);
+  tick();
+  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::fresh);
+  EXPECT_EQ(fw->inputs().eps_health, latctl::core::Health::fresh);
 }
 
 TEST_F(CycleTest, FramesStampedInTheFutureAreTakenAsReceivedNow) {

@@ -172,6 +172,25 @@ TEST(Replay, ADrivingTraceEngagesAndSteersTowardsTheCentre) {
       << json;
 }
 
+// Replay applies the firmware's per-cycle RX limit (it drains the trace through the same FwCycle::run): 1000
+// foreign frames in each of 5 cycle windows, 256 checked per cycle (the default limit), the 744 oldest dropped.
+TEST(Replay, AFloodMeetsTheSamePerCycleLimitAsTheFirmware) {
+  const fs::path dir = temp_dir("flood");
+  {
+    std::ofstream f(dir / "in.log");
+    for (int k = 0; k < 5; ++k) {
+      const std::int64_t t = 1'000'000'000LL + k * 10'000'000LL + 5'000'000LL;
+      for (int j = 0; j < 1000; ++j) f << hf::candump_line(t, "can0", hf::base(0x7F0, 8, t));
+    }
+  }
+  std::string json;
+  const app::ReplaySummary s = replay(dir / "in.log", dir / "out.log", &json);
+  EXPECT_EQ(s.frames_in, 5000U);
+  EXPECT_EQ(s.frames_ignored, 5U * 256U);
+  EXPECT_NE(json.find("\"frames_dropped_backlog\": 3720"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"cycles_with_backlog\": 5"), std::string::npos) << json;
+}
+
 TEST(Replay, BadInputIsAnErrorNamingTheLine) {
   const fs::path dir = temp_dir("bad");
   {

@@ -65,7 +65,7 @@ TEST(SimEcu, AnOversteeringVehicleIsRefusedForEveryController) {
   }
 }
 
-TEST(SimEcu, ABaselineTakesAtMostTheCyclesFrameLimitAndCountsTheBacklog) {
+TEST(SimEcu, ABaselineChecksAtMostTheCyclesFrameLimitAndCountsWhatItDrops) {
   const Vehicle& s = setup();
   hal::ManualClock clock(0);
   hal::MemoryBus bus("sim", clock);
@@ -78,13 +78,15 @@ TEST(SimEcu, ABaselineTakesAtMostTheCyclesFrameLimitAndCountsTheBacklog) {
   foreign.id = 0x7F0;  // not a controller input
   foreign.len = 8;
   for (std::size_t i = 0; i < limit + 44; ++i) ASSERT_EQ(vehicle->send(foreign), hal::SendResult::kSent);
+  // All read in one cycle (up to 4 x the limit), the newest `limit` checked, the 44 oldest dropped and counted.
   ecu.cycle(*ecu_node, 10'000'000);
-  EXPECT_EQ(ecu.firmware().counters().frames_drained, limit);
+  EXPECT_EQ(ecu.firmware().counters().frames_drained, limit + 44);
+  EXPECT_EQ(ecu.firmware().counters().frames_dropped_backlog, 44u);
   EXPECT_EQ(ecu.rx_counters().cycles_with_backlog, 1u);
   ecu.cycle(*ecu_node, 20'000'000);
   EXPECT_EQ(ecu.firmware().counters().frames_drained, limit + 44);
   EXPECT_EQ(ecu.rx_counters().cycles_with_backlog, 1u);
-  EXPECT_EQ(ecu.rx_counters().ignored, limit + 44);
+  EXPECT_EQ(ecu.rx_counters().ignored, limit);
 }
 
 // The producers agree on the lane frame's time: the plant exposes at t and publishes at t + latency, the vehicle

@@ -55,6 +55,7 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
   }
   store_.configure(cycle.store);
   params_ = cycle;
+  ring_.assign(cycle.max_rx_frames_per_cycle, hal::CanFrame{});  // start-up: the only allocation of the cycle
   start(0);
   return r;
 }
@@ -76,6 +77,7 @@ void FwCycle::start(std::int64_t epoch_ns) noexcept {
   tx_ = {};
   send_stats_ = {};
   counters_ = {};
+  dropped_before_ = 0;
 }
 
 RxResult FwCycle::receive(const hal::CanFrame& frame, std::int64_t rx_time_ns) noexcept {
@@ -112,23 +114,40 @@ const hal::CanFrame& FwCycle::release(std::int64_t now_ns) noexcept {
 
 void FwCycle::run(hal::CanBus& bus, std::int64_t now_ns, const LoopReport& loop,
                   std::int64_t rx_clock_offset_ns) noexcept {
-  std::size_t budget = params_.max_rx_frames_per_cycle;
-  while (budget > 0) {
-    const std::size_t want = budget < batch_.size() ? budget : batch_.size();
+  // Read up to kRxDrainFactor x the limit, keeping the newest `limit` frames in a ring; then check those in order.
+  const std::size_t limit = ring_.size();
+  std::size_t drain = limit * kRxDrainFactor;
+  std::size_t head = 0;
+  std::size_t count = 0;
+  bool more = true;
+  while (drain > 0 && more) {
+    const std::size_t want = drain < batch_.size() ? drain : batch_.size();
     const std::size_t n = bus.receive(std::span<hal::CanFrame>(batch_.data(), want));
     for (std::size_t i = 0; i < n; ++i) {
-      std::int64_t t = batch_[i].timestamp_ns - rx_clock_offset_ns;
-      if (t > now_ns) {
-        ++counters_.frames_future_stamped;
-        t = now_ns;
+      if (count < limit) {
+        ring_[(head + count) % limit] = batch_[i];
+        ++count;
+      } else {
+        ring_[head] = batch_[i];  // overwrite the oldest
+        head = (head + 1) % limit;
+        ++counters_.frames_dropped_backlog;
       }
-      (void)receive(batch_[i], t);
     }
     counters_.frames_drained += n;
-    budget -= n;
-    if (n < want) break;
+    drain -= n;
+    more = n == want;
   }
-  if (budget == 0) ++counters_.cycles_with_backlog;
+  if (more || counters_.frames_dropped_backlog != dropped_before_) ++counters_.cycles_with_backlog;
+  dropped_before_ = counters_.frames_dropped_backlog;
+  for (std::size_t k = 0; k < count; ++k) {
+    const hal::CanFrame& f = ring_[(head + k) % limit];
+    std::int64_t t = f.timestamp_ns - rx_clock_offset_ns;
+    if (t > now_ns) {
+      ++counters_.frames_future_stamped;
+      t = now_ns;
+    }
+    (void)receive(f, t);
+  }
 
   const TxFrames& tx = step(now_ns, loop);
   send(bus, tx.steering_command);

@@ -1,6 +1,7 @@
 // Trace replay on the trace's clock.
 #include "latctl/app/replay.hpp"
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -13,6 +14,37 @@ namespace latctl::app {
 
 namespace cd = hal::candump;
 
+namespace {
+
+// The trace's frames as the firmware's bus: FwCycle::run() drains it exactly as it drains a socket, so replay
+// applies the same per-cycle RX limit and drop policy as latctl-fw. What the cycle sends is taken from
+// FwCycle::tx_frames() after the cycle.
+class TraceQueueBus final : public hal::CanBus {
+ public:
+  TraceQueueBus() : hal::CanBus("replay") {}
+  [[nodiscard]] hal::TimestampClock timestamp_clock() const noexcept override {
+    return hal::TimestampClock::kMonotonic;
+  }
+  void push(const hal::CanFrame& f) { queue_.push_back(f); }
+
+ private:
+  bool do_open() override { return true; }
+  void do_close() noexcept override {}
+  std::size_t do_receive(std::span<hal::CanFrame> out) noexcept override {
+    std::size_t n = 0;
+    while (n < out.size() && !queue_.empty()) {
+      out[n++] = queue_.front();
+      queue_.pop_front();
+    }
+    return n;
+  }
+  hal::SendResult do_send(const hal::CanFrame&) noexcept override { return hal::SendResult::kSent; }
+
+  std::deque<hal::CanFrame> queue_;
+};
+
+}  // namespace
+
 ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   const std::int64_t period_ns = fw.period_ns();
   if (period_ns <= 0) throw std::invalid_argument("replay period must be > 0");
@@ -24,6 +56,13 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   const auto max_gap_ns = static_cast<std::int64_t>(o.max_gap_s * 1e9);
 
   const LoopReport loop{};  // a trace has no wake-ups: the loop fields stay 0
+  TraceQueueBus bus;
+  (void)bus.open();
+  (void)bus.activate();
+  const auto cycle = [&](std::int64_t now_ns) -> const TxFrames& {
+    fw.run(bus, now_ns, loop, 0);
+    return fw.tx_frames();
+  };
   const auto emit = [&](const TxFrames& tx) {
     if (writer) {
       writer->write(tx.steering_command, o.tx_interface);
@@ -57,17 +96,17 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
     }
     // Every tick before this frame's time is a cycle that has seen everything up to it.
     while (t > tick) {
-      emit(fw.step(tick, loop));
+      emit(cycle(tick));
       tick += period_ns;
     }
     if (!filter.empty() && rec.interface_name != filter) {
       ++s.frames_other_interface;
       continue;
     }
-    (void)fw.receive(rec.frame, t);
+    bus.push(rec.frame);
   }
   if (started) {
-    emit(fw.step(tick, loop));  // the cycle that consumes the last frames
+    emit(cycle(tick));  // the cycle that consumes the last frames
     s.last_ns = previous_ns;
   }
   if (writer) writer->flush();
@@ -91,6 +130,8 @@ std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw) {
   o.add("frames_out", s.frames_out);
   o.add("frames_other_interface", s.frames_other_interface);
   o.add("frames_out_of_order", s.frames_out_of_order);
+  o.add("frames_dropped_backlog", c.frames_dropped_backlog);
+  o.add("cycles_with_backlog", c.cycles_with_backlog);
   o.add("trace_duration_s", static_cast<double>(s.last_ns - s.first_ns) / 1e9);
   o.add("rejected_by_class", rejections_json(fw.rx()));
   o.add("time_in_mode_s", time_in_mode_json(c, period_ns));

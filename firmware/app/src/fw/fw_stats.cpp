@@ -80,6 +80,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   rxo.add("rejected", rx.frames_rejected());
   rxo.add("rejected_by_class", rejections_json(rx));
   rxo.add("cycles_with_backlog", fw.counters().cycles_with_backlog);
+  rxo.add("frames_dropped_backlog", fw.counters().frames_dropped_backlog);
   rxo.add("frames_future_stamped", fw.counters().frames_future_stamped);
   o.add("rx", rxo);
 

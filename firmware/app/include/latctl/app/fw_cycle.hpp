@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "latctl/app/latctl_rx.hpp"
 #include "latctl/app/rx_checks.hpp"
@@ -25,8 +26,9 @@ struct FwCycleParams {
   RxTimeouts timeouts{};
   RxCheckParams e2e{};
   StoreParams store{};
-  // Frames taken from the bus per cycle at most (a flood cannot stretch the cycle; the rest waits in the
-  // queue and is counted as backlog).
+  // Frames checked per cycle at most (a flood cannot stretch the cycle). run() reads up to kRxDrainFactor times
+  // as many from the bus and checks the newest max_rx_frames_per_cycle of them: the oldest are dropped and
+  // counted, so the backlog cannot outlive the flood by more than a cycle or two.
   std::size_t max_rx_frames_per_cycle = params::default_of<std::size_t>(params::kRx, "max_frames_per_cycle");
 };
 
@@ -41,6 +43,8 @@ struct FwConfigureResult {
 
 // Human-readable reason (static storage).
 [[nodiscard]] const char* describe(const FwConfigureResult& r) noexcept;
+
+inline constexpr std::size_t kRxDrainFactor = 4;
 
 struct TxFrames {
   hal::CanFrame steering_command;  // as the TX guard let it out (or replaced it)
@@ -63,7 +67,8 @@ struct CycleCounters {
   std::array<std::uint64_t, 16> cycles_with_fault_bit{};
   std::uint64_t mode_transitions = 0;
   std::uint64_t frames_drained = 0;
-  std::uint64_t cycles_with_backlog = 0;  // the per-cycle frame limit was reached
+  std::uint64_t cycles_with_backlog = 0;  // more frames were waiting than the cycle checks
+  std::uint64_t frames_dropped_backlog = 0;  // the oldest frames of such a cycle, read and not checked
   std::uint64_t frames_future_stamped = 0;  // a frame stamped after the cycle time (clamped to it)
 };
 
@@ -124,6 +129,7 @@ class FwCycle {
   TxGuard guard_;
   FwCycleParams params_{};
   std::array<hal::CanFrame, 64> batch_{};
+  std::vector<hal::CanFrame> ring_;  // the newest max_rx_frames_per_cycle frames of a cycle (sized in configure())
 
   std::int64_t epoch_ns_ = 0;
   core::Inputs inputs_{};
@@ -132,6 +138,7 @@ class FwCycle {
   TxFrames tx_{};
   TxSendStats send_stats_{};
   CycleCounters counters_{};
+  std::uint64_t dropped_before_ = 0;
 };
 
 }  // namespace latctl::app
