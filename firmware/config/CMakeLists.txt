@@ -8,6 +8,7 @@ add_library(latctl_config STATIC
   src/param_docs.cpp
   src/gain_identity.cpp
   src/gain_trust.cpp
+  src/file_checks.cpp
 )
 add_library(latctl::config ALIAS latctl_config)
 target_include_directories(latctl_config PUBLIC include)

@@ -191,6 +191,35 @@ TEST(Replay, AFloodMeetsTheSamePerCycleLimitAsTheFirmware) {
   EXPECT_NE(json.find("\"cycles_with_backlog\": 5"), std::string::npos) << json;
 }
 
+// An output that is the input (by inode: also through a symbolic link) is refused before anything is opened for
+// writing, and the input keeps every byte; so are a non-finite --max-gap and an empty --tx-interface.
+TEST(Replay, AnOutputThatIsTheInputIsRefusedAndTheInputKept) {
+  const fs::path dir = temp_dir("same");
+  const fs::path in = dir / "in.log";
+  {
+    std::ofstream f(in);
+    f << "(1.000000) can0 7F0#00\n(1.010000) can0 7F0#01\n";
+  }
+  const std::string before = slurp(in);
+  const fs::path link = dir / "link.log";
+  fs::create_symlink(in, link);
+  const std::string base = (latctl::test::bin_dir() / "latctl").string() + " replay --config " +
+                           fw_config().string() + " --in " + in.string();
+  for (const std::string& args : {" --out " + in.string(), " --out " + link.string(),
+                                  " --out " + (dir / "o.log").string() + " --summary " + in.string()}) {
+    const auto r = run_command(base + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("is the same file as --in " + in.string()), std::string::npos) << r.output;
+    EXPECT_EQ(slurp(in), before) << args;
+  }
+  const auto nan_gap = run_command(base + " --out " + (dir / "o.log").string() + " --max-gap nan");
+  EXPECT_EQ(nan_gap.exit_code, 2) << nan_gap.output;
+  EXPECT_NE(nan_gap.output.find("--max-gap"), std::string::npos) << nan_gap.output;
+  const auto empty_if = run_command(base + " --out " + (dir / "o.log").string() + " --tx-interface ''");
+  EXPECT_EQ(empty_if.exit_code, 2) << empty_if.output;
+  EXPECT_NE(empty_if.output.find("--tx-interface \"\""), std::string::npos) << empty_if.output;
+}
+
 TEST(Replay, BadInputIsAnErrorNamingTheLine) {
   const fs::path dir = temp_dir("bad");
   {

@@ -4,6 +4,8 @@
 // info counts; bad input gives exit code 2 and a message naming the file and line.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
@@ -61,6 +63,25 @@ struct Series {
 #define REQUIRE_DATA()                                                                     \
   const auto data_dir = latctl::test::can_data_dir();                                      \
   if (!data_dir) GTEST_SKIP() << latctl::test::can_data_missing_message();
+
+TEST(DbcDecodeCli, ACsvThatIsTheLogIsRefusedAndTheLogKept) {
+  const std::filesystem::path log =
+      std::filesystem::temp_directory_path() / ("latctl_dbc_same_" + std::to_string(::getpid()) + ".log");
+  {
+    std::ofstream f(log);
+    f << "(1.000000) can0 100#0000000000000000\n";
+  }
+  const auto r = run_command(latctl_bin() + " dbc decode --dbc " +
+                             (latctl::test::source_dir() / "dbc/latctl.dbc").string() + " --log " + log.string() +
+                             " --csv " + log.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--csv " + log.string() + " is the same file as --log"), std::string::npos) << r.output;
+  std::ifstream in(log);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "(1.000000) can0 100#0000000000000000");
+  std::filesystem::remove(log);
+}
 
 TEST(DbcDecodeCli, Rav4TraceReproducesTheTruthOnEveryRow) {
   REQUIRE_DATA();

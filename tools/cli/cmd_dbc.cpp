@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "latctl/config/file_checks.hpp"
 #include "latctl/dbc/codegen.hpp"
 #include "latctl/dbc/database.hpp"
 #include "latctl/dbc/frame_decoder.hpp"
@@ -334,6 +335,11 @@ int run_decode(const DecodeOptions& o) {
     if (!s) throw std::runtime_error("--signals item '" + item + "': message " + m->name + " has no signal '" + item.substr(dot + 1) + "'");
     wanted.emplace(m, static_cast<std::size_t>(s - m->signals.data()));
   }
+  std::vector<config::NamedPath> inputs{{"--log", o.log}};
+  for (const auto& f : o.dbcs) {
+    inputs.push_back({"--dbc", f.find('=') == std::string::npos ? f : f.substr(f.find('=') + 1)});
+  }
+  config::refuse_same_files(inputs, {{"--csv", o.csv}});
   std::ofstream file;
   std::ostream* out = &std::cout;
   if (o.csv != "-") {

@@ -1,6 +1,8 @@
 // `latctl replay --config FILE --in TRACE.log --out OUT.log [--summary OUT.json]`: the firmware's RX checks,
 // controller step and TX encoding (latctl::fwcycle, the code latctl-fw runs) on a candump trace, on the trace's
 // own clock; writes what the firmware would have sent, in candump -l form. Deterministic: same input, same bytes.
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -9,6 +11,7 @@
 #include "commands.hpp"
 #include "latctl/app/fw_config.hpp"
 #include "latctl/app/replay.hpp"
+#include "latctl/config/file_checks.hpp"
 #include "latctl/config/toml_section.hpp"
 
 namespace latctl::cli {
@@ -22,6 +25,13 @@ struct ReplayCliOptions {
 };
 
 int run_replay_command(const ReplayCliOptions& o) {
+  if (o.replay.tx_interface.empty() || o.replay.tx_interface.size() > 15 ||
+      o.replay.tx_interface.find_first_of(" \t\r\n()#") != std::string::npos) {
+    throw config::ConfigError("--tx-interface \"" + o.replay.tx_interface +
+                              "\": must be 1..15 characters without spaces, '(', ')' or '#' (a candump interface name)");
+  }
+  config::refuse_same_files({{"--config", o.config}, {"--in", o.replay.in}},
+                            {{"--out", o.replay.out}, {"--summary", o.summary}});
   const app::FwConfig cfg = app::load_fw_config(o.config);
   app::ConfiguredCycle cc = app::build_cycle(cfg);
   const app::ReplaySummary s = app::run_replay(*cc.cycle, o.replay);
@@ -53,7 +63,11 @@ void add_replay_command(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str();
   cmd->add_option("--max-gap", o->replay.max_gap_s, "longest silence in the trace accepted, s")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->check([](const std::string& text) {
+        const double v = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(v) ? std::string() : std::string("must be a finite number of seconds, got " + text);
+      });
   cmd->callback([&ctx, o] { run_guarded(ctx, "replay", [&] { return run_replay_command(*o); }); });
 }
 
