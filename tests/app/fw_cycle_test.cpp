@@ -67,11 +67,12 @@ TEST_F(CycleTest, EngagesAndItsCommandsDecodeToTheControllersOutputs) {
     car->clear_received();
     tick();
     const auto& out = fw->outputs();
-    ASSERT_EQ(car->received().size(), 2U) << "one command and one status per cycle";
+    ASSERT_EQ(car->received().size(), 3U) << "one command, one status and one safety status per cycle";
     const auto& cmd_frame = car->received()[0];
     const auto& status_frame = car->received()[1];
     ASSERT_EQ(cmd_frame.id, 0x200U);
     ASSERT_EQ(status_frame.id, 0x210U);
+    ASSERT_EQ(car->received()[2].id, 0x211U);
     const hf::Command cmd = hf::read_command(cmd_frame);
     const hf::Status st = hf::read_status(status_frame);
     EXPECT_TRUE(cmd.crc_ok);
@@ -153,19 +154,40 @@ TEST_F(CycleTest, SwitchOffMeansNoRequest) {
   EXPECT_TRUE(fw->outputs().mode == Mode::off || fw->outputs().mode == Mode::standby);
 }
 
-TEST_F(CycleTest, AFloodIsDrainedAtMostTheLimitPerCycle) {
-  // 600 foreign frames in one cycle: 256 per cycle (the default limit), the rest in the following cycles.
+TEST_F(CycleTest, AFloodIsReadWithinBoundsAndOnlyTheNewestFramesAreChecked) {
+  // 600 foreign frames in one cycle: all read (up to 4 x 256), the newest 256 (the default limit) checked, the 344
+  // oldest dropped and counted; nothing is left for the next cycle.
   for (int i = 0; i < 600; ++i) (void)car->endpoint().send(hf::base(0x7FF, 8, 0));
   fw->run(*endpoint, clock.now_ns(), {}, 0);
-  EXPECT_EQ(fw->counters().frames_drained, 256U);
+  EXPECT_EQ(fw->counters().frames_drained, 600U);
+  EXPECT_EQ(fw->rx().frames_checked(), 256U);
+  EXPECT_EQ(fw->counters().frames_dropped_backlog, 344U);
   EXPECT_EQ(fw->counters().cycles_with_backlog, 1U);
   clock.advance_ns(kPeriod);
   fw->run(*endpoint, clock.now_ns(), {}, 0);
-  clock.advance_ns(kPeriod);
-  fw->run(*endpoint, clock.now_ns(), {}, 0);
   EXPECT_EQ(fw->counters().frames_drained, 600U);
-  EXPECT_EQ(fw->rx().frames_ignored(), 600U);
-  EXPECT_EQ(fw->counters().cycles, 3U);
+  EXPECT_EQ(fw->counters().cycles_with_backlog, 1U);
+  EXPECT_EQ(fw->counters().cycles, 2U);
+}
+
+// 1000 foreign frames per cycle for 1 s while the car keeps sending: the loop checks 256 per cycle and the backlog
+// never grows; one cycle after the flood stops every frame is the car's again and the signals are fresh.
+TEST_F(CycleTest, TheLoopRecoversWithinACycleAfterAFlood) {
+  car->state.left_c0_m = 1.5;
+  car->state.right_c0_m = -2.1;
+  for (int i = 0; i < 100; ++i) {
+    for (int j = 0; j < 1000; ++j) (void)car->endpoint().send(hf::base(0x7FF, 8, 0));
+    tick();
+  }
+  EXPECT_EQ(fw->counters().cycles_with_backlog, 100U);
+  const std::uint64_t drained = fw->counters().frames_drained;
+  tick();
+  // The cycle after the flood read only the car's frames of this tick (7) and left nothing behind.
+  EXPECT_LE(fw->counters().frames_drained - drained, 10U);
+  EXPECT_EQ(fw->counters().cycles_with_backlog, 100U);
+  tick();
+  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::fresh);
+  EXPECT_EQ(fw->inputs().eps_health, latctl::core::Health::fresh);
 }
 
 TEST_F(CycleTest, FramesStampedInTheFutureAreTakenAsReceivedNow) {
@@ -181,10 +203,38 @@ TEST_F(CycleTest, StatusCarriesLoopOverrunsAndWorstWakeUpLatency) {
   car->send_tick(0);
   fw->run(*endpoint, clock.now_ns(), {300, 1'234'567}, 0);
   car->collect();
-  ASSERT_EQ(car->received().size(), 2U);
+  ASSERT_EQ(car->received().size(), 3U);
   const hf::Status st = hf::read_status(car->received()[1]);
   EXPECT_EQ(st.overruns, 255U);                // saturates
   EXPECT_NEAR(st.wakeup_latency_us, 1230.0, 1e-9);  // 1234.567 us at 10 us resolution
 }
 
+// Another node sends on our STEERING_COMMAND id (request on, +100 deg): panda's relay malfunction. The firmware
+// goes to FAULT in the same cycle, releases, and stays there: the switch going off and on does not clear it.
+TEST_F(CycleTest, OurOwnCommandIdFromTheBusLatchesFault) {
+  car->state.left_c0_m = 1.5;
+  car->state.right_c0_m = -2.1;
+  for (int i = 0; i < 100 && fw->outputs().mode != Mode::active; ++i) tick();
+  ASSERT_EQ(fw->outputs().mode, Mode::active);
+  latctl::hal::CanFrame foreign = hf::base(0x200, 4, clock.now_ns());
+  foreign.data = {0x00, 0x10, 0xE8, 0x03};
+  ASSERT_EQ(car->endpoint().send(foreign), latctl::hal::SendResult::kSent);
+  car->clear_received();
+  tick();
+  EXPECT_EQ(fw->outputs().mode, Mode::fault);
+  ASSERT_EQ(car->received().size(), 3U);
+  EXPECT_FALSE(hf::read_command(car->received()[0]).request);
+  EXPECT_TRUE(fw->rx().relay_malfunction());
+  // LATCTL_SAFETY bit 21: RELAY_MALFUNCTION.
+  EXPECT_EQ((car->received()[2].data[2] >> 5) & 1U, 1U);
+  car->state.lka_switch = false;
+  for (int i = 0; i < 30; ++i) tick();
+  car->state.lka_switch = true;
+  for (int i = 0; i < 100; ++i) {
+    tick();
+    ASSERT_EQ(fw->outputs().mode, Mode::fault) << i;
+  }
+}
+
 }  // namespace
+

@@ -11,6 +11,7 @@ const char* describe(const FwConfigureResult& r) noexcept {
     case FwConfigureStatus::kController: return core::to_string(r.controller);
     case FwConfigureStatus::kRxTable: return to_string(r.rx);
     case FwConfigureStatus::kBadParams: return "max_rx_frames_per_cycle must be >= 1";
+    case FwConfigureStatus::kTxGuard: return "the TX guard refused the command message or the limits";
   }
   return "?";
 }
@@ -39,13 +40,22 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
     return r;
   }
   const auto rx_table = latctl_rx_table(cycle.timeouts);
-  r.rx = rx_.configure(rx_table, cycle.e2e);
+  r.rx = rx_.configure(rx_table, cycle.e2e, latctl_command_ids());
   if (r.rx != RxTableStatus::kOk) {
     r.status = FwConfigureStatus::kRxTable;
     return r;
   }
+  // The guard's limits from the same vehicle and [controller] data, the wire quantum from the command signal's DBC
+  // factor; the controller's limiter quantises to that same quantum, so the limits hold on the wire.
+  if (guard_.configure(latctl_steering_command(), guard_limits(controller_.vehicle(), controller_.params())) !=
+          TxGuardConfigStatus::ok ||
+      !controller_.set_command_quantum(guard_.quantum_deg() * core::kRadPerDeg)) {
+    r.status = FwConfigureStatus::kTxGuard;
+    return r;
+  }
   store_.configure(cycle.store);
   params_ = cycle;
+  ring_.assign(cycle.max_rx_frames_per_cycle, hal::CanFrame{});  // start-up: the only allocation of the cycle
   start(0);
   return r;
 }
@@ -60,12 +70,14 @@ void FwCycle::start(std::int64_t epoch_ns) noexcept {
   rx_.reset();
   store_.reset();
   encoder_.reset();
+  guard_.reset();
   inputs_ = core::Inputs{};
   outputs_ = core::Outputs{};
   last_mode_ = core::Mode::off;
   tx_ = {};
   send_stats_ = {};
   counters_ = {};
+  dropped_before_ = 0;
 }
 
 RxResult FwCycle::receive(const hal::CanFrame& frame, std::int64_t rx_time_ns) noexcept {
@@ -79,7 +91,9 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
   store_.fill(rx_, now_ns, epoch_ns_, inputs_);
   controller_.step(inputs_, outputs_);
   encoder_.steering_command(outputs_, true, now_ns, tx_.steering_command);
+  (void)guard_.check(tx_.steering_command, outputs_, inputs_);
   encoder_.status(outputs_, loop, now_ns, tx_.status);
+  encoder_.safety(guard_.stats(), rx_.relay_malfunction(), rx_.e2e_score_max(), now_ns, tx_.safety);
 
   ++counters_.cycles;
   const auto mode = static_cast<std::size_t>(outputs_.mode);
@@ -94,32 +108,51 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
 
 const hal::CanFrame& FwCycle::release(std::int64_t now_ns) noexcept {
   encoder_.steering_command(outputs_, false, now_ns, tx_.steering_command);
+  (void)guard_.check(tx_.steering_command, outputs_, inputs_);
   return tx_.steering_command;
 }
 
 void FwCycle::run(hal::CanBus& bus, std::int64_t now_ns, const LoopReport& loop,
                   std::int64_t rx_clock_offset_ns) noexcept {
-  std::size_t budget = params_.max_rx_frames_per_cycle;
-  while (budget > 0) {
-    const std::size_t want = budget < batch_.size() ? budget : batch_.size();
+  // Read up to kRxDrainFactor x the limit, keeping the newest `limit` frames in a ring; then check those in order.
+  const std::size_t limit = ring_.size();
+  std::size_t drain = limit * kRxDrainFactor;
+  std::size_t head = 0;
+  std::size_t count = 0;
+  bool more = true;
+  while (drain > 0 && more) {
+    const std::size_t want = drain < batch_.size() ? drain : batch_.size();
     const std::size_t n = bus.receive(std::span<hal::CanFrame>(batch_.data(), want));
     for (std::size_t i = 0; i < n; ++i) {
-      std::int64_t t = batch_[i].timestamp_ns - rx_clock_offset_ns;
-      if (t > now_ns) {
-        ++counters_.frames_future_stamped;
-        t = now_ns;
+      if (count < limit) {
+        ring_[(head + count) % limit] = batch_[i];
+        ++count;
+      } else {
+        ring_[head] = batch_[i];  // overwrite the oldest
+        head = (head + 1) % limit;
+        ++counters_.frames_dropped_backlog;
       }
-      (void)receive(batch_[i], t);
     }
     counters_.frames_drained += n;
-    budget -= n;
-    if (n < want) break;
+    drain -= n;
+    more = n == want;
   }
-  if (budget == 0) ++counters_.cycles_with_backlog;
+  if (more || counters_.frames_dropped_backlog != dropped_before_) ++counters_.cycles_with_backlog;
+  dropped_before_ = counters_.frames_dropped_backlog;
+  for (std::size_t k = 0; k < count; ++k) {
+    const hal::CanFrame& f = ring_[(head + k) % limit];
+    std::int64_t t = f.timestamp_ns - rx_clock_offset_ns;
+    if (t > now_ns) {
+      ++counters_.frames_future_stamped;
+      t = now_ns;
+    }
+    (void)receive(f, t);
+  }
 
   const TxFrames& tx = step(now_ns, loop);
   send(bus, tx.steering_command);
   send(bus, tx.status);
+  send(bus, tx.safety);
 }
 
 void FwCycle::send_release(hal::CanBus& bus, std::int64_t now_ns) noexcept { send(bus, release(now_ns)); }

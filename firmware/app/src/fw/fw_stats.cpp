@@ -57,6 +57,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   JsonObject o;
   o.add("latctl_fw_stats", 1);
   o.add("stop_reason", s.stop_reason);
+  if (!s.stop_signal.empty()) o.add("stop_signal", s.stop_signal);
   o.add("cycles", s.cycles);
   o.add("overruns", s.overruns);
   o.add("missed_deadlines", s.missed_deadlines);
@@ -89,6 +90,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   rxo.add("rejected", rx.frames_rejected());
   rxo.add("rejected_by_class", rejections_json(rx));
   rxo.add("cycles_with_backlog", fw.counters().cycles_with_backlog);
+  rxo.add("frames_dropped_backlog", fw.counters().frames_dropped_backlog);
   rxo.add("frames_future_stamped", fw.counters().frames_future_stamped);
   o.add("rx", rxo);
 
@@ -102,6 +104,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   txo.add("log_lines", txlog.lines());
   txo.add("log_write_errors", txlog.write_errors());
   o.add("tx", txo);
+  o.add("tx_guard", tx_guard_json(fw.tx_guard().stats()));
 
   const hal::BusHealth& h = bus.health();
   JsonObject b;

@@ -8,11 +8,13 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "latctl/app/latctl_rx.hpp"
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/app/signal_store.hpp"
 #include "latctl/app/tx_encoder.hpp"
+#include "latctl/app/tx_guard.hpp"
 #include "latctl/core/controller.hpp"
 #include "latctl/core/inputs.hpp"
 #include "latctl/core/outputs.hpp"
@@ -24,12 +26,13 @@ struct FwCycleParams {
   RxTimeouts timeouts{};
   RxCheckParams e2e{};
   StoreParams store{};
-  // Frames taken from the bus per cycle at most (a flood cannot stretch the cycle; the rest waits in the
-  // queue and is counted as backlog).
+  // Frames checked per cycle at most (a flood cannot stretch the cycle). run() reads up to kRxDrainFactor times
+  // as many from the bus and checks the newest max_rx_frames_per_cycle of them: the oldest are dropped and
+  // counted, so the backlog cannot outlive the flood by more than a cycle or two.
   std::size_t max_rx_frames_per_cycle = params::default_of<std::size_t>(params::kRx, "max_frames_per_cycle");
 };
 
-enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadParams };
+enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadParams, kTxGuard };
 
 struct FwConfigureResult {
   FwConfigureStatus status = FwConfigureStatus::kOk;
@@ -41,9 +44,12 @@ struct FwConfigureResult {
 // Human-readable reason (static storage).
 [[nodiscard]] const char* describe(const FwConfigureResult& r) noexcept;
 
+inline constexpr std::size_t kRxDrainFactor = 4;
+
 struct TxFrames {
-  hal::CanFrame steering_command;
+  hal::CanFrame steering_command;  // as the TX guard let it out (or replaced it)
   hal::CanFrame status;
+  hal::CanFrame safety;            // LATCTL_SAFETY: the guard's state after this cycle's command
 };
 
 struct TxSendStats {
@@ -61,7 +67,8 @@ struct CycleCounters {
   std::array<std::uint64_t, 16> cycles_with_fault_bit{};
   std::uint64_t mode_transitions = 0;
   std::uint64_t frames_drained = 0;
-  std::uint64_t cycles_with_backlog = 0;  // the per-cycle frame limit was reached
+  std::uint64_t cycles_with_backlog = 0;  // more frames were waiting than the cycle checks
+  std::uint64_t frames_dropped_backlog = 0;  // the oldest frames of such a cycle, read and not checked
   std::uint64_t frames_future_stamped = 0;  // a frame stamped after the cycle time (clamped to it)
 };
 
@@ -102,6 +109,7 @@ class FwCycle {
   [[nodiscard]] const RxChecker& rx() const noexcept { return rx_; }
   [[nodiscard]] const SignalStore& store() const noexcept { return store_; }
   [[nodiscard]] const TxEncoder& tx_encoder() const noexcept { return encoder_; }
+  [[nodiscard]] const TxGuard& tx_guard() const noexcept { return guard_; }
   [[nodiscard]] const TxSendStats& tx_send_stats() const noexcept { return send_stats_; }
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const core::Controller& controller() const noexcept { return controller_; }
@@ -118,8 +126,10 @@ class FwCycle {
   RxChecker rx_;
   SignalStore store_;
   TxEncoder encoder_;
+  TxGuard guard_;
   FwCycleParams params_{};
   std::array<hal::CanFrame, 64> batch_{};
+  std::vector<hal::CanFrame> ring_;  // the newest max_rx_frames_per_cycle frames of a cycle (sized in configure())
 
   std::int64_t epoch_ns_ = 0;
   core::Inputs inputs_{};
@@ -128,6 +138,7 @@ class FwCycle {
   TxFrames tx_{};
   TxSendStats send_stats_{};
   CycleCounters counters_{};
+  std::uint64_t dropped_before_ = 0;
 };
 
 }  // namespace latctl::app
