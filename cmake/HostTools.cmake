@@ -36,7 +36,10 @@ if(EXISTS "${_latctl_host_dir}/CMakeCache.txt")
     message(FATAL_ERROR "LATCTL_HOST_BUILD_DIR=${_latctl_host_dir} is a cross build (${_latctl_host_cross}); "
                         "the generator must be built for the build machine")
   endif()
-  set(_latctl_host_configure CONFIGURE_COMMAND "")
+  # A command that does nothing: an empty CONFIGURE_COMMAND "" vanishes when the list is expanded unquoted, and
+  # ExternalProject would then configure the tree again with the arguments below (tests and benchmarks off).
+  set(_latctl_host_configure CONFIGURE_COMMAND ${CMAKE_COMMAND} -E echo
+      "latctl-bootstrap: using the existing host build ${_latctl_host_dir} as it is configured")
   message(STATUS "latctl-bootstrap: from the existing host build ${_latctl_host_dir}")
 else()
   message(STATUS "latctl-bootstrap: host build in ${_latctl_host_dir} (ExternalProject)")
