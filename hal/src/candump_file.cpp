@@ -305,7 +305,7 @@ LogWriter::LogWriter(const std::filesystem::path& path, FormatOptions options)
 LogWriter::~LogWriter() {
   // Errors here have no one to report to; callers that care call flush() first.
   if (file_ != nullptr && used_ > 0) (void)std::fwrite(buffer_.get(), 1, used_, file_);
-  if (owns_file_ && file_ != nullptr) std::fclose(file_);
+  if (owns_file_ && file_ != nullptr) (void)std::fclose(file_);
 }
 
 void LogWriter::drain() {

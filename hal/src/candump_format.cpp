@@ -100,7 +100,7 @@ struct DigitPairs {
 };
 constexpr DigitPairs make_digit_pairs() noexcept {
   DigitPairs d{};
-  for (int k = 0; k < 100; ++k) {
+  for (std::size_t k = 0; k < 100; ++k) {
     d.text[2 * k] = static_cast<char>('0' + k / 10);
     d.text[2 * k + 1] = static_cast<char>('0' + k % 10);
   }

@@ -246,6 +246,7 @@ constexpr CharTables kTables = make_tables();
 
 constexpr int hex_at(const char* p) noexcept { return kTables.hex[static_cast<unsigned char>(*p)]; }
 
+#if !defined(__SSE2__)  // the SSE2 timestamp path below replaces it
 // Eight ASCII digits at p, little-endian SWAR (the digit check and the pairwise multiply-add are the well-known
 // 8-digits-at-once scheme); false when any byte is not a digit.
 inline bool eight_digits(std::uint64_t v, std::uint64_t& value) noexcept {
@@ -260,6 +261,7 @@ inline bool eight_digits(std::uint64_t v, std::uint64_t& value) noexcept {
           32U;
   return true;
 }
+#endif
 
 constexpr std::uint64_t kHigh = 0x8080808080808080ULL;  // bit 7 of every byte
 constexpr std::uint64_t kOnes = 0x0101010101010101ULL;

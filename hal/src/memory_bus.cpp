@@ -54,6 +54,8 @@ MemoryBus::~MemoryBus() {
 
 std::unique_ptr<MemoryEndpoint> MemoryBus::connect(std::string endpoint_name, MemoryEndpointOptions options) {
   std::unique_ptr<MemoryEndpoint> e(new MemoryEndpoint(*this, std::move(endpoint_name), options));
+  // Not dangling: the caller owns the endpoint, and its destructor removes it from endpoints_ (disconnect).
+  // cppcheck-suppress danglingLifetime
   endpoints_.push_back(e.get());
   return e;
 }

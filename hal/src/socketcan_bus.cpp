@@ -182,7 +182,7 @@ SendResult SocketCanBus::do_send(const CanFrame& frame) noexcept {
     ++health_.counters.tx_errors;
     return SendResult::kBusFault;
   }
-  socketcan::KernelFrame kf;
+  socketcan::KernelFrame kf{};
   const std::size_t n = socketcan::to_kernel(frame, options_.fd, kf);
   if (n == 0) {
     ++health_.counters.tx_errors;

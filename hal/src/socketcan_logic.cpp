@@ -169,7 +169,7 @@ bool cmsg_payload(const cmsghdr* c, T* out, std::size_t count = 1) noexcept {
 RxMeta extract_rx_meta(const msghdr& message) noexcept {
   RxMeta meta;
   // CMSG_FIRSTHDR/CMSG_NXTHDR take a non-const msghdr but only read it.
-  auto* m = const_cast<msghdr*>(&message);
+  auto* m = const_cast<msghdr*>(&message);  // NOLINT(cppcoreguidelines-pro-type-const-cast): see above
   for (cmsghdr* c = CMSG_FIRSTHDR(m); c != nullptr; c = CMSG_NXTHDR(m, c)) {
     if (c->cmsg_level != SOL_SOCKET) continue;
     if (c->cmsg_type == SO_TIMESTAMPNS_OLD) {

@@ -61,7 +61,7 @@ std::string json_string(std::string_view s) {
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+          (void)std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
           out += buf;
         } else {
           out += c;
@@ -163,7 +163,7 @@ JsonObject per_message_json(const RxChecker& rx) {
     m.add("timeouts", s.timeouts);
     m.add("e2e_failure_onsets", s.e2e_failure_onsets);
     char id[16];
-    std::snprintf(id, sizeof id, "0x%03X", static_cast<unsigned>(rx.desc(index).id));
+    (void)std::snprintf(id, sizeof id, "0x%03X", static_cast<unsigned>(rx.desc(index).id));
     o.add(id, m);
   }
   return o;

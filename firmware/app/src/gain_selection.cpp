@@ -31,7 +31,7 @@ std::string shell_word(const std::string& s) {
 
 std::string seconds(double s) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g s", s);
+  (void)std::snprintf(buf, sizeof buf, "%.17g s", s);  // 40 bytes hold any %.17g
   return buf;
 }
 

@@ -12,7 +12,7 @@ namespace {
 
 std::string exact(double x) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
+  (void)std::snprintf(buf, sizeof buf, "%.17g", x);  // 40 bytes hold any %.17g
   return buf;
 }
 
@@ -67,7 +67,7 @@ std::uint64_t gain_input_hash(const VehicleFile& f) { return gain_input_hash(f.v
 
 std::string hash_text(std::uint64_t h) {
   char buf[24];
-  std::snprintf(buf, sizeof buf, "0x%016" PRIx64, h);
+  (void)std::snprintf(buf, sizeof buf, "0x%016" PRIx64, h);  // always 18 characters
   return buf;
 }
 

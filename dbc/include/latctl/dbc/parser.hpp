@@ -19,7 +19,7 @@
 namespace latctl::dbc {
 
 // Inputs larger than this are refused before parsing (the largest real DBC here is 113 kB).
-inline constexpr std::size_t kMaxDbcFileBytes = 64U * 1024U * 1024U;
+inline constexpr std::size_t kMaxDbcFileBytes = std::size_t{64} * 1024U * 1024U;
 
 struct ParseOptions {
   bool strict = false;  // every warning is an error (the first one is thrown as DbcError)

@@ -33,7 +33,7 @@ JsonObject rt_json(const RtReport& r) {
 
 std::string us(std::int64_t ns) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", static_cast<double>(ns) * 1e-3);
+  (void)std::snprintf(buf, sizeof buf, "%.1f", static_cast<double>(ns) * 1e-3);
   return buf;
 }
 

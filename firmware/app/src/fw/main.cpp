@@ -7,7 +7,8 @@
 
 #include "fw_run.hpp"
 
-int main(int argc, char** argv) {
+// Parse errors are caught below and fw::run catches its own; what is left (bad_alloc at start-up) may terminate.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   namespace fw = latctl::app::fw;
   CLI::App app{"latctl-fw: 100 Hz lane-keeping lateral controller firmware", "latctl-fw"};
   fw::RunOptions o;

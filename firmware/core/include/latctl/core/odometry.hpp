@@ -42,7 +42,7 @@ class Odometry {
 
  private:
   struct Sample {
-    double t_s;
+    double t_s = 0.0;
     Pose2 pose;
   };
   std::array<Sample, kHistory> history_{};

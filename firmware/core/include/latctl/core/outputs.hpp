@@ -22,6 +22,7 @@ enum class Mode : std::uint8_t { off = 0, standby = 1, active = 2, ramp_out = 3,
 
 // Fault and status bits of one cycle (16 bits, carried as-is by LATCTL_STATUS). Each bit describes THIS cycle,
 // except fault_latched which stays set while the mode is FAULT. docs/controller.md explains each.
+// NOLINTBEGIN(readability-identifier-naming): bit names follow core's lower_case enumerators (Mode::fault)
 namespace fault_bit {
 inline constexpr std::uint16_t speed_invalid = 1u << 0;        // speed not fresh, non-finite or out of range
 inline constexpr std::uint16_t yaw_rate_invalid = 1u << 1;     // yaw rate not fresh, non-finite or out of range
@@ -40,6 +41,7 @@ inline constexpr std::uint16_t limit_active = 1u << 13;        // saturation or 
 inline constexpr std::uint16_t limit_conflict = 1u << 14;      // angle and rate limit not both satisfiable
 inline constexpr std::uint16_t fault_latched = 1u << 15;       // mode is FAULT (until the switch goes off and on)
 }  // namespace fault_bit
+// NOLINTEND(readability-identifier-naming)
 
 struct Diagnostics {
   // 4-state error of docs/theory.md, section 6 (vehicle relative to the lane centre; left / counter-clockwise positive).

@@ -28,6 +28,7 @@ namespace latctl::params {
 
 inline constexpr double kDeg = 3.14159265358979323846 / 180.0;  // a key in degrees holds radians in its field
 // The "default" of a key the file must give.
+// NOLINTNEXTLINE(readability-identifier-naming): a word of the parameter tables' vocabulary, like gt() and ge()
 inline constexpr double required = std::numeric_limits<double>::quiet_NaN();
 
 enum class Kind : std::uint8_t { real, integer, boolean };
@@ -77,6 +78,7 @@ struct Bound {
   double coef = 0.0;
 };
 
+// NOLINTNEXTLINE(readability-identifier-naming): a word of the parameter tables' vocabulary, like gt() and ge()
 inline constexpr Bound none{};
 [[nodiscard]] constexpr Bound gt(double c) noexcept { return {Cmp::gt, c, nullptr, 0.0}; }
 [[nodiscard]] constexpr Bound ge(double c) noexcept { return {Cmp::ge, c, nullptr, 0.0}; }
@@ -89,17 +91,17 @@ inline constexpr Bound none{};
 [[nodiscard]] constexpr Bound sum_le(const char* k, double c) noexcept { return {Cmp::le, c, k, 1.0}; }
 
 struct ParamInfo {
-  const char* key;
-  Kind kind;
-  const char* unit;
-  double to_si;
-  double default_value;  // in the key's unit (booleans: 0 or 1); NaN when required
+  const char* key = nullptr;
+  Kind kind = Kind::real;
+  const char* unit = nullptr;
+  double to_si = 1.0;
+  double default_value = 0.0;  // in the key's unit (booleans: 0 or 1); NaN when required
   Bound lo;
   Bound hi;
-  const char* doc;
-  bool integral_field;   // the field is an integer type: from_si rounds, and its range must be declared
-  double field_lowest;   // the field type's range, in SI (what from_si may be given)
-  double field_max;
+  const char* doc = nullptr;
+  bool integral_field = false;  // the field is an integer type: from_si rounds, and its range must be declared
+  double field_lowest = 0.0;    // the field type's range, in SI (what from_si may be given)
+  double field_max = 0.0;
 
   [[nodiscard]] constexpr bool is_required() const noexcept { return !(default_value == default_value); }
 };
