@@ -49,16 +49,15 @@ LqrSettings parse_lqr_section(const TomlSection& s) {
   const double entries = lqr_grid_entry_count(l);
   if (entries > static_cast<double>(core::kGainTableCapacity)) {
     char buf[48];
-    std::snprintf(buf, sizeof buf, "%.17g", entries);
+    (void)std::snprintf(buf, sizeof buf, "%.17g", entries);
     s.fail_value("speed_step_mps", std::string("gives ") + buf + " grid entries, more than the table capacity " +
                                        std::to_string(core::kGainTableCapacity));
   }
   if (s.has("r_speed_exponent")) {
     l.r_speed_exponent = s.non_negative_or("r_speed_exponent", 0.0);
-    if (l.r_scheduled()) {
+    // Required while scheduled; otherwise validated when given (and unused while the exponent is 0).
+    if (l.r_scheduled() || s.has("r_reference_speed_mps")) {
       l.r_reference_speed_mps = s.positive("r_reference_speed_mps");
-    } else if (s.has("r_reference_speed_mps")) {
-      l.r_reference_speed_mps = s.positive("r_reference_speed_mps");  // validated, unused while the exponent is 0
     }
     // An exponent that overflows R at the top of the grid would reach the solver as inf.
     if (!std::isfinite(l.r_at(l.speed_max_mps))) {
