@@ -2,7 +2,7 @@
 # Runs every test: installs what is missing, then
 #   1. release build + the whole ctest suite (every layer; the SciPy cross-check and the real-data tests included),
 #   lint: clang-format, clang-tidy and cppcheck gates (scripts/lint.sh; docs/lint.md), on the release build's
-#      compile_commands.json (configured and built here when the release stage is not selected),
+#      compile_commands.json (configured and built here when the release stage is not selected); ~4 min,
 #   2. the firmware-side suites (core, config, dbc, hal, app) again under ASan + UBSan (dev preset),
 #   3. a short libFuzzer smoke run of every harness (scripts/fuzz.sh),
 #   4. HIL in a VM with a real kernel vcan (scripts/hil-vm.sh).
