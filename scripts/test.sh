@@ -10,19 +10,23 @@
 #      same answers as the amd64 build (gain tables, SIL runs, replays, byte for byte),
 #   7. hil-arm64: the HIL checks on an emulated ARM ECU (scripts/hil-vm.sh --arch arm64) with the aarch64 binaries,
 #   8. service: the Debian packages (scripts/package.sh, lintian; arm64 too when the aarch64 stage ran), the amd64
-#      one installed and its service checked on a booted Debian 12 with systemd (scripts/service-vm.sh).
+#      one installed and its service checked on a booted Debian 12 with systemd (scripts/service-vm.sh),
+#   9. lint: clang-format, clang-tidy and cppcheck gates (scripts/lint.sh; docs/lint.md) on the release build's
+#      compile_commands.json (configured and built here when the release stage is not selected); last, so that a
+#      style finding never hides what the functional stages found.
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service lint") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service lint}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
 
-latctl_install_packages "${LATCTL_PACKAGES[@]}" qemu-system-x86 busybox-static rt-tests binutils slurm-wlm munge
+latctl_install_packages "${LATCTL_PACKAGES[@]}" qemu-system-x86 busybox-static rt-tests binutils slurm-wlm munge \
+  clang-format-14 clang-tidy-14 cppcheck
 
 if has_stage release; then
   echo "== [release] build"
@@ -104,5 +108,14 @@ if has_stage service; then
   echo "== [service] the package and its service on a booted Debian 12 (QEMU/TCG, systemd as PID 1)"
   ./scripts/service-vm.sh --out out/service-vm
   echo "== [service] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
+fi
+
+if has_stage lint; then
+  echo "== [lint] clang-format, clang-tidy, cppcheck"
+  ts=$(stamp)
+  # clang-tidy needs the compile commands and the generated gain-table header of the release build.
+  has_stage release || latctl_build release
+  ./scripts/lint.sh
+  echo "== [lint] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
 fi
 echo "== all stages passed ($stages) in $(( $(stamp) - t0 )) s"

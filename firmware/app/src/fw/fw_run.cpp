@@ -23,6 +23,7 @@ namespace latctl::app::fw {
 
 namespace {
 
+// NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): a signal handler can only set a global
 volatile std::sig_atomic_t g_stop = 0;  // the signal that asked for the stop (0: none)
 extern "C" void on_stop_signal(int signo) { g_stop = signo; }
 
