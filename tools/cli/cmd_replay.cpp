@@ -27,8 +27,8 @@ struct ReplayCliOptions {
 int run_replay_command(const ReplayCliOptions& o) {
   if (o.replay.tx_interface.empty() || o.replay.tx_interface.size() > 15 ||
       o.replay.tx_interface.find_first_of(" \t\r\n()#") != std::string::npos) {
-    throw config::ConfigError("--tx-interface \"" + o.replay.tx_interface +
-                              "\": must be 1..15 characters without spaces, '(', ')' or '#' (a candump interface name)");
+    throw config::ConfigError("--tx-interface \"" + o.replay.tx_interface + "\": must be 1..15 characters " +
+                              "without spaces, '(', ')' or '#' (a candump interface name)");
   }
   config::refuse_same_files({{"--config", o.config}, {"--in", o.replay.in}},
                             {{"--out", o.replay.out}, {"--summary", o.summary}});
