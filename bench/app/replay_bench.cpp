@@ -22,7 +22,6 @@ namespace {
 
 std::string g_log;
 
-
 void BM_ReplayRav4(benchmark::State& state) {
   const latctl::app::FwConfig cfg = latctl::app::load_fw_config(LATCTL_BENCH_FW_CONFIG);
   latctl::app::ConfiguredCycle cc = latctl::app::build_cycle(cfg);
@@ -70,8 +69,9 @@ int main(int argc, char** argv) {
   const auto py = ips.find("BM_PythonCanCanutilsLogReader/iterations:3/manual_time");
   if (fw != ips.end() && py != ips.end() && py->second > 0) {
     const double ratio = fw->second / py->second;
-    std::printf("replay %.3g frames/s, python-can CanutilsLogReader parse %.3g frames/s: ratio %.1fx (goal >= 50x: %s)\n",
-                fw->second, py->second, ratio, ratio >= 50.0 ? "met" : "MISSED");
+    std::printf(
+        "replay %.3g frames/s, python-can CanutilsLogReader parse %.3g frames/s: ratio %.1fx (goal >= 50x: %s)\n",
+        fw->second, py->second, ratio, ratio >= 50.0 ? "met" : "MISSED");
   }
   benchmark::Shutdown();
   return 0;

@@ -4,8 +4,8 @@
 // what the machine itself (preemption, interrupts, the other core's load) adds to any ~1 us piece of work.
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <vector>
 

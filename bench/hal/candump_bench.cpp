@@ -24,7 +24,6 @@ namespace {
 
 std::string g_log;
 
-
 std::vector<std::string_view> split_lines(const std::string& text) {
   std::vector<std::string_view> lines;
   std::size_t start = 0;

@@ -9,6 +9,7 @@
 // Ratios and the error table are printed after the Google Benchmark output.
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -20,7 +21,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "latctl/config/vehicle_file.hpp"
@@ -87,7 +87,8 @@ void BM_ApolloOnlineSolve(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(speed);
     // What Apollo's controller does each cycle: rebuild the speed-dependent model, discretise, iterate.
-    const lqr::DiscreteModel dm = lqr::discretize(core::error_model(vehicle().vehicle, speed), s.period_s, s.discretization);
+    const lqr::DiscreteModel dm =
+        lqr::discretize(core::error_model(vehicle().vehicle, speed), s.period_s, s.discretization);
     const lqr::ApolloStyleResult r = lqr::apollo_style_solve(dm, s.q, s.r);
     iterations = r.iterations;
     benchmark::DoNotOptimize(r.k);
@@ -157,14 +158,16 @@ ScipyGrid scipy_grid() {
   const bool got = p && std::fgets(buf, sizeof buf, p) != nullptr;
   const int rc = p ? pclose(p) : -1;
   std::remove(cases.c_str());
-  if (!got || rc != 0 || std::sscanf(buf, "scipy_grid_cpu_seconds min=%lf median=%lf", &out.min_s, &out.median_s) != 2) {
+  if (!got || rc != 0 ||
+      std::sscanf(buf, "scipy_grid_cpu_seconds min=%lf median=%lf", &out.min_s, &out.median_s) != 2) {
     out.error = cmd + " failed";
     std::remove(k_path.c_str());
     return out;
   }
   if (FILE* f = std::fopen(k_path.c_str(), "r")) {
     std::array<double, 5> row{};
-    while (std::fscanf(f, "%lf %lf %lf %lf %lf", &row[0], &row[1], &row[2], &row[3], &row[4]) == 5) out.k.push_back(row);
+    while (std::fscanf(f, "%lf %lf %lf %lf %lf", &row[0], &row[1], &row[2], &row[3], &row[4]) == 5)
+      out.k.push_back(row);
     std::fclose(f);
   }
   std::remove(k_path.c_str());
@@ -194,10 +197,13 @@ double worst_k_difference(const lqr::GainGrid& g, const ScipyGrid& py, double* a
 void print_apollo_error_table() {
   const config::LqrSettings s = tustin();
   std::printf("\nApollo-style online solve (Tustin, P0 = Q, 150 iterations max, eps 0.01) vs exact Tustin DARE:\n");
-  std::printf("| speed m/s | iterations | converged | rel. error ||dK||inf/||K||inf | K_apollo/K_exact (k_ed, k_ed_dot, k_ephi, k_ephi_dot) |\n");
+  std::printf(
+      "| speed m/s | iterations | converged | rel. error ||dK||inf/||K||inf | K_apollo/K_exact (k_ed, k_ed_dot, "
+      "k_ephi, k_ephi_dot) |\n");
   std::printf("|---|---|---|---|---|\n");
   for (double v : kSpeeds) {
-    const lqr::DiscreteModel dm = lqr::discretize(core::error_model(vehicle().vehicle, v), s.period_s, s.discretization);
+    const lqr::DiscreteModel dm =
+        lqr::discretize(core::error_model(vehicle().vehicle, v), s.period_s, s.discretization);
     const lqr::ApolloStyleResult a = lqr::apollo_style_solve(dm, s.q, s.r);
     const lqr::DareSolution e = lqr::solve_dare(dm, s.q, s.r);
     const double rel = (a.k - e.k).cwiseAbs().maxCoeff() / e.k.cwiseAbs().maxCoeff();
@@ -230,24 +236,29 @@ int main(int argc, char** argv) {
       std::printf("table generation: SciPy side FAILED to run (%s)\n", py.error.c_str());
       status = 1;
     } else if (!(worst <= kAgree)) {
-      std::printf("table generation: NO RATIO: the SciPy K differs from the table's by %.3g (max|dK|/max|K|) at %g m/s"
-                  " (%zu vs %zu speeds), more than %g\n", worst, at, py.k.size(), g.speeds_mps.size(), kAgree);
+      std::printf(
+          "table generation: NO RATIO: the SciPy K differs from the table's by %.3g (max|dK|/max|K|) at %g m/s"
+          " (%zu vs %zu speeds), more than %g\n",
+          worst, at, py.k.size(), g.speeds_mps.size(), kAgree);
       status = 1;
     } else {
-      std::printf("table generation, %zu speeds (%s, R(v) schedule: r %g, exponent %g, v_ref %g m/s), CPU time: C++"
-                  " %.3f ms, SciPy loop %.1f ms median (%.1f min) -> SciPy/C++ = %.0fx; K agree to %.2g"
-                  " (max|dK|/max|K|, worst at %g m/s)\n",
-                  g.speeds_mps.size(), config::to_string(vehicle().lqr.discretization), vehicle().lqr.r,
-                  vehicle().lqr.r_speed_exponent, vehicle().lqr.r_reference_speed_mps, cpp_s * 1e3, py.median_s * 1e3,
-                  py.min_s * 1e3, py.median_s / cpp_s, worst, at);
+      std::printf(
+          "table generation, %zu speeds (%s, R(v) schedule: r %g, exponent %g, v_ref %g m/s), CPU time: C++"
+          " %.3f ms, SciPy loop %.1f ms median (%.1f min) -> SciPy/C++ = %.0fx; K agree to %.2g"
+          " (max|dK|/max|K|, worst at %g m/s)\n",
+          g.speeds_mps.size(), config::to_string(vehicle().lqr.discretization), vehicle().lqr.r,
+          vehicle().lqr.r_speed_exponent, vehicle().lqr.r_reference_speed_mps, cpp_s * 1e3, py.median_s * 1e3,
+          py.min_s * 1e3, py.median_s / cpp_s, worst, at);
     }
   }
   for (std::size_t i = 0; i < kSpeeds.size(); ++i) {
     const std::string lookup = "BM_TableLookup/" + std::to_string(i);
     const std::string apollo = "BM_ApolloOnlineSolve/" + std::to_string(i);
     if (reporter.ns.count(lookup) && reporter.ns.count(apollo)) {
-      std::printf("per cycle at %5.2f m/s, CPU time: table lookup %.1f ns, Apollo-style online solve %.0f ns -> %.0fx\n",
-                  kSpeeds[i] + kTimingOffset_mps, reporter.ns[lookup], reporter.ns[apollo], reporter.ns[apollo] / reporter.ns[lookup]);
+      std::printf(
+          "per cycle at %5.2f m/s, CPU time: table lookup %.1f ns, Apollo-style online solve %.0f ns -> %.0fx\n",
+          kSpeeds[i] + kTimingOffset_mps, reporter.ns[lookup], reporter.ns[apollo],
+          reporter.ns[apollo] / reporter.ns[lookup]);
     }
   }
   print_apollo_error_table();

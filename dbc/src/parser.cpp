@@ -19,17 +19,47 @@ namespace detail {
 namespace {
 // Every keyword that starts a statement (or names an object in one). A list of node names or receivers ends
 // at any of these.
-constexpr std::string_view kKeywords[] = {
-    "VERSION", "NS_", "NS_DESC_", "BS_", "BU_", "VAL_TABLE_", "BO_", "SG_", "BO_TX_BU_", "CM_", "BA_DEF_",
-    "BA_DEF_REL_", "BA_DEF_DEF_", "BA_DEF_DEF_REL_", "BA_", "BA_REL_", "VAL_", "SIG_VALTYPE_", "SIG_GROUP_",
-    "SG_MUL_VAL_", "EV_", "ENVVAR_DATA_", "SGTYPE_", "SGTYPE_VAL_", "BA_DEF_SGTYPE_", "BA_SGTYPE_",
-    "SIG_TYPE_REF_", "SIGTYPE_VALTYPE_", "CAT_DEF_", "CAT_", "FILTER", "EV_DATA_", "BU_SG_REL_", "BU_EV_REL_",
-    "BU_BO_REL_"};
+constexpr std::string_view kKeywords[] = {"VERSION",
+                                          "NS_",
+                                          "NS_DESC_",
+                                          "BS_",
+                                          "BU_",
+                                          "VAL_TABLE_",
+                                          "BO_",
+                                          "SG_",
+                                          "BO_TX_BU_",
+                                          "CM_",
+                                          "BA_DEF_",
+                                          "BA_DEF_REL_",
+                                          "BA_DEF_DEF_",
+                                          "BA_DEF_DEF_REL_",
+                                          "BA_",
+                                          "BA_REL_",
+                                          "VAL_",
+                                          "SIG_VALTYPE_",
+                                          "SIG_GROUP_",
+                                          "SG_MUL_VAL_",
+                                          "EV_",
+                                          "ENVVAR_DATA_",
+                                          "SGTYPE_",
+                                          "SGTYPE_VAL_",
+                                          "BA_DEF_SGTYPE_",
+                                          "BA_SGTYPE_",
+                                          "SIG_TYPE_REF_",
+                                          "SIGTYPE_VALTYPE_",
+                                          "CAT_DEF_",
+                                          "CAT_",
+                                          "FILTER",
+                                          "EV_DATA_",
+                                          "BU_SG_REL_",
+                                          "BU_EV_REL_",
+                                          "BU_BO_REL_"};
 
 // Statements latctl has no use for; their syntax is checked only up to the closing ';'.
 constexpr std::string_view kSkipped[] = {
-    "EV_", "ENVVAR_DATA_", "SGTYPE_", "SGTYPE_VAL_", "BA_DEF_SGTYPE_", "BA_SGTYPE_", "SIG_TYPE_REF_",
-    "SIGTYPE_VALTYPE_", "CAT_DEF_", "CAT_", "FILTER", "EV_DATA_", "BU_SG_REL_"};
+    "EV_",        "ENVVAR_DATA_",  "SGTYPE_",          "SGTYPE_VAL_", "BA_DEF_SGTYPE_",
+    "BA_SGTYPE_", "SIG_TYPE_REF_", "SIGTYPE_VALTYPE_", "CAT_DEF_",    "CAT_",
+    "FILTER",     "EV_DATA_",      "BU_SG_REL_"};
 
 constexpr std::size_t kMaxWarnings = 1000;
 }  // namespace
@@ -42,7 +72,9 @@ bool is_statement_keyword(std::string_view word) {
 }
 
 Parser::Parser(std::string_view text, const std::string& file, bool strict)
-    : lex_(text, file), strict_(strict), text_ends_with_newline_(!text.empty() && (text.back() == '\n' || text.back() == '\r')) {
+    : lex_(text, file),
+      strict_(strict),
+      text_ends_with_newline_(!text.empty() && (text.back() == '\n' || text.back() == '\r')) {
   db_.file = file;
 }
 
@@ -62,7 +94,8 @@ Token Parser::expect_keyword(std::string_view keyword) {
 
 Token Parser::expect_string(const char* what) {
   Token t = lex_.next();
-  if (t.kind != TokenKind::kString) lex_.fail(t, std::string("expected ") + what + " (a quoted string), found " + describe(t));
+  if (t.kind != TokenKind::kString)
+    lex_.fail(t, std::string("expected ") + what + " (a quoted string), found " + describe(t));
   return t;
 }
 
@@ -103,7 +136,8 @@ std::uint64_t Parser::parse_uint(const Token& t, std::uint64_t max, const char* 
   if (ec == std::errc::result_out_of_range || (ec == std::errc{} && ptr == e && v > max)) {
     lex_.fail(t, std::string(what) + " " + std::string(t.text) + " out of range (max " + std::to_string(max) + ")");
   }
-  if (ec != std::errc{} || ptr != e) lex_.fail(t, std::string("expected an integer ") + what + ", found " + describe(t));
+  if (ec != std::errc{} || ptr != e)
+    lex_.fail(t, std::string("expected an integer ") + what + ", found " + describe(t));
   return v;
 }
 
@@ -298,7 +332,8 @@ void Parser::message(const Token& keyword) {
     m.extended = true;
   } else if (m.id > 0x7FFU) {
     m.extended = true;
-    warn(id_tok, "message id " + std::to_string(m.id) + " exceeds 11 bits without the extended flag (bit 31); treated as a 29-bit id");
+    warn(id_tok, "message id " + std::to_string(m.id) +
+                     " exceeds 11 bits without the extended flag (bit 31); treated as a 29-bit id");
   }
   if (length > 8 && length != 12 && length != 16 && length != 20 && length != 24 && length != 32 && length != 48 &&
       length != 64) {

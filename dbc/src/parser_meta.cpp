@@ -128,7 +128,9 @@ void Parser::attribute_definition(bool relation) {
   def.name = name_tok.value;
   const Token type = expect_ident("the attribute type (INT, HEX, FLOAT, STRING, ENUM)");
   if (type.text == "INT" || type.text == "HEX" || type.text == "FLOAT") {
-    def.type = type.text == "INT" ? AttributeType::kInt : type.text == "HEX" ? AttributeType::kHex : AttributeType::kFloat;
+    def.type = type.text == "INT"   ? AttributeType::kInt
+               : type.text == "HEX" ? AttributeType::kHex
+                                    : AttributeType::kFloat;
     def.minimum = signed_double("the attribute minimum");
     def.maximum = signed_double("the attribute maximum");
   } else if (type.text == "STRING") {

@@ -82,12 +82,14 @@ void Parser::resolve_multiplexing(Message& m) {
   for (auto& s : m.signals) {
     if (!s.mux_value || s.extended_mux) continue;
     if (plain_count == 0) {
-      lex_.fail(s.line, 1, "signal '" + s.name + "' of message '" + m.name + "' is multiplexed (m" +
-                               std::to_string(*s.mux_value) + ") but the message has no multiplexer signal (M)");
+      lex_.fail(s.line, 1,
+                "signal '" + s.name + "' of message '" + m.name + "' is multiplexed (m" + std::to_string(*s.mux_value) +
+                    ") but the message has no multiplexer signal (M)");
     }
     if (plain_count > 1) {
-      lex_.fail(s.line, 1, "signal '" + s.name + "' of message '" + m.name +
-                               "' is multiplexed but the message has several multiplexers and no SG_MUL_VAL_ for it");
+      lex_.fail(s.line, 1,
+                "signal '" + s.name + "' of message '" + m.name +
+                    "' is multiplexed but the message has several multiplexers and no SG_MUL_VAL_ for it");
     }
     s.multiplexer = plain;
   }
@@ -98,8 +100,9 @@ void Parser::resolve_multiplexing(Message& m) {
     std::optional<std::size_t> at = s.multiplexer;
     while (at) {
       if (++depth > kMaxMuxDepth) {
-        lex_.fail(s.line, 1, "multiplexer chain of signal '" + s.name + "' in message '" + m.name +
-                                 "' is a cycle or deeper than " + std::to_string(kMaxMuxDepth) + " levels");
+        lex_.fail(s.line, 1,
+                  "multiplexer chain of signal '" + s.name + "' in message '" + m.name +
+                      "' is a cycle or deeper than " + std::to_string(kMaxMuxDepth) + " levels");
       }
       at = m.signals[*at].multiplexer;
     }
@@ -126,8 +129,9 @@ void Parser::check_overlaps(const Message& m) {
   for (std::size_t j = 1; j < m.signals.size(); ++j) {
     for (std::size_t i = 0; i < j; ++i) {
       if (!intersect(masks[i], masks[j]) || exclusive(i, j)) continue;
-      warn(m.signals[j].line, 1, "signal '" + m.signals[j].name + "' overlaps signal '" + m.signals[i].name +
-                                     "' (line " + std::to_string(m.signals[i].line) + ") in message '" + m.name + "'");
+      warn(m.signals[j].line, 1,
+           "signal '" + m.signals[j].name + "' overlaps signal '" + m.signals[i].name + "' (line " +
+               std::to_string(m.signals[i].line) + ") in message '" + m.name + "'");
     }
   }
 }
@@ -136,7 +140,8 @@ void Parser::resolve_cycle_time(Message& m, const AttributeDefinition* def) {
   const AttributeValue* v = find_attribute(m.attributes, "GenMsgCycleTime");
   if (!v && def && def->default_value) v = &*def->default_value;
   if (!v) return;
-  if (v->is_string || v->number < 0.0 || v->number > 4294967295.0 || v->number != static_cast<double>(static_cast<std::uint64_t>(v->number))) {
+  if (v->is_string || v->number < 0.0 || v->number > 4294967295.0 ||
+      v->number != static_cast<double>(static_cast<std::uint64_t>(v->number))) {
     lex_.fail(m.line, 1, "GenMsgCycleTime of message '" + m.name + "' is not a whole number of milliseconds");
   }
   m.cycle_time_ms = static_cast<std::uint32_t>(v->number);
@@ -155,14 +160,16 @@ void Parser::resolve_e2e(Message& m, const AttributeDefinition* def) {
   }
   if (label == kE2ENoneLabel) return;
   if (label != kE2ECrcLabel) {
-    lex_.fail(m.line, 1, "message '" + m.name + "': unknown " + std::string(kE2EAttribute) + " value (expected \"" +
-                             std::string(kE2ENoneLabel) + "\" or \"" + std::string(kE2ECrcLabel) + "\")");
+    lex_.fail(m.line, 1,
+              "message '" + m.name + "': unknown " + std::string(kE2EAttribute) + " value (expected \"" +
+                  std::string(kE2ENoneLabel) + "\" or \"" + std::string(kE2ECrcLabel) + "\")");
   }
   const Signal* crc = m.find_signal("CHECKSUM");
   const Signal* counter = m.find_signal("COUNTER");
   if (!crc || !counter) {
-    lex_.fail(m.line, 1, "message '" + m.name + "' declares " + std::string(kE2ECrcLabel) +
-                             " but lacks a CHECKSUM or COUNTER signal");
+    lex_.fail(
+        m.line, 1,
+        "message '" + m.name + "' declares " + std::string(kE2ECrcLabel) + " but lacks a CHECKSUM or COUNTER signal");
   }
   const SignalLayout& c = crc->desc.layout;
   const bool byte_aligned = c.length == 8 && !c.is_signed && c.value_type == ValueType::kInteger &&
@@ -174,8 +181,9 @@ void Parser::resolve_e2e(Message& m, const AttributeDefinition* def) {
   e.checksum_byte = static_cast<std::uint8_t>(c.start_bit / 8);
   e.counter = counter->desc.layout;
   if (!e2e_is_valid(e, m.length)) {
-    lex_.fail(counter->line, 1, "COUNTER of message '" + m.name +
-                                    "' must be 4 unsigned bits inside the message, apart from the CHECKSUM byte");
+    lex_.fail(
+        counter->line, 1,
+        "COUNTER of message '" + m.name + "' must be 4 unsigned bits inside the message, apart from the CHECKSUM byte");
   }
   m.e2e = e;
 }

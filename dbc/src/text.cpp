@@ -35,8 +35,8 @@ bool is_valid_utf8(std::string_view bytes) noexcept {
       cp = (cp << 6U) | (cc & 0x3FU);
     }
     // Overlong forms, surrogates and values past U+10FFFF are not UTF-8.
-    if ((extra == 1 && cp < 0x80U) || (extra == 2 && cp < 0x800U) || (extra == 3 && cp < 0x10000U) ||
-        cp > 0x10FFFFU || (cp >= 0xD800U && cp <= 0xDFFFU)) {
+    if ((extra == 1 && cp < 0x80U) || (extra == 2 && cp < 0x800U) || (extra == 3 && cp < 0x10000U) || cp > 0x10FFFFU ||
+        (cp >= 0xD800U && cp <= 0xDFFFU)) {
       return false;
     }
     i += extra + 1;

@@ -9,7 +9,8 @@
 namespace latctl::hal {
 namespace {
 
-constexpr const char* kForms = "expected socketcan:IFACE[,fd], candump:FILE[,interface=NAME], memory:NAME[,loopback] or null";
+constexpr const char* kForms =
+    "expected socketcan:IFACE[,fd], candump:FILE[,interface=NAME], memory:NAME[,loopback] or null";
 
 [[noreturn]] void bad(std::string_view spec, const std::string& why) {
   throw BusSpecError("bad bus spec '" + std::string(spec) + "': " + why + " (" + kForms + ")");

@@ -41,8 +41,9 @@ bool CandumpBus::do_open() {
     return false;
   }
   if (frames_.empty()) {
-    status_message_ = options_.path.string() + ": no frames" +
-                      (options_.interface_filter.empty() ? std::string() : " on interface " + options_.interface_filter);
+    status_message_ =
+        options_.path.string() + ": no frames" +
+        (options_.interface_filter.empty() ? std::string() : " on interface " + options_.interface_filter);
     health_.state = BusState::kFault;
     return false;
   }

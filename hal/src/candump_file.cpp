@@ -1,8 +1,8 @@
 // candump file reader and writer. The reader reads any input (file, pipe, stdin) in large read() chunks and hands
 // out lines as views into its buffer (only a line crossing a chunk end is moved), so reading costs no copy and no
 // allocation per line; every bad line is reported with file, line number and text. (Not mmap: a mapped file that
-// another process truncates raises SIGBUS, a crash on external input; the chunked reads measured as fast.) The writer formats into one
-// large buffer and writes it in big chunks.
+// another process truncates raises SIGBUS, a crash on external input; the chunked reads measured as fast.) The writer
+// formats into one large buffer and writes it in big chunks.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -77,7 +77,7 @@ struct LogReader::Impl {
   std::size_t begin = 0;
   std::size_t end = 0;
   bool eof = false;
-  std::string long_line;  // an overlong line, cut at kMaxLineLength + 1 (the parser then reports it)
+  std::string long_line;      // an overlong line, cut at kMaxLineLength + 1 (the parser then reports it)
   bool in_long_line = false;  // the rest of the overlong line is still to be skipped
   std::string_view line;
   std::size_t line_number = 0;
@@ -126,8 +126,8 @@ struct LogReader::Impl {
       skipped += end - begin;
       begin = end;
       if (skipped > kMaxSkippedLine) {
-        throw CandumpError(name, line_number, "no line break in " + std::to_string(skipped) +
-                                                  " bytes: not a candump log", "");
+        throw CandumpError(name, line_number,
+                           "no line break in " + std::to_string(skipped) + " bytes: not a candump log", "");
       }
       if (!fill()) {
         in_long_line = false;

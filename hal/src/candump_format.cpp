@@ -163,8 +163,7 @@ std::size_t format_line(const CanFrame& frame, std::string_view interface_name, 
                          frame.id <= (frame.extended ? kMaxExtendedId : kMaxStandardId);
     if (classic && options.fraction_digits == 6 && seconds < 10'000'000'000ULL &&
         options.interface_width <= kMaxInterfaceName && out.size() >= kMaxFormattedLine) {
-      return format_classic_line(frame, interface_name, out.data(), options, seconds,
-                                 (ns % 1'000'000'000ULL) / 1000);
+      return format_classic_line(frame, interface_name, out.data(), options, seconds, (ns % 1'000'000'000ULL) / 1000);
     }
   }
   Out o(out);

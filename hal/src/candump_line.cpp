@@ -19,7 +19,6 @@ namespace latctl::hal::candump {
 using namespace text;  // NOLINT(google-build-using-namespace): this file's own vocabulary
 namespace {
 
-
 ParseResult fail(ParseError error, std::size_t index) noexcept { return {error, index + 1}; }
 
 std::size_t skip_blanks(std::string_view s, std::size_t i) noexcept {
@@ -231,8 +230,8 @@ ParseResult parse_timestamp(std::string_view s, std::size_t& i, ParsedLine& out)
 
 // 256-entry tables: one load per character instead of a chain of range compares.
 struct CharTables {
-  std::int8_t hex[256];      // 0..15, or -1
-  bool interface[256];       // is_interface_char
+  std::int8_t hex[256];  // 0..15, or -1
+  bool interface[256];   // is_interface_char
 };
 constexpr CharTables make_tables() noexcept {
   CharTables t{};
@@ -328,12 +327,14 @@ namespace {
 #if defined(__GNUC__)
 [[gnu::always_inline]]
 #endif
-inline std::size_t decode_hex16_inline(const char* q, std::uint64_t& packed) noexcept {
+inline std::size_t
+decode_hex16_inline(const char* q, std::uint64_t& packed) noexcept {
 #if defined(__SSE2__)
   // The same in SSE2 (baseline on x86-64): range compares on all 16 bytes, one mask, one pack. Signed compares
   // leave bytes >= 0x80 out of every range, as the scalar table does.
   const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
-  const __m128i digit = _mm_and_si128(_mm_cmpgt_epi8(x, _mm_set1_epi8('0' - 1)), _mm_cmplt_epi8(x, _mm_set1_epi8('9' + 1)));
+  const __m128i digit =
+      _mm_and_si128(_mm_cmpgt_epi8(x, _mm_set1_epi8('0' - 1)), _mm_cmplt_epi8(x, _mm_set1_epi8('9' + 1)));
   const __m128i folded = _mm_or_si128(x, _mm_set1_epi8(0x20));
   const __m128i letter =
       _mm_and_si128(_mm_cmpgt_epi8(folded, _mm_set1_epi8('a' - 1)), _mm_cmplt_epi8(folded, _mm_set1_epi8('f' + 1)));
@@ -343,8 +344,7 @@ inline std::size_t decode_hex16_inline(const char* q, std::uint64_t& packed) noe
   const __m128i alpha = _mm_and_si128(_mm_srli_epi16(x, 6), _mm_set1_epi8(1));
   const __m128i v = _mm_add_epi8(_mm_and_si128(x, _mm_set1_epi8(0x0F)), _mm_add_epi8(alpha, _mm_slli_epi16(alpha, 3)));
   // Each 16-bit lane holds (first, second) characters: (first << 4) | second in its low byte, then pack.
-  const __m128i pairs =
-      _mm_and_si128(_mm_or_si128(_mm_slli_epi16(v, 4), _mm_srli_epi16(v, 8)), _mm_set1_epi16(0x00FF));
+  const __m128i pairs = _mm_and_si128(_mm_or_si128(_mm_slli_epi16(v, 4), _mm_srli_epi16(v, 8)), _mm_set1_epi16(0x00FF));
   packed = static_cast<std::uint64_t>(_mm_cvtsi128_si64(_mm_packus_epi16(pairs, pairs)));
   const unsigned not_hex = ~hex & 0xFFFFU;
   return not_hex != 0 ? static_cast<std::size_t>(std::countr_zero(not_hex)) : 16;

@@ -9,7 +9,7 @@
 
 namespace latctl::hal::candump::text {
 
-constexpr std::uint32_t kCanErrFlag = 0x20000000U;   // linux/can.h CAN_ERR_FLAG
+constexpr std::uint32_t kCanErrFlag = 0x20000000U;     // linux/can.h CAN_ERR_FLAG
 constexpr std::uint32_t kCanIdFlagBits = 0xC0000000U;  // CAN_EFF_FLAG | CAN_RTR_FLAG: never printed in an id
 constexpr std::size_t kMaxInterfaceName = 15;          // IFNAMSIZ - 1
 constexpr std::int64_t kNsPerS = 1'000'000'000;

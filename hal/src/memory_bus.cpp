@@ -7,7 +7,10 @@
 namespace latctl::hal {
 
 MemoryEndpoint::MemoryEndpoint(MemoryBus& bus, std::string name, const MemoryEndpointOptions& options)
-    : CanBus(std::move(name)), bus_(&bus), options_(options), ring_(options.queue_capacity == 0 ? 1 : options.queue_capacity) {}
+    : CanBus(std::move(name)),
+      bus_(&bus),
+      options_(options),
+      ring_(options.queue_capacity == 0 ? 1 : options.queue_capacity) {}
 
 MemoryEndpoint::~MemoryEndpoint() {
   if (bus_ != nullptr) bus_->disconnect(this);

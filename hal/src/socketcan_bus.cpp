@@ -54,10 +54,11 @@ bool SocketCanBus::do_open() {
     filters_.resize(std::min(options_.rx_ids->size(), socketcan::kMaxFilters));
     const socketcan::FilterBuild fb = socketcan::build_filters(*options_.rx_ids, filters_);
     if (!fb.ok()) {
-      status_message_ = fb.error == socketcan::FilterBuild::Error::kTooMany ? "socketcan: more than " + std::to_string(socketcan::kMaxFilters) +
-                                       " receive ids (kernel CAN_RAW_FILTER_MAX)"
-                                 : "socketcan: receive id " + std::to_string((*options_.rx_ids)[fb.bad_index].id) +
-                                       " is out of range for its format";
+      status_message_ = fb.error == socketcan::FilterBuild::Error::kTooMany
+                            ? "socketcan: more than " + std::to_string(socketcan::kMaxFilters) +
+                                  " receive ids (kernel CAN_RAW_FILTER_MAX)"
+                            : "socketcan: receive id " + std::to_string((*options_.rx_ids)[fb.bad_index].id) +
+                                  " is out of range for its format";
       health_.state = BusState::kFault;
       health_.last_errno = EINVAL;
       return false;

@@ -144,9 +144,7 @@ SendResult account_send_error(int err, BusHealth& health) noexcept {
       health.state = BusState::kInterfaceDown;
       health.last_errno = err;
       return SendResult::kBusFault;
-    case ErrnoClass::kInvalid:
-      ++health.counters.tx_errors;
-      return SendResult::kInvalid;
+    case ErrnoClass::kInvalid: ++health.counters.tx_errors; return SendResult::kInvalid;
     case ErrnoClass::kOther: break;
   }
   ++health.counters.tx_errors;

@@ -152,10 +152,7 @@ int send_frame(int fd, const KernelFrame& frame, std::size_t nbytes) noexcept {
 }
 
 RecvBatch::RecvBatch(std::size_t capacity)
-    : frames_(capacity == 0 ? 1 : capacity),
-      iov_(frames_.size()),
-      control_(frames_.size()),
-      messages_(frames_.size()) {
+    : frames_(capacity == 0 ? 1 : capacity), iov_(frames_.size()), control_(frames_.size()), messages_(frames_.size()) {
   for (std::size_t i = 0; i < frames_.size(); ++i) {
     iov_[i].iov_base = &frames_[i];
     iov_[i].iov_len = sizeof(KernelFrame);

@@ -1,6 +1,6 @@
 // The cycle function allocates nothing after start-up: malloc/calloc/realloc and every operator new are counted
-// (tests/support/alloc_counter.cpp replaces them; under AddressSanitizer its allocator hooks count instead), around 10 000 full
-// cycles on the memory bus with real traffic, rejections, timeouts, engage and ramp-out included.
+// (tests/support/alloc_counter.cpp replaces them; under AddressSanitizer its allocator hooks count instead), around 10
+// 000 full cycles on the memory bus with real traffic, rejections, timeouts, engage and ramp-out included.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -54,7 +54,7 @@ TEST(CycleAllocations, TenThousandCyclesAllocateNothing) {
   std::uint64_t active_cycles = 0;
   for (std::uint64_t tick = 0; tick < 10'000; ++tick) {
     const std::uint64_t phase = tick % 2000;
-    car.state.lka_switch = phase > 20 && phase < 1500;  // engage, then switch off (ramp-out)
+    car.state.lka_switch = phase > 20 && phase < 1500;          // engage, then switch off (ramp-out)
     car.state.send_dynamics = !(phase > 1000 && phase < 1010);  // a timeout inside ACTIVE
     car.state.left_c0_m = 1.6 + 0.2 * static_cast<double>(phase % 7) / 7.0;
     car.send_tick(tick);

@@ -205,7 +205,7 @@ TEST_F(CycleTest, StatusCarriesLoopOverrunsAndWorstWakeUpLatency) {
   car->collect();
   ASSERT_EQ(car->received().size(), 3U);
   const hf::Status st = hf::read_status(car->received()[1]);
-  EXPECT_EQ(st.overruns, 255U);                // saturates
+  EXPECT_EQ(st.overruns, 255U);                     // saturates
   EXPECT_NEAR(st.wakeup_latency_us, 1230.0, 1e-9);  // 1234.567 us at 10 us resolution
 }
 
@@ -237,4 +237,3 @@ TEST_F(CycleTest, OurOwnCommandIdFromTheBusLatchesFault) {
 }
 
 }  // namespace
-

@@ -12,9 +12,9 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -126,14 +126,14 @@ TEST(FwStartup, ControllerSectionInBothFilesIsAmbiguous) {
 TEST(FwStartup, AGainTableThatIsNotTheVehiclesStopsStartUp) {
   const std::string latctl = latctl::test::program("latctl");
   const fs::path rajamani_table = dir() / "rajamani.bin";
-  ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + vehicle("rajamani_sedan") + " --table " +
-                        rajamani_table.string())
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      run_command(latctl + " gaingen --vehicle " + vehicle("rajamani_sedan") + " --table " + rajamani_table.string())
+          .exit_code,
+      0);
   const std::string mkz = fs::path(vehicle("lincoln_mkz")).lexically_normal().string();
-  const auto wrong = fw(config("wrong_gains", "vehicle = \"" + mkz + "\"\ngain_table = \"" + rajamani_table.string() +
-                                                 "\""),
-                        "--bus null --duration 0.05 --no-mlock");
+  const auto wrong =
+      fw(config("wrong_gains", "vehicle = \"" + mkz + "\"\ngain_table = \"" + rajamani_table.string() + "\""),
+         "--bus null --duration 0.05 --no-mlock");
   expect_startup_error(wrong, {"rajamani.bin", mkz, "input hash 0x", "does not match",
                                "latctl gaingen --vehicle " + mkz + " --table " + rajamani_table.string()});
   // Named like the built-in table's vehicle, but heavier and with another steering ratio.
@@ -142,10 +142,10 @@ TEST(FwStartup, AGainTableThatIsNotTheVehiclesStopsStartUp) {
   heavy_text.replace(heavy_text.find("steering_ratio = 16.0"), 21, "steering_ratio = 9.0");
   const fs::path heavy = dir() / "heavy_mkz.toml";
   std::ofstream(heavy) << heavy_text;
-  expect_startup_error(fw(config("heavy", "vehicle = \"" + heavy.string() + "\""), "--bus null --duration 0.05"),
-                       {"built-in gain table", "lincoln_mkz.toml", heavy.string(), "input hash 0x",
-                        "latctl gaingen --vehicle " + heavy.string() + " --table " +
-                            (dir() / "heavy_mkz.gains.bin").string()});
+  expect_startup_error(
+      fw(config("heavy", "vehicle = \"" + heavy.string() + "\""), "--bus null --duration 0.05"),
+      {"built-in gain table", "lincoln_mkz.toml", heavy.string(), "input hash 0x",
+       "latctl gaingen --vehicle " + heavy.string() + " --table " + (dir() / "heavy_mkz.gains.bin").string()});
   // Missing and corrupt files: no fallback, although the built-in table would fit the MKZ.
   const fs::path blob = dir() / "garbage.bin";
   std::ofstream(blob) << "this is not a gain table, and longer than any table header";
@@ -209,16 +209,16 @@ void expect_every_front_end_refuses(const std::string& vehicle_path, const fs::p
   expect_startup_error(fw(cfg, "--bus null --duration 0.05 --no-mlock"), mentions);
   const fs::path empty = dir() / "empty.log";
   std::ofstream(empty).flush();
-  expect_startup_error(run_command(latctl + " replay --config " + cfg.string() + " --in " + empty.string() +
-                                   " --out " + (dir() / (name + ".out.log")).string()),
+  expect_startup_error(run_command(latctl + " replay --config " + cfg.string() + " --in " + empty.string() + " --out " +
+                                   (dir() / (name + ".out.log")).string()),
                        mentions);
   expect_startup_error(run_command(latctl + " sim --vehicle " + vehicle_path + " --scenario offset_left_20mps" +
                                    " --gain-table " + table.string() + " --out " + (dir() / (name + ".sim")).string()),
                        mentions);
-  expect_startup_error(run_command(latctl + " plant --vehicle " + vehicle_path + " --scenario offset_left_20mps" +
-                                   " --bus null --gain-table " + table.string() + " --out " +
-                                   (dir() / (name + ".plant")).string()),
-                       mentions);
+  expect_startup_error(
+      run_command(latctl + " plant --vehicle " + vehicle_path + " --scenario offset_left_20mps" +
+                  " --bus null --gain-table " + table.string() + " --out " + (dir() / (name + ".plant")).string()),
+      mentions);
 }
 
 TEST(FwStartup, GainsWithARightChecksumAndHashButWrongContentsStopEveryFrontEnd) {
@@ -230,21 +230,29 @@ TEST(FwStartup, GainsWithARightChecksumAndHashButWrongContentsStopEveryFrontEnd)
   const fs::path same = crafted(good, "same", 0.0, nullptr);
   EXPECT_EQ(slurp(same), slurp(good));
   // The shipped grid is 1..40 m/s in steps of 0.1; entry 200 is 21 m/s.
-  expect_every_front_end_refuses(mkz, crafted(good, "zero", 0.0, [](std::size_t, double* k) {
-                                   for (int j = 0; j < 4; ++j) k[j] = 0.0;
-                                 }),
+  expect_every_front_end_refuses(mkz,
+                                 crafted(good, "zero", 0.0,
+                                         [](std::size_t, double* k) {
+                                           for (int j = 0; j < 4; ++j) k[j] = 0.0;
+                                         }),
                                  "zero", {"zero.bin", "gains refused", "at 1 m/s", "wrong sign", "k_ed = 0"});
-  expect_every_front_end_refuses(mkz, crafted(good, "negated", 0.0, [](std::size_t, double* k) {
-                                   for (int j = 0; j < 4; ++j) k[j] = -k[j];
-                                 }),
+  expect_every_front_end_refuses(mkz,
+                                 crafted(good, "negated", 0.0,
+                                         [](std::size_t, double* k) {
+                                           for (int j = 0; j < 4; ++j) k[j] = -k[j];
+                                         }),
                                  "negated", {"negated.bin", "at 1 m/s", "wrong sign", "k_ed = -"});
-  expect_every_front_end_refuses(mkz, crafted(good, "x100", 0.0, [](std::size_t, double* k) {
-                                   for (int j = 0; j < 4; ++j) k[j] *= 100.0;
-                                 }),
+  expect_every_front_end_refuses(mkz,
+                                 crafted(good, "x100", 0.0,
+                                         [](std::size_t, double* k) {
+                                           for (int j = 0; j < 4; ++j) k[j] *= 100.0;
+                                         }),
                                  "x100", {"x100.bin", "not stable", "spectral radius"});
-  expect_every_front_end_refuses(mkz, crafted(good, "one_9e5", 0.0, [](std::size_t i, double* k) {
-                                   if (i == 200) k[0] = 9e5;
-                                 }),
+  expect_every_front_end_refuses(mkz,
+                                 crafted(good, "one_9e5", 0.0,
+                                         [](std::size_t i, double* k) {
+                                           if (i == 200) k[0] = 9e5;
+                                         }),
                                  "one_9e5", {"one_9e5.bin", "at 21 m/s", "above its bound", "k_ed = 900000"});
   expect_every_front_end_refuses(mkz, crafted(good, "shifted", 30.0, nullptr), "shifted",
                                  {"shifted.bin", "grid starts at 31 m/s", "engage_speed_min_mps = 4"});
@@ -286,10 +294,10 @@ TEST(FwStartup, VehicleFilesTheGeneratorCannotSolveStopEveryFrontEnd) {
     expect_startup_error(run_command(latctl + " sim --vehicle " + v.string() + " --scenario offset_left_20mps --out " +
                                      (dir() / (std::string(c.name) + ".sim")).string()),
                          {v.string(), c.mention});
-    expect_startup_error(run_command(latctl + " plant --vehicle " + v.string() +
-                                     " --scenario offset_left_20mps --bus null --out " +
-                                     (dir() / (std::string(c.name) + ".plant")).string()),
-                         {v.string(), c.mention});
+    expect_startup_error(
+        run_command(latctl + " plant --vehicle " + v.string() + " --scenario offset_left_20mps --bus null --out " +
+                    (dir() / (std::string(c.name) + ".plant")).string()),
+        {v.string(), c.mention});
   }
 }
 
@@ -297,8 +305,8 @@ TEST(FwRun, ShortRunOnTheNullBusReportsAndReleases) {
   const fs::path cfg = config("null_run", "vehicle = \"" + vehicle("lincoln_mkz") + "\"");
   const fs::path txlog = dir() / "null_tx.log";
   const fs::path stats = dir() / "null_stats.json";
-  const auto r = fw(cfg, "--bus null --duration 0.2 --no-mlock --tx-log " + txlog.string() + " --stats-json " +
-                             stats.string());
+  const auto r =
+      fw(cfg, "--bus null --duration 0.2 --no-mlock --tx-log " + txlog.string() + " --stats-json " + stats.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string json = slurp(stats);
   for (const char* key : {"\"cycles\": ", "\"overruns\": ", "\"wakeup_latency_ns\": {", "\"compute_ns\": {",
@@ -349,7 +357,8 @@ int wait_exit(pid_t pid, std::chrono::seconds limit) {
   const auto until = std::chrono::steady_clock::now() + limit;
   int status = 0;
   while (std::chrono::steady_clock::now() < until) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (::waitpid(pid, &status, WNOHANG) == pid)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ::kill(pid, SIGKILL);
@@ -363,45 +372,45 @@ TEST(FwRun, SigtermWhileSteeringSendsOneReleaseAndExitsZero) {
   o.ticks = 6000;  // 60 s of driving: far longer than the test waits
   hf::write_driving_trace(trace.string(), o);
   // SIGTERM, and two signals whose default action killed the firmware with the request still set.
-  for (const auto& [sig, name] : {std::pair{SIGTERM, "SIGTERM"}, std::pair{SIGHUP, "SIGHUP"},
-                                  std::pair{SIGUSR1, "SIGUSR1"}}) {
-  SCOPED_TRACE(name);
-  const fs::path cfg = config("sigterm", "vehicle = \"" + vehicle("lincoln_mkz") + "\"");
-  const fs::path txlog = dir() / (std::string(name) + "_tx.log");
-  const fs::path output = dir() / (std::string(name) + "_out.txt");
-  std::vector<std::string> args = latctl::test::program_argv("latctl-fw");
-  args.insert(args.end(), {"--config", cfg.string(), "--bus", "candump:" + trace.string(), "--no-mlock", "--tx-log",
-                           txlog.string()});
-  const pid_t pid = spawn(args, output);
-  ASSERT_GT(pid, 0);
-  // Wait (bounded) until the firmware steers: a command with the request bit set.
-  bool steering = false;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (!steering && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    for (const Line& l : tx_lines(txlog)) {
-      if (l.id == 0x200 && hf::read_command(l.frame).request) steering = true;
+  for (const auto& [sig, name] :
+       {std::pair{SIGTERM, "SIGTERM"}, std::pair{SIGHUP, "SIGHUP"}, std::pair{SIGUSR1, "SIGUSR1"}}) {
+    SCOPED_TRACE(name);
+    const fs::path cfg = config("sigterm", "vehicle = \"" + vehicle("lincoln_mkz") + "\"");
+    const fs::path txlog = dir() / (std::string(name) + "_tx.log");
+    const fs::path output = dir() / (std::string(name) + "_out.txt");
+    std::vector<std::string> args = latctl::test::program_argv("latctl-fw");
+    args.insert(args.end(), {"--config", cfg.string(), "--bus", "candump:" + trace.string(), "--no-mlock", "--tx-log",
+                             txlog.string()});
+    const pid_t pid = spawn(args, output);
+    ASSERT_GT(pid, 0);
+    // Wait (bounded) until the firmware steers: a command with the request bit set.
+    bool steering = false;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!steering && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      for (const Line& l : tx_lines(txlog)) {
+        if (l.id == 0x200 && hf::read_command(l.frame).request) steering = true;
+      }
     }
-  }
-  ::kill(pid, sig);
-  const int code = wait_exit(pid, std::chrono::seconds(30));
-  ASSERT_TRUE(steering) << slurp(output);
-  EXPECT_EQ(code, 0) << slurp(output);
-  EXPECT_NE(slurp(output).find("\"stop_reason\": \"signal\""), std::string::npos) << slurp(output);
-  EXPECT_NE(slurp(output).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos);
+    ::kill(pid, sig);
+    const int code = wait_exit(pid, std::chrono::seconds(30));
+    ASSERT_TRUE(steering) << slurp(output);
+    EXPECT_EQ(code, 0) << slurp(output);
+    EXPECT_NE(slurp(output).find("\"stop_reason\": \"signal\""), std::string::npos) << slurp(output);
+    EXPECT_NE(slurp(output).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos);
 
-  std::vector<hf::Command> commands;
-  for (const Line& l : tx_lines(txlog)) {
-    if (l.id == 0x200) commands.push_back(hf::read_command(l.frame));
-  }
-  ASSERT_GE(commands.size(), 2U);
-  const hf::Command& release = commands.back();
-  const hf::Command& before = commands[commands.size() - 2];
-  EXPECT_TRUE(release.crc_ok);
-  EXPECT_FALSE(release.request);
-  EXPECT_EQ(release.counter, (before.counter + 1) % 16);
-  EXPECT_TRUE(before.request) << "the firmware was still steering when the signal came";
-  EXPECT_NEAR(release.angle_deg, before.angle_deg, 1e-9);  // released where it was, not snapped to 0
+    std::vector<hf::Command> commands;
+    for (const Line& l : tx_lines(txlog)) {
+      if (l.id == 0x200) commands.push_back(hf::read_command(l.frame));
+    }
+    ASSERT_GE(commands.size(), 2U);
+    const hf::Command& release = commands.back();
+    const hf::Command& before = commands[commands.size() - 2];
+    EXPECT_TRUE(release.crc_ok);
+    EXPECT_FALSE(release.request);
+    EXPECT_EQ(release.counter, (before.counter + 1) % 16);
+    EXPECT_TRUE(before.request) << "the firmware was still steering when the signal came";
+    EXPECT_NEAR(release.angle_deg, before.angle_deg, 1e-9);  // released where it was, not snapped to 0
   }
 }
 
@@ -426,8 +435,7 @@ TEST(FwRun, EveryTerminatingSignalDuringStartUpEndsInTheReleaseAndTheStatistics)
     ASSERT_EQ(::kill(pid, sig), 0);
     const int code = wait_exit(pid, std::chrono::seconds(30));
     EXPECT_EQ(code, 0) << slurp(output);
-    EXPECT_NE(slurp(stats).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos)
-        << slurp(output);
+    EXPECT_NE(slurp(stats).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos) << slurp(output);
     const auto lines = tx_lines(txlog);
     ASSERT_FALSE(lines.empty());
     EXPECT_EQ(lines.back().id, 0x200U);

@@ -131,7 +131,8 @@ int wait_exit(pid_t pid, std::chrono::seconds limit, Manager* manager = nullptr)
   int status = 0;
   while (Clock::now() < until) {
     if (manager != nullptr) manager->poll();
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (::waitpid(pid, &status, WNOHANG) == pid)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ::kill(pid, SIGKILL);
@@ -189,8 +190,8 @@ TEST(FwService, AStalledLoopStopsFeedingTheWatchdogUntilItIsHealthyAgain) {
   const fs::path stats = dir() / "stall.json";
   const fs::path out = dir() / "stall.txt";
   const fs::path cfg = config("stall", "[watchdog]\nwindow_s = 0.3\nmax_missed_deadlines = 3\n");
-  const pid_t pid = spawn(fw_args(cfg, stats.string()), {"NOTIFY_SOCKET=" + manager.path(), "WATCHDOG_USEC=100000"},
-                          out);
+  const pid_t pid =
+      spawn(fw_args(cfg, stats.string()), {"NOTIFY_SOCKET=" + manager.path(), "WATCHDOG_USEC=100000"}, out);
   ASSERT_GT(pid, 0);
   ASSERT_TRUE(manager.wait_for("WATCHDOG=1", std::chrono::seconds(20))) << slurp(out);
   // A stall of 150 ms: at least 10 deadlines pass while the process is stopped.
@@ -219,7 +220,8 @@ TEST(FwService, AStalledLoopStopsFeedingTheWatchdogUntilItIsHealthyAgain) {
   ASSERT_TRUE(recovered) << slurp(out);
   std::size_t i = unhealthy_at;
   EXPECT_EQ(m[i].find("STATUS=mode OFF, bus ok; UNHEALTHY: more than 3 deadlines missed in 300 ms, watchdog not fed"),
-            m[i].rfind("STATUS=", 0) == 0 ? 0u : m[i].find("STATUS=")) << m[i];
+            m[i].rfind("STATUS=", 0) == 0 ? 0u : m[i].find("STATUS="))
+      << m[i];
   EXPECT_FALSE(has(m[i], "WATCHDOG=1")) << m[i];
   // No ping while unhealthy; the message that says "healthy again" may carry the first ping.
   for (++i; i < m.size() && !has(m[i], "STATUS=mode OFF, bus ok"); ++i) EXPECT_FALSE(has(m[i], "WATCHDOG=1")) << m[i];
@@ -270,13 +272,13 @@ TEST(FwService, NoReadyWhenStartUpFails) {
 }
 
 TEST(FwService, WatchdogKeysAreCheckedLikeEveryOtherKey) {
-  for (const auto& [body, key] : std::vector<std::pair<std::string, std::string>>{
-           {"window_s = 0.001", "watchdog.window_s"},
-           {"window_s = 90.0", "watchdog.window_s"},
-           {"max_missed_deadlines = -1", "watchdog.max_missed_deadlines"},
-           {"bus_fault_s = 0.0", "watchdog.bus_fault_s"},
-           {"bus_fault_s = 4000.0", "watchdog.bus_fault_s"},
-           {"bus_fault_after_s = 1.0", "bus_fault_after_s"}}) {
+  for (const auto& [body, key] :
+       std::vector<std::pair<std::string, std::string>>{{"window_s = 0.001", "watchdog.window_s"},
+                                                        {"window_s = 90.0", "watchdog.window_s"},
+                                                        {"max_missed_deadlines = -1", "watchdog.max_missed_deadlines"},
+                                                        {"bus_fault_s = 0.0", "watchdog.bus_fault_s"},
+                                                        {"bus_fault_s = 4000.0", "watchdog.bus_fault_s"},
+                                                        {"bus_fault_after_s = 1.0", "bus_fault_after_s"}}) {
     const fs::path cfg = config("bad_watchdog", "[watchdog]\n" + body + "\n");
     const auto r = latctl::test::run_command(latctl::test::program("latctl-fw") + " --config " + cfg.string() +
                                              " --bus null --duration 0.05 --no-mlock");

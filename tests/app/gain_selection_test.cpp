@@ -65,8 +65,8 @@ fs::path firmware_file(const std::string& name, const fs::path& vehicle, const s
 
 fs::path gaingen(const fs::path& vehicle, const std::string& table_name) {
   const fs::path table = dir() / table_name;
-  const auto r = latctl::test::run_command(latctl::test::program("latctl") + " gaingen --vehicle " +
-                                           vehicle.string() + " --table " + table.string());
+  const auto r = latctl::test::run_command(latctl::test::program("latctl") + " gaingen --vehicle " + vehicle.string() +
+                                           " --table " + table.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return table;
 }
@@ -111,10 +111,8 @@ TEST(GainSelection, TheBuiltInTableIsRefusedForAHeavierCarOfTheSameName) {
   expect_mentions(msg, {"built-in gain table", "lincoln_mkz.toml", heavy.string(), hash_of_file(mkz_table),
                         hash_of_file(heavy_table), gaingen_command(heavy, remake), "[firmware] gain_table"});
   // The table gaingen makes for it is accepted.
-  const app::GainSelection g =
-      app::select_gain_table(app::load_fw_config(firmware_file("heavy_ok", heavy, "gain_table = \"" +
-                                                                                      heavy_table.string() + "\"")
-                                                     .string()));
+  const app::GainSelection g = app::select_gain_table(
+      app::load_fw_config(firmware_file("heavy_ok", heavy, "gain_table = \"" + heavy_table.string() + "\"").string()));
   EXPECT_EQ(g.source, app::GainSource::kFile);
   EXPECT_EQ(latctl::config::hash_text(g.table->identity().input_hash), hash_of_file(heavy_table));
 }
@@ -122,8 +120,8 @@ TEST(GainSelection, TheBuiltInTableIsRefusedForAHeavierCarOfTheSameName) {
 TEST(GainSelection, AnotherVehiclesTableIsRefused) {
   const fs::path rajamani_table = gaingen(latctl::test::vehicle_config("rajamani_sedan"), "rajamani.bin");
   const fs::path mkz = latctl::test::vehicle_config("lincoln_mkz");
-  const std::string msg = refusal(firmware_file("mkz_with_rajamani", mkz, "gain_table = \"" +
-                                                                             rajamani_table.string() + "\""));
+  const std::string msg =
+      refusal(firmware_file("mkz_with_rajamani", mkz, "gain_table = \"" + rajamani_table.string() + "\""));
   const fs::path mkz_table = gaingen(mkz, "mkz_reference.bin");
   expect_mentions(msg, {rajamani_table.string(), mkz.lexically_normal().string(), hash_of_file(rajamani_table),
                         hash_of_file(mkz_table), gaingen_command(mkz.lexically_normal(), rajamani_table)});

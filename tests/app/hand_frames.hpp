@@ -1,7 +1,7 @@
 // Frames of latctl.dbc built by hand for the app tests, independently of the codec under test: bytes are put
-// together with shifts from the layout in docs/can-interface.md / dbc/latctl.dbc (all Intel byte order), and the CRC is a
-// bit-by-bit CRC-8/SAE-J1850 written here (not the table-driven one in dbc/e2e.hpp). Raw values are computed
-// with the DBC factors and offsets by hand.
+// together with shifts from the layout in docs/can-interface.md / dbc/latctl.dbc (all Intel byte order), and the CRC is
+// a bit-by-bit CRC-8/SAE-J1850 written here (not the table-driven one in dbc/e2e.hpp). Raw values are computed with the
+// DBC factors and offsets by hand.
 #pragma once
 
 #include <cmath>
@@ -116,9 +116,9 @@ struct Command {
 };
 inline Command read_command(const hal::CanFrame& f) {
   Command c;
-  c.crc_ok = f.len == 4 && f.data[0] == crc8_bitwise({static_cast<std::uint8_t>(f.id & 0xFF),
-                                                        static_cast<std::uint8_t>(f.id >> 8)},
-                                                       f.data.data() + 1, 3);
+  c.crc_ok = f.len == 4 &&
+             f.data[0] == crc8_bitwise({static_cast<std::uint8_t>(f.id & 0xFF), static_cast<std::uint8_t>(f.id >> 8)},
+                                       f.data.data() + 1, 3);
   c.counter = f.data[1] & 0x0F;
   c.request = (f.data[1] & 0x10) != 0;
   c.angle_deg = static_cast<std::int16_t>(static_cast<std::uint16_t>(f.data[2] | (f.data[3] << 8))) * 0.1;

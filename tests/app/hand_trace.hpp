@@ -15,13 +15,14 @@ inline std::string candump_line(std::int64_t t_ns, const char* iface, const hal:
   char buf[128];
   int n = std::snprintf(buf, sizeof buf, "(%lld.%06lld) %s %03X#", static_cast<long long>(t_ns / 1'000'000'000),
                         static_cast<long long>((t_ns % 1'000'000'000) / 1000), iface, static_cast<unsigned>(f.id));
-  for (int i = 0; i < f.len; ++i) n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < f.len; ++i)
+    n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[static_cast<std::size_t>(i)]);
   return std::string(buf, static_cast<std::size_t>(n)) + "\n";
 }
 
 struct TraceOptions {
   std::int64_t start_ns = 1'700'000'000'000'000'000LL;
-  int ticks = 300;                // 10 ms each
+  int ticks = 300;                     // 10 ms each
   std::int64_t offset_ns = 3'000'000;  // frames 3 ms into each tick
   // Called per tick with the frames about to be written; may edit or add (e.g. corrupt one).
   std::function<void(int tick, std::string& lines, std::int64_t t_ns)> extra;

@@ -112,9 +112,9 @@ TEST(Replay, CommandLineWritesTheSameBytesAndTheSummary) {
   const fs::path dir = temp_dir("cli");
   hf::write_driving_trace((dir / "in.log").string());
   const app::ReplaySummary s = replay(dir / "in.log", dir / "lib.log");
-  const std::string cmd = latctl::test::program("latctl") + " replay --config " + fw_config().string() +
-                          " --in " + (dir / "in.log").string() + " --out " + (dir / "cli.log").string() +
-                          " --summary " + (dir / "s.json").string();
+  const std::string cmd = latctl::test::program("latctl") + " replay --config " + fw_config().string() + " --in " +
+                          (dir / "in.log").string() + " --out " + (dir / "cli.log").string() + " --summary " +
+                          (dir / "s.json").string();
   const auto r = run_command(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(slurp(dir / "cli.log"), slurp(dir / "lib.log"));
@@ -203,8 +203,8 @@ TEST(Replay, AnOutputThatIsTheInputIsRefusedAndTheInputKept) {
   const std::string before = slurp(in);
   const fs::path link = dir / "link.log";
   fs::create_symlink(in, link);
-  const std::string base = (latctl::test::bin_dir() / "latctl").string() + " replay --config " +
-                           fw_config().string() + " --in " + in.string();
+  const std::string base = (latctl::test::bin_dir() / "latctl").string() + " replay --config " + fw_config().string() +
+                           " --in " + in.string();
   for (const std::string& args : {" --out " + in.string(), " --out " + link.string(),
                                   " --out " + (dir / "o.log").string() + " --summary " + in.string()}) {
     const auto r = run_command(base + args);
@@ -226,8 +226,8 @@ TEST(Replay, BadInputIsAnErrorNamingTheLine) {
     std::ofstream f(dir / "bad.log");
     f << "(1.000000) can0 100#00\n(1.010000) can0 10G#00\n";
   }
-  const std::string base = latctl::test::program("latctl") + " replay --config " +
-                           fw_config().string() + " --out " + (dir / "o.log").string() + " --in ";
+  const std::string base = latctl::test::program("latctl") + " replay --config " + fw_config().string() + " --out " +
+                           (dir / "o.log").string() + " --in ";
   auto r = run_command(base + (dir / "bad.log").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("bad.log:2"), std::string::npos) << r.output;
@@ -264,7 +264,7 @@ TEST(Replay, AGainTableThatIsNotTheVehiclesIsRefused) {
                              " --out " + (dir / "out.log").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   for (const std::string& part : {rajamani.string(), mkz, std::string("input hash 0x"), std::string("does not match"),
-                                 "latctl gaingen --vehicle " + mkz + " --table " + rajamani.string()}) {
+                                  "latctl gaingen --vehicle " + mkz + " --table " + rajamani.string()}) {
     EXPECT_NE(r.output.find(part), std::string::npos) << "'" << part << "' in: " << r.output;
   }
   EXPECT_FALSE(fs::exists(dir / "out.log"));

@@ -297,16 +297,21 @@ TEST_F(RxTest, UnavailableViewRangeReadsAsZero) {
 }
 
 TEST(RxTable, RejectsTablesItCannotCheck) {
-  static constexpr std::array<latctl::dbc::SignalDesc, 1> kSig{{{{0, 8, latctl::dbc::ByteOrder::kIntel, false,
-                                                                  latctl::dbc::ValueType::kInteger}}}};
+  static constexpr std::array<latctl::dbc::SignalDesc, 1> kSig{
+      {{{0, 8, latctl::dbc::ByteOrder::kIntel, false, latctl::dbc::ValueType::kInteger}}}};
   static constexpr latctl::dbc::MessageDesc kA{0x10, false, 1, 10, kSig, {}};
   static constexpr latctl::dbc::MessageDesc kNoPeriod{0x11, false, 1, 0, kSig, {}};
   static constexpr latctl::dbc::MessageDesc kBigId{0x800, false, 1, 10, kSig, {}};
   // E2E checksum byte outside a 1-byte payload.
   static constexpr latctl::dbc::MessageDesc kBadE2e{
-      0x12, false, 1, 10, kSig,
-      {latctl::dbc::E2EProfile::kCrc8J1850Counter4, 3, {8, 4, latctl::dbc::ByteOrder::kIntel, false,
-                                                        latctl::dbc::ValueType::kInteger}}};
+      0x12,
+      false,
+      1,
+      10,
+      kSig,
+      {latctl::dbc::E2EProfile::kCrc8J1850Counter4,
+       3,
+       {8, 4, latctl::dbc::ByteOrder::kIntel, false, latctl::dbc::ValueType::kInteger}}};
   app::RxChecker c;
   EXPECT_EQ(c.configure({}), app::RxTableStatus::kEmpty);
   const std::array<app::RxSpec, 2> dup{{{&kA, 5}, {&kA, 5}}};
@@ -419,4 +424,3 @@ TEST(RxOwnId, OurCommandIdOnTheBusIsARelayMalfunctionLatchedUntilReset) {
 }
 
 }  // namespace
-

@@ -85,7 +85,7 @@ TEST(TxEncoder, StatusCarriesModeFaultsErrorsAndLoopHealth) {
   EXPECT_NEAR(s.lateral_error_m, -0.123, 1e-9);
   EXPECT_NEAR(s.heading_error_rad, 0.046, 1e-9);
   EXPECT_NEAR(s.wakeup_latency_us, 100.0, 1e-9);  // 95 us at 10 us resolution rounds to 100
-  o.diag.e_d_m = 5.0;  // beyond the 12-bit field: clamped and counted
+  o.diag.e_d_m = 5.0;                             // beyond the 12-bit field: clamped and counted
   tx.status(o, {0, 0}, 0, f);
   EXPECT_NEAR(hf::read_status(f).lateral_error_m, 2.047, 1e-9);
   EXPECT_EQ(tx.stats().status_saturations, 1U);
@@ -99,7 +99,17 @@ TEST(TxEncoder, StatusCarriesModeFaultsErrorsAndLoopHealth) {
 }
 
 TEST(LatencyHistogram, BucketsHoldTheirValuesWithinOnePart128) {
-  const std::int64_t values[] = {0, 1, 127, 128, 129, 255, 256, 1000, 54321, 10'000'000, std::int64_t{1} << 40,
+  const std::int64_t values[] = {0,
+                                 1,
+                                 127,
+                                 128,
+                                 129,
+                                 255,
+                                 256,
+                                 1000,
+                                 54321,
+                                 10'000'000,
+                                 std::int64_t{1} << 40,
                                  std::numeric_limits<std::int64_t>::max()};
   for (const std::int64_t v : values) {
     const std::size_t b = app::LatencyHistogram::bucket_of(v);
@@ -146,7 +156,8 @@ fs::path write(const std::string& name, const std::string& text) {
 TEST(FwConfig, ShippedFileLoadsWithItsDocumentedValues) {
   const app::FwConfig c = app::load_fw_config((latctl::test::source_dir() / "firmware/config/latctl-fw.toml").string());
   EXPECT_EQ(c.vehicle.name, "lincoln_mkz");
-  EXPECT_EQ(fs::path(c.vehicle_path), (latctl::test::source_dir() / "firmware/config/vehicles/lincoln_mkz.toml").lexically_normal());
+  EXPECT_EQ(fs::path(c.vehicle_path),
+            (latctl::test::source_dir() / "firmware/config/vehicles/lincoln_mkz.toml").lexically_normal());
   EXPECT_EQ(c.bus, "socketcan:vcan0");
   EXPECT_FALSE(c.gain_table_path.has_value());
   EXPECT_EQ(c.cycle.timeouts.vehicle_dynamics_periods, 5U);

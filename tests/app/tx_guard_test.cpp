@@ -30,8 +30,8 @@ using app::TxGuardReason;
 
 namespace {
 
-constexpr double kAngle20_deg = 16.0 * 3.0 / 400.0 * 2.8448 * 180.0 / M_PI;  // 19.5594
-constexpr double kRate20_deg_s = 16.0 * 5.0 / 400.0 * 2.8448 * 180.0 / M_PI;  // 32.599
+constexpr double kAngle20_deg = 16.0 * 3.0 / 400.0 * 2.8448 * 180.0 / M_PI;    // 19.5594
+constexpr double kRate20_deg_s = 16.0 * 5.0 / 400.0 * 2.8448 * 180.0 / M_PI;   // 32.599
 constexpr double kRate40_deg_s = 16.0 * 5.0 / 1600.0 * 2.8448 * 180.0 / M_PI;  // 8.1497
 constexpr std::int64_t kPeriod = 10'000'000;
 
@@ -137,7 +137,7 @@ TEST_F(Guard, TheRateLimitHoldsOnTheWireValues) {
 }
 
 TEST_F(Guard, BelowOneStepPerCycleOneStepWaitsUntilTheRateCoversIt) {
-  in.speed_mps = 40.0;  // 8.1497 deg/s: 0.0815 deg per cycle
+  in.speed_mps = 40.0;    // 8.1497 deg/s: 0.0815 deg per cycle
   in.swa_meas_deg = 2.0;  // (the angle limit at 40 m/s is 4.89 deg)
   EXPECT_EQ(send(true, 2.0), TxGuardReason::none);
   EXPECT_EQ(send(true, 2.1), TxGuardReason::rate);  // 0.1 deg after 10 ms: 10 deg/s
@@ -174,7 +174,7 @@ TEST_F(Guard, CounterAndChecksumMustBeConsistent) {
   EXPECT_EQ(send(false, 0.0), TxGuardReason::none);
   hf::Command c;
   EXPECT_EQ(send(false, 0.0, &c, 1), TxGuardReason::counter);  // a counter that jumps by 2
-  EXPECT_EQ(c.counter, 1);  // the replacement carries the expected one
+  EXPECT_EQ(c.counter, 1);                                     // the replacement carries the expected one
   EXPECT_TRUE(c.crc_ok);
   latctl::hal::CanFrame f = frame(false, 0.0, 2);
   f.data[0] ^= 0x01;
@@ -190,7 +190,7 @@ TEST_F(Guard, AnEngagementFarFromTheMeasuredWheelIsRefused) {
   in.swa_meas_deg = 0.0;
   EXPECT_EQ(send(false, 0.0), TxGuardReason::none);
   EXPECT_EQ(send(true, 100.0), TxGuardReason::angle);  // panda's +100 deg: beyond the angle limit first
-  EXPECT_EQ(send(true, 10.0), TxGuardReason::rate);   // inside it, but 10 deg from the wheel in one cycle
+  EXPECT_EQ(send(true, 10.0), TxGuardReason::rate);    // inside it, but 10 deg from the wheel in one cycle
   in.eps_health = core::Health::stale;
   EXPECT_EQ(send(true, 0.0), TxGuardReason::rate);  // no measured angle to start from
 }
@@ -259,9 +259,9 @@ TEST(TxGuardCycle, TheLimitsHoldOnTheWireWhileSaturatedAndTheGuardHasNothingToDo
   }
   EXPECT_GT(requesting, 300);
   EXPECT_LE(max_abs, kAngle20_deg);
-  EXPECT_NEAR(max_abs, 19.5, 1e-9);          // it did saturate, on the last whole step inside the limit
+  EXPECT_NEAR(max_abs, 19.5, 1e-9);           // it did saturate, on the last whole step inside the limit
   EXPECT_LE(max_step, kRate20_deg_s * 0.01);  // 0.326 deg
-  EXPECT_NEAR(max_step, 0.3, 1e-9);          // and it did run into the rate limit
+  EXPECT_NEAR(max_step, 0.3, 1e-9);           // and it did run into the rate limit
   EXPECT_EQ(fw->tx_guard().stats().interventions, 0u);
   EXPECT_EQ(fw->tx_guard().stats().frames, 400u);
 }

@@ -3,12 +3,12 @@
 // here are written out by hand).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "latctl/config/controller_section.hpp"
@@ -155,7 +155,7 @@ max_plausible_swa_rate_deg_s = 1000.0
 max_plausible_driver_torque_nm = 30.0
 swa_meas_margin_deg = 0.0
 )")
-                                        .controller;
+                                       .controller;
   EXPECT_EQ(p.nominal_period_s, 0.02);
   EXPECT_EQ(p.max_dt_s, 0.1);
   EXPECT_EQ(p.preview_time_s, 0.0);
@@ -204,20 +204,40 @@ swa_meas_margin_deg = 0.0
 }
 
 // Keys that must be > 0, and keys that may be 0 but not negative.
-const std::vector<std::string> kPositive{
-    "nominal_period_s", "max_dt_s", "engage_speed_min_mps", "speed_max_mps", "return_path_max_speed_mps",
-    "return_path_max_accel_mps2", "return_path_max_jerk_mps3", "return_path_reanchor_m", "max_lateral_accel_mps2",
-    "max_lateral_jerk_mps3", "driver_override_torque_nm", "ramp_out_time_s", "ramp_out_rate_deg_s",
-    "ramp_out_agree_deg", "lane_max_age_s", "lane_width_default_m", "lane_width_min_m", "lane_width_max_m",
-    "lane_max_abs_c0_m", "lane_max_abs_c1_rad", "lane_max_abs_c2_per_m", "lane_max_abs_c3_per_m2",
-    "dead_reckoning_max_heading_change_rad", "max_plausible_speed_mps", "max_plausible_yaw_rate_rps",
-    "max_plausible_swa_rate_deg_s", "max_plausible_driver_torque_nm", "integral_band_m", "lane_filter_gain",
-    "lane_filter_reset_m"};
-const std::vector<std::string> kNonNegative{"preview_time_s",        "angle_loop_kp",      "angle_loop_ki_per_s",
-                                            "angle_loop_integrator_limit_deg", "driver_override_time_s",
-                                            "lane_hold_time_s",      "lane_min_view_range_m", "swa_meas_margin_deg",
-                                            "integral_time_s", "integral_limit_deg", "camera_latency_s",
-                                            "engage_max_driver_torque_nm"};
+const std::vector<std::string> kPositive{"nominal_period_s",
+                                         "max_dt_s",
+                                         "engage_speed_min_mps",
+                                         "speed_max_mps",
+                                         "return_path_max_speed_mps",
+                                         "return_path_max_accel_mps2",
+                                         "return_path_max_jerk_mps3",
+                                         "return_path_reanchor_m",
+                                         "max_lateral_accel_mps2",
+                                         "max_lateral_jerk_mps3",
+                                         "driver_override_torque_nm",
+                                         "ramp_out_time_s",
+                                         "ramp_out_rate_deg_s",
+                                         "ramp_out_agree_deg",
+                                         "lane_max_age_s",
+                                         "lane_width_default_m",
+                                         "lane_width_min_m",
+                                         "lane_width_max_m",
+                                         "lane_max_abs_c0_m",
+                                         "lane_max_abs_c1_rad",
+                                         "lane_max_abs_c2_per_m",
+                                         "lane_max_abs_c3_per_m2",
+                                         "dead_reckoning_max_heading_change_rad",
+                                         "max_plausible_speed_mps",
+                                         "max_plausible_yaw_rate_rps",
+                                         "max_plausible_swa_rate_deg_s",
+                                         "max_plausible_driver_torque_nm",
+                                         "integral_band_m",
+                                         "lane_filter_gain",
+                                         "lane_filter_reset_m"};
+const std::vector<std::string> kNonNegative{
+    "preview_time_s",         "angle_loop_kp",      "angle_loop_ki_per_s",   "angle_loop_integrator_limit_deg",
+    "driver_override_time_s", "lane_hold_time_s",   "lane_min_view_range_m", "swa_meas_margin_deg",
+    "integral_time_s",        "integral_limit_deg", "camera_latency_s",      "engage_max_driver_torque_nm"};
 
 TEST_F(ControllerSection, NonFiniteWrongTypeAndNegativeValuesAreRejected) {
   for (const auto& keys : {kPositive, kNonNegative}) {

@@ -3,13 +3,13 @@
 // same declared rules; a malformed declaration does not compile (well_formed); params.json is what the build wrote.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "latctl/config/param_docs.hpp"
 #include "latctl/config/param_reader.hpp"
@@ -71,18 +71,21 @@ TEST(ParamDocs, BadMarkersAreErrorsNamingFileAndLine) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(error_of("a\n<!-- BEGIN params:nosuch -->\n<!-- END params:nosuch -->\n").find("x.md:2: params block 'nosuch'"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("a\n<!-- BEGIN params:nosuch -->\n<!-- END params:nosuch -->\n").find("x.md:2: params block 'nosuch'"),
+      std::string::npos);
   EXPECT_NE(error_of("<!-- BEGIN params:rx -->\n| no end |\n").find("has no '<!-- END params:rx -->'"),
             std::string::npos);
-  EXPECT_NE(error_of("<!-- BEGIN params:rt -->\n<!-- END params:rt -->\n<!-- BEGIN params:rt -->\n<!-- END params:rt -->\n")
-                .find("x.md:3: a second params block for [rt]"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("<!-- BEGIN params:rt -->\n<!-- END params:rt -->\n<!-- BEGIN params:rt -->\n<!-- END params:rt -->\n")
+          .find("x.md:3: a second params block for [rt]"),
+      std::string::npos);
 }
 
 TEST(ParamDocs, ParamsJsonIsWhatTheBuildWroteAndParses) {
   EXPECT_EQ(read(test::params_json()), params_json()) << test::params_json();
-  const auto r = test::run_command(test::python() + " -c \"import json,sys; d=json.load(open(sys.argv[1])); "
+  const auto r = test::run_command(test::python() +
+                                   " -c \"import json,sys; d=json.load(open(sys.argv[1])); "
                                    "print(d['sections']['controller']['max_lateral_jerk_mps3']['default'], "
                                    "d['sections']['rx']['lane_pair_window_s']['to_si'])\" " +
                                    test::params_json().string());
@@ -127,8 +130,9 @@ TEST_F(ControllerRules, ADefaultBrokenByAnotherKeySaysSo) {
   EXPECT_EQ(error_of("nominal_period_s = 0.1"),
             path_.string() + ": controller.max_dt_s: the default 0.05 must be >= nominal_period_s = 0.1");
   EXPECT_EQ(error_of("lane_max_age_s = 0.55"),
-            path_.string() + ": controller.camera_latency_s: the default 0.06 must be >= 0, with camera_latency_s + "
-                             "lane_max_age_s <= 0.6 (lane_max_age_s = 0.55)");
+            path_.string() +
+                ": controller.camera_latency_s: the default 0.06 must be >= 0, with camera_latency_s + "
+                "lane_max_age_s <= 0.6 (lane_max_age_s = 0.55)");
 }
 
 TEST_F(ControllerRules, TheCoreAndTheReaderRejectTheSameValueOfEveryKey) {
@@ -169,9 +173,8 @@ TEST(ControllerCheck, NamesTheKeyOfTheFirstBadField) {
 }
 
 // Malformed declarations are refused at compile time (static_assert(well_formed(...)) beside every table).
-constexpr params::ParamInfo kDuplicate[] = {
-    params::info<double>("a", "s", 1.0, 1.0, params::gt(0), params::none, ""),
-    params::info<double>("a", "s", 1.0, 1.0, params::gt(0), params::none, "")};
+constexpr params::ParamInfo kDuplicate[] = {params::info<double>("a", "s", 1.0, 1.0, params::gt(0), params::none, ""),
+                                            params::info<double>("a", "s", 1.0, 1.0, params::gt(0), params::none, "")};
 constexpr params::ParamInfo kUnknownRef[] = {
     params::info<double>("a", "s", 1.0, 1.0, params::gt_key("b"), params::none, "")};
 constexpr params::ParamInfo kRefOtherUnit[] = {
@@ -181,8 +184,7 @@ constexpr params::ParamInfo kOpenInteger[] = {
     params::info<std::uint8_t>("n", "-", 1.0, 1.0, params::ge(0), params::none, "")};
 constexpr params::ParamInfo kIntegerTooWide[] = {
     params::info<std::uint8_t>("n", "-", 1.0, 1.0, params::ge(0), params::le(300), "")};
-constexpr params::ParamInfo kBadDefault[] = {
-    params::info<double>("a", "s", 1.0, 0.0, params::gt(0), params::none, "")};
+constexpr params::ParamInfo kBadDefault[] = {params::info<double>("a", "s", 1.0, 0.0, params::gt(0), params::none, "")};
 constexpr params::ParamInfo kGood[] = {
     params::info<double>("a", "s", 1.0, 1.0, params::gt(0), params::none, ""),
     params::info<double>("b", "s", 1.0, 2.0, params::ge_key("a"), params::sum_le("a", 5.0), ""),

@@ -3,12 +3,12 @@
 // thing.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <tuple>
 #include <string>
-#include <unistd.h>
+#include <tuple>
 #include <vector>
 
 #include "latctl/config/vehicle_file.hpp"
@@ -32,8 +32,8 @@ const std::vector<std::pair<std::string, std::string>> kVehicle{
     {"max_steering_wheel_rate_deg_s", "400.0"},
 };
 const std::vector<std::pair<std::string, std::string>> kLqr{
-    {"period_s", "0.01"},        {"q", "[1.0, 2.0, 3.0, 4.0]"}, {"r", "10.0"},
-    {"speed_min_mps", "1.0"},    {"speed_max_mps", "40.0"},     {"speed_step_mps", "0.5"},
+    {"period_s", "0.01"},          {"q", "[1.0, 2.0, 3.0, 4.0]"}, {"r", "10.0"},
+    {"speed_min_mps", "1.0"},      {"speed_max_mps", "40.0"},     {"speed_step_mps", "0.5"},
     {"discretization", "\"zoh\""},
 };
 // Keys whose value must be a finite number > 0.

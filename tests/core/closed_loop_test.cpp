@@ -76,9 +76,9 @@ struct LoopResult {
   double max_abs_e1_tail = 0.0;  // over the last tail_s seconds
   double final_e1 = 0.0;
   double mean_cmd_first_s_deg = 0.0;  // mean command over the first second of steering
-  double max_abs_de_d = 0.0;     // max |controller e_d - true e1|
-  double max_abs_stale = 0.0;    // max |e1 when the camera frame was taken - e1 now| (what no dead reckoning sees)
-  bool left_active = false;      // ever left ACTIVE after engaging
+  double max_abs_de_d = 0.0;          // max |controller e_d - true e1|
+  double max_abs_stale = 0.0;         // max |e1 when the camera frame was taken - e1 now| (what no dead reckoning sees)
+  bool left_active = false;           // ever left ACTIVE after engaging
 };
 
 // Runs the loop for duration_s. Ideal EPS: the wheel reaches the command at the start of the next period.
@@ -88,9 +88,9 @@ enum class Stamp { arrival, exposure };
 
 // camera_period_cycles / latency_cycles emulate a late, slow camera (1 / 0 = a fresh frame every cycle). The
 // controller is told the camera's latency (camera_latency_s = latency_cycles periods).
-LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const ControllerParams& params_in, const GainTable& table,
-             double duration_s, double tail_s, int camera_period_cycles = 1, int latency_cycles = 0,
-             Stamp stamp = Stamp::arrival) {
+LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const ControllerParams& params_in,
+                    const GainTable& table, double duration_s, double tail_s, int camera_period_cycles = 1,
+                    int latency_cycles = 0, Stamp stamp = Stamp::arrival) {
   ControllerParams params = params_in;
   params.camera_latency_s = latency_cycles * kT;
   Controller ctl;
@@ -131,7 +131,8 @@ LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const Contro
       ++steering_cycles;
       swa_deg = out.swa_cmd_deg;
     }
-    if (out.diag.target_valid && engaged) r.max_abs_de_d = std::max(r.max_abs_de_d, std::fabs(out.diag.e_d_m - plant.e(0)));
+    if (out.diag.target_valid && engaged)
+      r.max_abs_de_d = std::max(r.max_abs_de_d, std::fabs(out.diag.e_d_m - plant.e(0)));
     plant.step(swa_deg * kRadPerDeg / v.steering_ratio);
     if (k >= tail_from) r.max_abs_e1_tail = std::max(r.max_abs_e1_tail, std::fabs(plant.e(0)));
   }
@@ -180,8 +181,10 @@ std::vector<SignCase> sign_cases() {
 std::string sign_name(const ::testing::TestParamInfo<SignCase>& info) {
   const SignCase& c = info.param;
   std::string s = std::string(c.vehicle) + "_" + std::to_string(static_cast<int>(c.speed_mps)) + "mps_";
-  if (c.e1_m != 0.0) s += c.e1_m > 0 ? "left" : "right";
-  else s += c.e2_rad > 0 ? "heading_left" : "heading_right";
+  if (c.e1_m != 0.0)
+    s += c.e1_m > 0 ? "left" : "right";
+  else
+    s += c.e2_rad > 0 ? "heading_left" : "heading_right";
   return s;
 }
 
@@ -197,8 +200,8 @@ double offset_without_feedforward(const VehicleParams& v, const GainTable& t, do
   return ess(0);
 }
 
-// The feedforward itself, in the loop docs/theory.md, section 5, describes: the linear model, u = -K e + delta_ff with the
-// real LQR gain and the core's feedforward unit, the state measured exactly. Steady-state e1 is zero to machine
+// The feedforward itself, in the loop docs/theory.md, section 5, describes: the linear model, u = -K e + delta_ff with
+// the real LQR gain and the core's feedforward unit, the state measured exactly. Steady-state e1 is zero to machine
 // precision with it, and the model's own equilibrium offset without it.
 TEST(FeedforwardStage, LinearModelSettlesOnTheCentreOnlyWithFeedforward) {
   for (const char* name : {"lincoln_mkz", "rajamani_sedan"}) {
@@ -227,10 +230,10 @@ struct CurveCase {
   double speed_mps;
   double curvature_per_m;
   double preview_s;
-  // The whole controller measures the error with exact kinematics (docs/theory.md, section 6) where the linear model has
-  // small-angle ones, and (with preview) reads the curvature of a cubic lane model 2.5 m ahead. Both leave a
-  // steady offset of second order in the curvature: the heading-rate term -v kappa beta^2 / 2 (~8e-7 rad/s at
-  // R 500, 25 m/s, through k4 / k1 ~ 2e-6 m) and the cubic's curvature error ~ kappa^3 Dx^2 at the preview point
+  // The whole controller measures the error with exact kinematics (docs/theory.md, section 6) where the linear model
+  // has small-angle ones, and (with preview) reads the curvature of a cubic lane model 2.5 m ahead. Both leave a steady
+  // offset of second order in the curvature: the heading-rate term -v kappa beta^2 / 2 (~8e-7 rad/s at R 500, 25 m/s,
+  // through k4 / k1 ~ 2e-6 m) and the cubic's curvature error ~ kappa^3 Dx^2 at the preview point
   // (~1.5e-5 m at R 500). Both shrink as kappa^3: at R 1000 without preview the offset is below 1e-6 m.
   double tolerance_m;
 };
@@ -352,8 +355,8 @@ TEST(DeadReckoning, ALaneFrameIsStampedWithItsArrivalAndTheLatencyIsTakenOffOnce
   const LoopResult arrival = run_loop(a, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6);
   const LoopResult twice =
       run_loop(b, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6, Stamp::exposure);
-  std::cout << "max |e_d - e1|: arrival stamps " << arrival.max_abs_de_d << " m, exposure stamps "
-            << twice.max_abs_de_d << " m\n";
+  std::cout << "max |e_d - e1|: arrival stamps " << arrival.max_abs_de_d << " m, exposure stamps " << twice.max_abs_de_d
+            << " m\n";
   EXPECT_LT(arrival.max_abs_de_d, 0.25 * arrival.max_abs_stale);
   EXPECT_GT(twice.max_abs_de_d, 2.0 * arrival.max_abs_de_d);
 }

@@ -45,20 +45,29 @@ Inputs scenario(int k, double swa_meas_deg) {
   in.left_lane.c2_per_m = in.right_lane.c2_per_m = 0.001 * std::sin(0.003 * k);
   const int phase = (k / 500) % 20;
   switch (phase) {
-    case 3: in.left_lane.health = Health::stale; break;                               // degraded
-    case 4: in.left_lane.health = in.right_lane.health = Health::invalid; break;      // lane lost, hold, ramp-out
-    case 5: in.driver_torque_nm = (k % 500) < 100 ? 0.0 : 3.0; break;                 // override
-    case 6: in.speed_health = Health::stale; break;                                   // ramp-out
-    case 7: in.e2e.eps_status = (k % 500) < 50; in.lka_request = (k % 500) > 200; break;  // fault, latch, re-arm
+    case 3: in.left_lane.health = Health::stale; break;                           // degraded
+    case 4: in.left_lane.health = in.right_lane.health = Health::invalid; break;  // lane lost, hold, ramp-out
+    case 5: in.driver_torque_nm = (k % 500) < 100 ? 0.0 : 3.0; break;             // override
+    case 6: in.speed_health = Health::stale; break;                               // ramp-out
+    case 7:
+      in.e2e.eps_status = (k % 500) < 50;
+      in.lka_request = (k % 500) > 200;
+      break;  // fault, latch, re-arm
     case 8: in.eps_state = EpsState::fault; break;
-    case 9: in.speed_mps = std::numeric_limits<double>::quiet_NaN(); break;           // garbage
+    case 9: in.speed_mps = std::numeric_limits<double>::quiet_NaN(); break;  // garbage
     case 10: in.left_lane.c0_m = std::numeric_limits<double>::infinity(); break;
     case 11: in.swa_meas_deg = 1e300; break;
-    case 12: in.time_s = (k % 50 == 0) ? t - 3.0 : t; break;                         // clock jumps back
+    case 12: in.time_s = (k % 50 == 0) ? t - 3.0 : t; break;  // clock jumps back
     case 13: in.time_s = (k % 100 == 0) ? std::numeric_limits<double>::quiet_NaN() : t; break;
-    case 14: in.speed_mps = 4.5 + 0.5 * std::sin(0.05 * k); in.swa_meas_deg = 150.0; break;  // low speed, big angle
-    case 15: in.speed_mps = 38.0 + 5.0 * std::sin(0.02 * k); break;                   // out of range at times
-    case 16: in.eps_state = static_cast<EpsState>(9); in.right_lane.quality = 200; break;
+    case 14:
+      in.speed_mps = 4.5 + 0.5 * std::sin(0.05 * k);
+      in.swa_meas_deg = 150.0;
+      break;                                                         // low speed, big angle
+    case 15: in.speed_mps = 38.0 + 5.0 * std::sin(0.02 * k); break;  // out of range at times
+    case 16:
+      in.eps_state = static_cast<EpsState>(9);
+      in.right_lane.quality = 200;
+      break;
     default: break;
   }
   return in;

@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "latctl/core/gain_table.hpp"
 #include "latctl/core/gain_check.hpp"
+#include "latctl/core/gain_table.hpp"
 #include "latctl/core/gain_table_blob.hpp"
 
 #include "support/alloc_counter.hpp"

@@ -42,8 +42,8 @@ struct Blob : ::testing::Test {
   static constexpr double kPeriod = 0.01;
   static constexpr GainTableIdentity kId{kHash, kPeriod};
   std::vector<double> speeds{1.0, 2.0, 3.5, 5.0};
-  std::vector<GainRow> rows{{0.3, 0.01, 1.0, 0.02}, {0.29, 0.03, 1.1, 0.04}, {0.28, 0.07, 1.3, 0.08},
-                            {0.27, 0.09, 1.4, 0.09}};
+  std::vector<GainRow> rows{
+      {0.3, 0.01, 1.0, 0.02}, {0.29, 0.03, 1.1, 0.04}, {0.28, 0.07, 1.3, 0.08}, {0.27, 0.09, 1.4, 0.09}};
   std::vector<std::byte> blob;
   std::unique_ptr<GainTable> table = std::make_unique<GainTable>();
   std::vector<double> old_speeds{0.0, 100.0};

@@ -1,5 +1,5 @@
-// Target point and 4-state error (docs/theory.md, sections 6-7). Sign convention: e_d > 0 when the vehicle is LEFT of the
-// centre line, e_phi > 0 when the vehicle heads counter-clockwise of it.
+// Target point and 4-state error (docs/theory.md, sections 6-7). Sign convention: e_d > 0 when the vehicle is LEFT of
+// the centre line, e_phi > 0 when the vehicle heads counter-clockwise of it.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -89,8 +89,8 @@ TEST(LanePolynomial, MeanC3EntersTheHeadingWithFactorOnePointFive) {
   // Left c3 = 2e-4, right c3 = 0: the centre's derivative at x carries 3 * mean(c3) x^2 = 1.5 (c3l + c3r) x^2.
   const LanePolynomial c = mean(LanePolynomial{1.8, 0.0, 0.0, 2e-4}, LanePolynomial{-1.8, 0.0, 0.0, 0.0});
   const double x = 10.0;
-  EXPECT_NEAR(c.heading(x), std::atan(1.5 * 2e-4 * 100.0), 1e-15);            // atan(0.03)
-  EXPECT_GT(std::fabs(c.heading(x) - std::atan(3.0 * 2e-4 * 100.0)), 0.02);   // not a factor 3
+  EXPECT_NEAR(c.heading(x), std::atan(1.5 * 2e-4 * 100.0), 1e-15);           // atan(0.03)
+  EXPECT_GT(std::fabs(c.heading(x) - std::atan(3.0 * 2e-4 * 100.0)), 0.02);  // not a factor 3
 }
 
 TEST(LanePolynomial, FiniteDetectsEveryCoefficient) {

@@ -1,6 +1,6 @@
-// Test plant: the linear error model of docs/theory.md, section 3, discretised exactly (ZOH, the LQR library's discretize)
-// including the B2 psi_dot_des disturbance, wrapped so that it produces the controller's Inputs (lane lines in the
-// vehicle frame built from the error state) and takes its command through an ideal EPS.
+// Test plant: the linear error model of docs/theory.md, section 3, discretised exactly (ZOH, the LQR library's
+// discretize) including the B2 psi_dot_des disturbance, wrapped so that it produces the controller's Inputs (lane lines
+// in the vehicle frame built from the error state) and takes its command through an ideal EPS.
 #pragma once
 
 #include <cmath>

@@ -56,7 +56,7 @@ TEST(LqrLaw, StraightOffsetIsMinusKeThroughTheInnerLoop) {
   const LawReference r = law.compute(input(&centre, 20.0, 0.0, meas, Mode::active));
   ASSERT_TRUE(r.valid);
   ASSERT_TRUE(r.finite);
-  const double ref = -0.1 * 0.3 * 16.0;               // -k1 e_d, front wheel -> steering wheel (ratio 16)
+  const double ref = -0.1 * 0.3 * 16.0;                   // -k1 e_d, front wheel -> steering wheel (ratio 16)
   const double u = ref + p.angle_loop_kp * (ref - meas);  // empty integrator
   EXPECT_NEAR(r.swa_cmd_rad, u, 1e-12);
   Diagnostics d;

@@ -86,7 +86,7 @@ struct Checker {
   long steps = 0;
   long steps_requested = 0;
   long engagements = 0;
-  long limited = 0;      // requested steps where saturation or rate limit acted
+  long limited = 0;  // requested steps where saturation or rate limit acted
   long ramp_out = 0;
   long faults = 0;
   long conflicts = 0;
@@ -117,10 +117,26 @@ struct Checker {
     const ClosedFormLimits lim = closed_form_limits(v, c, speed_used);
 
     const Diagnostics& d = out.diag;
-    const double values[] = {out.swa_cmd_deg, d.e_d_m,  d.e_d_dot_mps, d.e_phi_rad, d.e_phi_dot_rps,
-                             d.curvature_per_m, d.delta_fb_rad, d.delta_ff_rad, d.k[0], d.k[1], d.k[2], d.k[3],
-                             d.swa_ref_deg, d.swa_limit_deg, d.swa_rate_limit_deg_s, d.speed_used_mps, d.dt_s,
-                             d.lane_width_m, d.lane_lost_time_s, d.return_path_offset_m};
+    const double values[] = {out.swa_cmd_deg,
+                             d.e_d_m,
+                             d.e_d_dot_mps,
+                             d.e_phi_rad,
+                             d.e_phi_dot_rps,
+                             d.curvature_per_m,
+                             d.delta_fb_rad,
+                             d.delta_ff_rad,
+                             d.k[0],
+                             d.k[1],
+                             d.k[2],
+                             d.k[3],
+                             d.swa_ref_deg,
+                             d.swa_limit_deg,
+                             d.swa_rate_limit_deg_s,
+                             d.speed_used_mps,
+                             d.dt_s,
+                             d.lane_width_m,
+                             d.lane_lost_time_s,
+                             d.return_path_offset_m};
     for (double x : values) {
       if (!std::isfinite(x)) fail("non-finite output", in, out);
     }
@@ -164,8 +180,8 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
   const ControllerParams params{};
   Controller ctl;
   Outputs out;
-  long total_steps = 0, total_requested = 0, total_engagements = 0, total_limited = 0, total_ramp = 0,
-       total_faults = 0, total_conflicts = 0;
+  long total_steps = 0, total_requested = 0, total_engagements = 0, total_limited = 0, total_ramp = 0, total_faults = 0,
+       total_conflicts = 0;
   for (int seq = 0; seq < 10000; ++seq) {
     Garbage g(0x5eed0000ull + static_cast<std::uint64_t>(seq));
     const VehicleParams& veh = vehicles[seq % 2];

@@ -20,7 +20,8 @@ TEST(ReturnPath, FromRestGoesBackToTheCentreWithoutOvershootWithinItsLimits) {
     for (int i = 0; i < 2000; ++i) {
       path.step(kDt);
       ASSERT_GE(path.offset_m() * (r0 > 0 ? 1.0 : -1.0), -1e-4) << "crossed the centre, r0 = " << r0;
-      ASSERT_LE(std::fabs(path.rate_mps()), 0.5 * 1.01) << "speed (soft: the lagging inner loops overshoot it by ~0.1 %)";
+      ASSERT_LE(std::fabs(path.rate_mps()), 0.5 * 1.01)
+          << "speed (soft: the lagging inner loops overshoot it by ~0.1 %)";
       ASSERT_LE(std::fabs(path.accel_mps2()), 1.0 + 1e-9);
       ASSERT_LE(std::fabs(path.accel_mps2() - prev_a), 1.5 * kDt + 1e-12) << "jerk";
       prev_a = path.accel_mps2();

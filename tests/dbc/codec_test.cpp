@@ -178,7 +178,7 @@ TEST(CodecEncode, SaturatesToTheRawWidthWithoutADbcRange) {
   EXPECT_EQ(f[0], 0x7F);  // 127 * 0.5 + 10 = 73.5
   r = encode_signal(s, -1000.0, f);
   EXPECT_TRUE(r.saturated);
-  EXPECT_EQ(f[0], 0x80);  // -128
+  EXPECT_EQ(f[0], 0x80);           // -128
   r = encode_signal(s, 10.26, f);  // (10.26 - 10) / 0.5 = 0.52 -> 1
   EXPECT_FALSE(r.saturated);
   EXPECT_EQ(f[0], 0x01);
@@ -256,7 +256,8 @@ TEST(CodecRoundTrip, EncodeThenDecodeReturnsTheValueWithinHalfAStep) {
     const auto start = static_cast<std::uint16_t>(motorola ? 7 + 8 * (rng() % 4) : rng() % 24);
     const double factor = std::ldexp(1.0 + u(rng) * 0.5, -static_cast<int>(rng() % 10));
     const double offset = u(rng) * 10;
-    const SignalDesc s = sig(start, len, motorola ? ByteOrder::kMotorola : ByteOrder::kIntel, is_signed, factor, offset);
+    const SignalDesc s =
+        sig(start, len, motorola ? ByteOrder::kMotorola : ByteOrder::kIntel, is_signed, factor, offset);
     const double lo = (is_signed ? -std::ldexp(1.0, len - 1) : 0.0) * factor + offset;
     const double hi = (is_signed ? std::ldexp(1.0, len - 1) - 1 : std::ldexp(1.0, len) - 1) * factor + offset;
     const double v = lo + (hi - lo) * (u(rng) + 1.0) / 2.0;

@@ -60,8 +60,8 @@ struct Series {
   }
 };
 
-#define REQUIRE_DATA()                                                                     \
-  const auto data_dir = latctl::test::can_data_dir();                                      \
+#define REQUIRE_DATA()                                \
+  const auto data_dir = latctl::test::can_data_dir(); \
   if (!data_dir) GTEST_SKIP() << latctl::test::can_data_missing_message();
 
 TEST(DbcDecodeCli, ACsvThatIsTheLogIsRefusedAndTheLogKept) {
@@ -71,9 +71,9 @@ TEST(DbcDecodeCli, ACsvThatIsTheLogIsRefusedAndTheLogKept) {
     std::ofstream f(log);
     f << "(1.000000) can0 100#0000000000000000\n";
   }
-  const auto r = run_command(latctl_bin() + " dbc decode --dbc " +
-                             (latctl::test::source_dir() / "dbc/latctl.dbc").string() + " --log " + log.string() +
-                             " --csv " + log.string());
+  const auto r =
+      run_command(latctl_bin() + " dbc decode --dbc " + (latctl::test::source_dir() / "dbc/latctl.dbc").string() +
+                  " --log " + log.string() + " --csv " + log.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--csv " + log.string() + " is the same file as --log"), std::string::npos) << r.output;
   std::ifstream in(log);
@@ -107,16 +107,18 @@ TEST(DbcDecodeCli, Rav4TraceReproducesTheTruthOnEveryRow) {
     s.v.push_back(std::stod(f[3]));
   }
   EXPECT_GT(rows, 0U);
-  for (const char* k : {"WHEEL_SPEEDS.WHEEL_SPEED_FL", "WHEEL_SPEEDS.WHEEL_SPEED_FR", "WHEEL_SPEEDS.WHEEL_SPEED_RL",
-                        "WHEEL_SPEEDS.WHEEL_SPEED_RR", "STEER_ANGLE_SENSOR.STEER_ANGLE",
-                        "STEER_ANGLE_SENSOR.STEER_FRACTION"}) {
+  for (const char* k :
+       {"WHEEL_SPEEDS.WHEEL_SPEED_FL", "WHEEL_SPEEDS.WHEEL_SPEED_FR", "WHEEL_SPEEDS.WHEEL_SPEED_RL",
+        "WHEEL_SPEEDS.WHEEL_SPEED_RR", "STEER_ANGLE_SENSOR.STEER_ANGLE", "STEER_ANGLE_SENSOR.STEER_FRACTION"}) {
     ASSERT_FALSE(series[k].t.empty()) << k;
     ASSERT_TRUE(std::is_sorted(series[k].t.begin(), series[k].t.end())) << k;
   }
 
   std::ifstream truth(*data_dir / "comma2k19_rav4/toyota_rav4_comma2k19_truth.csv");
   ASSERT_TRUE(std::getline(truth, line));
-  EXPECT_EQ(line, "t,speed_mps,steering_angle_deg,wheel_speed_fl_mps,wheel_speed_fr_mps,wheel_speed_rl_mps,wheel_speed_rr_mps");
+  EXPECT_EQ(
+      line,
+      "t,speed_mps,steering_angle_deg,wheel_speed_fl_mps,wheel_speed_fr_mps,wheel_speed_rl_mps,wheel_speed_rr_mps");
   std::size_t checked = 0;
   while (std::getline(truth, line)) {
     const auto f = split(line);
@@ -214,14 +216,17 @@ TEST(DbcDecodeCli, BadInputsExitTwoNamingTheProblem) {
 
 TEST(DbcInfoCli, CountsOfARealFile) {
   REQUIRE_DATA();
-  const auto r = run_command(latctl_bin() + " dbc info '" + (*data_dir / "opendbc/vw_mqbevo.dbc").string() + "'", false);
+  const auto r =
+      run_command(latctl_bin() + " dbc info '" + (*data_dir / "opendbc/vw_mqbevo.dbc").string() + "'", false);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // SOURCES.md: 136 msgs, 16 CAN FD; 12 extended by flag + 10 large ids without it (grep), 22 mux signals.
   EXPECT_NE(r.output.find("messages: 136 (extended 22, CAN FD 16,"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("multiplexing 22,"), std::string::npos) << r.output;
-  const auto v = run_command(latctl_bin() + " dbc info --verbose '" + (latctl::test::source_dir() / "dbc/latctl.dbc").string() + "'", false);
+  const auto v = run_command(
+      latctl_bin() + " dbc info --verbose '" + (latctl::test::source_dir() / "dbc/latctl.dbc").string() + "'", false);
   ASSERT_EQ(v.exit_code, 0) << v.output;
-  EXPECT_NE(v.output.find("BO_ 0x200 STEERING_COMMAND 4 bytes, 10 ms, from LATCTL, E2E"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("BO_ 0x200 STEERING_COMMAND 4 bytes, 10 ms, from LATCTL, E2E"), std::string::npos)
+      << v.output;
   EXPECT_NE(v.output.find("SG_ STEER_ANGLE_CMD : 16|16@1- (0.1,0) [-800|800] \"deg\""), std::string::npos) << v.output;
 }
 
@@ -236,7 +241,8 @@ TEST(DbcDecodeCli, SeveralDbcFilesOneBusEach) {
   const std::string log = (*data_dir / "comma2k19_rav4/toyota_rav4_comma2k19.log").string();
   auto rows_of = [&](const std::string& args, const std::string& name) {
     const fs::path csv = temp_path(name);
-    const auto r = run_command(latctl_bin() + " dbc decode " + args + " --log '" + log + "' --csv '" + csv.string() + "'");
+    const auto r =
+        run_command(latctl_bin() + " dbc decode " + args + " --log '" + log + "' --csv '" + csv.string() + "'");
     EXPECT_EQ(r.exit_code, 0) << r.output;
     std::ifstream in(csv);
     std::vector<std::string> rows;
@@ -290,9 +296,9 @@ TEST(DbcDecodeCli, LabelsComeFromTheValueTables) {
   ASSERT_EQ(tables["LKA_STATE"].size(), 4U);
   auto run = [&](const std::string& extra, const std::string& name) {
     const fs::path csv = temp_path(name);
-    const auto r = run_command(latctl_bin() + " dbc decode --dbc '" + pt + "' --interface can0 --log '" + log +
-                               "' --signals GEAR_PACKET.GEAR,EPS_STATUS.LKA_STATE" + extra + " --csv '" +
-                               csv.string() + "'");
+    const auto r =
+        run_command(latctl_bin() + " dbc decode --dbc '" + pt + "' --interface can0 --log '" + log +
+                    "' --signals GEAR_PACKET.GEAR,EPS_STATUS.LKA_STATE" + extra + " --csv '" + csv.string() + "'");
     EXPECT_EQ(r.exit_code, 0) << r.output;
     std::ifstream in(csv);
     std::vector<std::vector<std::string>> rows;
@@ -329,8 +335,8 @@ TEST(DbcInfoCli, StrictRefusesWhatOnlyDrawsAWarningOtherwise) {
   const fs::path vw = temp_path("vw_like.dbc");
   std::ofstream(vw) << "BU_: N\nBO_ 100 X: 8 N\n SG_ A m : 0|8@1+ (1,0) [0|0] \"\" N\n";
   const std::string tesla = (*data_dir / "opendbc/tesla_can.dbc").string();
-  for (const auto& [file, where] : {std::pair<std::string, std::string>{gm.string(), ":5:1: "},
-                                    {vw.string(), ":3:8: "}, {tesla, ":494:48: "}}) {
+  for (const auto& [file, where] :
+       {std::pair<std::string, std::string>{gm.string(), ":5:1: "}, {vw.string(), ":3:8: "}, {tesla, ":494:48: "}}) {
     SCOPED_TRACE(file);
     auto r = run_command(latctl_bin() + " dbc info '" + file + "'");
     EXPECT_EQ(r.exit_code, 0) << r.output;

@@ -15,8 +15,8 @@
 #include "latctl/dbc/lane_convention.hpp"
 #include "latctl/dbc/latctl_messages.hpp"
 #include "latctl/dbc/parser.hpp"
-#include "support/alloc_counter.hpp"
 #include "reference_bits.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/test_paths.hpp"
 
 namespace latctl::dbc {
@@ -31,9 +31,7 @@ std::string read_dbc() {
   return s.str();
 }
 
-TEST(LatctlInterface, GeneratedFromTheCurrentDbcBytes) {
-  EXPECT_EQ(li::kSourceHash, fnv1a64(read_dbc()));
-}
+TEST(LatctlInterface, GeneratedFromTheCurrentDbcBytes) { EXPECT_EQ(li::kSourceHash, fnv1a64(read_dbc())); }
 
 TEST(LatctlInterface, MessageTableOfTheInterfaceSpecification) {
   struct Row {
@@ -258,7 +256,8 @@ TEST(LatctlInterface, DocumentationNamesEveryMessageAndSignal) {
   const Database db = parse_dbc(read_dbc(), "latctl.dbc");
   for (const auto& m : db.messages) {
     EXPECT_NE(doc.find(m.name + " (0x"), std::string::npos) << m.name;
-    for (const auto& sig : m.signals) EXPECT_NE(doc.find("| " + sig.name + " |"), std::string::npos) << m.name << "." << sig.name;
+    for (const auto& sig : m.signals)
+      EXPECT_NE(doc.find("| " + sig.name + " |"), std::string::npos) << m.name << "." << sig.name;
   }
 }
 

@@ -65,8 +65,9 @@ TEST(ParserErrors, PositionAndMessage) {
        kBo + " SG_ A m0M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ B m0M : 8|8@1+ (1,0) [0|0] \"\" N\n"
              "SG_MUL_VAL_ 100 A B 0-0;\nSG_MUL_VAL_ 100 B A 0-0;\n",
        "t.dbc:2:1: multiplexer chain of signal 'A' in message 'X' is a cycle or deeper than 16 levels"},
-      {"empty mux range", kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 8|8@1+ (1,0) [0|0] \"\" N\n"
-                                 "SG_MUL_VAL_ 100 A S 5-2;\n",
+      {"empty mux range",
+       kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 8|8@1+ (1,0) [0|0] \"\" N\n"
+             "SG_MUL_VAL_ 100 A S 5-2;\n",
        "t.dbc:4:21: multiplexer range 5-2 is empty"},
       {"missing semicolon", "CM_ \"x\"", "t.dbc:1:8: expected ';', found end of file"},
       {"skipped statement unterminated", "EV_ X : 0 [0|1] \"\" 0 1 DUMMY_NODE_VECTOR0 N",
@@ -78,9 +79,10 @@ TEST(ParserErrors, PositionAndMessage) {
        "t.dbc:1:17: unknown attribute type 'BLOB' (expected INT, HEX, FLOAT, STRING or ENUM)"},
       {"bad cycle time", kBo + "BA_DEF_ BO_ \"GenMsgCycleTime\" INT 0 100;\nBA_ \"GenMsgCycleTime\" BO_ 100 2.5;\n",
        "t.dbc:1:1: GenMsgCycleTime of message 'X' is not a whole number of milliseconds"},
-      {"E2E without checksum", kBo + " SG_ COUNTER : 8|4@1+ (1,0) [0|15] \"\" N\n"
-                                     "BA_DEF_ BO_ \"LatctlE2EProfile\" ENUM \"None\",\"CRC8_SAE_J1850_COUNTER4\";\n"
-                                     "BA_ \"LatctlE2EProfile\" BO_ 100 1;\n",
+      {"E2E without checksum",
+       kBo + " SG_ COUNTER : 8|4@1+ (1,0) [0|15] \"\" N\n"
+             "BA_DEF_ BO_ \"LatctlE2EProfile\" ENUM \"None\",\"CRC8_SAE_J1850_COUNTER4\";\n"
+             "BA_ \"LatctlE2EProfile\" BO_ 100 1;\n",
        "t.dbc:1:1: message 'X' declares CRC8_SAE_J1850_COUNTER4 but lacks a CHECKSUM or COUNTER signal"},
   };
   for (const auto& c : cases) {
@@ -103,14 +105,16 @@ std::string cascade(int k) {
 
 TEST(ParserErrors, MultiplexerCascadesAreBoundedAtSixteenLevels) {
   EXPECT_NO_THROW(static_cast<void>(parse_dbc(cascade(16), "t.dbc")));
-  EXPECT_EQ(error_of(cascade(17)).rfind("t.dbc:19:1: multiplexer chain of signal 'S17'", 0), 0U) << error_of(cascade(17));
+  EXPECT_EQ(error_of(cascade(17)).rfind("t.dbc:19:1: multiplexer chain of signal 'S17'", 0), 0U)
+      << error_of(cascade(17));
 }
 
 TEST(ParserErrors, VectorIndependentSignalsAreNotAFrame) {
-  const Database db = parse_dbc("BO_ 3221225472 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX\n"
-                                " SG_ Lost : 0|8@1+ (1,0) [0|0] \"\" N\n"
-                                "CM_ SG_ 3221225472 Lost \"not in any frame\";\n",
-                                "t.dbc");
+  const Database db = parse_dbc(
+      "BO_ 3221225472 VECTOR__INDEPENDENT_SIG_MSG: 0 Vector__XXX\n"
+      " SG_ Lost : 0|8@1+ (1,0) [0|0] \"\" N\n"
+      "CM_ SG_ 3221225472 Lost \"not in any frame\";\n",
+      "t.dbc");
   EXPECT_TRUE(db.messages.empty());
   EXPECT_TRUE(db.warnings.empty());
 }
@@ -130,8 +134,9 @@ TEST(ParserErrors, OversizedInputIsRefusedBeforeParsing) {
 }
 
 TEST(ParserErrors, UnknownReferencesAreWarningsNotErrors) {
-  const Database db = parse_dbc(kBo + " SG_ A : 0|8@1+ (1,0) [0|0] \"\" N\nCM_ SG_ 100 B \"x\";\nVAL_ 7 A 0 \"z\";\n"
-                                      "CM_ BU_ Nobody \"y\";\n",
+  const Database db = parse_dbc(kBo +
+                                    " SG_ A : 0|8@1+ (1,0) [0|0] \"\" N\nCM_ SG_ 100 B \"x\";\nVAL_ 7 A 0 \"z\";\n"
+                                    "CM_ BU_ Nobody \"y\";\n",
                                 "t.dbc");
   ASSERT_EQ(db.warnings.size(), 3U);
   EXPECT_EQ(db.warnings[0].line, 3U);

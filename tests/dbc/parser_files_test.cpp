@@ -26,23 +26,23 @@ std::string read(const std::filesystem::path& p) {
   return s.str();
 }
 
-#define REQUIRE_DATA()                                                \
-  do {                                                                \
+#define REQUIRE_DATA()                                                           \
+  do {                                                                           \
     if (!test::can_data_dir()) GTEST_SKIP() << test::can_data_missing_message(); \
   } while (0)
 
 struct Expected {
   const char* file;
-  std::size_t messages;        // grep -c '^BO_ '
-  std::size_t signals;         // grep -c '^ *SG_ '
-  std::size_t val_statements;  // grep -c '^VAL_ '
-  std::size_t id_flag;         // BO_ ids >= 2^31 (awk '$2 >= 2147483648')
-  std::size_t id_unflagged;    // BO_ ids in 2048 .. 2^31-1, written without the flag
-  std::size_t fd;              // BO_ length > 8
-  std::size_t mux_indicated;   // grep -Ec '^\s*SG_ \S+ (M|m[0-9]+M?) :'
-  std::size_t signed_motorola; // grep -c '@0-'
-  std::size_t float32;         // SIG_VALTYPE_ ... : 1
-  std::size_t float64;         // SIG_VALTYPE_ ... : 2
+  std::size_t messages;         // grep -c '^BO_ '
+  std::size_t signals;          // grep -c '^ *SG_ '
+  std::size_t val_statements;   // grep -c '^VAL_ '
+  std::size_t id_flag;          // BO_ ids >= 2^31 (awk '$2 >= 2147483648')
+  std::size_t id_unflagged;     // BO_ ids in 2048 .. 2^31-1, written without the flag
+  std::size_t fd;               // BO_ length > 8
+  std::size_t mux_indicated;    // grep -Ec '^\s*SG_ \S+ (M|m[0-9]+M?) :'
+  std::size_t signed_motorola;  // grep -c '@0-'
+  std::size_t float32;          // SIG_VALTYPE_ ... : 1
+  std::size_t float64;          // SIG_VALTYPE_ ... : 2
 };
 
 // SOURCES.md: tesla 44 msgs / 38 mux / 172 VAL_; vw_mqbevo 136 msgs / 16 FD / 12 extended / 22 mux;
@@ -127,7 +127,8 @@ TEST(ParserRealFiles, TeslaHasTwoInvertedRangesAndOneDanglingValueTableReference
   ASSERT_EQ(db.warnings.size(), 3U);
   // sed -n 494,495p: UI_autopilotControlRequest and UI_ulcStalkConfirm are written [1|0].
   EXPECT_EQ(db.warnings[0].line, 494U);
-  EXPECT_NE(db.warnings[0].message.find("'UI_autopilotControlRequest' has [min|max] with min > max"), std::string::npos);
+  EXPECT_NE(db.warnings[0].message.find("'UI_autopilotControlRequest' has [min|max] with min > max"),
+            std::string::npos);
   EXPECT_EQ(db.warnings[1].line, 495U);
   EXPECT_NE(db.warnings[1].message.find("'UI_ulcStalkConfirm' has [min|max] with min > max"), std::string::npos);
   EXPECT_EQ(db.warnings[2].line, 783U);  // grep -n 'UI_mapSpeedLimit' : VAL_ for a signal the message lacks
@@ -210,7 +211,7 @@ TEST(ParserRealFiles, ChoicesNegativeKeyLatin1LabelAndCrlf) {
   EXPECT_EQ(foo.values.back().value, -5);
   EXPECT_EQ(foo.values.back().label, "A negative value");
   EXPECT_EQ(foo.values[6].label, "With space");
-  EXPECT_EQ(foo.values[5].label, "#%=*\xE4'");             // the file's Latin-1 byte, kept as is
+  EXPECT_EQ(foo.values[5].label, "#%=*\xE4'");               // the file's Latin-1 byte, kept as is
   EXPECT_EQ(to_utf8(foo.values[5].label), "#%=*\xC3\xA4'");  // and shown as UTF-8 'ä'
   ASSERT_EQ(db.value_tables.size(), 1U);
   EXPECT_EQ(db.value_tables[0].name, "Bar");
@@ -243,7 +244,7 @@ TEST(ParserRealFiles, MultiLineCommentsEscapesAndAttributes) {
   const Database foobar = load_dbc_file(data_file("cantools/foobar.dbc"));  // starts with "// A comment."
   EXPECT_EQ(foobar.version, "2.0");
   ASSERT_EQ(foobar.nodes.size(), 4U);
-  EXPECT_EQ(foobar.nodes[1].comment, "fam \"1\"");  // CM_ BU_ BAR "fam \"1\"";
+  EXPECT_EQ(foobar.nodes[1].comment, "fam \"1\"");          // CM_ BU_ BAR "fam \"1\"";
   const Message* fum = foobar.find_message(0x12331, true);  // 2147558193 = 0x80012331
   ASSERT_NE(fum, nullptr);
   EXPECT_EQ(fum->cycle_time_ms, std::optional<std::uint32_t>(1));  // BA_ "GenMsgCycleTime" BO_ 2147558193 1

@@ -42,10 +42,12 @@ TEST(ParserWarnings, EachDefectIsOneWarningAtItsPositionAndRefusedWhenStrict) {
       // Motorola A: MSB 7 down to bit 0 of byte 0, then bits 15..12 of byte 1; Intel B: bits 12..16.
       {"overlapping Motorola signals", kBo + sig("A", "7|12@0+") + sig("B", "12|5@1+"), 4, 1,
        "signal 'B' overlaps signal 'A'"},
-      {"overlap with the multiplexer", kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 7|8@1+ (1,0) [0|0] \"\" N\n",
-       4, 1, "signal 'A' overlaps signal 'S'"},
-      {"same multiplexer value", kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 8|8@1+ (1,0) [0|0] \"\" N\n"
-                                       " SG_ B m1 : 12|8@1+ (1,0) [0|0] \"\" N\n",
+      {"overlap with the multiplexer",
+       kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 7|8@1+ (1,0) [0|0] \"\" N\n", 4, 1,
+       "signal 'A' overlaps signal 'S'"},
+      {"same multiplexer value",
+       kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 8|8@1+ (1,0) [0|0] \"\" N\n"
+             " SG_ B m1 : 12|8@1+ (1,0) [0|0] \"\" N\n",
        5, 1, "signal 'B' overlaps signal 'A'"},
       {"duplicate message name", kBo + "BO_ 101 X: 8 N\n", 3, 9,
        "message name 'X' is used again (first by id 100 at line 2)"},
@@ -74,8 +76,7 @@ TEST(ParserWarnings, EachDefectIsOneWarningAtItsPositionAndRefusedWhenStrict) {
     EXPECT_EQ(db.warnings[0].column, c.column);
     EXPECT_NE(db.warnings[0].message.find(c.message_part), std::string::npos) << db.warnings[0].message;
     const std::string strict = strict_error(c.text);
-    EXPECT_EQ(strict.rfind("t.dbc:" + std::to_string(c.line) + ":" + std::to_string(c.column) + ": ", 0), 0U)
-        << strict;
+    EXPECT_EQ(strict.rfind("t.dbc:" + std::to_string(c.line) + ":" + std::to_string(c.column) + ": ", 0), 0U) << strict;
     EXPECT_NE(strict.find(c.message_part), std::string::npos) << strict;
   }
 }
@@ -87,12 +88,14 @@ TEST(ParserWarnings, CleanLayoutsDrawNoWarning) {
       // Motorola A = bits 7..0 then 15..12; B = bits 11..8: adjacent, not overlapping.
       kBo + sig("A", "7|12@0+") + sig("B", "11|4@0+"),
       // Different values of one multiplexer may share bits.
-      kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 8|8@1+ (1,0) [0|0] \"\" N\n"
-            " SG_ B m2 : 8|16@1+ (1,0) [0|0] \"\" N\n",
+      kBo +
+          " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ A m1 : 8|8@1+ (1,0) [0|0] \"\" N\n"
+          " SG_ B m2 : 8|16@1+ (1,0) [0|0] \"\" N\n",
       // Extended multiplexing: disjoint ranges one level up make a cascade exclusive.
-      kBo + " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ T m1M : 8|8@1+ (1,0) [0|0] \"\" N\n"
-            " SG_ A m5 : 16|8@1+ (1,0) [0|0] \"\" N\n SG_ B m2 : 16|8@1+ (1,0) [0|0] \"\" N\n"
-            "SG_MUL_VAL_ 100 T S 1-1;\nSG_MUL_VAL_ 100 A T 5-5;\nSG_MUL_VAL_ 100 B S 2-3;\n",
+      kBo +
+          " SG_ S M : 0|8@1+ (1,0) [0|0] \"\" N\n SG_ T m1M : 8|8@1+ (1,0) [0|0] \"\" N\n"
+          " SG_ A m5 : 16|8@1+ (1,0) [0|0] \"\" N\n SG_ B m2 : 16|8@1+ (1,0) [0|0] \"\" N\n"
+          "SG_MUL_VAL_ 100 T S 1-1;\nSG_MUL_VAL_ 100 A T 5-5;\nSG_MUL_VAL_ 100 B S 2-3;\n",
       // [0|0] and [5|5] are the DBC's "no range", not min > max; several comma-separated receivers.
       "BU_: N M\nBO_ 100 X: 8 N\n SG_ A : 0|8@1+ (1,0) [5|5] \"\" N,M\n",
       // A final line break is not needed after a statement that has its own end.
@@ -108,8 +111,7 @@ TEST(ParserWarnings, CleanLayoutsDrawNoWarning) {
 
 TEST(ParserWarnings, WarnedFilesStillDecodeWhatTheyDefine) {
   // The lone 'm' signal is an ordinary signal; the VAL_ without ';' still lands on its signal.
-  const Database db =
-      parse_dbc(kBo + " SG_ A m : 0|8@1+ (1,0) [0|0] \"\" N\nVAL_ 100 A 0 \"off\" 1 \"on\"\n", "t.dbc");
+  const Database db = parse_dbc(kBo + " SG_ A m : 0|8@1+ (1,0) [0|0] \"\" N\nVAL_ 100 A 0 \"off\" 1 \"on\"\n", "t.dbc");
   const Message* m = db.find_message(100, false);
   ASSERT_NE(m, nullptr);
   ASSERT_EQ(m->signals.size(), 1U);

@@ -49,8 +49,7 @@ fs::path installed_etc() {
 TEST(ShippedConfig, StartsOnTheGeneratedTableOfItsVehicle) {
   const fs::path etc = installed_etc();
   // The real-time steps are the unit's business; here only the configuration and the table are checked.
-  const auto r = run_command(latctl::test::program("latctl-fw") + " --config " +
-                             (etc / "latctl-fw.toml").string() +
+  const auto r = run_command(latctl::test::program("latctl-fw") + " --config " + (etc / "latctl-fw.toml").string() +
                              " --bus null --duration 0.05 --rt-priority 0 --cpu -1 --no-mlock");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("vehicle 'lincoln_mkz' (" + (etc / "vehicles/lincoln_mkz.toml").string() + ")"),
@@ -71,10 +70,10 @@ TEST(ShippedConfig, EveryShippedVehicleHasItsGeneratedTable) {
     ASSERT_TRUE(fs::exists(table)) << table;
     // The table the firmware loads gives the same gains as solving the vehicle file now.
     const std::string speeds = " --speed 2,10,25,40";
-    const auto from_table = run_command(latctl::test::program("latctl") + " gains --table " +
-                                        table.string() + speeds, false);
-    const auto solved = run_command(latctl::test::program("latctl") + " gains --vehicle " +
-                                    v.path().string() + speeds, false);
+    const auto from_table =
+        run_command(latctl::test::program("latctl") + " gains --table " + table.string() + speeds, false);
+    const auto solved =
+        run_command(latctl::test::program("latctl") + " gains --vehicle " + v.path().string() + speeds, false);
     EXPECT_EQ(from_table.exit_code, 0) << from_table.output;
     EXPECT_EQ(solved.exit_code, 0) << solved.output;
     EXPECT_FALSE(from_table.output.empty());

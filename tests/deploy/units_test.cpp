@@ -35,8 +35,9 @@ fs::path scratch_root() {
   for (const char* host : {"/lib/systemd/system", "/usr/lib/systemd/system"}) {
     std::error_code ec;
     if (fs::is_directory(host, ec) && !fs::is_symlink(host, ec)) {
-      fs::copy(host, units, fs::copy_options::recursive | fs::copy_options::overwrite_existing |
-                                fs::copy_options::copy_symlinks, ec);
+      fs::copy(host, units,
+               fs::copy_options::recursive | fs::copy_options::overwrite_existing | fs::copy_options::copy_symlinks,
+               ec);
     }
   }
   for (const auto& u : fs::directory_iterator(latctl::test::source_dir() / "deploy/systemd")) {
@@ -55,7 +56,8 @@ bool have_systemd_analyze() { return run_command("command -v systemd-analyze").e
 }  // namespace
 
 TEST(Units, SystemdAnalyzeVerifyPasses) {
-  ASSERT_TRUE(have_systemd_analyze()) << "systemd-analyze not found (Debian package systemd; scripts/test.sh installs it)";
+  ASSERT_TRUE(have_systemd_analyze())
+      << "systemd-analyze not found (Debian package systemd; scripts/test.sh installs it)";
   const fs::path root = scratch_root();
   // --man=no: the man pages exist only in the package (scripts/package.sh checks them there).
   const auto r = run_command("SYSTEMD_LOG_TARGET=console systemd-analyze verify --man=no --root=" + root.string() +
@@ -71,8 +73,8 @@ TEST(Units, VerifyHasTeeth) {
   std::string text = slurp(unit);
   text = std::regex_replace(text, std::regex("ProtectSystem=strict"), "ProtectSystem=strictly");
   std::ofstream(unit) << text;
-  const auto r =
-      run_command("SYSTEMD_LOG_TARGET=console systemd-analyze verify --man=no --root=" + root.string() + " latctl-fw.service");
+  const auto r = run_command("SYSTEMD_LOG_TARGET=console systemd-analyze verify --man=no --root=" + root.string() +
+                             " latctl-fw.service");
   EXPECT_NE(r.output.find("latctl-fw.service:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("strictly"), std::string::npos) << r.output;
 }
@@ -81,11 +83,13 @@ TEST(Units, FirmwareServiceExposureIsOkAndAtMostTwo) {
   ASSERT_TRUE(have_systemd_analyze());
   const fs::path root = scratch_root();
   // --threshold is in tenths: fail above 2.0. systemd calls 1.0..4.9 "OK", 0.1..0.9 "SAFE".
-  const auto r = run_command("SYSTEMD_LOG_TARGET=console systemd-analyze security --offline=yes --threshold=20 --root=" + root.string() +
-                             " latctl-fw.service");
+  const auto r = run_command(
+      "SYSTEMD_LOG_TARGET=console systemd-analyze security --offline=yes --threshold=20 --root=" + root.string() +
+      " latctl-fw.service");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.output, m, std::regex(R"(Overall exposure level for latctl-fw\.service: ([0-9.]+) (\w+))")))
+  ASSERT_TRUE(
+      std::regex_search(r.output, m, std::regex(R"(Overall exposure level for latctl-fw\.service: ([0-9.]+) (\w+))")))
       << r.output;
   const double exposure = std::stod(m[1]);
   EXPECT_LE(exposure, 2.0) << r.output;

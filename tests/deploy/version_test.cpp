@@ -47,8 +47,8 @@ fs::path temp_dir(const std::string& name) {
 // Runs the stamp script on `source` and returns the header it wrote.
 std::string stamp(const fs::path& source, const std::string& extra = "") {
   const fs::path out = source.parent_path() / (source.filename().string() + "-version.hpp");
-  const auto r = run_command(std::string(LATCTL_CMAKE_COMMAND) + " -DSOURCE_DIR=" + source.string() + " -DOUT=" +
-                             out.string() + " -DVERSION=9.8.7 " + extra + " -P " +
+  const auto r = run_command(std::string(LATCTL_CMAKE_COMMAND) + " -DSOURCE_DIR=" + source.string() +
+                             " -DOUT=" + out.string() + " -DVERSION=9.8.7 " + extra + " -P " +
                              (latctl::test::source_dir() / "cmake" / "version" / "stamp.cmake").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return slurp(out);

@@ -51,7 +51,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const dbc::DecodeResult dec = dbc::decode_signal(d, p);
   const bool valid = dbc::layout_is_valid(d.layout) && dbc::scaling_is_valid(d);
   if (!valid && dec.status != dbc::DecodeStatus::kBadLayout) __builtin_trap();
-  if (valid && dbc::bytes_needed(d.layout) > payload_len && dec.status != dbc::DecodeStatus::kTruncated) __builtin_trap();
+  if (valid && dbc::bytes_needed(d.layout) > payload_len && dec.status != dbc::DecodeStatus::kTruncated)
+    __builtin_trap();
 
   if (valid && dbc::bytes_needed(d.layout) <= payload_len) {
     // Raw bits: insert/extract are inverse and touch only the signal's bits.

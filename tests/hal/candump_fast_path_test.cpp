@@ -166,8 +166,8 @@ TEST(CandumpFastPath, ClassicLineFormatterWritesWhatPrintfWrites) {
     char buf[256];
     const auto sec = static_cast<unsigned long long>(f.timestamp_ns / 1'000'000'000);
     const auto usec = static_cast<unsigned long long>((f.timestamp_ns % 1'000'000'000) / 1000);
-    int n = std::snprintf(buf, sizeof buf, "(%010llu.%06llu) %*s ", sec, usec, static_cast<int>(o.interface_width),
-                          name);
+    int n =
+        std::snprintf(buf, sizeof buf, "(%010llu.%06llu) %*s ", sec, usec, static_cast<int>(o.interface_width), name);
     n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), f.extended ? "%08X#" : "%03X#", f.id);
     for (std::size_t b = 0; b < f.len; ++b) {
       n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[b]);
@@ -183,8 +183,8 @@ TEST(CandumpFastPath, ClassicLineFormatterWritesWhatPrintfWrites) {
     seed = seed * 1664525U + 1013904223U;
     return seed >> 8;
   };
-  for (const std::int64_t t : {0LL, 1LL, 999LL, 999'999'999LL, 1'533'226'487'584'930'123LL,
-                               9'000'000'000'000'000'000LL, 9'223'372'035'000'000'000LL}) {
+  for (const std::int64_t t : {0LL, 1LL, 999LL, 999'999'999LL, 1'533'226'487'584'930'123LL, 9'000'000'000'000'000'000LL,
+                               9'223'372'035'000'000'000LL}) {
     for (int k = 0; k < 40; ++k) {
       latctl::hal::CanFrame f;
       f.timestamp_ns = t + (k == 0 ? 0 : static_cast<std::int64_t>(next()));

@@ -25,9 +25,7 @@ fs::path temp_path(const std::string& name) {
   return fs::temp_directory_path() / ("latctl_hal_" + std::to_string(::getpid()) + "_" + name);
 }
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -50,8 +48,8 @@ bool have_tool(const std::string& name) {
 
 fs::path rav4_dir() { return *latctl::test::can_data_dir() / "comma2k19_rav4"; }
 
-#define REQUIRE_CAN_DATA()                                                     \
-  do {                                                                         \
+#define REQUIRE_CAN_DATA()                                                                       \
+  do {                                                                                           \
     if (!latctl::test::can_data_dir()) GTEST_SKIP() << latctl::test::can_data_missing_message(); \
   } while (0)
 
@@ -103,8 +101,9 @@ TEST(CandumpReader, AgreesWithCanUtilsAsc2logOnTheFirstFiveSeconds) {
   REQUIRE_CAN_DATA();
   if (!have_tool("asc2log")) GTEST_SKIP() << "asc2log (Debian can-utils) not on PATH";
   const fs::path converted = temp_path("asc2log.log");
-  const auto res = latctl::test::run_command("asc2log -I '" + (rav4_dir() / "toyota_rav4_comma2k19_first5s.asc").string() +
-                                             "' -O '" + converted.string() + "'");
+  const auto res =
+      latctl::test::run_command("asc2log -I '" + (rav4_dir() / "toyota_rav4_comma2k19_first5s.asc").string() +
+                                "' -O '" + converted.string() + "'");
   ASSERT_EQ(res.exit_code, 0) << res.output;
   {
     // asc2log takes its epoch from the clock, and when a frame's microseconds round up to a whole second it
@@ -118,8 +117,8 @@ TEST(CandumpReader, AgreesWithCanUtilsAsc2logOnTheFirstFiveSeconds) {
     const std::regex seven(R"(\((\d+)\.1000000\))");
     std::size_t last = 0;
     for (auto it = std::sregex_iterator(s.begin(), s.end(), seven); it != std::sregex_iterator(); ++it) {
-      fixed << s.substr(last, static_cast<std::size_t>(it->position()) - last) << '('
-            << std::stoll((*it)[1].str()) + 1 << ".000000)";
+      fixed << s.substr(last, static_cast<std::size_t>(it->position()) - last) << '(' << std::stoll((*it)[1].str()) + 1
+            << ".000000)";
       last = static_cast<std::size_t>(it->position() + it->length());
     }
     fixed << s.substr(last);
@@ -185,8 +184,8 @@ TEST(CandumpWriter, Log2ascOfOurOutputIsTheShippedAscFile) {
     cd::LogRecord r;
     for (int i = 0; i < 8233 && reader.next(r); ++i) writer.write(r.frame, r.interface_name);
   }
-  const auto res = latctl::test::run_command("TZ=UTC log2asc -I '" + ours.string() + "' -O '" + asc.string() +
-                                             "' can0 can1");
+  const auto res =
+      latctl::test::run_command("TZ=UTC log2asc -I '" + ours.string() + "' -O '" + asc.string() + "' can0 can1");
   ASSERT_EQ(res.exit_code, 0) << res.output;
   const std::string expected = read_file(rav4_dir() / "toyota_rav4_comma2k19_first5s.asc");
   const std::string got = read_file(asc);
@@ -208,9 +207,9 @@ TEST(CandumpWriter, EveryFrameKindSurvivesLog2ascAndAsc2log) {
              "(1700000000.000300) can0 321#R\n"
              "(1700000000.000400) can0 1ABCDEF0#R\n"
              "(1700000000.000500) can0 7FF#\n"
-             "(1700000000.000600) can0 456##1" + std::string(24, 'C') + "\n");
-  const auto r1 = latctl::test::run_command("TZ=UTC log2asc -I '" + ours.string() + "' -O '" + asc.string() +
-                                            "' can0");
+             "(1700000000.000600) can0 456##1" +
+                 std::string(24, 'C') + "\n");
+  const auto r1 = latctl::test::run_command("TZ=UTC log2asc -I '" + ours.string() + "' -O '" + asc.string() + "' can0");
   ASSERT_EQ(r1.exit_code, 0) << r1.output;
   const auto r2 = latctl::test::run_command("TZ=UTC asc2log -I '" + asc.string() + "' -O '" + back.string() + "'");
   ASSERT_EQ(r2.exit_code, 0) << r2.output;

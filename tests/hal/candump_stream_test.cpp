@@ -174,8 +174,7 @@ TEST(CandumpStream, BadLineThrowsWithTheSameLineNumberWhenStreamed) {
   writer.join();
   fs::remove(fifo);
   EXPECT_EQ(frames, 20000U);
-  EXPECT_NE(message.find(":20001: data has a non-hex digit (column 23): '(1.000000) can0 123#11X2'"),
-            std::string::npos)
+  EXPECT_NE(message.find(":20001: data has a non-hex digit (column 23): '(1.000000) can0 123#11X2'"), std::string::npos)
       << message;
 }
 
@@ -232,11 +231,12 @@ TEST(CandumpWriterBuffer, EverythingReachesTheFileWithoutFlushAndPaddingBeyondTh
   {
     cd::LogWriter w(p);
     for (int i = 0; i < 10000; ++i) w.write(f, "can0");  // ~330 kB: several buffer drains
-    w.write_dropcount("can0", 2, 5);                      // must come after the buffered lines
+    w.write_dropcount("can0", 2, 5);                     // must come after the buffered lines
   }
   const std::string text = slurp(p);
   const std::string line = "(0000000001.000000) can0 123#AB\n";
-  EXPECT_EQ(text.size(), 10000 * line.size() + std::string("DROPCOUNT: dropped 2 CAN frames on 'can0' socket (total drops 5)\n").size());
+  EXPECT_EQ(text.size(), 10000 * line.size() +
+                             std::string("DROPCOUNT: dropped 2 CAN frames on 'can0' socket (total drops 5)\n").size());
   EXPECT_EQ(text.substr(0, line.size()), line);
   EXPECT_EQ(text.substr(9999 * line.size(), line.size()), line);
   EXPECT_EQ(text.substr(10000 * line.size(), 10), "DROPCOUNT:");

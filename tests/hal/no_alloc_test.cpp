@@ -40,10 +40,12 @@ TEST(NoAllocation, CounterSeesAllocations) {
 }
 
 TEST(NoAllocation, CandumpParseAndFormat) {
-  constexpr std::array<std::string_view, 5> lines{
-      "(1533226487.584930) can0 260#08FFFB0000001884", "(1.000000000) vcan0 12345678##1" "00112233445566778899AABB",
-      "(1.000000) can0 123#R8_D", "DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 7)",
-      "(1.000000) can0 1G3#11"};
+  constexpr std::array<std::string_view, 5> lines{"(1533226487.584930) can0 260#08FFFB0000001884",
+                                                  "(1.000000000) vcan0 12345678##1"
+                                                  "00112233445566778899AABB",
+                                                  "(1.000000) can0 123#R8_D",
+                                                  "DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 7)",
+                                                  "(1.000000) can0 1G3#11"};
   std::array<char, cd::kMaxFormattedLine> buf{};
   Allocations a;
   for (int rep = 0; rep < 100; ++rep) {

@@ -45,8 +45,6 @@ std::vector<LimitsGoldenRow> read_limits_golden(const std::filesystem::path& pat
   return rows;
 }
 
-bool limits_agree(double actual, double expected) {
-  return std::fabs(actual - expected) <= 1e-9 * std::fabs(expected);
-}
+bool limits_agree(double actual, double expected) { return std::fabs(actual - expected) <= 1e-9 * std::fabs(expected); }
 
 }  // namespace latctl::test

@@ -1,10 +1,10 @@
 #include "support/test_paths.hpp"
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
-#include <sys/wait.h>
 
 namespace latctl::test {
 

@@ -20,7 +20,6 @@ namespace fs = std::filesystem;
 namespace hf = latctl::apptest;
 using latctl::test::run_command;
 
-
 inline std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
@@ -91,9 +90,9 @@ inline Corpus make_corpus(const std::string& name) {
   c.bad = {"missing", "malformed"};
   std::string m = "# a test corpus\nid,trace,config,tags\n";
   const std::string cfg = fs::relative(fw_config(), c.dir).string();
-  for (const std::string& id : {std::string("drive_120"), std::string("missing"), std::string("drive_300"),
-                                std::string("bad_crc"), std::string("drive_450"), std::string("malformed"),
-                                std::string("override"), std::string("drive_200")}) {
+  for (const std::string& id :
+       {std::string("drive_120"), std::string("missing"), std::string("drive_300"), std::string("bad_crc"),
+        std::string("drive_450"), std::string("malformed"), std::string("override"), std::string("drive_200")}) {
     m += id + ",traces/" + id + ".log," + cfg + ",hand;" + (id.rfind("drive", 0) == 0 ? "clean" : "special") + "\n";
   }
   spit(c.manifest = c.dir / "corpus.csv", m);
@@ -106,6 +105,5 @@ inline std::string run_fleet(const Corpus& c, const fs::path& out, const std::st
   *rc = r.exit_code;
   return r.output;
 }
-
 
 }  // namespace latctl::fleettest

@@ -57,8 +57,8 @@ struct Cli {
   json j;
 };
 Cli diff(const fs::path& a, const fs::path& b, const std::string& extra, const fs::path& json_out) {
-  const auto r = run_command(latctl_bin() + " replay-diff " + a.string() + " " + b.string() + " " + extra +
-                             " --json " + json_out.string());
+  const auto r = run_command(latctl_bin() + " replay-diff " + a.string() + " " + b.string() + " " + extra + " --json " +
+                             json_out.string());
   Cli c{r.exit_code, r.output, {}};
   if (fs::exists(json_out)) c.j = json::parse(slurp(json_out));
   return c;
@@ -102,8 +102,8 @@ TEST(FleetDiff, AChangedParameterShowsWhereAndHowMuchTheOutputMoved) {
     m.replace(pos, cfg.size(), variant.string());
   }
   spit(c.dir / "variant.csv", m);
-  const auto run = run_command(latctl_bin() + " replay --manifest " + (c.dir / "variant.csv").string() +
-                               " --out-dir " + (c.dir / "new").string());
+  const auto run = run_command(latctl_bin() + " replay --manifest " + (c.dir / "variant.csv").string() + " --out-dir " +
+                               (c.dir / "new").string());
   ASSERT_EQ(run.exit_code, 1) << run.output;  // the two failing traces fail on both sides
   const Cli r = diff(c.dir / "base", c.dir / "new", "", c.dir / "d.json");
   EXPECT_EQ(r.rc, 1) << r.output;

@@ -27,7 +27,6 @@ using latctl::test::run_command;
 
 using namespace latctl::fleettest;  // NOLINT(google-build-using-namespace): the corpus helpers
 
-
 TEST(FleetReplay, EachTraceGetsTheSingleReplaysOutputsAndFailuresAreRecordedPerTrace) {
   const Corpus c = make_corpus("single");
   int rc = 0;
@@ -36,9 +35,9 @@ TEST(FleetReplay, EachTraceGetsTheSingleReplaysOutputsAndFailuresAreRecordedPerT
   for (const std::string& id : c.good) {
     const fs::path single = c.dir / ("single_" + id);
     const std::string trace = (c.dir / "traces" / (id + ".log")).string();
-    const auto r = run_command(latctl_bin() + " replay --config " + fw_config() + " --in " + trace + " --out " +
-                               single.string() + ".log --summary " + single.string() + ".json --inputs-csv " +
-                               single.string() + ".csv");
+    const auto r =
+        run_command(latctl_bin() + " replay --config " + fw_config() + " --in " + trace + " --out " + single.string() +
+                    ".log --summary " + single.string() + ".json --inputs-csv " + single.string() + ".csv");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_EQ(slurp(c.dir / "out" / (id + ".log")), slurp(single.string() + ".log")) << id;
     EXPECT_EQ(slurp(c.dir / "out" / (id + ".inputs.csv")), slurp(single.string() + ".csv")) << id;

@@ -59,15 +59,19 @@ TEST(FleetReport, ByteIdenticalForEveryShardingAndFolderOrder) {
     EXPECT_EQ(fwd.json, ref.json) << k << " shards";
     EXPECT_EQ(fwd.markdown, ref.markdown) << k << " shards";
     // Checked against the manifest: the same report with every shard; an error naming the traces without one.
-    const auto checked = run_command(latctl_bin() + " replay-report " + [&] {
-      std::string all;
-      for (const auto& d : dirs) all.append(d.string()).append(" ");
-      return all;
-    }() + "--manifest " + c.manifest.string(), false);
+    const auto checked = run_command(
+        latctl_bin() + " replay-report " +
+            [&] {
+              std::string all;
+              for (const auto& d : dirs) all.append(d.string()).append(" ");
+              return all;
+            }() +
+            "--manifest " + c.manifest.string(),
+        false);
     EXPECT_EQ(checked.exit_code, 0);
     EXPECT_EQ(checked.output, ref.markdown);
-    const auto lost = run_command(latctl_bin() + " replay-report " + dirs.front().string() + " --manifest " +
-                                  c.manifest.string());
+    const auto lost =
+        run_command(latctl_bin() + " replay-report " + dirs.front().string() + " --manifest " + c.manifest.string());
     EXPECT_EQ(lost.exit_code, 2) << lost.output;
     EXPECT_NE(lost.output.find("corpus.csv: " + std::to_string(8 - (8 + k - 1) / k) + " traces have no summary"),
               std::string::npos)
@@ -160,8 +164,8 @@ TEST(FleetReport, TotalsAreTheCorpusCounts) {
 TEST(FleetReport, SumsTheTxGuardWhereSummariesCarryIt) {
   const fs::path dir = temp_dir("report_guard");
   const auto summary = [&](const std::string& id, const std::string& guard) {
-    spit(dir / (id + ".summary.json"), "{\"id\": \"" + id + "\", \"status\": \"ok\", \"replay\": {\"cycles\": 10" +
-                                           guard + "}}\n");
+    spit(dir / (id + ".summary.json"),
+         "{\"id\": \"" + id + "\", \"status\": \"ok\", \"replay\": {\"cycles\": 10" + guard + "}}\n");
   };
   summary("a", ", \"tx_guard\": {\"interventions\": 3, \"by_reason\": {\"angle\": 2, \"rate\": 1}}");
   summary("b", "");
@@ -200,9 +204,13 @@ TEST(FleetReport, RefusesWhatIsNotACorpusRunNamingTheFile) {
       {{dir / "e"}, "y.summary.json", "{\"id\": \"z\", \"status\": \"ok\"}", "does not match the file name"},
       {{dir / "f"}, "y.summary.json", "{\"id\": \"y\", \"status\": \"maybe\"}", "key \"status\""},
       {{dir / "g"}, "y.summary.json", "{\"id\": \"y\", \"status\": \"ok\"}", "key \"replay\": missing"},
-      {{dir / "h"}, "y.summary.json", "{\"id\": \"y\", \"status\": \"ok\", \"replay\": {\"cycles\": -4}}",
+      {{dir / "h"},
+       "y.summary.json",
+       "{\"id\": \"y\", \"status\": \"ok\", \"replay\": {\"cycles\": -4}}",
        "key \"replay.cycles\": expected a count, got -4"},
-      {{dir / "i"}, "y.summary.json", "{\"id\": \"y\", \"status\": \"ok\", \"replay\": {\"trace_duration_s\": \"1\"}}",
+      {{dir / "i"},
+       "y.summary.json",
+       "{\"id\": \"y\", \"status\": \"ok\", \"replay\": {\"trace_duration_s\": \"1\"}}",
        "key \"replay.trace_duration_s\": expected a number"},
   };
   for (const Case& k : cases) {

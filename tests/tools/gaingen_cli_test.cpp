@@ -45,8 +45,8 @@ TEST(GaingenCli, WritesAllFourOutputsAndASummaryLine) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto out = lines_of(r.output);
   ASSERT_EQ(out.size(), 1u) << r.output;
-  for (const char* part : {"391 entries", "grid 1..40 m/s step 0.1", "solve ", " ms", "worst ", "iterations",
-                           "R(v) = 10*(1+(v/9)^6)"}) {
+  for (const char* part :
+       {"391 entries", "grid 1..40 m/s step 0.1", "solve ", " ms", "worst ", "iterations", "R(v) = 10*(1+(v/9)^6)"}) {
     EXPECT_NE(out[0].find(part), std::string::npos) << part << " in: " << out[0];
   }
 
@@ -136,9 +136,9 @@ TEST(GaingenCli, BadConfigExitsTwoNamesFileKeyValueAndWritesNothing) {
     test::ScratchDir dir;
     const fs::path bad = mutated(dir, c.prefix, c.with);
     test::write_text(dir / "old.csv", "keep me");
-    const auto r = test::run_command(latctl() + " gaingen --vehicle " + quote(bad) + " --csv " + quote(dir / "old.csv") +
-                                     " --table " + quote(dir / "g.bin") + " --plot " + quote(dir / "g.png") +
-                                     " --header " + quote(dir / "g.hpp"));
+    const auto r = test::run_command(latctl() + " gaingen --vehicle " + quote(bad) + " --csv " +
+                                     quote(dir / "old.csv") + " --table " + quote(dir / "g.bin") + " --plot " +
+                                     quote(dir / "g.png") + " --header " + quote(dir / "g.hpp"));
     EXPECT_EQ(r.exit_code, 2) << c.key << ": " << r.output;
     EXPECT_NE(r.output.find(bad.string()), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(c.key), std::string::npos) << r.output;

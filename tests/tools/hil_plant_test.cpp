@@ -110,7 +110,7 @@ TEST(RealtimePlant, WithoutAControllerNothingRunsAndNothingIsSent) {
 TEST(RealtimePlant, StartsOnTheControllersStatusAndSendsWhatTheSilVehicleSends) {
   Fixture fx;
   ScriptedBus bus;
-  bus.script.push_back({3, status_frame()});  // the controller appears on the third poll
+  bus.script.push_back({3, status_frame()});          // the controller appears on the third poll
   bus.script.push_back({3, command_frame(12.0, 0)});  // said before t = 0: not part of the run
   ASSERT_TRUE(bus.open() && bus.activate());
   RealtimePlantOptions o;

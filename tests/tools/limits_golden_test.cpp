@@ -42,8 +42,8 @@ TEST(LimitsGolden, HilCommandAuditAgrees) {
 
 TEST(LimitsGolden, TableIsWhatTheIndependentScriptProduces) {
   const auto script = test::source_dir() / "scripts" / "gen_limits_golden.py";
-  const auto r = test::run_command(test::python() + " " + script.string() + " --params " + test::params_json().string() +
-                                   " --check " + test::limits_golden_path().string());
+  const auto r = test::run_command(test::python() + " " + script.string() + " --params " +
+                                   test::params_json().string() + " --check " + test::limits_golden_path().string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }
 

@@ -22,7 +22,7 @@ void put(std::ostringstream& os, double x) {
 
 TEST(LqrScipy, GainsMatchSolveDiscreteAreToOneInABillion) {
   // Dense at low speed, where the gains change fastest and the closed loop is slowest.
-  const double speeds[] = {1.0, 1.05, 1.1, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.5, 8.0, 10.0,
+  const double speeds[] = {1.0,  1.05, 1.1,  1.25, 1.5,  2.0,  2.5,  3.0,  4.0,  5.0,  6.5,  8.0, 10.0,
                            12.5, 15.0, 17.5, 20.0, 22.5, 25.0, 27.5, 30.0, 33.0, 36.0, 38.5, 40.0};
   std::ostringstream cases;
   int n = 0;
@@ -30,33 +30,33 @@ TEST(LqrScipy, GainsMatchSolveDiscreteAreToOneInABillion) {
     const auto shipped = config::load_vehicle_file(test::vehicle_config(name));
     ASSERT_TRUE(shipped.lqr.r_scheduled()) << name;
     for (bool scheduled : {true, false}) {
-    for (auto d : {config::Discretization::zoh, config::Discretization::tustin}) {
-      auto f = shipped;
-      if (!scheduled) f.lqr.r_speed_exponent = 0.0;
-      f.lqr.discretization = d;
-      for (double v : speeds) {
-        const core::ErrorModel m = core::error_model(f.vehicle, v);
-        const DiscreteModel dm = discretize(m, f.lqr.period_s, d);
-        const DareSolution s = solve_at_speed(f.vehicle, f.lqr, v);
-        cases << name << ' ' << config::to_string(d);
-        put(cases, v);
-        put(cases, f.lqr.period_s);
-        for (int i = 0; i < 4; ++i)
-          for (int j = 0; j < 4; ++j) put(cases, m.a(i, j));
-        for (int i = 0; i < 4; ++i) put(cases, m.b1(i));
-        for (int i = 0; i < 4; ++i)
-          for (int j = 0; j < 4; ++j) put(cases, dm.ad(i, j));
-        for (int i = 0; i < 4; ++i) put(cases, dm.bd(i));
-        for (double q : f.lqr.q) put(cases, q);
-        // The settings, not R(v): the script applies the schedule formula on its own.
-        put(cases, f.lqr.r);
-        put(cases, f.lqr.r_speed_exponent);
-        put(cases, f.lqr.r_reference_speed_mps);
-        for (int i = 0; i < 4; ++i) put(cases, s.k(i));
-        cases << '\n';
-        ++n;
+      for (auto d : {config::Discretization::zoh, config::Discretization::tustin}) {
+        auto f = shipped;
+        if (!scheduled) f.lqr.r_speed_exponent = 0.0;
+        f.lqr.discretization = d;
+        for (double v : speeds) {
+          const core::ErrorModel m = core::error_model(f.vehicle, v);
+          const DiscreteModel dm = discretize(m, f.lqr.period_s, d);
+          const DareSolution s = solve_at_speed(f.vehicle, f.lqr, v);
+          cases << name << ' ' << config::to_string(d);
+          put(cases, v);
+          put(cases, f.lqr.period_s);
+          for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) put(cases, m.a(i, j));
+          for (int i = 0; i < 4; ++i) put(cases, m.b1(i));
+          for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j) put(cases, dm.ad(i, j));
+          for (int i = 0; i < 4; ++i) put(cases, dm.bd(i));
+          for (double q : f.lqr.q) put(cases, q);
+          // The settings, not R(v): the script applies the schedule formula on its own.
+          put(cases, f.lqr.r);
+          put(cases, f.lqr.r_speed_exponent);
+          put(cases, f.lqr.r_reference_speed_mps);
+          for (int i = 0; i < 4; ++i) put(cases, s.k(i));
+          cases << '\n';
+          ++n;
+        }
       }
-    }
     }
   }
   ASSERT_EQ(n, 200);

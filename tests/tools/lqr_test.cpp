@@ -164,8 +164,8 @@ void expect_exact(const DiscreteModel& dm, const DareSolution& s, const config::
   const Vec4& b = dm.bd;
   const Mat4& p = s.p;
   // R(v) from the documented formula, written out here rather than through LqrSettings::r_at.
-  const double r = l.r_speed_exponent > 0.0 ? l.r * (1.0 + std::pow(v / l.r_reference_speed_mps, l.r_speed_exponent))
-                                            : l.r;
+  const double r =
+      l.r_speed_exponent > 0.0 ? l.r * (1.0 + std::pow(v / l.r_reference_speed_mps, l.r_speed_exponent)) : l.r;
   const double g = r + (b.transpose() * p * b)(0, 0);
   const Mat4 rhs = q + a.transpose() * p * a - (a.transpose() * p * b) * (b.transpose() * p * a) / g;
   EXPECT_LE((rhs - p).cwiseAbs().maxCoeff() / p.cwiseAbs().maxCoeff(), 1e-12) << "v=" << v;
@@ -216,12 +216,13 @@ TEST(RSchedule, AFileWithoutTheKeysGivesExactlyTheConstantRGains) {
   // The scheduled table at 40 m/s is the direct solve with R = 10 (1 + (40/9)^6) (the shipped r, exponent and
   // reference speed, by hand), and its gains are not the constant-R ones.
   const double r40 = 10.0 * (1.0 + std::pow(40.0 / 9.0, 6.0));
-  const DareSolution direct40 = solve_dare(
-      discretize(core::error_model(f.vehicle, 40.0), f.lqr.period_s, f.lqr.discretization), f.lqr.q, r40);
+  const DareSolution direct40 =
+      solve_dare(discretize(core::error_model(f.vehicle, 40.0), f.lqr.period_s, f.lqr.discretization), f.lqr.q, r40);
   ASSERT_EQ(scheduled.speeds_mps.back(), 40.0);
   for (std::size_t j = 0; j < 4; ++j) {
     EXPECT_NEAR(scheduled.gains.back()[j], direct40.k(static_cast<int>(j)), 1e-12 * direct40.k.cwiseAbs().maxCoeff());
-    EXPECT_GT(std::fabs(scheduled.gains.back()[j] - constant.gains.back()[j]), 1e-3 * std::fabs(constant.gains.back()[j]));
+    EXPECT_GT(std::fabs(scheduled.gains.back()[j] - constant.gains.back()[j]),
+              1e-3 * std::fabs(constant.gains.back()[j]));
   }
 }
 

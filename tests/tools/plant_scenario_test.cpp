@@ -1,14 +1,14 @@
-// Scenario files and [plant] parameters: every shipped scenario loads and states what docs/plant.md says it must; bad files
-// and bad [plant] values are rejected with a message naming the file, the key and the value.
+// Scenario files and [plant] parameters: every shipped scenario loads and states what docs/plant.md says it must; bad
+// files and bad [plant] values are rejected with a message naming the file, the key and the value.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
-#include <unistd.h>
 
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/plant/plant_params.hpp"
@@ -35,10 +35,10 @@ fs::path write_file(const std::string& stem, const std::string& text) {
 Scenario load(const std::string& name) { return load_scenario_file(resolve_scenario(name)); }
 
 TEST(Scenarios, TheShippedSetIsExactlyTheDocumentedList) {  // docs/plant.md, "The shipped scenarios"
-  const std::set<std::string> expected{"offset_left_20mps", "offset_right_20mps", "arc_r500_25mps",
-                                       "clothoid_r250_25mps", "s_curve_30mps", "speed_sweep_5_35mps",
-                                       "lane_loss_left", "lane_loss_both", "driver_override", "eps_fault",
-                                       "dlc_iso3888_20mps"};
+  const std::set<std::string> expected{"offset_left_20mps",   "offset_right_20mps", "arc_r500_25mps",
+                                       "clothoid_r250_25mps", "s_curve_30mps",      "speed_sweep_5_35mps",
+                                       "lane_loss_left",      "lane_loss_both",     "driver_override",
+                                       "eps_fault",           "dlc_iso3888_20mps"};
   const auto names = list_scenarios();
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), expected);
   for (const auto& n : names) {
@@ -167,34 +167,47 @@ TEST(ScenarioErrors, NameTheKeyAndValue) {
   expect_rejected("bad", kHead + "bogus = 1\n" + kRoad + kSpeed, {"scenario.bogus", "unknown key"});
   expect_rejected("bad", kHead + kRoad + kSpeed + "[weather]\nrain = true\n", {"weather", "unknown key"});
   expect_rejected("other", kHead + kRoad + kSpeed, {"scenario.name", "\"bad\"", "other"});
-  expect_rejected("bad", kHead + "[road]\ntype = \"segments\"\n[[segment]]\ntype = \"straight\"\nlength_m = -5\n" + kSpeed,
+  expect_rejected("bad",
+                  kHead + "[road]\ntype = \"segments\"\n[[segment]]\ntype = \"straight\"\nlength_m = -5\n" + kSpeed,
                   {"segment[0].length_m", "-5", "> 0"});
-  expect_rejected("bad", kHead + kRoad + "[[segment]]\ntype = \"arc\"\nlength_m = 50\nradius_m = 400\nturn = \"left\"\n" + kSpeed,
-                  {"segment[1].radius_m", "400", "clothoid"});
-  expect_rejected("bad", kHead + kRoad + "[[segment]]\ntype = \"clothoid\"\nlength_m = 50\nend_radius_m = 400\nturn = \"up\"\n" + kSpeed,
-                  {"segment[1].turn", "\"up\"", "left, right"});
+  expect_rejected(
+      "bad", kHead + kRoad + "[[segment]]\ntype = \"arc\"\nlength_m = 50\nradius_m = 400\nturn = \"left\"\n" + kSpeed,
+      {"segment[1].radius_m", "400", "clothoid"});
+  expect_rejected(
+      "bad",
+      kHead + kRoad + "[[segment]]\ntype = \"clothoid\"\nlength_m = 50\nend_radius_m = 400\nturn = \"up\"\n" + kSpeed,
+      {"segment[1].turn", "\"up\"", "left, right"});
   expect_rejected("bad", kHead + kRoad + "[[segment]]\ntype = \"spiral\"\nlength_m = 5\n" + kSpeed,
                   {"segment[1].type", "\"spiral\""});
-  expect_rejected("bad", kHead + "[road]\ntype = \"segments\"\n[[segment]]\ntype = \"straight\"\nlength_m = 100.0\n" + kSpeed,
+  expect_rejected("bad",
+                  kHead + "[road]\ntype = \"segments\"\n[[segment]]\ntype = \"straight\"\nlength_m = 100.0\n" + kSpeed,
                   {"road", "too short"});
   expect_rejected("bad", kHead + kRoad + "[speed]\ntimes_s = [0.0, 2.0, 1.0]\nspeeds_mps = [5.0, 6.0, 7.0]\n",
                   {"speed.times_s", "increasing"});
   expect_rejected("bad", kHead + kRoad + "[speed]\ntimes_s = [0.0, 2.0]\nspeeds_mps = [5.0]\n", {"speed.speeds_mps"});
   expect_rejected("bad", kHead + kRoad + "[speed]\nconstant_mps = -1.0\n", {"speed.constant_mps", "-1"});
-  expect_rejected("bad", kHead + kRoad + kSpeed + "[initial]\nlateral_offset_m = 9.0\n", {"initial.lateral_offset_m", "9"});
+  expect_rejected("bad", kHead + kRoad + kSpeed + "[initial]\nlateral_offset_m = 9.0\n",
+                  {"initial.lateral_offset_m", "9"});
   expect_rejected("bad", kHead + kRoad + kSpeed + "[[event]]\ntype = \"meteor\"\nstart_s = 1.0\n",
                   {"event[0].type", "\"meteor\""});
-  expect_rejected("bad", kHead + kRoad + kSpeed +
-                             "[[event]]\ntype = \"lane_dropout\"\nlines = \"left\"\nstart_s = 1.0\nduration_s = 1.0\nquality = 5\n",
-                  {"event[0].quality", "5", "0..3"});
-  expect_rejected("bad", kHead + kRoad + kSpeed + "[[event]]\ntype = \"driver_torque\"\nstart_s = 9.0\nduration_s = 1.0\ntorque_nm = 2.0\n",
+  expect_rejected(
+      "bad",
+      kHead + kRoad + kSpeed +
+          "[[event]]\ntype = \"lane_dropout\"\nlines = \"left\"\nstart_s = 1.0\nduration_s = 1.0\nquality = 5\n",
+      {"event[0].quality", "5", "0..3"});
+  expect_rejected("bad",
+                  kHead + kRoad + kSpeed +
+                      "[[event]]\ntype = \"driver_torque\"\nstart_s = 9.0\nduration_s = 1.0\ntorque_nm = 2.0\n",
                   {"event[0].start_s", "9"});
   expect_rejected("bad", kHead + kRoad + kSpeed + "[[event]]\ntype = \"eps_fault\"\nstart_s = 1.0\nlatch = true\n",
                   {"event[0].latch", "unknown key"});
-  expect_rejected("bad", kHead + kRoad + kSpeed + "[limits]\nmax_lateral_accel_mps2 = 6.0\nmax_lateral_jerk_mps3 = 20.0\n",
+  expect_rejected("bad",
+                  kHead + kRoad + kSpeed + "[limits]\nmax_lateral_accel_mps2 = 6.0\nmax_lateral_jerk_mps3 = 20.0\n",
                   {"limits", "stress"});
-  expect_rejected("bad", "[scenario]\nname = \"bad\"\nduration_s = 5.0\nstress = true\n" + kRoad + kSpeed, {"limits", "relaxed"});
-  expect_rejected("bad", kHead + kRoad + kSpeed + "[targets]\nfastest_lap_s = 1.0\n", {"targets.fastest_lap_s", "unknown target"});
+  expect_rejected("bad", "[scenario]\nname = \"bad\"\nduration_s = 5.0\nstress = true\n" + kRoad + kSpeed,
+                  {"limits", "relaxed"});
+  expect_rejected("bad", kHead + kRoad + kSpeed + "[targets]\nfastest_lap_s = 1.0\n",
+                  {"targets.fastest_lap_s", "unknown target"});
   expect_rejected("bad", kHead + kRoad + kSpeed + "[metrics]\nsteady_state_from_m = 300.0\nsteady_state_to_m = 200.0\n",
                   {"metrics.steady_state_to_m", "200"});
   expect_rejected("bad", kHead + "[road]\ntype = \"iso3888_1\"\nvehicle_width_m = 1.86\ngate_margin_m = 0.5\n" + kSpeed,
@@ -303,7 +316,8 @@ TEST(PlantParams, BadValuesNameTheKey) {
   expect_plant_rejected("[plant.steering]\nnatural_frequency_hz = 200.0\n",
                         {"plant.steering.natural_frequency_hz", "200", "integration_rate_hz"});
   expect_plant_rejected("[plant.steering]\ndamping_ratio = \"high\"\n", {"plant.steering.damping_ratio", "number"});
-  expect_plant_rejected("[plant.motion_sensor]\nyaw_rate_bias_rad_s = nan\n", {"plant.motion_sensor.yaw_rate_bias_rad_s", "finite"});
+  expect_plant_rejected("[plant.motion_sensor]\nyaw_rate_bias_rad_s = nan\n",
+                        {"plant.motion_sensor.yaw_rate_bias_rad_s", "finite"});
   expect_plant_rejected("[plant]\ntyre = 3\n", {"plant.tyre", "table"});
 }
 

@@ -13,7 +13,8 @@ namespace {
 
 constexpr double kG = 9.80665;
 
-// Rajamani's sedan (firmware/config/vehicles/rajamani_sedan.toml): understeering (Kv > 0), so the speed term of the steady state is visible.
+// Rajamani's sedan (firmware/config/vehicles/rajamani_sedan.toml): understeering (Kv > 0), so the speed term of the
+// steady state is visible.
 core::VehicleParams sedan() {
   core::VehicleParams p;
   p.mass_kg = 1573.0;

@@ -77,8 +77,8 @@ TEST(SimCanLog, HoldsTheWholeBusAndReplaysToTheControllersOwnFrames) {
   EXPECT_EQ(ids, (std::set<unsigned>{0x100, 0x110, 0x120, 0x200, 0x210, 0x766, 0x767, 0x768, 0x769}));
 
   const auto replay = run_command(latctl_cli() + " replay --config " +
-                                  (latctl::test::source_dir() / "firmware/config/latctl-fw.toml").string() +
-                                  " --in " + (dir / "bus.log").string() + " --out " + (dir / "replay.log").string());
+                                  (latctl::test::source_dir() / "firmware/config/latctl-fw.toml").string() + " --in " +
+                                  (dir / "bus.log").string() + " --out " + (dir / "replay.log").string());
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   std::vector<std::string> recorded, replayed;
   for (const Line& l : bus) {

@@ -52,8 +52,7 @@ TEST(SimEcu, AnOversteeringVehicleIsRefusedForEveryController) {
   v.cr_axle_n_per_rad = 40000.0;  // L + Kv v^2 < L/4 below 40 m/s
   EXPECT_THROW(Ecu(v, s.file.controller, s.table), std::runtime_error);
   EXPECT_THROW(Ecu(v, s.file.controller, stanley(v)), std::runtime_error);
-  EXPECT_THROW(Ecu(v, s.file.controller, std::make_unique<PurePursuitLaw>(v, PurePursuitParams{})),
-               std::runtime_error);
+  EXPECT_THROW(Ecu(v, s.file.controller, std::make_unique<PurePursuitLaw>(v, PurePursuitParams{})), std::runtime_error);
   ApolloParams ap;
   ap.lqr = s.file.lqr;
   try {

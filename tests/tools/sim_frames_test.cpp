@@ -43,7 +43,7 @@ TEST(VehicleFrames, MotionSampleBecomesVehicleDynamicsByHand) {
   plant::MotionSample m;
   m.time_s = 1.5;
   m.publish_time_s = 1.5;
-  m.speed_mps = 20.02;       // 0.01 m/s -> raw 2002 = 0x07D2
+  m.speed_mps = 20.02;         // 0.01 m/s -> raw 2002 = 0x07D2
   m.yaw_rate_rad_s = -0.0123;  // 0.0001 rad/s -> raw -123 = 0xFF85
   enc.encode(m, out);
   enc.encode(m, out);
@@ -69,10 +69,10 @@ TEST(VehicleFrames, EpsSampleCarriesStateAngleRateTorque) {
   std::vector<hal::CanFrame> out;
   plant::EpsSample e;
   e.publish_time_s = 0.25;
-  e.swa_rad = 12.3 * 3.14159265358979323846 / 180.0;  // 0.1 deg -> raw 123 = 0x007B
+  e.swa_rad = 12.3 * 3.14159265358979323846 / 180.0;         // 0.1 deg -> raw 123 = 0x007B
   e.swa_rate_rad_s = -1.0 * 3.14159265358979323846 / 180.0;  // -1 deg/s -> raw -10 = 0xFFF6
-  e.driver_torque_nm = 1.5;  // 0.01 N m, 12 bits at 48 -> raw 150 = 0x096
-  e.state = plant::EpsState::fault;  // EPS_STATE FAULT = 2 (VAL_ 272) at bits 12..15
+  e.driver_torque_nm = 1.5;                                  // 0.01 N m, 12 bits at 48 -> raw 150 = 0x096
+  e.state = plant::EpsState::fault;                          // EPS_STATE FAULT = 2 (VAL_ 272) at bits 12..15
   enc.encode(e, out);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].id, 0x110u);

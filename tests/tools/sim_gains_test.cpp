@@ -73,10 +73,9 @@ TEST(SimGainTable, TheVehiclesOwnTableRunsExactlyLikeTheSolvedGains) {
   EXPECT_NE(from_file.output.find("gain table " + table.string()), std::string::npos) << from_file.output;
   EXPECT_EQ(slurp(dir() / "solved" / "trace.csv"), slurp(dir() / "file" / "trace.csv"));
   // The plant accepts it (it runs no controller: 50 ms on the null bus, not waiting for one).
-  const auto plant = latctl::test::run_command(latctl() + " plant --vehicle " + mkz() +
-                                               " --scenario clothoid_r250_25mps --gain-table " + table.string() +
-                                               " --bus null --wait-controller 0 --duration 0.05 --out " +
-                                               (dir() / "plant").string());
+  const auto plant = latctl::test::run_command(
+      latctl() + " plant --vehicle " + mkz() + " --scenario clothoid_r250_25mps --gain-table " + table.string() +
+      " --bus null --wait-controller 0 --duration 0.05 --out " + (dir() / "plant").string());
   EXPECT_EQ(plant.exit_code, 0) << plant.output;
   EXPECT_TRUE(fs::exists(dir() / "plant" / "trace.csv"));
 }

@@ -87,8 +87,8 @@ TEST(Stanley, TheCurvatureFeedforwardHoldsTheBicycleModelsSteadyTurn) {
   core::VehicleParams car = mkz();
   car.cf_axle_n_per_rad = 120000.0;  // an understeering car: Kv > 0
   const double l = car.wheelbase_m();
-  const double kv = car.lr_m * car.mass_kg / (car.cf_axle_n_per_rad * l) -
-                    car.lf_m * car.mass_kg / (car.cr_axle_n_per_rad * l);
+  const double kv =
+      car.lr_m * car.mass_kg / (car.cf_axle_n_per_rad * l) - car.lf_m * car.mass_kg / (car.cr_axle_n_per_rad * l);
   ASSERT_GT(kv, 0.0);
   StanleyParams p;
   p.gain_k = 2.0;
@@ -186,7 +186,7 @@ TEST(Apollo, StraightRoadErrorsAndSigns) {
   ASSERT_TRUE(out.valid);
   EXPECT_NEAR(out.e_d_m, 0.5, 1e-12);
   EXPECT_NEAR(out.e_phi_rad, 0.0, 1e-15);
-  EXPECT_LT(out.delta_rad, 0.0);  // steers right, towards the centre
+  EXPECT_LT(out.delta_rad, 0.0);                       // steers right, towards the centre
   EXPECT_NEAR(out.delta_rad, -out.k(0) * 0.5, 1e-12);  // only the e_d term: e_d_dot = v sin 0 = 0, e_phi_dot = 0
   EXPECT_EQ(law.stats().solves, 1u);
 }
@@ -196,8 +196,7 @@ TEST(Apollo, RiccatiIncrementsFromQArePositiveSemidefinite) {
   // increment D, |D_ij| <= sqrt(D_ii D_jj) <= max_i D_ii = max_ij D_ij: Apollo's fabs(maxCoeff(D)) is max |D|.
   const std::array<double, 4> q{1.0, 1.0, 1.0, 1.0};
   for (double v : {1.0, 4.0, 10.0, 20.0, 35.0}) {
-    const lqr::DiscreteModel dm =
-        lqr::discretize(core::error_model(mkz(), v), 0.01, config::Discretization::tustin);
+    const lqr::DiscreteModel dm = lqr::discretize(core::error_model(mkz(), v), 0.01, config::Discretization::tustin);
     core::Mat4 p = core::Mat4::Zero();
     for (int i = 0; i < 4; ++i) p(i, i) = q[static_cast<std::size_t>(i)];
     for (int it = 0; it < 150; ++it) {
@@ -234,9 +233,8 @@ TEST(Apollo, SolvesWithApollosScheduledQAndUnitR) {
   in.centre = &centre;
   in.speed_mps = 20.0;
   const LawOutput out = law.steer(in);
-  const lqr::ApolloStyleResult want =
-      lqr::apollo_style_solve(lqr::discretize(core::error_model(mkz(), 20.0), 0.01, config::Discretization::tustin),
-                              law.q_at(20.0), 1.0);
+  const lqr::ApolloStyleResult want = lqr::apollo_style_solve(
+      lqr::discretize(core::error_model(mkz(), 20.0), 0.01, config::Discretization::tustin), law.q_at(20.0), 1.0);
   for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(out.k(i), want.k(i)) << i;
 }
 
@@ -257,8 +255,8 @@ TEST(Apollo, TheLookAheadExtrapolatesTheLateralError) {
   EXPECT_NEAR(out.e_d_m, e1, 1e-12);
   EXPECT_NEAR(out.e_phi_rad, e2, 1e-12);
   const double e1_la = e1 + 1.4224 * std::sin(e2);
-  EXPECT_NEAR(out.delta_rad,
-              -(out.k(0) * e1_la + out.k(1) * 20.0 * std::sin(e2) + out.k(2) * e2 + out.k(3) * 0.01), 1e-12);
+  EXPECT_NEAR(out.delta_rad, -(out.k(0) * e1_la + out.k(1) * 20.0 * std::sin(e2) + out.k(2) * e2 + out.k(3) * 0.01),
+              1e-12);
 }
 
 TEST(BaselineLaw, TheCommandIsTheFrontWheelAngleTimesTheRatioWithoutAnInnerLoop) {

@@ -44,7 +44,7 @@ core::VehicleParams rajamani() {
 TEST(LimitModel, MkzAt20MpsIsTheNeutralSteerClosedForm) {
   const LimitModel m{mkz(), 3.0, 5.0};
   // Kv = 0 for the MKZ (lf = lr, Cf = Cr): angle = ratio * L * a / v^2, rate = ratio * L * j / v^2.
-  EXPECT_NEAR(m.angle_deg(20.0), 16.0 * 2.8448 * 3.0 / 400.0 * 180.0 / kPi, 1e-9);  // 19.56 deg
+  EXPECT_NEAR(m.angle_deg(20.0), 16.0 * 2.8448 * 3.0 / 400.0 * 180.0 / kPi, 1e-9);   // 19.56 deg
   EXPECT_NEAR(m.rate_deg_s(20.0), 16.0 * 2.8448 * 5.0 / 400.0 * 180.0 / kPi, 1e-9);  // 32.60 deg/s
   EXPECT_NEAR(m.angle_deg(20.0), 19.56, 0.005);
 }
@@ -150,7 +150,7 @@ TEST(LimitAudit, AngleBoundWithHalfAStepOfRounding) {
 TEST(LimitAudit, RateBoundWhileSteeringAndBumplessEngage) {
   // Rate limit at 20 m/s: 32.60 deg/s -> 0.326 deg per 10 ms, plus one 0.1 deg step of rounding: 0.426.
   const LimitModel m{mkz(), 3.0, 5.0};
-  std::vector<TraceRow> rows{row(0.0, 0.0, 5.0, false), row(0.01, 0.0, 5.3, true), row(0.02, 0.0, 5.7, true),
+  std::vector<TraceRow> rows{row(0.0, 0.0, 5.0, false), row(0.01, 0.0, 5.3, true),  row(0.02, 0.0, 5.7, true),
                              row(0.03, 0.0, 6.2, true), row(0.04, 0.0, 6.0, false), row(0.05, 0.0, 0.0, false)};
   for (auto& r : rows) r.swa_meas_bus_deg = 5.0;
   const Summary s = summarize(rows, MetricsSpec{}, m);
@@ -178,8 +178,8 @@ TEST(Summarize, ModeTransitionsAndSequence) {
   ASSERT_EQ(s.mode_transitions.size(), 6u);
   EXPECT_DOUBLE_EQ(s.mode_transitions[2].t_s, 0.03);
   EXPECT_EQ(s.mode_transitions[2].mode, core::Mode::active);
-  const std::vector<core::Mode> want{core::Mode::off, core::Mode::standby, core::Mode::active, core::Mode::ramp_out,
-                                     core::Mode::standby, core::Mode::active};
+  const std::vector<core::Mode> want{core::Mode::off,      core::Mode::standby, core::Mode::active,
+                                     core::Mode::ramp_out, core::Mode::standby, core::Mode::active};
   EXPECT_EQ(mode_sequence(s), want);
   EXPECT_NEAR(s.active_fraction, 2.0 / 7.0, 1e-15);
 }

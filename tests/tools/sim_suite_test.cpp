@@ -193,7 +193,8 @@ TEST(SimCli, WritesTraceAndSummaryWithTheDocumentedNames) {
 
 TEST(SimCli, BadInputsExitTwoNamingTheProblem) {
   const std::string latctl = (test::bin_dir() / "latctl").string();
-  const test::CommandResult c = test::run_command(latctl + " sim --scenario offset_left_20mps --controller mpc --out /tmp/x");
+  const test::CommandResult c =
+      test::run_command(latctl + " sim --scenario offset_left_20mps --controller mpc --out /tmp/x");
   EXPECT_EQ(c.exit_code, 2);
   EXPECT_NE(c.output.find("mpc"), std::string::npos) << c.output;
   const test::CommandResult s = test::run_command(latctl + " sim --scenario no_such_road --out /tmp/x");

@@ -110,8 +110,8 @@ int run_info(const InfoOptions& o) {
             << "warnings: " << db.warnings.size() << "\n";
   if (!o.verbose) return kExitOk;
   for (const auto& m : db.messages) {
-    std::cout << "  BO_ " << hex_id(m.id, m.extended) << " " << dbc::to_utf8(m.name) << " " << static_cast<unsigned>(m.length)
-              << " bytes";
+    std::cout << "  BO_ " << hex_id(m.id, m.extended) << " " << dbc::to_utf8(m.name) << " "
+              << static_cast<unsigned>(m.length) << " bytes";
     if (m.cycle_time_ms) std::cout << ", " << *m.cycle_time_ms << " ms";
     if (!m.transmitter.empty()) std::cout << ", from " << dbc::to_utf8(m.transmitter);
     if (m.e2e.profile != dbc::E2EProfile::kNone) std::cout << ", E2E";
@@ -332,7 +332,9 @@ int run_decode(const DecodeOptions& o) {
                                dbcs.files());
     }
     const dbc::Signal* s = m->find_signal(item.substr(dot + 1));
-    if (!s) throw std::runtime_error("--signals item '" + item + "': message " + m->name + " has no signal '" + item.substr(dot + 1) + "'");
+    if (!s)
+      throw std::runtime_error("--signals item '" + item + "': message " + m->name + " has no signal '" +
+                               item.substr(dot + 1) + "'");
     wanted.emplace(m, static_cast<std::size_t>(s - m->signals.data()));
   }
   std::vector<config::NamedPath> inputs{{"--log", o.log}};
@@ -410,9 +412,8 @@ int run_decode(const DecodeOptions& o) {
   out->flush();
   if (!*out) throw std::runtime_error(o.csv + ": write failed");
   std::cerr << "latctl dbc decode: " << frames << " frames, " << other_if << " on other interfaces, " << decoded
-            << " decoded, " << unknown
-            << " with ids not in the DBC, " << skipped_kind << " remote/error, " << length_mismatch
-            << " with a length other than the DBC's; " << rows << " rows, " << truncated
+            << " decoded, " << unknown << " with ids not in the DBC, " << skipped_kind << " remote/error, "
+            << length_mismatch << " with a length other than the DBC's; " << rows << " rows, " << truncated
             << " signals past the frame's end, " << out_of_range << " values outside [min|max], " << not_finite
             << " not finite";
   if (o.labels) std::cerr << ", " << labelled << " as labels";
@@ -446,9 +447,10 @@ void add_dbc_command(CLI::App& app, CommandContext& ctx) {
 #ifndef LATCTL_BOOTSTRAP
   auto dec = std::make_shared<DecodeOptions>();
   auto* dec_cmd = dbc_cmd->add_subcommand("decode", "decode a candump log into CSV rows t,message,signal,value");
-  dec_cmd->add_option("--dbc", dec->dbcs,
-                      "DBC file (repeatable; ids are resolved across the files and a clash is an error); "
-                      "IFACE=FILE decodes only that interface's frames with it")
+  dec_cmd
+      ->add_option("--dbc", dec->dbcs,
+                   "DBC file (repeatable; ids are resolved across the files and a clash is an error); "
+                   "IFACE=FILE decodes only that interface's frames with it")
       ->required();
   dec_cmd->add_option("--log", dec->log, "candump -l log ('-' = stdin)")->required();
   dec_cmd->add_option("--signals", dec->signals, "only these MESSAGE.SIGNAL items")->delimiter(',');

@@ -111,8 +111,8 @@ int run_diff_command(const DiffCliOptions& o) {
   if (!o.json.empty()) fleet::write_file_atomically(o.json, r.json);
   if (!o.markdown.empty()) fleet::write_file_atomically(o.markdown, r.markdown);
   if (o.json.empty() && o.markdown.empty()) std::cout << r.markdown;
-  std::fprintf(stderr, "latctl replay-diff: %zu traces, %zu differ, %zu beyond the tolerance\n", r.traces,
-               r.differing, r.regressions);
+  std::fprintf(stderr, "latctl replay-diff: %zu traces, %zu differ, %zu beyond the tolerance\n", r.traces, r.differing,
+               r.regressions);
   return r.regressions == 0 ? kExitOk : kExitFailure;
 }
 
@@ -134,8 +134,7 @@ void add_replay_diff_command(CLI::App& app, CommandContext& ctx) {
 void add_replay_report_command(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<ReportCliOptions>();
   auto* cmd = app.add_subcommand("replay-report", "merge the per-trace summaries of corpus-replay folders");
-  cmd->add_option("dirs", o->dirs, "folders written by latctl replay --manifest --out-dir (one per shard)")
-      ->required();
+  cmd->add_option("dirs", o->dirs, "folders written by latctl replay --manifest --out-dir (one per shard)")->required();
   cmd->add_option("--manifest", o->manifest, "require exactly this manifest's traces (none missing, none extra)");
   cmd->add_option("--json", o->json, "report as JSON (written to a temporary, then renamed)");
   cmd->add_option("--markdown", o->markdown, "report as Markdown (default: Markdown on stdout)");

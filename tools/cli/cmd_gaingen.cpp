@@ -70,7 +70,8 @@ class StagedFiles {
     const fs::path p(target);
     const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
     std::error_code ec;
-    if (!fs::is_directory(dir, ec)) throw config::ConfigError(target + ": directory '" + dir.string() + "' does not exist");
+    if (!fs::is_directory(dir, ec))
+      throw config::ConfigError(target + ": directory '" + dir.string() + "' does not exist");
     return dir / ("." + p.filename().string() + ".tmp" + std::to_string(::getpid()));
   }
   struct Staged {
@@ -151,17 +152,18 @@ int run(const Outputs& o) {
 
   char r_text[160];
   if (file.lqr.r_scheduled()) {
-    std::snprintf(r_text, sizeof r_text, "R(v) = %g*(1+(v/%g)^%g), %g..%g", file.lqr.r,
-                  file.lqr.r_reference_speed_mps, file.lqr.r_speed_exponent, file.lqr.r_at(grid.speeds_mps.front()),
+    std::snprintf(r_text, sizeof r_text, "R(v) = %g*(1+(v/%g)^%g), %g..%g", file.lqr.r, file.lqr.r_reference_speed_mps,
+                  file.lqr.r_speed_exponent, file.lqr.r_at(grid.speeds_mps.front()),
                   file.lqr.r_at(grid.speeds_mps.back()));
   } else {
     std::snprintf(r_text, sizeof r_text, "R = %g", file.lqr.r);
   }
-  std::printf("gaingen %s (%s, T=%g s, %s): %zu entries, grid %g..%g m/s step %g, solve %.2f ms, "
-              "worst %d doubling iterations, input hash 0x%016" PRIx64 "\n",
-              file.name.c_str(), config::to_string(file.lqr.discretization), file.lqr.period_s, r_text,
-              grid.speeds_mps.size(), grid.speeds_mps.front(), grid.speeds_mps.back(), file.lqr.speed_step_mps,
-              grid.solve_seconds * 1e3, grid.worst_iterations, hash);
+  std::printf(
+      "gaingen %s (%s, T=%g s, %s): %zu entries, grid %g..%g m/s step %g, solve %.2f ms, "
+      "worst %d doubling iterations, input hash 0x%016" PRIx64 "\n",
+      file.name.c_str(), config::to_string(file.lqr.discretization), file.lqr.period_s, r_text, grid.speeds_mps.size(),
+      grid.speeds_mps.front(), grid.speeds_mps.back(), file.lqr.speed_step_mps, grid.solve_seconds * 1e3,
+      grid.worst_iterations, hash);
   return kExitOk;
 }
 

@@ -2,8 +2,8 @@
 // (generated from a vehicle file, or read from a binary table file) is encoded/decoded by the core's blob code
 // into a core::GainTable and queried with GainTable::lookup, exactly as at start-up and in the 100 Hz loop.
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <memory>

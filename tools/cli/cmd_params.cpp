@@ -82,7 +82,8 @@ int run(const Options& o) {
       }
     }
     std::string names;
-    for (const config::NamedSection& s : config::declared_sections()) names += std::string(names.empty() ? "" : ", ") + s.name;
+    for (const config::NamedSection& s : config::declared_sections())
+      names += std::string(names.empty() ? "" : ", ") + s.name;
     throw config::ConfigError("--markdown " + o.markdown + ": no such section (declared: " + names + ")");
   }
   int status = kExitOk;
@@ -94,8 +95,7 @@ int run(const Options& o) {
       write_text(file, r.text, true);
     } else if (!r.first_stale.empty()) {
       std::cerr << "latctl params: " << file << ": the table of [" << r.first_stale
-                << "] differs from its declaration (latctl/params); run `latctl params --update-docs " << file
-                << "`\n";
+                << "] differs from its declaration (latctl/params); run `latctl params --update-docs " << file << "`\n";
       status = kExitFailure;
     }
   }

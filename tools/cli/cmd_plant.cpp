@@ -64,7 +64,8 @@ int run_plant_command(const PlantOptions& o) {
   if (o.rt_priority < 0 || o.rt_priority > 99) throw config::ConfigError("--rt-priority: must be 0 (off) or 1..99");
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
-  if (ec || !std::filesystem::is_directory(o.out)) throw config::ConfigError("--out " + o.out + ": cannot create directory");
+  if (ec || !std::filesystem::is_directory(o.out))
+    throw config::ConfigError("--out " + o.out + ": cannot create directory");
 
   const hal::BusSpec spec = hal::parse_bus_spec(o.bus);
   hal::MonotonicClock clock;
@@ -99,19 +100,22 @@ int run_plant_command(const PlantOptions& o) {
   sim::write_trace_csv(o.out + "/trace.csv", r.run.trace);
   sim::write_text_file(o.out + "/summary.json", hil::hil_summary_json(r, setup.vehicle_name));
   if (r.controller_missing) {
-    std::fprintf(stderr, "latctl plant: no LATCTL_STATUS from a controller on %s within %.1f s; the scenario did not "
-                 "start (wrote %s/summary.json)\n", spec.text.c_str(), o.wait_controller_s, o.out.c_str());
+    std::fprintf(stderr,
+                 "latctl plant: no LATCTL_STATUS from a controller on %s within %.1f s; the scenario did not "
+                 "start (wrote %s/summary.json)\n",
+                 spec.text.c_str(), o.wait_controller_s, o.out.c_str());
     return kExitFailure;
   }
   const sim::Summary& s = r.run.summary;
   const hil::RealtimePlantStats& st = r.stats;
-  std::printf("plant %s (seed %llu) on %s: %llu cycles, max|e| %.3f m, rms %.3f m, plant-grid limit audit %llu; "
-              "%llu commands, longest gap %.1f ms; plant wake-up p99 %.0f us, %llu late ticks\n",
-              r.run.scenario.c_str(), static_cast<unsigned long long>(r.run.seed), spec.text.c_str(),
-              static_cast<unsigned long long>(st.ticks), s.max_abs_lateral_error_m, s.rms_lateral_error_m,
-              static_cast<unsigned long long>(s.limit_violations),
-              static_cast<unsigned long long>(st.controller_frames.commands), st.max_command_gap_ms,
-              st.wake_latency.p99_us, static_cast<unsigned long long>(st.late_ticks));
+  std::printf(
+      "plant %s (seed %llu) on %s: %llu cycles, max|e| %.3f m, rms %.3f m, plant-grid limit audit %llu; "
+      "%llu commands, longest gap %.1f ms; plant wake-up p99 %.0f us, %llu late ticks\n",
+      r.run.scenario.c_str(), static_cast<unsigned long long>(r.run.seed), spec.text.c_str(),
+      static_cast<unsigned long long>(st.ticks), s.max_abs_lateral_error_m, s.rms_lateral_error_m,
+      static_cast<unsigned long long>(s.limit_violations),
+      static_cast<unsigned long long>(st.controller_frames.commands), st.max_command_gap_ms, st.wake_latency.p99_us,
+      static_cast<unsigned long long>(st.late_ticks));
   std::printf("wrote %s/trace.csv, %s/summary.json\n", o.out.c_str(), o.out.c_str());
   if (st.stopped_early) {
     std::fprintf(stderr, "latctl plant: stopped by a signal after %llu of the scenario's cycles\n",
@@ -125,8 +129,9 @@ int run_plant_command(const PlantOptions& o) {
 
 void add_plant_command(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<PlantOptions>();
-  auto* cmd = app.add_subcommand("plant", "HIL plant: the simulated vehicle in real time on a CAN bus, against a "
-                                          "controller in another process (latctl-fw)");
+  auto* cmd = app.add_subcommand("plant",
+                                 "HIL plant: the simulated vehicle in real time on a CAN bus, against a "
+                                 "controller in another process (latctl-fw)");
   cmd->add_option("--vehicle", o->vehicle, "vehicle TOML ([vehicle], [lqr], [plant], [controller])")->required();
   cmd->add_option("--scenario", o->scenario, "scenario name (tools/scenarios/NAME.toml) or file")->required();
   cmd->add_option("--bus", o->bus, "bus spec: socketcan:IFACE (memory:NAME and null for tests)")->capture_default_str();

@@ -10,12 +10,12 @@
 #include <memory>
 #include <string>
 
+#include "cmd_fleet.hpp"
 #include "commands.hpp"
 #include "latctl/app/fw_config.hpp"
 #include "latctl/app/replay.hpp"
 #include "latctl/config/file_checks.hpp"
 #include "latctl/config/toml_section.hpp"
-#include "cmd_fleet.hpp"
 
 namespace latctl::cli {
 

@@ -48,8 +48,8 @@ struct SimOptions {
   bool plot = false;
   bool suite = false;
   bool campaign_given = false;  // --campaign on the command line (with or without N)
-  std::size_t campaign = 200;     // cases
-  std::string campaign_case;  // one case of the campaign, with its traces
+  std::size_t campaign = 200;   // cases
+  std::string campaign_case;    // one case of the campaign, with its traces
   unsigned jobs = 2;
   std::string scenarios;    // suite subset, comma-separated
   std::string controllers;  // suite subset, comma-separated
@@ -119,8 +119,8 @@ void make_dir(const std::string& dir) {
 }
 
 bool run_script(const std::string& script, const std::string& args) {
-  const std::string cmd = shell_quote(LATCTL_PYTHON) + " " + shell_quote(std::string(LATCTL_SCRIPTS_DIR) + "/" + script) +
-                          " " + args;
+  const std::string cmd =
+      shell_quote(LATCTL_PYTHON) + " " + shell_quote(std::string(LATCTL_SCRIPTS_DIR) + "/" + script) + " " + args;
   std::fflush(stdout);
   if (std::system(cmd.c_str()) != 0) {
     std::fprintf(stderr, "latctl sim: plotting failed: %s\n", cmd.c_str());
@@ -159,13 +159,13 @@ int run_single(const SimOptions& o) {
   sim::write_run(o.out, r, setup.vehicle_name);
   if (!o.can_log.empty()) write_can_log(o.can_log, r.bus_log);
   const sim::Summary& s = r.summary;
-  std::printf("sim %s / %s (seed %llu): max|e| %.3f m, rms %.3f m, settle %s, a_y %.2f m/s^2, jerk %.2f m/s^3, "
-              "limit violations %llu, %.0fx real time\n",
-              r.scenario.c_str(), sim::to_string(kind), static_cast<unsigned long long>(r.seed),
-              s.max_abs_lateral_error_m, s.rms_lateral_error_m,
-              s.settle_time_s ? (std::to_string(*s.settle_time_s) + " s").c_str() : "not settled",
-              s.max_lateral_accel_mps2, s.max_lateral_jerk_mps3, static_cast<unsigned long long>(s.limit_violations),
-              r.stats.wall_time_s > 0.0 ? s.duration_s / r.stats.wall_time_s : 0.0);
+  std::printf(
+      "sim %s / %s (seed %llu): max|e| %.3f m, rms %.3f m, settle %s, a_y %.2f m/s^2, jerk %.2f m/s^3, "
+      "limit violations %llu, %.0fx real time\n",
+      r.scenario.c_str(), sim::to_string(kind), static_cast<unsigned long long>(r.seed), s.max_abs_lateral_error_m,
+      s.rms_lateral_error_m, s.settle_time_s ? (std::to_string(*s.settle_time_s) + " s").c_str() : "not settled",
+      s.max_lateral_accel_mps2, s.max_lateral_jerk_mps3, static_cast<unsigned long long>(s.limit_violations),
+      r.stats.wall_time_s > 0.0 ? s.duration_s / r.stats.wall_time_s : 0.0);
   std::printf("wrote %s/trace.csv, %s/summary.json\n", o.out.c_str(), o.out.c_str());
   if (o.plot && !run_script("plot_sim.py", "--run " + shell_quote(o.out))) return kExitFailure;
   return s.limit_violations == 0 ? kExitOk : kExitFailure;
@@ -176,7 +176,8 @@ int run_suite(const SimOptions& o) {
   if (!o.scenarios.empty()) so.scenarios = split_list(o.scenarios, "--scenarios");
   if (!o.controllers.empty()) {
     so.controllers.clear();
-    for (const std::string& c : split_list(o.controllers, "--controllers")) so.controllers.push_back(sim::parse_controller(c));
+    for (const std::string& c : split_list(o.controllers, "--controllers"))
+      so.controllers.push_back(sim::parse_controller(c));
   }
   if (!o.can_log.empty()) throw config::ConfigError("--can-log: one run only (not with --suite)");
   if (o.jobs == 0) throw config::ConfigError("--jobs: must be >= 1");
@@ -199,10 +200,11 @@ int run_suite(const SimOptions& o) {
   std::size_t met = 0;
   for (const sim::TargetCheck& t : targets) met += t.met ? 1 : 0;
   sim::write_text_file(o.out + "/comparison.md", table + "\n" + target_table);
-  std::printf("## Suite: %s, %zu scenarios x %zu controllers\n\n%s\n## Targets (lqr, docs/sim.md): %zu of %zu "
-              "met\n\n%s\n",
-              setup.vehicle_name.c_str(), suite.scenarios.size(), so.controllers.size(), table.c_str(), met,
-              targets.size(), target_table.c_str());
+  std::printf(
+      "## Suite: %s, %zu scenarios x %zu controllers\n\n%s\n## Targets (lqr, docs/sim.md): %zu of %zu "
+      "met\n\n%s\n",
+      setup.vehicle_name.c_str(), suite.scenarios.size(), so.controllers.size(), table.c_str(), met, targets.size(),
+      target_table.c_str());
   std::printf("suite: %zu runs, %.0f s simulated in %.2f s wall (%u threads, %.0fx real time); wrote %s/suite.json\n",
               suite.runs.size(), simulated_s, suite.wall_time_s, so.jobs,
               suite.wall_time_s > 0.0 ? simulated_s / suite.wall_time_s : 0.0, o.out.c_str());
@@ -254,11 +256,12 @@ int run_campaign(const SimOptions& o) {
       violations += m.limit_violations;
       char steady[32] = "-";
       if (m.steady_offset_m) std::snprintf(steady, sizeof steady, "%.1f mm", *m.steady_offset_m * 1000.0);
-      std::printf("case %zu (%s) %s: steady offset %s, peak after 5 s %.3f m, straight command rate %.2f deg/s rms, "
-                  "steering %.0f %% of the time (%.0f %% of it at the angle limit), limit violations %llu; wrote %s\n",
-                  index, c.road.c_str(), sim::to_string(k), steady, m.peak_error_m, m.straight_swa_rate_rms_deg_s,
-                  100.0 * m.steering_share, 100.0 * m.angle_limited_share,
-                  static_cast<unsigned long long>(m.limit_violations), dir.c_str());
+      std::printf(
+          "case %zu (%s) %s: steady offset %s, peak after 5 s %.3f m, straight command rate %.2f deg/s rms, "
+          "steering %.0f %% of the time (%.0f %% of it at the angle limit), limit violations %llu; wrote %s\n",
+          index, c.road.c_str(), sim::to_string(k), steady, m.peak_error_m, m.straight_swa_rate_rms_deg_s,
+          100.0 * m.steering_share, 100.0 * m.angle_limited_share, static_cast<unsigned long long>(m.limit_violations),
+          dir.c_str());
       if (o.plot && !run_script("plot_sim.py", "--run " + shell_quote(dir + "/road"))) return kExitFailure;
     }
     return violations == 0 ? kExitOk : kExitFailure;
@@ -287,10 +290,11 @@ int run_campaign(const SimOptions& o) {
                 r.cases.size(), r.controllers.size(), r.simulated_s, r.wall_time_s, co.jobs);
   sim::write_text_file(o.out + "/campaign.md", table + "\n" + targets);
   sim::write_text_file(o.out + "/timing.txt", std::string(timing) + "\n");
-  std::printf("## Campaign: %s, seed %llu\n\n%s\n## Targets (lqr): %zu of %zu met\n\n%s\ncampaign: %s; wrote "
-              "%s/campaign.json\n",
-              setup.vehicle_name.c_str(), static_cast<unsigned long long>(r.seed), table.c_str(), met, t.size(),
-              targets.c_str(), timing, o.out.c_str());
+  std::printf(
+      "## Campaign: %s, seed %llu\n\n%s\n## Targets (lqr): %zu of %zu met\n\n%s\ncampaign: %s; wrote "
+      "%s/campaign.json\n",
+      setup.vehicle_name.c_str(), static_cast<unsigned long long>(r.seed), table.c_str(), met, t.size(),
+      targets.c_str(), timing, o.out.c_str());
   if (o.plot && !run_script("plot_campaign.py", "--campaign " + shell_quote(o.out))) return kExitFailure;
   std::uint64_t violations = 0;
   for (const sim::CampaignMetrics& m : r.metrics) violations += m.limit_violations;

@@ -14,10 +14,10 @@ void add_params_command(CLI::App& app, CommandContext& ctx);   // cmd_params.cpp
 // (commands are added here as they are implemented)
 
 // --- full set ---
-void add_replay_command(CLI::App& app, CommandContext& ctx);  // cmd_replay.cpp (firmware cycle on a trace)
+void add_replay_command(CLI::App& app, CommandContext& ctx);         // cmd_replay.cpp (firmware cycle on a trace)
 void add_replay_report_command(CLI::App& app, CommandContext& ctx);  // cmd_fleet.cpp (merged corpus report)
 void add_replay_diff_command(CLI::App& app, CommandContext& ctx);    // cmd_fleet.cpp (two corpus runs compared)
-void add_sim_command(CLI::App& app, CommandContext& ctx);     // cmd_sim.cpp (closed-loop simulation, suite)
-void add_plant_command(CLI::App& app, CommandContext& ctx);   // cmd_plant.cpp (HIL plant on a real bus)
+void add_sim_command(CLI::App& app, CommandContext& ctx);            // cmd_sim.cpp (closed-loop simulation, suite)
+void add_plant_command(CLI::App& app, CommandContext& ctx);          // cmd_plant.cpp (HIL plant on a real bus)
 
 }  // namespace latctl::cli

@@ -30,27 +30,28 @@ TomlSection section_of(const std::string& file, const toml::table& root, const c
   return TomlSection(file, name, node != nullptr ? node->as_table() : nullptr);
 }
 
-// Field access for the declared [rx], [rt] and [watchdog] keys (latctl/params/rx.def, rt.def, watchdog.def), in declaration order.
-#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                                   \
-  static_assert(std::is_same_v<decltype(FwCycleParams{}.field), type>, "rx.def: type of " #key);      \
+// Field access for the declared [rx], [rt] and [watchdog] keys (latctl/params/rx.def, rt.def, watchdog.def), in
+// declaration order.
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                            \
+  static_assert(std::is_same_v<decltype(FwCycleParams{}.field), type>, "rx.def: type of " #key); \
   static_assert(FwCycleParams{}.field == params::default_of<type>(params::kRx, #key), "default of " #key);
 #include "latctl/params/rx.def"
 #undef LATCTL_PARAM
 constexpr params::Access<FwCycleParams> kRxAccess[] = {
-#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                      \
-  {[](const FwCycleParams& p) { return static_cast<double>(p.field); },                  \
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)   \
+  {[](const FwCycleParams& p) { return static_cast<double>(p.field); }, \
    [](FwCycleParams& p, double v) { p.field = params::from_si<type>(v); }},
 #include "latctl/params/rx.def"
 #undef LATCTL_PARAM
 };
-#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                                   \
-  static_assert(std::is_same_v<decltype(RtOptions{}.field), type>, "rt.def: type of " #key);      \
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                        \
+  static_assert(std::is_same_v<decltype(RtOptions{}.field), type>, "rt.def: type of " #key); \
   static_assert(RtOptions{}.field == params::default_of<type>(params::kRt, #key), "default of " #key);
 #include "latctl/params/rt.def"
 #undef LATCTL_PARAM
 constexpr params::Access<RtOptions> kRtAccess[] = {
-#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                      \
-  {[](const RtOptions& o) { return static_cast<double>(o.field); },                      \
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc) \
+  {[](const RtOptions& o) { return static_cast<double>(o.field); },   \
    [](RtOptions& o, double v) { o.field = params::from_si<type>(v); }},
 #include "latctl/params/rt.def"
 #undef LATCTL_PARAM
@@ -61,8 +62,8 @@ constexpr params::Access<RtOptions> kRtAccess[] = {
 #include "latctl/params/watchdog.def"
 #undef LATCTL_PARAM
 constexpr params::Access<WatchdogParams> kWatchdogAccess[] = {
-#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                      \
-  {[](const WatchdogParams& w) { return static_cast<double>(w.field); },                 \
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)    \
+  {[](const WatchdogParams& w) { return static_cast<double>(w.field); }, \
    [](WatchdogParams& w, double v) { w.field = params::from_si<type>(v); }},
 #include "latctl/params/watchdog.def"
 #undef LATCTL_PARAM

@@ -60,9 +60,7 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
   return r;
 }
 
-std::int64_t FwCycle::period_ns() const noexcept {
-  return std::llround(controller_.params().nominal_period_s * 1e9);
-}
+std::int64_t FwCycle::period_ns() const noexcept { return std::llround(controller_.params().nominal_period_s * 1e9); }
 
 void FwCycle::start(std::int64_t epoch_ns) noexcept {
   epoch_ns_ = epoch_ns;

@@ -9,8 +9,8 @@
 
 #include "latctl/builtin_gains/builtin_gains.hpp"
 #include "latctl/config/gain_identity.hpp"
-#include "latctl/config/toml_section.hpp"
 #include "latctl/config/gain_trust.hpp"
+#include "latctl/config/toml_section.hpp"
 #include "latctl/core/gain_table_blob.hpp"
 
 namespace latctl::app {
@@ -22,8 +22,9 @@ namespace {
 
 // Plain paths stay readable; anything a shell would split or expand is single-quoted.
 std::string shell_word(const std::string& s) {
-  const bool plain = !s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                       "0123456789_-./+,:@%") == std::string::npos;
+  const bool plain = !s.empty() && s.find_first_not_of(
+                                       "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                       "0123456789_-./+,:@%") == std::string::npos;
   if (plain) return s;
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -37,8 +38,8 @@ std::string seconds(double s) {
 }
 
 std::string describe(const core::GainTable& t) {
-  return std::to_string(t.size()) + " entries, input hash " + config::hash_text(t.identity().input_hash) +
-         ", period " + seconds(t.identity().period_s);
+  return std::to_string(t.size()) + " entries, input hash " + config::hash_text(t.identity().input_hash) + ", period " +
+         seconds(t.identity().period_s);
 }
 
 }  // namespace
@@ -73,8 +74,8 @@ std::unique_ptr<core::GainTable> read_gain_table_file(const std::string& file, c
     throw ConfigError(file + ": gain table: larger than any gain table (" + std::to_string(limit) + " bytes at most)");
   }
   auto table = std::make_unique<core::GainTable>();
-  const core::BlobResult r = core::decode_gain_table(
-      std::span<const std::byte>(reinterpret_cast<const std::byte*>(bytes.data()), n), *table);
+  const core::BlobResult r =
+      core::decode_gain_table(std::span<const std::byte>(reinterpret_cast<const std::byte*>(bytes.data()), n), *table);
   if (r.ok()) return table;
   std::string why = file + ": gain table rejected: " + core::to_string(r.status);
   if (r.status == core::BlobStatus::non_finite || r.status == core::BlobStatus::not_monotonic ||
@@ -105,7 +106,8 @@ void check_gain_identity(const core::GainTable& table, const std::string& table_
     throw ConfigError(table_name + ": solved for a period of " + seconds(p) + " (lqr.period_s of " + vehicle.path +
                       "), but the loop runs every " + seconds(loop.period_s) + " (" + loop.source +
                       "): give controller.nominal_period_s the table's period, or change lqr.period_s and remake the "
-                      "table with: " + gaingen_command(vehicle.path, remake_path));
+                      "table with: " +
+                      gaingen_command(vehicle.path, remake_path));
   }
   config::check_gain_trust(table, table_name, vehicle,
                            loop.controller != nullptr ? *loop.controller : vehicle.controller, loop.period_s,

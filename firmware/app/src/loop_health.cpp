@@ -55,8 +55,7 @@ void LoopHealth::update(std::int64_t now_ns, std::uint64_t missed, bool bus_can_
   reasons_ = r;
 }
 
-void format_service_status(char* out, std::size_t size, const ServiceState& st,
-                           const WatchdogParams& params) noexcept {
+void format_service_status(char* out, std::size_t size, const ServiceState& st, const WatchdogParams& params) noexcept {
   if (out == nullptr || size == 0) return;
   const long long fault_ms = static_cast<long long>(st.bus_fault_ns / 1'000'000);
   const long long window_ms = std::llround(params.window_s * 1e3);

@@ -153,8 +153,8 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
       score_e2e(s, true);
       return RxResult::kBadChecksum;
     }
-    const std::uint8_t ahead = static_cast<std::uint8_t>((e.counter + dbc::kCounterModulus - s.last_counter) %
-                                                         dbc::kCounterModulus);
+    const std::uint8_t ahead =
+        static_cast<std::uint8_t>((e.counter + dbc::kCounterModulus - s.last_counter) % dbc::kCounterModulus);
     const bool follows = ahead >= 1 && ahead <= 1 + s.bad_crc_run;
     s.bad_crc_run = 0;
     if (s.have_counter && !follows) {
@@ -244,9 +244,7 @@ std::uint32_t RxChecker::e2e_score(std::uint8_t index) const noexcept {
   return index < size_ ? states_[index].e2e_score : 0;
 }
 
-std::int64_t RxChecker::timeout_ns(std::uint8_t index) const noexcept {
-  return index < size_ ? timeout_ns_[index] : 0;
-}
+std::int64_t RxChecker::timeout_ns(std::uint8_t index) const noexcept { return index < size_ ? timeout_ns_[index] : 0; }
 
 std::uint64_t RxChecker::frames_rejected() const noexcept {
   std::uint64_t n = 0;

@@ -249,8 +249,7 @@ void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t ep
   in.e2e.eps_status = rx.e2e_failed(index_of(LatctlRx::kEpsStatus));
   in.e2e.lka_request = rx.e2e_failed(index_of(LatctlRx::kLkaRequest));
   in.e2e.lane_left = rx.e2e_failed(index_of(LatctlRx::kLeftLaneA)) || rx.e2e_failed(index_of(LatctlRx::kLeftLaneB));
-  in.e2e.lane_right =
-      rx.e2e_failed(index_of(LatctlRx::kRightLaneA)) || rx.e2e_failed(index_of(LatctlRx::kRightLaneB));
+  in.e2e.lane_right = rx.e2e_failed(index_of(LatctlRx::kRightLaneA)) || rx.e2e_failed(index_of(LatctlRx::kRightLaneB));
   in.relay_malfunction = rx.relay_malfunction();
 }
 

@@ -47,8 +47,7 @@ void TxEncoder::steering_command(const core::Outputs& out, bool allow_request, s
   ++stats_.steering_commands;
 }
 
-void TxEncoder::status(const core::Outputs& out, const LoopReport& loop, std::int64_t t_ns,
-                       hal::CanFrame& f) noexcept {
+void TxEncoder::status(const core::Outputs& out, const LoopReport& loop, std::int64_t t_ns, hal::CanFrame& f) noexcept {
   frame_header(msg::LatctlStatus::kId, msg::LatctlStatus::kLength, t_ns, f);
   msg::LatctlStatus m;
   m.mode = static_cast<msg::LatctlStatus::Mode>(static_cast<std::uint8_t>(out.mode));

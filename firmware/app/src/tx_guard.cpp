@@ -55,8 +55,8 @@ WireLimits wire_limits(const TxGuardLimits& l, double speed_mps) noexcept {
   // Steady state of the single-track model: front-wheel angle per curvature L + m v^2 (lr / Cf - lf / Cr) / L.
   const double wheel_per_curvature =
       wheelbase + l.mass_kg * v2 * (l.lr_m / l.cf_axle_n_per_rad - l.lf_m / l.cr_axle_n_per_rad) / wheelbase;
-  const double swa_deg_per_curvature = l.steering_ratio * (wheel_per_curvature > 0.0 ? wheel_per_curvature : 0.0) *
-                                       180.0 / kPi;
+  const double swa_deg_per_curvature =
+      l.steering_ratio * (wheel_per_curvature > 0.0 ? wheel_per_curvature : 0.0) * 180.0 / kPi;
   const double angle = swa_deg_per_curvature * (l.max_lateral_accel_mps2 / v2);
   const double rate_steady = swa_deg_per_curvature * (l.max_lateral_jerk_mps3 / v2);
   // a_y follows the front wheel at once by Cf / m per radian: a steering-wheel rate of j_max m / Cf * ratio.
@@ -114,8 +114,8 @@ void TxGuard::reset() noexcept {
   stats_ = {};
 }
 
-TxGuardReason TxGuard::judge(const hal::CanFrame& f, const core::Outputs& out, const core::Inputs& in,
-                             double angle_deg, bool request) const noexcept {
+TxGuardReason TxGuard::judge(const hal::CanFrame& f, const core::Outputs& out, const core::Inputs& in, double angle_deg,
+                             bool request) const noexcept {
   const dbc::MessageDesc& d = *msg_.desc;
   const dbc::E2ECheck e2e = dbc::verify_e2e(d.e2e, d.id, payload_of(f, d.length));
   if (f.id != d.id || f.len != d.length || !e2e.usable || !e2e.checksum_ok) return TxGuardReason::checksum;

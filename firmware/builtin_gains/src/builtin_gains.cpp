@@ -12,9 +12,9 @@ static_assert(gen::kEntries >= 2 && gen::kEntries <= core::kGainTableCapacity,
               "the generated table does not fit core::GainTable");
 
 const Info& info() noexcept {
-  static constexpr Info kInfo{gen::kSourceFile,   gen::kVehicleName,  gen::kDiscretization, gen::kPeriod_s,
-                              gen::kQ,            gen::kR,            gen::kSpeedMin_mps,   gen::kSpeedMax_mps,
-                              gen::kSpeedStep_mps, gen::kInputHash,   gen::kEntries};
+  static constexpr Info kInfo{
+      gen::kSourceFile,   gen::kVehicleName,  gen::kDiscretization, gen::kPeriod_s,  gen::kQ,      gen::kR,
+      gen::kSpeedMin_mps, gen::kSpeedMax_mps, gen::kSpeedStep_mps,  gen::kInputHash, gen::kEntries};
   return kInfo;
 }
 

@@ -38,9 +38,8 @@ std::string describe(const core::GainCheckResult& r) {
       }
       break;
     case core::GainCheck::wrong_sign:
-      what = "at " + number(r.speed_mps) + " m/s: " + core::to_string(r.status) + ": " +
-             core::gain_name(r.gain_index) + " = " + number(r.value) + ", the model requires it " +
-             (r.limit > 0.0 ? "> 0" : "< 0");
+      what = "at " + number(r.speed_mps) + " m/s: " + core::to_string(r.status) + ": " + core::gain_name(r.gain_index) +
+             " = " + number(r.value) + ", the model requires it " + (r.limit > 0.0 ? "> 0" : "< 0");
       break;
     case core::GainCheck::unstable:
       what = "at " + number(r.speed_mps) + " m/s: " + core::to_string(r.status) + ": spectral radius " +
@@ -48,9 +47,7 @@ std::string describe(const core::GainCheckResult& r) {
       break;
     case core::GainCheck::ok:
     case core::GainCheck::no_table:
-    case core::GainCheck::bad_setup:
-      what = core::to_string(r.status);
-      break;
+    case core::GainCheck::bad_setup: what = core::to_string(r.status); break;
   }
   return what;
 }
@@ -60,7 +57,8 @@ void check_gain_trust(const core::GainTable& table, const std::string& table_nam
   const core::GainCheckResult r = core::check_gain_table(table, vehicle.vehicle, period_s,
                                                          controller.engage_speed_min_mps, controller.speed_max_mps);
   if (r.ok()) return;
-  const std::string hint = remake_command.empty() ? std::string() : ". Make a table for this vehicle with: " + remake_command;
+  const std::string hint =
+      remake_command.empty() ? std::string() : ". Make a table for this vehicle with: " + remake_command;
   throw ConfigError(table_name + ": gains refused for the vehicle of " + vehicle.path + ": " + describe(r) + hint);
 }
 

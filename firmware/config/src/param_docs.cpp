@@ -91,8 +91,8 @@ std::string markdown_table(const NamedSection& s) {
   std::string out = "| key | unit | default | rule | meaning |\n|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < s.keys.size(); ++i) {
     const ParamInfo& p = s.keys[i];
-    out += "| `" + std::string(p.key) + "` | " + escape_cell(p.unit) + " | " + value_text(p, p.default_value) +
-           " | " + escape_cell(rule_text(s.keys, i, {}, RuleStyle::markdown)) + " | " + escape_cell(p.doc) + " |\n";
+    out += "| `" + std::string(p.key) + "` | " + escape_cell(p.unit) + " | " + value_text(p, p.default_value) + " | " +
+           escape_cell(rule_text(s.keys, i, {}, RuleStyle::markdown)) + " | " + escape_cell(p.doc) + " |\n";
   }
   return out;
 }
@@ -108,12 +108,13 @@ std::string params_json() {
       const ParamInfo& p = s.keys[i];
       const bool integer = p.kind == Kind::integer;
       out += i == 0 ? "\n" : ",\n";
-      out += "      " + json_string(p.key) + ": {\"type\": \"" + kind_name(p.kind) + "\", \"unit\": " +
-             json_string(p.unit) + ", \"to_si\": " + number_text(p.to_si, false) +
+      out += "      " + json_string(p.key) + ": {\"type\": \"" + kind_name(p.kind) +
+             "\", \"unit\": " + json_string(p.unit) + ", \"to_si\": " + number_text(p.to_si, false) +
              ", \"default\": " + (p.is_required() ? std::string("null") : value_text(p, p.default_value)) +
              ", \"required\": " + (p.is_required() ? "true" : "false") + ", \"min\": " + json_bound(p.lo, integer) +
-             ", \"max\": " + json_bound(p.hi, integer) + ", \"rule\": " +
-             json_string(rule_text(s.keys, i, {}, RuleStyle::markdown)) + ", \"doc\": " + json_string(p.doc) + "}";
+             ", \"max\": " + json_bound(p.hi, integer) +
+             ", \"rule\": " + json_string(rule_text(s.keys, i, {}, RuleStyle::markdown)) +
+             ", \"doc\": " + json_string(p.doc) + "}";
     }
     out += "\n    }";
   }

@@ -87,8 +87,8 @@ std::string rule_text(params::Section section, std::size_t i, std::span<const do
     } else if (is_sum(*b)) {
       text += "with ";
       text += p.key;
-      text += " + " + name(b->ref) + " " + op_text(b->cmp, style) + " " + num(b->constant) + " (" + b->ref +
-              " = " + ref_value(*b) + ")";
+      text += " + " + name(b->ref) + " " + op_text(b->cmp, style) + " " + num(b->constant) + " (" + b->ref + " = " +
+              ref_value(*b) + ")";
     } else {
       text += std::string(op_text(b->cmp, style)) + " " + operand(*b);
       if (!md && b->ref != nullptr) text += " = " + ref_value(*b);
@@ -102,8 +102,7 @@ namespace detail {
 double read_key(const TomlSection& s, const ParamInfo& p) {
   switch (p.kind) {
     case Kind::boolean: return s.boolean_or(p.key, p.default_value != 0.0) ? 1.0 : 0.0;
-    case Kind::integer:
-      return static_cast<double>(s.integer_or(p.key, static_cast<std::int64_t>(p.default_value)));
+    case Kind::integer: return static_cast<double>(s.integer_or(p.key, static_cast<std::int64_t>(p.default_value)));
     case Kind::real: break;
   }
   return p.is_required() ? s.number(p.key) : s.number_or(p.key, p.default_value);

@@ -109,8 +109,8 @@ LqrSettings parse_lqr_section(const TomlSection& s) {
     // R(v) grows with v: its value at the top of the grid must stay a weight the solver can use.
     const double r_top = l.r_at(l.speed_max_mps);
     if (!(r_top <= kLqrMaxWeight)) {
-      s.fail_value("r_speed_exponent", "makes R(speed_max_mps) = " + approx(r_top) + ", more than " +
-                                           exact(kLqrMaxWeight));
+      s.fail_value("r_speed_exponent",
+                   "makes R(speed_max_mps) = " + approx(r_top) + ", more than " + exact(kLqrMaxWeight));
     }
   } else if (s.has("r_reference_speed_mps")) {
     s.fail_value("r_reference_speed_mps", "has no effect without r_speed_exponent");

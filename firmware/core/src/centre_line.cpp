@@ -4,7 +4,9 @@
 namespace latctl::core {
 
 CentreLineEstimator::CentreLineEstimator(double default_width_m, double min_width_m, double max_width_m) noexcept
-    : default_width_m_(default_width_m), min_width_m_(min_width_m), max_width_m_(max_width_m),
+    : default_width_m_(default_width_m),
+      min_width_m_(min_width_m),
+      max_width_m_(max_width_m),
       width_m_(default_width_m) {}
 
 CentreLine CentreLineEstimator::update(const LanePolynomial* left, const LanePolynomial* right) noexcept {

@@ -236,8 +236,7 @@ void Controller::supervise(const CheckedInputs& in, const LawReference& ref, Cyc
   c.limits = steering_limits(vehicle_, p, speed_mps_);
   SupervisorInputs s;
   s.request_on = in.request_on;
-  s.fault = in.e2e_failure || in.relay_malfunction || (in.eps_ok && in.eps_state == EpsState::fault) ||
-            !c.internal_ok;
+  s.fault = in.e2e_failure || in.relay_malfunction || (in.eps_ok && in.eps_state == EpsState::fault) || !c.internal_ok;
   s.signals_ok = in.speed_ok && in.yaw_rate_ok && in.eps_ok && c.time_ok;
   s.speed_in_range = in.speed_ok && in.speed_mps >= p.engage_speed_min_mps && in.speed_mps <= p.speed_max_mps;
   s.eps_ready = in.eps_ok && in.eps_state == EpsState::ready;
@@ -249,8 +248,7 @@ void Controller::supervise(const CheckedInputs& in, const LawReference& ref, Cyc
   s.swa_within_limit = in.eps_ok && std::fabs(in.swa_meas_rad) <= c.limits.angle_rad;
   // The supervisor's mode is still last cycle's final one here: RAMP_OUT already running compares with its target.
   c.was_ramping = supervisor_.mode() == Mode::ramp_out;
-  s.ramp_agrees =
-      std::fabs(prev_cmd_rad_ - (c.was_ramping ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
+  s.ramp_agrees = std::fabs(prev_cmd_rad_ - (c.was_ramping ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
   s.dt_s = c.dt_s;
   c.mode = supervisor_.step(s);
   if (supervisor_.override_detected()) c.bits |= fault_bit::driver_override;
@@ -262,8 +260,8 @@ void Controller::supervise(const CheckedInputs& in, const LawReference& ref, Cyc
 LawFeedback Controller::steer(const LawReference& ref, Cycle& c) noexcept {
   // On the wire's grid toward zero, so that the released command (and RAMP_OUT's target) is inside the limit as
   // decoded too.
-  const double meas_clamped = quantize_toward_zero(std::clamp(swa_meas_rad_, -c.limits.angle_rad, c.limits.angle_rad),
-                                                   command_quantum_rad_);
+  const double meas_clamped =
+      quantize_toward_zero(std::clamp(swa_meas_rad_, -c.limits.angle_rad, c.limits.angle_rad), command_quantum_rad_);
   // RAMP_OUT goes to the angle the wheel had when it began, not to the angle measured each cycle: a driver who keeps
   // turning would otherwise be followed (the EPS moves the wheel to the command plus whatever the driver adds, the
   // command follows the wheel, and so on until the angle limit).

@@ -75,7 +75,8 @@ const char* to_string(GainCheck c) noexcept {
     case GainCheck::speed_too_low: return "a grid speed below 0.1 m/s, where the error model is singular";
     case GainCheck::non_finite: return "a gain or the discretised model is not finite";
     case GainCheck::out_of_bounds:
-      return "a gain above its bound (1 cm, 1 cm/s, 1 mrad or 1 mrad/s alone would ask for the whole front-wheel range)";
+      return "a gain above its bound (1 cm, 1 cm/s, 1 mrad or 1 mrad/s alone would ask for the whole front-wheel "
+             "range)";
     case GainCheck::wrong_sign:
       return "a gain with the wrong sign (an offset or heading would be steered further away)";
     case GainCheck::unstable:
@@ -138,8 +139,7 @@ GainCheckResult check_gain_table(const GainTable& table, const VehicleParams& ve
   }
   const double delta_max = vehicle.max_swa_rad / vehicle.steering_ratio;
   if (!(std::isfinite(period_s) && period_s > 0.0 && std::isfinite(delta_max) && delta_max > 0.0 &&
-        std::isfinite(engage_speed_min_mps) && std::isfinite(speed_max_mps) &&
-        engage_speed_min_mps <= speed_max_mps)) {
+        std::isfinite(engage_speed_min_mps) && std::isfinite(speed_max_mps) && engage_speed_min_mps <= speed_max_mps)) {
     r.status = GainCheck::bad_setup;
     return r;
   }

@@ -67,8 +67,8 @@ Gain GainTable::lookup(double v_mps) const noexcept {
   const double h11 = t3 - t2;
   Gain k;
   for (std::size_t c = 0; c < 4; ++c) {
-    k(static_cast<Eigen::Index>(c)) = h00 * gains_[lo][c] + h01 * gains_[hi][c] +
-                                      h * (h10 * node_slope(lo, c) + h11 * node_slope(hi, c));
+    k(static_cast<Eigen::Index>(c)) =
+        h00 * gains_[lo][c] + h01 * gains_[hi][c] + h * (h10 * node_slope(lo, c) + h11 * node_slope(hi, c));
   }
   return k;
 }

@@ -32,7 +32,9 @@ void put_le(std::span<std::byte> b, std::size_t off, std::uint64_t v, int bytes)
   }
 }
 
-double get_f64(std::span<const std::byte> b, std::size_t off) noexcept { return std::bit_cast<double>(get_le(b, off, 8)); }
+double get_f64(std::span<const std::byte> b, std::size_t off) noexcept {
+  return std::bit_cast<double>(get_le(b, off, 8));
+}
 
 std::size_t speed_offset(std::size_t i) noexcept { return kGainBlobHeaderBytes + 8 * i; }
 std::size_t gain_offset(std::size_t n, std::size_t i, std::size_t c) noexcept {

@@ -33,18 +33,22 @@ CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const Contr
 
   c.speed_ok = fresh(in.speed_health) && std::isfinite(in.speed_mps) && in.speed_mps >= 0.0 &&
                in.speed_mps <= p.max_plausible_speed_mps;
-  if (c.speed_ok) c.speed_mps = in.speed_mps;
-  else c.fault_bits |= fault_bit::speed_invalid;
+  if (c.speed_ok)
+    c.speed_mps = in.speed_mps;
+  else
+    c.fault_bits |= fault_bit::speed_invalid;
 
   c.yaw_rate_ok = fresh(in.yaw_rate_health) && within(in.yaw_rate_rps, p.max_plausible_yaw_rate_rps);
-  if (c.yaw_rate_ok) c.yaw_rate_rps = in.yaw_rate_rps;
-  else c.fault_bits |= fault_bit::yaw_rate_invalid;
+  if (c.yaw_rate_ok)
+    c.yaw_rate_rps = in.yaw_rate_rps;
+  else
+    c.fault_bits |= fault_bit::yaw_rate_invalid;
 
   // One CAN message carries all four EPS signals: one bad value makes the whole message unusable.
   const double swa = in.swa_meas_deg * kRadPerDeg;
   const double swa_rate = in.swa_rate_meas_deg_s * kRadPerDeg;
-  const bool state_known = in.eps_state == EpsState::not_ready || in.eps_state == EpsState::ready ||
-                           in.eps_state == EpsState::fault;
+  const bool state_known =
+      in.eps_state == EpsState::not_ready || in.eps_state == EpsState::ready || in.eps_state == EpsState::fault;
   c.eps_ok = fresh(in.eps_health) && within(swa, v.max_swa_rad + p.swa_meas_margin_rad) &&
              within(swa_rate, p.max_plausible_swa_rate_rad_s) &&
              within(in.driver_torque_nm, p.max_plausible_driver_torque_nm) && state_known;

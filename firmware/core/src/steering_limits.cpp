@@ -17,7 +17,8 @@ SteeringLimits steering_limits(const VehicleParams& p, const ControllerParams& c
   // The steady-state bound alone lets low speeds steer fast: there v^2 / (L + Kv v^2) is small, but the front
   // axle's force follows the wheel at once, so a_y jumps by Cf / m per radian before any yaw builds up (the direct
   // term of the single-track model). Below about sqrt(L Cf / m) (15 m/s for the MKZ) that term sets the jerk.
-  lim.rate_rad_s = std::min(lim.rate_rad_s, p.steering_ratio * p.mass_kg * c.max_lateral_jerk_mps3 / p.cf_axle_n_per_rad);
+  lim.rate_rad_s =
+      std::min(lim.rate_rad_s, p.steering_ratio * p.mass_kg * c.max_lateral_jerk_mps3 / p.cf_axle_n_per_rad);
   return lim;
 }
 

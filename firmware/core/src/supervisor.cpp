@@ -59,8 +59,8 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
       if (in.request_on) enter(Mode::standby);
       break;
     case Mode::standby: {
-      const bool engage_ok = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready &&
-                             in.lane_available && in.target_valid && !in.driver_torque_high && in.driver_hands_light &&
+      const bool engage_ok = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready && in.lane_available &&
+                             in.target_valid && !in.driver_torque_high && in.driver_hands_light &&
                              in.swa_within_limit && !rearm_needed_;
       if (!in.request_on) {
         enter(Mode::off);

@@ -136,7 +136,7 @@ struct TraceDiff {
   std::uint64_t mode_differing_cycles = 0;
   std::uint64_t request_differing = 0;
   std::uint64_t fault_bits_differing = 0;
-  std::uint64_t id_differing = 0;           // positions with another CAN id (or a frame on one side only)
+  std::uint64_t id_differing = 0;            // positions with another CAN id (or a frame on one side only)
   std::uint64_t other_frames_differing = 0;  // differing frames that are neither command nor status
   std::vector<std::string> base_modes;
   std::vector<std::string> new_modes;
@@ -354,9 +354,10 @@ DiffResult diff_runs(const std::string& base_dir, const std::string& new_dir, co
                    ": " + u(r.traces) + " traces, " + u(r.differing) + " differ, " + u(r.regressions) +
                    " beyond the tolerance.\n";
   if (r.differing > 0) {
-    md += "\n| id | state | first differing cycle | differing frames | mode-differing cycles | max angle diff, deg | "
-          "summary keys |\n|---|---|---|---:|---:|---|---|\n" +
-          md_rows;
+    md +=
+        "\n| id | state | first differing cycle | differing frames | mode-differing cycles | max angle diff, deg | "
+        "summary keys |\n|---|---|---|---:|---:|---|---|\n" +
+        md_rows;
     if (!md_details.empty()) md += "\n" + md_details;
   }
   r.markdown = md;

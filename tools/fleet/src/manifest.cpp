@@ -58,8 +58,8 @@ std::string resolve(const fs::path& base, const std::string& p) {
 bool valid_name(const std::string& s) noexcept {
   if (s.empty() || s.size() > 128 || s[0] == '.') return false;
   for (const char c : s) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-                    c == '_' || c == '-';
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
     if (!ok) return false;
   }
   return true;
@@ -99,8 +99,7 @@ Manifest read_manifest(const std::string& path) {
       }
       for (const char* req : {"trace", "config"}) {
         if (column.count(req) == 0) {
-          throw ConfigError(where() + "the header lacks the required column \"" + req + "\" (got " + shown(t) +
-                            ")");
+          throw ConfigError(where() + "the header lacks the required column \"" + req + "\" (got " + shown(t) + ")");
         }
       }
       n_columns = fields.size();

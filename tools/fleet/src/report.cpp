@@ -35,7 +35,7 @@ struct Sums {
   std::uint64_t mode_transitions = 0;
   std::uint64_t command_saturations = 0;
   std::uint64_t command_encode_failures = 0;
-  std::optional<std::uint64_t> guard_interventions;  // absent until a summary carries it
+  std::optional<std::uint64_t> guard_interventions;      // absent until a summary carries it
   std::map<std::string, std::uint64_t> guard_by_reason;  // replay.tx_guard.by_reason where present
   std::map<std::string, std::uint64_t> rejected_by_class;
   std::map<std::string, double> time_in_mode_s;
@@ -339,8 +339,7 @@ Report build_report(const std::vector<std::string>& dirs, const std::string& man
   }
   md += "## Limit guard\n\n| command saturations | encode failures | TX guard interventions |\n|---:|---:|---:|\n";
   md += "| " + u(total.command_saturations) + " | " + u(total.command_encode_failures) + " | " +
-        (total.guard_interventions ? u(*total.guard_interventions)
-                                   : std::string("n/a (no summary reports tx_guard)")) +
+        (total.guard_interventions ? u(*total.guard_interventions) : std::string("n/a (no summary reports tx_guard)")) +
         " |\n\n";
   if (!total.guard_by_reason.empty()) {
     md += "| TX guard reason | frames replaced |\n|---|---:|\n";
@@ -360,8 +359,9 @@ Report build_report(const std::vector<std::string>& dirs, const std::string& man
     }
     md += "\n";
   }
-  md += "## Per trace\n\n| id | status | s | frames | rejected | ACTIVE s | transitions | final | saturations | "
-        "guard | faults (cycles) |\n|---|---|---:|---:|---:|---:|---:|---|---:|---:|---|\n";
+  md +=
+      "## Per trace\n\n| id | status | s | frames | rejected | ACTIVE s | transitions | final | saturations | "
+      "guard | faults (cycles) |\n|---|---|---:|---:|---:|---:|---:|---|---:|---:|---|\n";
   md += md_traces;
   r.markdown = md;
   return r;

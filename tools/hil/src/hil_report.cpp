@@ -57,8 +57,8 @@ std::string hil_summary_json(const RealtimePlantResult& r, const std::string& ve
   w.key("vehicle_frames_send_dropped").value(st.frames_send_dropped);
   w.key("vehicle_frames_send_failed").value(st.frames_send_failed);
   w.key("eps_commands_accepted").value(st.controller_frames.commands);
-  w.key("eps_commands_rejected").value(st.controller_frames.bad_checksum + st.controller_frames.bad_length +
-                                       st.controller_frames.bad_values);
+  w.key("eps_commands_rejected")
+      .value(st.controller_frames.bad_checksum + st.controller_frames.bad_length + st.controller_frames.bad_values);
   w.key("eps_counter_errors").value(st.controller_frames.counter_errors);
   w.key("status_frames_accepted").value(st.controller_frames.statuses);
   w.key("other_frames_ignored").value(st.controller_frames.ignored);

@@ -87,8 +87,8 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   run.stress = scenario.stress;
   const std::int64_t period = std::llround(setup.controller.nominal_period_s * 1e9);
   const double period_s = static_cast<double>(period) * 1e-9;
-  const double duration = options.duration_s > 0.0 ? std::min(options.duration_s, scenario.duration_s)
-                                                   : scenario.duration_s;
+  const double duration =
+      options.duration_s > 0.0 ? std::min(options.duration_s, scenario.duration_s) : scenario.duration_s;
   std::vector<Received> pending;
   pending.reserve(1024);
 
@@ -101,7 +101,8 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
     bool seen = false;
     bool first_poll = true;
     log << "latctl plant: waiting up to " << options.wait_controller_s << " s for the controller's LATCTL_STATUS on "
-        << bus.name() << "\n" << std::flush;
+        << bus.name() << "\n"
+        << std::flush;
     while (!seen) {
       pending.clear();
       drain(bus, pending);
@@ -128,7 +129,8 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
     }
     st.controller_wait_s = static_cast<double>(hal::monotonic_now_ns() - open_ns) * 1e-9;
     log << "latctl plant: controller seen after " << st.controller_wait_s << " s; scenario " << scenario.name
-        << " starts\n" << std::flush;
+        << " starts\n"
+        << std::flush;
   }
   pending.clear();
   drain(bus, pending);  // whatever the controller said before t = 0 is not part of the run
@@ -217,7 +219,8 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   st.frames_encoded = encoder.stats();
   st.controller_frames = decoder.stats();
   st.max_command_gap_ms = static_cast<double>(max_gap_ns) * 1e-6;
-  run.summary = sim::summarize(run.trace, sim::metrics_spec_for(setup, scenario), sim::limit_model_for(setup, scenario));
+  run.summary =
+      sim::summarize(run.trace, sim::metrics_spec_for(setup, scenario), sim::limit_model_for(setup, scenario));
   st.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

@@ -45,7 +45,7 @@ Mat4 q_matrix(const std::array<double, 4>& q) {
 
 core::Gain lqr_gain(const DiscreteModel& dm, const core::Mat4& p, double r) noexcept {
   const core::Vec4 pb = p * dm.bd;
-  const double s = r + dm.bd.dot(pb);  // R + Bd'P Bd (scalar: one input)
+  const double s = r + dm.bd.dot(pb);   // R + Bd'P Bd (scalar: one input)
   return (pb.transpose() * dm.ad) / s;  // (R + Bd'P Bd)^-1 Bd'P Ad, using P = P'
 }
 
@@ -95,8 +95,8 @@ DareSolution solve_dare(const DiscreteModel& dm, const std::array<double, 4>& q,
     }
   }
   if (!converged) {
-    throw LqrError("DARE: not converged after " + std::to_string(kMaxDoublings) +
-                   " doublings (relative change " + fmt(change) + ")");
+    throw LqrError("DARE: not converged after " + std::to_string(kMaxDoublings) + " doublings (relative change " +
+                   fmt(change) + ")");
   }
 
   sol.p = h;

@@ -64,8 +64,7 @@ std::string gains_header(const std::string& vehicle_name, const config::LqrSetti
   h += "// R(v) = kR * (1 + (v / kRReferenceSpeed_mps)^kRSpeedExponent); exponent 0 = constant R = kR.\n";
   h += "inline constexpr double kRSpeedExponent = " + exact_double(s.r_speed_exponent) + ";\n";
   h += "inline constexpr double kRReferenceSpeed_mps = " + exact_double(s.r_reference_speed_mps) + ";\n";
-  h += std::string("inline constexpr const char* kDiscretization = \"") + config::to_string(s.discretization) +
-       "\";\n";
+  h += std::string("inline constexpr const char* kDiscretization = \"") + config::to_string(s.discretization) + "\";\n";
   h += "inline constexpr double kSpeedMin_mps = " + exact_double(s.speed_min_mps) + ";\n";
   h += "inline constexpr double kSpeedMax_mps = " + exact_double(s.speed_max_mps) + ";\n";
   h += "inline constexpr double kSpeedStep_mps = " + exact_double(s.speed_step_mps) + ";\n";

@@ -172,8 +172,8 @@ Iso3888Course iso3888_double_lane_change(const Iso3888Params& p) {
     for (std::size_t i = 0; i < 3; ++i) {
       const Iso3888Gate& g = course.gates[i];
       if (rp.x_m >= g.x_begin_m && rp.x_m <= g.x_end_m && std::abs(rp.y_m - g.y_centre_m) > room[i] + 1e-6) {
-        throw RoadError("ISO 3888-1: the path leaves lane " + std::to_string(2 * i + 1) + " at x = " +
-                        std::to_string(rp.x_m) + " m; reduce transition_overlap_m");
+        throw RoadError("ISO 3888-1: the path leaves lane " + std::to_string(2 * i + 1) +
+                        " at x = " + std::to_string(rp.x_m) + " m; reduce transition_overlap_m");
       }
     }
   }

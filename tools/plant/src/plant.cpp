@@ -145,8 +145,7 @@ void Plant::sample_sensors() {
     ++camera_frames_;
     track();
     const Pose2 pose{state_.x_m, state_.y_m, state_.psi_rad};
-    queue(camera_.capture(t, road_, pose, s_track_m_,
-                          scenario_.events.lane_quality_override(t, LaneSide::left),
+    queue(camera_.capture(t, road_, pose, s_track_m_, scenario_.events.lane_quality_override(t, LaneSide::left),
                           scenario_.events.lane_quality_override(t, LaneSide::right)));
   }
 }

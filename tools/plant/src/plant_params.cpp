@@ -60,8 +60,7 @@ PlantParams parse_plant_section(const TomlSection& plant) {
   st.damping_ratio = in_range(steer, "damping_ratio", st.damping_ratio, 0.05, 5.0);
   st.transport_delay_s = in_range(steer, "transport_delay_s", st.transport_delay_s, 0.0, 1.0);
   st.driver_compliance_rad_per_nm =
-      in_range(steer, "driver_compliance_deg_per_nm", st.driver_compliance_rad_per_nm * core::kDegPerRad, 0.0,
-               90.0) *
+      in_range(steer, "driver_compliance_deg_per_nm", st.driver_compliance_rad_per_nm * core::kDegPerRad, 0.0, 90.0) *
       core::kRadPerDeg;
   st.status_rate_hz = rate(steer, "status_rate_hz", st.status_rate_hz, p.integration_rate_hz);
   st.angle_sensor_offset_rad =

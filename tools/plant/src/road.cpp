@@ -11,8 +11,7 @@ namespace latctl::plant {
 namespace {
 
 // 8-point Gauss-Legendre on [-1, 1] (positive half; the rule is symmetric).
-constexpr std::array<double, 4> kGlNode{0.18343464249564978, 0.525532409916329, 0.7966664774136267,
-                                        0.9602898564975362};
+constexpr std::array<double, 4> kGlNode{0.18343464249564978, 0.525532409916329, 0.7966664774136267, 0.9602898564975362};
 constexpr std::array<double, 4> kGlWeight{0.36268378337836177, 0.31370664587788705, 0.22238103445337434,
                                           0.10122853629037669};
 // Heading change allowed per quadrature panel. The integrand cos/sin(theta(t)) with theta quadratic is then
@@ -105,8 +104,8 @@ Road::Road(Pose2 start, std::vector<SegmentSpec> segments, double lane_width_m)
 }
 
 std::size_t Road::segment_index(double s_m) const noexcept {
-  const auto it = std::upper_bound(starts_.begin(), starts_.end(), s_m,
-                                   [](double s, const Start& st) { return s < st.s_m; });
+  const auto it =
+      std::upper_bound(starts_.begin(), starts_.end(), s_m, [](double s, const Start& st) { return s < st.s_m; });
   if (it == starts_.begin()) return 0;
   return static_cast<std::size_t>(std::distance(starts_.begin(), it)) - 1;
 }
@@ -119,7 +118,7 @@ RoadPoint Road::at(double s_m) const noexcept {
     rp.x_m = base.x_m + d * std::cos(base.heading_rad);
     rp.y_m = base.y_m + d * std::sin(base.heading_rad);
     rp.heading_rad = base.heading_rad;
-    rp.curvature_1pm = (s_m == 0.0)            ? segments_.front().start_curvature_1pm
+    rp.curvature_1pm = (s_m == 0.0)         ? segments_.front().start_curvature_1pm
                        : (s_m == length_m_) ? segments_.back().end_curvature_1pm
                                             : 0.0;
     return rp;

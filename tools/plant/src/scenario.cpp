@@ -73,9 +73,11 @@ void parse_initial(const std::string& file, const toml::table& root, Scenario* s
   const TomlSection s = section(file, root, "initial");
   InitialState& in = sc->initial;
   in.s_m = s.non_negative_or("s_m", 0.0);
-  if (in.s_m >= road_length_m) s.fail_value("s_m", "must lie on the road (length " + std::to_string(road_length_m) + " m)");
+  if (in.s_m >= road_length_m)
+    s.fail_value("s_m", "must lie on the road (length " + std::to_string(road_length_m) + " m)");
   in.lateral_offset_m = s.number_or("lateral_offset_m", 0.0);
-  if (std::abs(in.lateral_offset_m) > sc->lane_width_m) s.fail_value("lateral_offset_m", "must be within one lane width");
+  if (std::abs(in.lateral_offset_m) > sc->lane_width_m)
+    s.fail_value("lateral_offset_m", "must be within one lane width");
   const double heading_deg = s.number_or("heading_error_deg", 0.0);
   if (std::abs(heading_deg) > 30.0) s.fail_value("heading_error_deg", "must be within +/- 30 deg");
   in.heading_error_rad = heading_deg * core::kRadPerDeg;
@@ -86,7 +88,8 @@ void parse_initial(const std::string& file, const toml::table& root, Scenario* s
 void window(const TomlSection& s, double run_s, bool duration_required, double* start, double* end) {
   if (!s.has("start_s")) s.fail_missing("start_s");
   *start = s.non_negative_or("start_s", 0.0);
-  if (*start >= run_s) s.fail_value("start_s", "must be before the end of the run (duration_s = " + std::to_string(run_s) + ")");
+  if (*start >= run_s)
+    s.fail_value("start_s", "must be before the end of the run (duration_s = " + std::to_string(run_s) + ")");
   if (duration_required || s.has("duration_s")) {
     *end = *start + s.positive("duration_s");
   } else {
@@ -201,7 +204,8 @@ double distance_m(const SpeedProfile& sp, double t_end) {
   }
   std::sort(knots.begin(), knots.end());
   double d = 0.0;
-  for (std::size_t i = 1; i < knots.size(); ++i) d += 0.5 * (sp.at(knots[i - 1]) + sp.at(knots[i])) * (knots[i] - knots[i - 1]);
+  for (std::size_t i = 1; i < knots.size(); ++i)
+    d += 0.5 * (sp.at(knots[i - 1]) + sp.at(knots[i])) * (knots[i] - knots[i - 1]);
   return d;
 }
 
@@ -209,9 +213,10 @@ double distance_m(const SpeedProfile& sp, double t_end) {
 
 const std::vector<std::string>& known_target_metrics() {
   static const std::vector<std::string> names{
-      "max_abs_lateral_error_m", "rms_lateral_error_m",  "steady_state_lateral_error_m", "settle_time_s",
-      "overshoot_m",             "max_abs_heading_error_rad", "max_lateral_accel_mps2",  "max_lateral_jerk_mps3",
-      "max_swa_rate_deg_s",      "limit_violations"};
+      "max_abs_lateral_error_m", "rms_lateral_error_m",   "steady_state_lateral_error_m",
+      "settle_time_s",           "overshoot_m",           "max_abs_heading_error_rad",
+      "max_lateral_accel_mps2",  "max_lateral_jerk_mps3", "max_swa_rate_deg_s",
+      "limit_violations"};
   return names;
 }
 
@@ -251,9 +256,9 @@ Scenario load_scenario_file(const std::string& path) {
 
   const double needed = sc.initial.s_m + distance_m(sc.speed, sc.duration_s) + kRoadBeyondRun_m;
   if (needed > road_length) {
-    throw ConfigError(path + ": road: length " + std::to_string(road_length) + " m is too short: the run covers up to s = " +
-                      std::to_string(needed - kRoadBeyondRun_m) + " m and the camera needs " +
-                      std::to_string(kRoadBeyondRun_m) + " m beyond it");
+    throw ConfigError(path + ": road: length " + std::to_string(road_length) +
+                      " m is too short: the run covers up to s = " + std::to_string(needed - kRoadBeyondRun_m) +
+                      " m and the camera needs " + std::to_string(kRoadBeyondRun_m) + " m beyond it");
   }
   return sc;
 }

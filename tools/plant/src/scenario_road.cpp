@@ -44,8 +44,9 @@ void parse_segments(const std::string& file, const toml::table& root, Scenario* 
       seg.kind = SegmentKind::arc;
       const double k = signed_curvature(s, "radius_m");
       if (std::abs(k - kappa) > 1e-12) {
-        s.fail_value("radius_m", "curvature " + std::to_string(k) + " 1/m does not continue the previous end curvature " +
-                                     std::to_string(kappa) + " 1/m: lead into the arc with a clothoid");
+        s.fail_value("radius_m", "curvature " + std::to_string(k) +
+                                     " 1/m does not continue the previous end curvature " + std::to_string(kappa) +
+                                     " 1/m: lead into the arc with a clothoid");
       }
       seg.start_curvature_1pm = k;
       kappa = k;

@@ -44,9 +44,9 @@ AxleForces SingleTrack::forces(const VehicleState& s, double delta_rad) const no
   f.front_force_n = front_.force_n(f.front_slip_rad);
   f.rear_force_n = rear_.force_n(f.rear_slip_rad);
   const SideLoad& load = options_.side_load;
-  f.lateral_accel_mps2 = (f.front_force_n * std::cos(delta_rad) + f.rear_force_n + load.crosswind_force_n) /
-                             vehicle_.mass_kg +
-                         load.gravity_lateral_mps2();
+  f.lateral_accel_mps2 =
+      (f.front_force_n * std::cos(delta_rad) + f.rear_force_n + load.crosswind_force_n) / vehicle_.mass_kg +
+      load.gravity_lateral_mps2();
   return f;
 }
 

@@ -25,7 +25,7 @@ constexpr double kStraightNoiseDuration_s = 15.0;
 constexpr double kConstantRoadDuration_s = 25.0;
 constexpr double kSteadyWindow_s = 10.0;  // the constant roads' last 10 s
 constexpr double kStartS_m = 20.0;
-constexpr double kRoadMargin_m = 200.0;   // beyond the last metre driven: the camera's view and more
+constexpr double kRoadMargin_m = 200.0;  // beyond the last metre driven: the camera's view and more
 
 // The per-case stream: SplitMix64 of (seed, index) seeds a std::mt19937_64 (whose sequence the standard fixes),
 // and uniforms are made from 53 of its bits here, not by a library distribution (implementation-defined).
@@ -71,9 +71,8 @@ plant::Scenario constant_road(const std::string& name, const std::string& descri
   }
   sc.speed = plant::SpeedProfile({0.0}, {speed_mps});
   sc.initial.s_m = kStartS_m;
-  sc.steady_state = plant::SteadyStateWindow{
-      kStartS_m + speed_mps * (kConstantRoadDuration_s - kSteadyWindow_s),
-      kStartS_m + speed_mps * kConstantRoadDuration_s};
+  sc.steady_state = plant::SteadyStateWindow{kStartS_m + speed_mps * (kConstantRoadDuration_s - kSteadyWindow_s),
+                                             kStartS_m + speed_mps * kConstantRoadDuration_s};
   return sc;
 }
 
@@ -85,9 +84,9 @@ const CampaignRanges& campaign_ranges() noexcept {
 }
 
 const std::vector<std::string>& campaign_suite_roads() {
-  static const std::vector<std::string> roads{"arc_r500_25mps",     "clothoid_r250_25mps", "lane_loss_both",
-                                              "lane_loss_left",     "offset_left_20mps",   "offset_right_20mps",
-                                              "s_curve_30mps",      "speed_sweep_5_35mps"};
+  static const std::vector<std::string> roads{"arc_r500_25mps", "clothoid_r250_25mps", "lane_loss_both",
+                                              "lane_loss_left", "offset_left_20mps",   "offset_right_20mps",
+                                              "s_curve_30mps",  "speed_sweep_5_35mps"};
   return roads;
 }
 
@@ -510,7 +509,7 @@ std::string campaign_json(const CampaignResult& r, const SimSetup& nominal) {
   w.key("angle_limit_band_deg").value(kAngleLimitBand_deg);
   w.key("angle_limited_share").value(kAngleLimitedShare);
   w.key("ranges").begin_object();
-  auto range = [&](const char* name, const double (&x)[2]) {
+  auto range = [&](const char* name, const double(&x)[2]) {
     w.key(name).begin_array().value(x[0]).value(x[1]).end_array();
   };
   range("mass_scale", g.mass_scale);
@@ -638,8 +637,8 @@ std::string campaign_markdown(const CampaignResult& r) {
     const MetricInfo mi = info(m);
     std::vector<Distribution> d;
     for (std::size_t k = 0; k < r.controllers.size(); ++k) d.push_back(metric_distribution(r, k, m));
-    const std::string name = std::string(mi.title) + " [" + mi.unit + "] (" + std::to_string(d.empty() ? 0 : d[0].n) +
-                             " cases)";
+    const std::string name =
+        std::string(mi.title) + " [" + mi.unit + "] (" + std::to_string(d.empty() ? 0 : d[0].n) + " cases)";
     for (int stat = 0; stat < 3; ++stat) {
       md.append("| ").append(name).append(" | ").append(stat == 0 ? "median" : stat == 1 ? "p95" : "max").append(" |");
       for (const Distribution& x : d) {

@@ -151,8 +151,8 @@ LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
     ++stats_.failed;
     return out;
   }
-  const lqr::ApolloStyleResult sol = lqr::apollo_style_solve(dm, q_at(v), params_.matrix_r,
-                                                             lqr::ApolloStyleSettings{params_.max_iterations, params_.eps});
+  const lqr::ApolloStyleResult sol = lqr::apollo_style_solve(
+      dm, q_at(v), params_.matrix_r, lqr::ApolloStyleSettings{params_.max_iterations, params_.eps});
   ++stats_.solves;
   if (!sol.converged) ++stats_.unconverged;
   stats_.max_iterations_used = std::max(stats_.max_iterations_used, sol.iterations);

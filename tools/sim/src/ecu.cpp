@@ -11,8 +11,9 @@ namespace latctl::sim {
 namespace {
 
 void require(const app::FwConfigureResult& r, const char* what) {
-  if (!r.ok()) throw std::runtime_error(std::string("firmware cycle refused the configuration (") + what + "): " +
-                                        app::describe(r));
+  if (!r.ok())
+    throw std::runtime_error(std::string("firmware cycle refused the configuration (") + what +
+                             "): " + app::describe(r));
 }
 
 }  // namespace

@@ -62,7 +62,8 @@ std::string summary_json(const RunResult& r, const std::string& vehicle_name) {
   w.key("controller_rx_ignored").value(st.ecu_rx.ignored);
   w.key("controller_rx_backlog_cycles").value(st.ecu_rx.cycles_with_backlog);
   w.key("eps_commands_accepted").value(st.ecu_frames.commands);
-  w.key("eps_commands_rejected").value(st.ecu_frames.bad_checksum + st.ecu_frames.bad_length + st.ecu_frames.bad_values);
+  w.key("eps_commands_rejected")
+      .value(st.ecu_frames.bad_checksum + st.ecu_frames.bad_length + st.ecu_frames.bad_values);
   w.key("eps_counter_errors").value(st.ecu_frames.counter_errors);
   if (r.controller == ControllerKind::apollo) {
     w.key("apollo_riccati_solves").value(st.apollo.solves);

@@ -64,8 +64,8 @@ SimSetup load_sim_setup(const std::string& vehicle_path, const SimSetupOptions& 
     // Made from this very file, so the hash holds by construction; the period check is the real one here.
     app::check_gain_identity(*table, "the gain table solved from " + vehicle_path,
                              app::default_table_path(vehicle_path), file, loop);
-    s.table_description = "gains solved from " + vehicle_path + " (input hash " +
-                          config::hash_text(table->identity().input_hash) + ")";
+    s.table_description =
+        "gains solved from " + vehicle_path + " (input hash " + config::hash_text(table->identity().input_hash) + ")";
     s.table = std::move(table);
   }
   return s;

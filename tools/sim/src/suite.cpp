@@ -150,8 +150,8 @@ std::vector<TargetCheck> evaluate_targets(const SuiteResult& suite, ControllerKi
       }
     }
     if (!sc.targets.count("limit_violations")) {
-      checks.push_back({sc.name, cname, "limit_violations <= 0", std::to_string(s.limit_violations),
-                        s.limit_violations == 0});
+      checks.push_back(
+          {sc.name, cname, "limit_violations <= 0", std::to_string(s.limit_violations), s.limit_violations == 0});
     }
     if (is_fault_scenario(sc.name)) {
       const std::vector<core::Mode> want = expected_mode_sequence(sc.name);
@@ -224,10 +224,9 @@ std::string comparison_markdown(const SuiteResult& suite) {
     const std::string settle = s.settle_time_s ? fmt(*s.settle_time_s, 2) : "not settled";
     md += "| " + r.scenario + " | " + to_string(r.controller) + " | " + fmt(s.max_abs_lateral_error_m) + " | " +
           fmt(s.rms_lateral_error_m) + " | " + fmt(s.steady_state_lateral_error_m) + " | " + settle + " | " +
-          fmt(s.overshoot_m) + " | " + fmt(s.max_abs_heading_error_rad, 4) + " | " +
-          fmt(s.max_lateral_accel_mps2, 2) + " | " + fmt(s.max_lateral_jerk_mps3, 2) + " | " +
-          fmt(s.max_swa_rate_deg_s, 1) + " | " + std::to_string(s.limit_violations) + " | " +
-          sequence_text(without_leading_off(mode_sequence(s))) + " |\n";
+          fmt(s.overshoot_m) + " | " + fmt(s.max_abs_heading_error_rad, 4) + " | " + fmt(s.max_lateral_accel_mps2, 2) +
+          " | " + fmt(s.max_lateral_jerk_mps3, 2) + " | " + fmt(s.max_swa_rate_deg_s, 1) + " | " +
+          std::to_string(s.limit_violations) + " | " + sequence_text(without_leading_off(mode_sequence(s))) + " |\n";
   }
   return md;
 }

@@ -9,11 +9,27 @@
 namespace latctl::sim {
 
 const std::vector<std::string>& trace_columns() {
-  static const std::vector<std::string> cols{
-      "t",           "x",          "y",          "psi",          "e_lat_true_m",  "e_heading_true_rad",
-      "swa_cmd_deg", "swa_meas_deg", "speed_mps", "a_y_mps2",     "jerk_y_mps3",   "mode",
-      "steer_request", "fault_bits", "s_m",      "road_curvature_1pm", "swa_rate_deg_s", "speed_bus_mps",
-      "swa_meas_bus_deg", "e_lat_ctrl_m", "swa_cmd_ctrl_deg"};
+  static const std::vector<std::string> cols{"t",
+                                             "x",
+                                             "y",
+                                             "psi",
+                                             "e_lat_true_m",
+                                             "e_heading_true_rad",
+                                             "swa_cmd_deg",
+                                             "swa_meas_deg",
+                                             "speed_mps",
+                                             "a_y_mps2",
+                                             "jerk_y_mps3",
+                                             "mode",
+                                             "steer_request",
+                                             "fault_bits",
+                                             "s_m",
+                                             "road_curvature_1pm",
+                                             "swa_rate_deg_s",
+                                             "speed_bus_mps",
+                                             "swa_meas_bus_deg",
+                                             "e_lat_ctrl_m",
+                                             "swa_cmd_ctrl_deg"};
   return cols;
 }
 

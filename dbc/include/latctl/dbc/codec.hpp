@@ -87,7 +87,8 @@ inline constexpr double kTwoPow64 = 18446744073709551616.0;
 }
 
 // Raw bits of the signal, right-aligned. Precondition: layout_is_valid(l) and payload.size() >= bytes_needed(l).
-[[nodiscard]] constexpr std::uint64_t extract_bits(const SignalLayout& l, std::span<const std::uint8_t> payload) noexcept {
+[[nodiscard]] constexpr std::uint64_t extract_bits(const SignalLayout& l,
+                                                   std::span<const std::uint8_t> payload) noexcept {
   std::uint64_t raw = 0;
   unsigned remaining = l.length;
   if (l.order == ByteOrder::kIntel) {
@@ -119,7 +120,8 @@ inline constexpr double kTwoPow64 = 18446744073709551616.0;
 
 // Writes the low `length` bits of raw into the payload, leaving every other bit as it was.
 // Precondition as for extract_bits.
-LATCTL_CODEC_INLINE constexpr void insert_bits(const SignalLayout& l, std::uint64_t raw, std::span<std::uint8_t> payload) noexcept {
+LATCTL_CODEC_INLINE constexpr void insert_bits(const SignalLayout& l, std::uint64_t raw,
+                                               std::span<std::uint8_t> payload) noexcept {
   raw &= detail::low_mask(l.length);
   unsigned remaining = l.length;
   if (l.order == ByteOrder::kIntel) {
@@ -184,7 +186,8 @@ struct DecodeResult {
   return value >= d.minimum - tol && value <= d.maximum + tol;
 }
 
-[[nodiscard]] constexpr DecodeResult decode_signal(const SignalDesc& d, std::span<const std::uint8_t> payload) noexcept {
+[[nodiscard]] constexpr DecodeResult decode_signal(const SignalDesc& d,
+                                                   std::span<const std::uint8_t> payload) noexcept {
   if (!layout_is_valid(d.layout) || !scaling_is_valid(d)) return {0.0, DecodeStatus::kBadLayout};
   if (payload.size() < bytes_needed(d.layout)) return {0.0, DecodeStatus::kTruncated};
   const double v = raw_to_number(d.layout, extract_bits(d.layout, payload)) * d.factor + d.offset;
@@ -266,8 +269,8 @@ struct EncodeResult {
   }
   std::uint64_t raw = 0;
   if (l.is_signed) {
-    const std::int64_t s = q >= detail::kTwoPow63 ? std::numeric_limits<std::int64_t>::max()
-                                                   : static_cast<std::int64_t>(q);
+    const std::int64_t s =
+        q >= detail::kTwoPow63 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(q);
     raw = static_cast<std::uint64_t>(s);
   } else {
     raw = q >= detail::kTwoPow64 ? ~std::uint64_t{0}
@@ -279,7 +282,7 @@ struct EncodeResult {
 }
 
 [[nodiscard]] LATCTL_CODEC_INLINE constexpr EncodeResult encode_signal(const SignalDesc& d, double value,
-                                                   std::span<std::uint8_t> payload) noexcept {
+                                                                       std::span<std::uint8_t> payload) noexcept {
   EncodeResult r = physical_to_raw(d, value);
   if (!r.ok()) return r;
   if (payload.size() < bytes_needed(d.layout)) return {EncodeStatus::kTruncated, false, 0};

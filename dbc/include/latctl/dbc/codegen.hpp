@@ -20,9 +20,9 @@ class CodegenError : public std::runtime_error {
 
 struct CodegenOptions {
   std::string cpp_namespace = "latctl::dbc::generated";
-  std::string node;              // the ECU the code is for: its TX set = messages it transmits, RX = the rest
-  std::string source_name;       // shown in the header comment
-  std::uint64_t source_hash = 0; // FNV-1a 64 of the DBC bytes, embedded as kSourceHash
+  std::string node;               // the ECU the code is for: its TX set = messages it transmits, RX = the rest
+  std::string source_name;        // shown in the header comment
+  std::uint64_t source_hash = 0;  // FNV-1a 64 of the DBC bytes, embedded as kSourceHash
 };
 
 // FNV-1a 64-bit, used to tie a generated header to the exact DBC bytes it came from.

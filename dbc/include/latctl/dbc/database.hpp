@@ -90,11 +90,11 @@ struct Signal {
 
   // Multiplexing. A signal is active in a frame when it has no multiplexer, or when its multiplexer is active
   // and the multiplexer's raw value is in mux_ranges.
-  bool is_multiplexer = false;                 // 'M' or 'mNM'
-  std::optional<std::uint64_t> mux_value;      // 'mN'
-  std::vector<MuxRange> mux_ranges;            // from mN, or from SG_MUL_VAL_ (which takes precedence)
-  std::optional<std::size_t> multiplexer;      // index into Message::signals
-  bool extended_mux = false;                   // multiplexer and ranges given by SG_MUL_VAL_
+  bool is_multiplexer = false;             // 'M' or 'mNM'
+  std::optional<std::uint64_t> mux_value;  // 'mN'
+  std::vector<MuxRange> mux_ranges;        // from mN, or from SG_MUL_VAL_ (which takes precedence)
+  std::optional<std::size_t> multiplexer;  // index into Message::signals
+  bool extended_mux = false;               // multiplexer and ranges given by SG_MUL_VAL_
 
   std::size_t line = 0;
 };

@@ -12,10 +12,10 @@
 namespace latctl::dbc {
 
 struct LaneCoefficients {
-  double c0_m = 0.0;        // lateral offset at x = 0
-  double c1 = 0.0;          // slope dy/dx at x = 0 (rad for small angles)
-  double c2_per_m = 0.0;    // half the curvature at x = 0
-  double c3_per_m2 = 0.0;   // a sixth of the curvature rate
+  double c0_m = 0.0;       // lateral offset at x = 0
+  double c1 = 0.0;         // slope dy/dx at x = 0 (rad for small angles)
+  double c2_per_m = 0.0;   // half the curvature at x = 0
+  double c3_per_m2 = 0.0;  // a sixth of the curvature rate
 };
 
 // Mobileye (y right) -> ISO 8855 (y left).

@@ -24,7 +24,7 @@ struct EncodeReport {
 };
 
 struct DecodeReport {
-  bool length_ok = false;              // payload length equals the message length
+  bool length_ok = false;               // payload length equals the message length
   std::uint32_t out_of_range_mask = 0;  // decoded value outside the DBC [min|max]
   std::uint32_t not_finite_mask = 0;    // NaN / inf
   [[nodiscard]] constexpr bool ok() const noexcept {
@@ -46,7 +46,7 @@ inline constexpr std::size_t kMaxReportedSignals = 32;
 }
 
 LATCTL_CODEC_INLINE constexpr void encode_field(const MessageDesc& d, std::size_t index, double value,
-                            std::span<std::uint8_t> payload, EncodeReport& r) noexcept {
+                                                std::span<std::uint8_t> payload, EncodeReport& r) noexcept {
   const auto bit = index < kMaxReportedSignals ? (std::uint32_t{1} << index) : 0U;
   if (index >= d.signals.size()) {
     if (r.ok()) r.status = EncodeStatus::kBadLayout;
@@ -68,7 +68,8 @@ constexpr void finish_encode(const MessageDesc& d, std::uint8_t counter, std::sp
   if (!fill_e2e(d.e2e, d.id, counter, payload.first(d.length))) r.status = EncodeStatus::kBadLayout;
 }
 
-[[nodiscard]] constexpr DecodeReport begin_decode(const MessageDesc& d, std::span<const std::uint8_t> payload) noexcept {
+[[nodiscard]] constexpr DecodeReport begin_decode(const MessageDesc& d,
+                                                  std::span<const std::uint8_t> payload) noexcept {
   DecodeReport r;
   r.length_ok = payload.size() == d.length;
   return r;

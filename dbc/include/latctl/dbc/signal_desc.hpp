@@ -62,7 +62,7 @@ struct E2EDesc {
 struct MessageDesc {
   std::uint32_t id = 0;  // 11- or 29-bit, no flag bits
   bool extended = false;
-  std::uint8_t length = 0;  // payload bytes
+  std::uint8_t length = 0;          // payload bytes
   std::uint32_t cycle_time_ms = 0;  // 0: not periodic / not declared
   std::span<const SignalDesc> signals{};
   E2EDesc e2e{};

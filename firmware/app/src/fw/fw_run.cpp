@@ -119,10 +119,12 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     if (cfg.rt.priority < 0 || cfg.rt.priority > 99) {
       throw std::runtime_error("--rt-priority " + std::to_string(cfg.rt.priority) + ": must be 0 (off) or 1..99");
     }
-    if (cfg.rt.cpu < -1) throw std::runtime_error("--cpu " + std::to_string(cfg.rt.cpu) + ": must be >= 0 (or -1: off)");
+    if (cfg.rt.cpu < -1)
+      throw std::runtime_error("--cpu " + std::to_string(cfg.rt.cpu) + ": must be >= 0 (or -1: off)");
     if (cfg.rt.timer_slack_ns < 0) throw std::runtime_error("--timer-slack-ns must be >= 0");
     const std::string bus_text = o.bus.empty() ? cfg.bus : o.bus;
-    if (bus_text.empty()) throw std::runtime_error("no bus: give --bus SPEC or [firmware] bus = \"SPEC\" in " + cfg.path);
+    if (bus_text.empty())
+      throw std::runtime_error("no bus: give --bus SPEC or [firmware] bus = \"SPEC\" in " + cfg.path);
     spec = hal::parse_bus_spec(bus_text);
     cc = build_cycle(cfg);  // refuses a gain table that is not this vehicle's, or not for this period
     hal::BusContext context;

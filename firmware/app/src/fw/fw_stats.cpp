@@ -40,8 +40,8 @@ std::string us(std::int64_t ns) {
 }  // namespace
 
 void print_human(std::ostream& out, const RunStats& s, const FwCycle& fw) {
-  out << "latctl-fw: stopped by " << s.stop_reason << " after " << s.cycles << " cycles in " << s.duration_s
-      << " s; " << s.overruns << " overruns (" << s.missed_deadlines << " deadlines skipped)\n";
+  out << "latctl-fw: stopped by " << s.stop_reason << " after " << s.cycles << " cycles in " << s.duration_s << " s; "
+      << s.overruns << " overruns (" << s.missed_deadlines << " deadlines skipped)\n";
   out << "latctl-fw: wake-up latency us: median " << us(s.wakeup.quantile(0.5)) << ", p99 "
       << us(s.wakeup.quantile(0.99)) << ", max " << us(s.wakeup.max()) << "\n";
   out << "latctl-fw: compute time us: median " << us(s.compute.quantile(0.5)) << ", p99 "

@@ -68,8 +68,8 @@ void ServiceLink::tick() noexcept {
   ServiceState key = st;
   key.bus_fault_ns = 0;
   const bool status_due = !(key == sent_) && now - last_status_ns_ >= kStatusMinIntervalNs;
-  const bool ping_due = ping_interval_ns_ > 0 && beat != last_beat_ && st.reasons == kHealthy &&
-                        now - last_ping_ns_ >= ping_interval_ns_;
+  const bool ping_due =
+      ping_interval_ns_ > 0 && beat != last_beat_ && st.reasons == kHealthy && now - last_ping_ns_ >= ping_interval_ns_;
   std::array<char, hal::ServiceNotifier::kMaxStatus + 1> text{};
   const char* status = nullptr;
   if (status_due) {

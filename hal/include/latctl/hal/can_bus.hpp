@@ -25,12 +25,12 @@ enum class Lifecycle : std::uint8_t { kUnconfigured, kInactive, kActive };
 
 // The bus's condition, worst first when several apply (an interface that is down is not also "bus-off").
 enum class BusState : std::uint8_t {
-  kOk,              // error-active, or no error information at all (virtual buses)
-  kErrorWarning,    // a controller error counter reached 96
-  kErrorPassive,    // a controller error counter reached 128: the node may not send active error flags
-  kBusOff,          // the controller left the bus (TEC > 255); it sends nothing until restarted
-  kInterfaceDown,   // the network interface is down or gone; the implementation retries periodically
-  kFault,           // any other failure (socket could not be opened, unexpected errno, log file exhausted...)
+  kOk,             // error-active, or no error information at all (virtual buses)
+  kErrorWarning,   // a controller error counter reached 96
+  kErrorPassive,   // a controller error counter reached 128: the node may not send active error flags
+  kBusOff,         // the controller left the bus (TEC > 255); it sends nothing until restarted
+  kInterfaceDown,  // the network interface is down or gone; the implementation retries periodically
+  kFault,          // any other failure (socket could not be opened, unexpected errno, log file exhausted...)
 };
 
 [[nodiscard]] const char* to_string(BusState state) noexcept;
@@ -61,7 +61,7 @@ struct ControllerStatus {
   std::uint32_t error_classes_seen = 0;  // OR of CAN_ERR_* class bits over all error frames received
   std::uint8_t tx_error_counter = 0;     // last reported TEC / REC (when the driver reports them)
   std::uint8_t rx_error_counter = 0;
-  std::uint32_t rx_overflows = 0;        // controller RX buffer overflows reported by error frames
+  std::uint32_t rx_overflows = 0;  // controller RX buffer overflows reported by error frames
   std::uint32_t tx_overflows = 0;
 };
 

@@ -11,10 +11,10 @@ struct CanFrame {
   std::uint32_t id = 0;           // 11- or 29-bit identifier, no flag bits
   bool extended = false;
   bool remote = false;
-  bool error = false;             // error frame: id carries the CAN_ERR_* class bits, data the details
+  bool error = false;  // error frame: id carries the CAN_ERR_* class bits, data the details
   bool fd = false;
-  std::uint8_t fd_flags = 0;      // CANFD_BRS (0x1) | CANFD_ESI (0x2), as candump writes them
-  std::uint8_t len = 0;           // payload bytes (0..8 classic, 0..64 FD; remote: the requested DLC)
+  std::uint8_t fd_flags = 0;  // CANFD_BRS (0x1) | CANFD_ESI (0x2), as candump writes them
+  std::uint8_t len = 0;       // payload bytes (0..8 classic, 0..64 FD; remote: the requested DLC)
   std::array<std::uint8_t, 64> data{};
   // Classic CAN only: the raw DLC 9..15 that a controller may put on the wire for an 8-byte payload
   // (SocketCAN's len8_dlc, candump's `_D` suffix). 0 when the DLC is simply `len`.
@@ -26,8 +26,8 @@ struct CanFrame {
   return len <= 8 || len == 12 || len == 16 || len == 20 || len == 24 || len == 32 || len == 48 || len == 64;
 }
 
-inline constexpr std::uint32_t kMaxStandardId = 0x7FFU;      // 11-bit
-inline constexpr std::uint32_t kMaxExtendedId = 0x1FFFFFFFU; // 29-bit
+inline constexpr std::uint32_t kMaxStandardId = 0x7FFU;       // 11-bit
+inline constexpr std::uint32_t kMaxExtendedId = 0x1FFFFFFFU;  // 29-bit
 
 // A frame some bus could carry: id in range for its format, length valid for its kind, FD without remote,
 // raw DLC 9..15 only on an 8-byte classic frame, error frames classic with at most 8 bytes.

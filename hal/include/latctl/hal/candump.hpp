@@ -52,14 +52,14 @@ struct ParsedLine {
 enum class ParseError : std::uint8_t {
   kNone,
   kLineTooLong,
-  kBadTimestamp,        // "(sec.frac)" missing, not digits, or seconds overflow
-  kBadFractionDigits,   // not 6 or 9 fraction digits
+  kBadTimestamp,       // "(sec.frac)" missing, not digits, or seconds overflow
+  kBadFractionDigits,  // not 6 or 9 fraction digits
   kMissingInterface,
-  kInterfaceTooLong,    // longer than IFNAMSIZ-1 = 15 characters
-  kBadInterfaceName,    // control character, '/' or ':' (Linux refuses them in interface names)
+  kInterfaceTooLong,  // longer than IFNAMSIZ-1 = 15 characters
+  kBadInterfaceName,  // control character, '/' or ':' (Linux refuses them in interface names)
   kMissingFrame,
-  kMissingHash,         // no '#' between id and data
-  kBadIdLength,         // id is not 3 (standard), 8 (extended / error) or 5 (CAN XL) hex digits
+  kMissingHash,  // no '#' between id and data
+  kBadIdLength,  // id is not 3 (standard), 8 (extended / error) or 5 (CAN XL) hex digits
   kBadIdDigit,
   kStandardIdTooLarge,  // 3 digits above 0x7FF
   kExtendedIdFlags,     // 8 digits with the RTR/EFF flag bits 30/31 set
@@ -67,11 +67,11 @@ enum class ParseError : std::uint8_t {
   kBadFdFlags,
   kBadDataDigit,
   kOddDataDigits,
-  kTooManyDataBytes,    // > 8 classic / error, > 64 FD
-  kBadFdLength,         // FD payload length that no DLC encodes (e.g. 9 bytes)
-  kBadRawDlc,           // `_X` suffix not 9..F, or on a frame that is not 8 data bytes
-  kErrorFrameForm,      // error frame written as remote or FD
-  kBadDirection,        // trailing token other than R / T
+  kTooManyDataBytes,  // > 8 classic / error, > 64 FD
+  kBadFdLength,       // FD payload length that no DLC encodes (e.g. 9 bytes)
+  kBadRawDlc,         // `_X` suffix not 9..F, or on a frame that is not 8 data bytes
+  kErrorFrameForm,    // error frame written as remote or FD
+  kBadDirection,      // trailing token other than R / T
   kTrailingText,
   kBadDropCount,
 };
@@ -126,24 +126,23 @@ inline constexpr std::size_t kMaxFormattedLine = 34 + 15 + 1 + kMaxFrameTextLeng
 [[nodiscard]] std::size_t format_frame(const CanFrame& frame, std::span<char> out) noexcept;
 
 struct FormatOptions {
-  std::uint8_t fraction_digits = 6;  // 6 = candump -l; 9 = nanoseconds
-  std::size_t interface_width = 0;   // right-align the name to this width, as candump pads to its longest name
+  std::uint8_t fraction_digits = 6;           // 6 = candump -l; 9 = nanoseconds
+  std::size_t interface_width = 0;            // right-align the name to this width, as candump pads to its longest name
   Direction direction = Direction::kUnknown;  // kReceived / kSent append " R" / " T" as candump -x does
 };
 
 // A whole `candump -l` line including the trailing '\n'. Returns its length, or 0 when the frame cannot be
 // written, the timestamp is negative, the interface name is empty, longer than 15 characters or holds white
 // space, a control character, '/', ':' or '#', or `out` is too small.
-[[nodiscard]] std::size_t format_line(const CanFrame& frame, std::string_view interface_name,
-                                      std::span<char> out, const FormatOptions& options = {}) noexcept;
+[[nodiscard]] std::size_t format_line(const CanFrame& frame, std::string_view interface_name, std::span<char> out,
+                                      const FormatOptions& options = {}) noexcept;
 
 // ---- Files ---------------------------------------------------------------------------------------------------
 
 // A bad line or an I/O problem, naming the file, the 1-based line number and the offending text.
 class CandumpError : public std::runtime_error {
  public:
-  CandumpError(const std::string& file, std::size_t line, const std::string& what_went_wrong,
-               const std::string& text);
+  CandumpError(const std::string& file, std::size_t line, const std::string& what_went_wrong, const std::string& text);
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
   [[nodiscard]] std::size_t line() const noexcept { return line_; }
 
@@ -156,7 +155,7 @@ struct LogRecord {
   CanFrame frame{};
   std::string interface_name;  // at most 15 characters, so it stays in std::string's small buffer
   Direction direction = Direction::kUnknown;
-  std::size_t line = 0;        // 1-based line number in the file
+  std::size_t line = 0;  // 1-based line number in the file
 };
 
 // The same as LogRecord without a copy of the interface name: the view points into the reader's buffer and is
@@ -169,8 +168,8 @@ struct LogView {
 };
 
 enum class BadLinePolicy : std::uint8_t {
-  kThrow,          // the first bad line throws CandumpError
-  kSkipAndCount,   // bad lines are counted (and the first one remembered), reading goes on
+  kThrow,         // the first bad line throws CandumpError
+  kSkipAndCount,  // bad lines are counted (and the first one remembered), reading goes on
 };
 
 struct ReaderStats {
@@ -181,7 +180,7 @@ struct ReaderStats {
   std::uint64_t dropped_frames = 0;  // sum over DROPCOUNT lines
   std::size_t can_xl_lines = 0;      // well-formed but unsupported; always skipped and counted
   std::size_t bad_lines = 0;
-  std::string first_bad_line;        // "FILE:LINE: message: 'text'" for the first bad line, empty if none
+  std::string first_bad_line;  // "FILE:LINE: message: 'text'" for the first bad line, empty if none
 };
 
 // Reads a candump log without copying lines: files, pipes and standard input alike are read in large chunks and

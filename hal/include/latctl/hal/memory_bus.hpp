@@ -18,9 +18,9 @@ namespace latctl::hal {
 class MemoryBus;
 
 struct MemoryEndpointOptions {
-  bool loopback = false;            // receive own frames too (as CAN_RAW_RECV_OWN_MSGS)
+  bool loopback = false;  // receive own frames too (as CAN_RAW_RECV_OWN_MSGS)
   std::size_t queue_capacity = 1024;
-  bool fd = true;                   // accept CAN FD frames
+  bool fd = true;  // accept CAN FD frames
 };
 
 class MemoryEndpoint final : public CanBus {

@@ -42,8 +42,8 @@ class PeriodicTimer {
   [[nodiscard]] std::int64_t period_ns() const noexcept { return period_ns_; }
   [[nodiscard]] std::int64_t next_deadline_ns() const noexcept { return next_ns_; }
   [[nodiscard]] std::uint64_t cycles() const noexcept { return cycles_; }
-  [[nodiscard]] std::uint64_t overruns() const noexcept { return overruns_; }           // cycles that overran
-  [[nodiscard]] std::uint64_t missed_deadlines() const noexcept { return missed_; }     // deadlines skipped
+  [[nodiscard]] std::uint64_t overruns() const noexcept { return overruns_; }        // cycles that overran
+  [[nodiscard]] std::uint64_t missed_deadlines() const noexcept { return missed_; }  // deadlines skipped
   [[nodiscard]] std::int64_t max_latency_ns() const noexcept { return max_latency_ns_; }
 
  private:

@@ -29,7 +29,7 @@ struct SocketCanOptions {
   int receive_buffer_bytes = 0;                        // SO_RCVBUF when > 0
   std::size_t batch_size = 64;                         // frames per recvmmsg
   socketcan::ReopenPolicy reopen{};
-  const Clock* clock = nullptr;                        // for the reopen schedule; CLOCK_MONOTONIC when null
+  const Clock* clock = nullptr;  // for the reopen schedule; CLOCK_MONOTONIC when null
 };
 
 class SocketCanBus final : public CanBus {

@@ -25,9 +25,9 @@ struct RxId {
 
 struct FilterBuild {
   enum class Error : std::uint8_t { kNone, kIdOutOfRange, kTooMany };
-  std::size_t count = 0;      // filters written
-  std::size_t bad_index = 0;  // index into the ids where building stopped (when error != kNone)
-  Error error = Error::kNone; // kTooMany: more distinct ids than `out` holds or than kMaxFilters
+  std::size_t count = 0;       // filters written
+  std::size_t bad_index = 0;   // index into the ids where building stopped (when error != kNone)
+  Error error = Error::kNone;  // kTooMany: more distinct ids than `out` holds or than kMaxFilters
   [[nodiscard]] bool ok() const noexcept { return error == Error::kNone; }
 };
 
@@ -55,18 +55,18 @@ struct ErrorFrameInfo {
   bool no_ack = false;
   bool bus_off = false;
   bool bus_error = false;
-  bool restarted = false;           // controller restarted after bus-off
-  bool rx_overflow = false;         // data[1] CAN_ERR_CRTL_RX_OVERFLOW
+  bool restarted = false;    // controller restarted after bus-off
+  bool rx_overflow = false;  // data[1] CAN_ERR_CRTL_RX_OVERFLOW
   bool tx_overflow = false;
-  bool warning = false;             // data[1] RX/TX_WARNING
-  bool passive = false;             // data[1] RX/TX_PASSIVE
-  bool back_to_active = false;      // data[1] CAN_ERR_CRTL_ACTIVE
-  bool counters_valid = false;      // CAN_ERR_CNT: data[6]/data[7] hold TEC/REC
+  bool warning = false;         // data[1] RX/TX_WARNING
+  bool passive = false;         // data[1] RX/TX_PASSIVE
+  bool back_to_active = false;  // data[1] CAN_ERR_CRTL_ACTIVE
+  bool counters_valid = false;  // CAN_ERR_CNT: data[6]/data[7] hold TEC/REC
   std::uint8_t tx_error_counter = 0;
   std::uint8_t rx_error_counter = 0;
-  std::uint8_t protocol_type = 0;      // data[2] CAN_ERR_PROT_*
-  std::uint8_t protocol_location = 0;  // data[3] CAN_ERR_PROT_LOC_*
-  std::uint8_t transceiver_status = 0; // data[4] CAN_ERR_TRX_*
+  std::uint8_t protocol_type = 0;       // data[2] CAN_ERR_PROT_*
+  std::uint8_t protocol_location = 0;   // data[3] CAN_ERR_PROT_LOC_*
+  std::uint8_t transceiver_status = 0;  // data[4] CAN_ERR_TRX_*
 };
 
 // Decodes an error frame (can_id has CAN_ERR_FLAG) as linux/can/error.h defines it. A frame without
@@ -85,11 +85,11 @@ void apply_error_frame(const ErrorFrameInfo& info, BusHealth& health) noexcept;
 // ---- errno ---------------------------------------------------------------------------------------------------
 
 enum class ErrnoClass : std::uint8_t {
-  kWouldBlock,  // EAGAIN / EWOULDBLOCK: nothing to read, or socket send buffer full
-  kNoBuffers,   // ENOBUFS: the interface's transmit queue is full
-  kLinkDown,    // ENETDOWN / ENODEV / ENXIO: interface down or removed
-  kInterrupted, // EINTR
-  kInvalid,     // EINVAL / EMSGSIZE: the kernel refused this frame
+  kWouldBlock,   // EAGAIN / EWOULDBLOCK: nothing to read, or socket send buffer full
+  kNoBuffers,    // ENOBUFS: the interface's transmit queue is full
+  kLinkDown,     // ENETDOWN / ENODEV / ENXIO: interface down or removed
+  kInterrupted,  // EINTR
+  kInvalid,      // EINVAL / EMSGSIZE: the kernel refused this frame
   kOther,
 };
 
@@ -145,7 +145,7 @@ struct ReopenPolicy {
 class ReopenSchedule {
  public:
   explicit ReopenSchedule(ReopenPolicy policy = {}) noexcept;
-  void on_fault(std::int64_t now_ns) noexcept;           // no effect when already faulted
+  void on_fault(std::int64_t now_ns) noexcept;  // no effect when already faulted
   [[nodiscard]] bool due(std::int64_t now_ns) const noexcept;
   void on_attempt_failed(std::int64_t now_ns) noexcept;  // next attempt after the doubled delay
   void on_recovered() noexcept;

@@ -17,21 +17,21 @@
 namespace latctl::hal::socketcan::sys {
 
 struct SocketOptions {
-  bool accept_all_ids = true;          // no CAN_RAW_FILTER: the kernel default (everything)
-  std::span<const can_filter> filters; // used when !accept_all_ids (empty: no data frames at all)
+  bool accept_all_ids = true;           // no CAN_RAW_FILTER: the kernel default (everything)
+  std::span<const can_filter> filters;  // used when !accept_all_ids (empty: no data frames at all)
   can_err_mask_t error_mask = kErrorMask;
-  bool fd_frames = false;              // CAN_RAW_FD_FRAMES
-  bool loopback = true;                // CAN_RAW_LOOPBACK: other sockets on this host see our frames
-  bool receive_own = false;            // CAN_RAW_RECV_OWN_MSGS
-  bool hardware_timestamps = false;    // SO_TIMESTAMPING with raw hardware stamps, else SO_TIMESTAMPNS
-  int send_buffer_bytes = 0;           // SO_SNDBUF when > 0 (the kernel doubles it and applies a minimum)
-  int receive_buffer_bytes = 0;        // SO_RCVBUF when > 0
+  bool fd_frames = false;            // CAN_RAW_FD_FRAMES
+  bool loopback = true;              // CAN_RAW_LOOPBACK: other sockets on this host see our frames
+  bool receive_own = false;          // CAN_RAW_RECV_OWN_MSGS
+  bool hardware_timestamps = false;  // SO_TIMESTAMPING with raw hardware stamps, else SO_TIMESTAMPNS
+  int send_buffer_bytes = 0;         // SO_SNDBUF when > 0 (the kernel doubles it and applies a minimum)
+  int receive_buffer_bytes = 0;      // SO_RCVBUF when > 0
 };
 
 struct OpenResult {
   int fd = -1;
-  int err = 0;               // errno of the failing call when fd < 0
-  const char* step = "";     // which call failed, e.g. "socket(PF_CAN, SOCK_RAW, CAN_RAW)"
+  int err = 0;            // errno of the failing call when fd < 0
+  const char* step = "";  // which call failed, e.g. "socket(PF_CAN, SOCK_RAW, CAN_RAW)"
 };
 
 // socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW), options, bind to `interface_name`.

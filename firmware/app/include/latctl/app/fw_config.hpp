@@ -36,13 +36,13 @@ struct RtOptions {
 };
 
 struct FwConfig {
-  std::string path;                  // the firmware file itself
-  std::string vehicle_path;          // resolved against the firmware file's folder
+  std::string path;          // the firmware file itself
+  std::string vehicle_path;  // resolved against the firmware file's folder
   config::VehicleFile vehicle;
   core::ControllerParams controller;
-  std::string controller_source;     // where [controller] came from (for the start-up report)
+  std::string controller_source;               // where [controller] came from (for the start-up report)
   std::optional<std::string> gain_table_path;  // resolved; empty: the built-in table (if it is this vehicle's)
-  std::string bus;                   // bus spec; empty: must come from --bus
+  std::string bus;                             // bus spec; empty: must come from --bus
   FwCycleParams cycle;
   RtOptions rt;
   WatchdogParams watchdog;

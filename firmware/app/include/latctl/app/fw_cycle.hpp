@@ -49,12 +49,12 @@ inline constexpr std::size_t kRxDrainFactor = 4;
 struct TxFrames {
   hal::CanFrame steering_command;  // as the TX guard let it out (or replaced it)
   hal::CanFrame status;
-  hal::CanFrame safety;            // LATCTL_SAFETY: the guard's state after this cycle's command
+  hal::CanFrame safety;  // LATCTL_SAFETY: the guard's state after this cycle's command
 };
 
 struct TxSendStats {
   std::uint64_t sent = 0;
-  std::uint64_t dropped = 0;     // queue full: try again next cycle
+  std::uint64_t dropped = 0;  // queue full: try again next cycle
   std::uint64_t not_active = 0;
   std::uint64_t bus_fault = 0;
   std::uint64_t invalid = 0;
@@ -67,9 +67,9 @@ struct CycleCounters {
   std::array<std::uint64_t, 16> cycles_with_fault_bit{};
   std::uint64_t mode_transitions = 0;
   std::uint64_t frames_drained = 0;
-  std::uint64_t cycles_with_backlog = 0;  // more frames were waiting than the cycle checks
+  std::uint64_t cycles_with_backlog = 0;     // more frames were waiting than the cycle checks
   std::uint64_t frames_dropped_backlog = 0;  // the oldest frames of such a cycle, read and not checked
-  std::uint64_t frames_future_stamped = 0;  // a frame stamped after the cycle time (clamped to it)
+  std::uint64_t frames_future_stamped = 0;   // a frame stamped after the cycle time (clamped to it)
 };
 
 class FwCycle {

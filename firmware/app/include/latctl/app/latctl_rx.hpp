@@ -28,7 +28,8 @@ inline constexpr std::size_t kLatctlRxCount = static_cast<std::size_t>(LatctlRx:
 
 // Timeouts in periods of each message's GenMsgCycleTime; defaults and ranges declared in latctl/params/rx.def.
 struct RxTimeouts {
-  std::uint32_t vehicle_dynamics_periods = params::default_of<std::uint32_t>(params::kRx, "vehicle_dynamics_timeout_periods");
+  std::uint32_t vehicle_dynamics_periods =
+      params::default_of<std::uint32_t>(params::kRx, "vehicle_dynamics_timeout_periods");
   std::uint32_t eps_status_periods = params::default_of<std::uint32_t>(params::kRx, "eps_status_timeout_periods");
   std::uint32_t lka_request_periods = params::default_of<std::uint32_t>(params::kRx, "lka_request_timeout_periods");
   std::uint32_t lane_periods = params::default_of<std::uint32_t>(params::kRx, "lane_timeout_periods");

@@ -15,9 +15,9 @@ namespace latctl::app {
 
 // The [watchdog] section of the firmware file (docs/firmware.md lists the keys, defaults and ranges).
 struct WatchdogParams {
-  double window_s = 1.0;                     // deadlines are judged over this much of the recent past
-  std::uint32_t max_missed_deadlines = 10;   // more skipped deadlines than this within window_s: unhealthy
-  double bus_fault_s = 5.0;                  // the bus may be unable to transmit for at most this long
+  double window_s = 1.0;                    // deadlines are judged over this much of the recent past
+  std::uint32_t max_missed_deadlines = 10;  // more skipped deadlines than this within window_s: unhealthy
+  double bus_fault_s = 5.0;                 // the bus may be unable to transmit for at most this long
 };
 
 inline constexpr std::uint32_t kMaxMissedDeadlinesLimit = 1000;
@@ -70,8 +70,8 @@ class LoopHealth {
 
 // What the service's status line says, as plain values (so that a thread other than the loop's can format it).
 struct ServiceState {
-  const char* mode = "OFF";     // static storage (core::to_string)
-  const char* bus = "ok";       // static storage (hal::to_string)
+  const char* mode = "OFF";  // static storage (core::to_string)
+  const char* bus = "ok";    // static storage (hal::to_string)
   std::uint8_t reasons = kHealthy;
   std::int64_t bus_fault_ns = 0;
   [[nodiscard]] bool operator==(const ServiceState&) const = default;

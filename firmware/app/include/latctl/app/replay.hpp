@@ -14,25 +14,25 @@
 namespace latctl::app {
 
 struct ReplayOptions {
-  std::string in;                 // candump log ("-" = stdin)
-  std::string out;                // candump -l output ("-" = stdout); empty: nothing written
-  std::string interface_filter;   // only frames logged on this interface; empty: all
+  std::string in;                     // candump log ("-" = stdin)
+  std::string out;                    // candump -l output ("-" = stdout); empty: nothing written
+  std::string interface_filter;       // only frames logged on this interface; empty: all
   std::string tx_interface = "can0";  // interface name written on the output lines
-  double max_gap_s = 600.0;       // a longer silence in the trace is an error (a corrupt timestamp would
-                                  // otherwise mean billions of cycles)
+  double max_gap_s = 600.0;           // a longer silence in the trace is an error (a corrupt timestamp would
+                                      // otherwise mean billions of cycles)
   // Called after every cycle with its tick (trace clock) and the cycle (e.g. for the inputs CSV); may throw.
   std::function<void(std::int64_t tick_ns, const FwCycle& fw)> on_cycle;
 };
 
 struct ReplaySummary {
   std::string input;
-  std::uint64_t frames_in = 0;              // frames read from the trace
-  std::uint64_t frames_other_interface = 0; // skipped by interface_filter (counted as ignored)
-  std::uint64_t frames_ignored = 0;         // unknown ids, error frames, other interfaces
+  std::uint64_t frames_in = 0;               // frames read from the trace
+  std::uint64_t frames_other_interface = 0;  // skipped by interface_filter (counted as ignored)
+  std::uint64_t frames_ignored = 0;          // unknown ids, error frames, other interfaces
   std::uint64_t frames_rejected = 0;
   std::uint64_t frames_accepted = 0;
   std::uint64_t frames_out = 0;
-  std::uint64_t frames_out_of_order = 0;    // stamped before the previous frame (processed in the current cycle)
+  std::uint64_t frames_out_of_order = 0;  // stamped before the previous frame (processed in the current cycle)
   std::int64_t first_ns = 0;
   std::int64_t last_ns = 0;
 };

@@ -43,9 +43,7 @@ inline constexpr std::size_t kRxResultCount = static_cast<std::size_t>(RxResult:
 [[nodiscard]] constexpr bool is_ignored(RxResult r) noexcept {
   return r == RxResult::kUnknownId || r == RxResult::kErrorFrame;
 }
-[[nodiscard]] constexpr bool is_rejected(RxResult r) noexcept {
-  return r != RxResult::kAccepted && !is_ignored(r);
-}
+[[nodiscard]] constexpr bool is_rejected(RxResult r) noexcept { return r != RxResult::kAccepted && !is_ignored(r); }
 // Failures that feed the E2E score (the frame may be corrupt or the sender broken, not merely absent). An
 // out-of-order frame is rejected without touching the counter sequence, so the genuine frame after it is accepted.
 [[nodiscard]] constexpr bool is_e2e_failure(RxResult r) noexcept {
@@ -71,23 +69,23 @@ inline constexpr std::size_t kMaxRxMessages = 16;
 
 struct RxMessageStats {
   std::array<std::uint64_t, kRxResultCount> by_result{};  // kAccepted and the rejection classes
-  std::uint64_t timeouts = 0;         // transitions from fresh to stale (at a cycle, or a gap seen on arrival)
+  std::uint64_t timeouts = 0;            // transitions from fresh to stale (at a cycle, or a gap seen on arrival)
   std::uint64_t e2e_failure_onsets = 0;  // transitions into persistent E2E failure
 };
 
 enum class RxTableStatus : std::uint8_t {
   kOk,
   kEmpty,
-  kTooMany,         // more than kMaxRxMessages
+  kTooMany,  // more than kMaxRxMessages
   kNullDesc,
   kDuplicateId,
-  kNoCycleTime,     // GenMsgCycleTime missing: no timeout could be derived
-  kBadTimeout,      // timeout_periods == 0
-  kBadLength,       // DBC length 0 or above 64 bytes
-  kBadId,           // id out of range for its format
-  kBadE2E,          // an E2E profile the payload cannot hold
-  kBadParams,       // e2e_error_weight or e2e_threshold == 0
-  kOwnIdInTable,    // an own transmit id is also a receive id, or too many own ids
+  kNoCycleTime,   // GenMsgCycleTime missing: no timeout could be derived
+  kBadTimeout,    // timeout_periods == 0
+  kBadLength,     // DBC length 0 or above 64 bytes
+  kBadId,         // id out of range for its format
+  kBadE2E,        // an E2E profile the payload cannot hold
+  kBadParams,     // e2e_error_weight or e2e_threshold == 0
+  kOwnIdInTable,  // an own transmit id is also a receive id, or too many own ids
 };
 
 inline constexpr std::size_t kMaxOwnTxIds = 8;
@@ -149,13 +147,13 @@ class RxChecker {
 
  private:
   struct State {
-    bool seen = false;            // an accepted frame since start / reset
-    bool fresh = false;           // as of the last update()
-    bool have_counter = false;    // the counter sequence is established
+    bool seen = false;          // an accepted frame since start / reset
+    bool fresh = false;         // as of the last update()
+    bool have_counter = false;  // the counter sequence is established
     std::uint8_t last_counter = 0;
     std::int64_t last_accepted_ns = 0;
-    bool gap_pending = false;     // a timeout seen on arrival, not yet shown to a cycle
-    bool gap_this_cycle = false;  // stale for the cycle after update()
+    bool gap_pending = false;      // a timeout seen on arrival, not yet shown to a cycle
+    bool gap_this_cycle = false;   // stale for the cycle after update()
     std::uint8_t bad_crc_run = 0;  // corrupt frames since the last good one (their counters are unknown)
     std::uint32_t e2e_score = 0;
     bool e2e_failed = false;

@@ -22,7 +22,7 @@ enum class SignalId : std::uint8_t {
   kDriverTorque,
   kEpsState,
   kLkaSwitch,
-  kLeftLane,   // the assembled line (A + B)
+  kLeftLane,  // the assembled line (A + B)
   kRightLane,
   kCount
 };

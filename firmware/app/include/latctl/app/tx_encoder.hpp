@@ -14,8 +14,8 @@ namespace latctl::app {
 
 // What the loop knows about itself, carried by LATCTL_STATUS.
 struct LoopReport {
-  std::uint64_t overruns = 0;                // cycles that missed their deadline since start
-  std::int64_t max_wakeup_latency_ns = 0;    // worst wake-up latency since start
+  std::uint64_t overruns = 0;              // cycles that missed their deadline since start
+  std::int64_t max_wakeup_latency_ns = 0;  // worst wake-up latency since start
 };
 
 struct TxEncodeStats {
@@ -33,8 +33,7 @@ class TxEncoder {
 
   // STEERING_COMMAND for this cycle, stamped t_ns. `allow_request` false forces the request bit off (the final
   // release). Each call uses the next counter value: the EPS sees a jump when a frame was lost on the way.
-  void steering_command(const core::Outputs& out, bool allow_request, std::int64_t t_ns,
-                        hal::CanFrame& frame) noexcept;
+  void steering_command(const core::Outputs& out, bool allow_request, std::int64_t t_ns, hal::CanFrame& frame) noexcept;
   void status(const core::Outputs& out, const LoopReport& loop, std::int64_t t_ns, hal::CanFrame& frame) noexcept;
   // LATCTL_SAFETY: the TX guard's interventions (saturating at 65535), last reason, and whether it replaced the
   // command of this cycle; the relay malfunction latch and the largest E2E score of the RX checks.

@@ -37,7 +37,7 @@ struct TxGuardLimits {
   double cf_axle_n_per_rad = 0.0;
   double cr_axle_n_per_rad = 0.0;
   double steering_ratio = 0.0;
-  double max_swa_deg = 0.0;         // the actuator's caps
+  double max_swa_deg = 0.0;  // the actuator's caps
   double max_swa_rate_deg_s = 0.0;
   double max_lateral_accel_mps2 = 0.0;  // ISO 11270 bounds
   double max_lateral_jerk_mps3 = 0.0;
@@ -83,11 +83,11 @@ inline constexpr std::size_t kTxGuardReasons = 7;
 [[nodiscard]] const char* to_string(TxGuardReason r) noexcept;
 
 struct TxGuardStats {
-  std::uint64_t frames = 0;         // frames judged
-  std::uint64_t interventions = 0;  // frames replaced
+  std::uint64_t frames = 0;                                // frames judged
+  std::uint64_t interventions = 0;                         // frames replaced
   std::array<std::uint64_t, kTxGuardReasons> by_reason{};  // indexed by TxGuardReason (the first rule broken)
   TxGuardReason last_reason = TxGuardReason::none;
-  bool replaced_last = false;       // the last frame judged was replaced
+  bool replaced_last = false;  // the last frame judged was replaced
 };
 
 enum class TxGuardConfigStatus : std::uint8_t { ok, bad_message, bad_limits };

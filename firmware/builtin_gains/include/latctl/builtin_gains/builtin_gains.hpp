@@ -12,7 +12,7 @@
 namespace latctl::builtin_gains {
 
 struct Info {
-  const char* source_file;     // the vehicle file it was generated from (file name only)
+  const char* source_file;  // the vehicle file it was generated from (file name only)
   const char* vehicle_name;
   const char* discretization;  // "zoh" or "tustin"
   double period_s;

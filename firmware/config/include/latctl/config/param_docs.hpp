@@ -17,8 +17,8 @@
 namespace latctl::config {
 
 struct NamedSection {
-  const char* name;      // the TOML section ([controller], [rx], [rt])
-  const char* file;      // which file holds it
+  const char* name;  // the TOML section ([controller], [rx], [rt])
+  const char* file;  // which file holds it
   params::Section keys;
 };
 
@@ -33,9 +33,9 @@ struct NamedSection {
 [[nodiscard]] std::string params_json();
 
 struct DocBlocks {
-  std::string text;           // the file with every block replaced by the declaration's table
-  std::size_t blocks = 0;     // BEGIN/END pairs found
-  std::string first_stale;    // name of the first block whose table differs; empty when all agree
+  std::string text;         // the file with every block replaced by the declaration's table
+  std::size_t blocks = 0;   // BEGIN/END pairs found
+  std::string first_stale;  // name of the first block whose table differs; empty when all agree
 };
 
 // Replaces every params block of `text` (from file `file`, for messages) by its generated table. A marker that

@@ -106,8 +106,8 @@ class Controller {
   bool configured_ = false;
   VehicleParams vehicle_{};
   ControllerParams params_{};
-  LqrLaw lqr_;                  // latctl's law (holds the gain table)
-  LateralLaw* law_ = &lqr_;     // the law in use: lqr_ or the one given to configure()
+  LqrLaw lqr_;                        // latctl's law (holds the gain table)
+  LateralLaw* law_ = &lqr_;           // the law in use: lqr_ or the one given to configure()
   double command_quantum_rad_ = 0.0;  // the wire's resolution (set_command_quantum)
 
   // State (all of it; reset() clears it).
@@ -119,13 +119,13 @@ class Controller {
   CentreLineEstimator centre_;
   HeldCentre held_centre_;
   double lane_lost_time_s_ = 0.0;
-  double speed_mps_ = 0.0;       // last valid values
+  double speed_mps_ = 0.0;  // last valid values
   double yaw_rate_rps_ = 0.0;
   double swa_meas_rad_ = 0.0;
   Supervisor supervisor_;
-  double prev_cmd_rad_ = 0.0;    // the command sent last cycle
-  double cmd_held_s_ = 0.0;      // how long prev_cmd_rad_ has stood unchanged (the quantised rate limit's window)
-  double ramp_target_rad_ = 0.0; // where RAMP_OUT takes the command: the wheel's angle when it began
+  double prev_cmd_rad_ = 0.0;     // the command sent last cycle
+  double cmd_held_s_ = 0.0;       // how long prev_cmd_rad_ has stood unchanged (the quantised rate limit's window)
+  double ramp_target_rad_ = 0.0;  // where RAMP_OUT takes the command: the wheel's angle when it began
 };
 
 }  // namespace latctl::core

@@ -22,8 +22,8 @@ struct ControllerParams {
 
 // Field access for every declared key, in the order of params::kController.
 inline constexpr params::Access<ControllerParams> kControllerParamAccess[] = {
-#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)                            \
-  {[](const ControllerParams& p) { return static_cast<double>(p.field); },                      \
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)      \
+  {[](const ControllerParams& p) { return static_cast<double>(p.field); }, \
    [](ControllerParams& p, double v) { p.field = ::latctl::params::from_si<type>(v); }},
 #include "latctl/params/controller.def"
 #undef LATCTL_PARAM

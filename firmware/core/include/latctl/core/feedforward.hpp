@@ -1,5 +1,5 @@
-// Curvature feedforward (docs/theory.md, section 5; Rajamani eq. 3.12) for u = -K e + delta_ff, with the per-AXLE stiffness
-// of VehicleParams everywhere (Apollo mixes per-axle and per-tyre values in this formula; we do not).
+// Curvature feedforward (docs/theory.md, section 5; Rajamani eq. 3.12) for u = -K e + delta_ff, with the per-AXLE
+// stiffness of VehicleParams everywhere (Apollo mixes per-axle and per-tyre values in this formula; we do not).
 #pragma once
 
 #include "latctl/core/types.hpp"

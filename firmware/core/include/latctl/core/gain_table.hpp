@@ -15,7 +15,7 @@ inline constexpr std::size_t kGainTableCapacity = 1024;
 
 // Plausibility bounds of a table (checked by assign): they keep every lookup finite whatever file was loaded
 // (slopes are gain differences over speed spacings), and no real LQR gain or road speed comes near them.
-inline constexpr double kGainTableMaxAbsGain = 1e6;       // rad per unit of error state
+inline constexpr double kGainTableMaxAbsGain = 1e6;  // rad per unit of error state
 inline constexpr double kGainTableMaxSpeed_mps = 1000.0;
 inline constexpr double kGainTableMinSpacing_mps = 1e-6;
 

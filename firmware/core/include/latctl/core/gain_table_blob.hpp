@@ -37,23 +37,23 @@ enum class BlobStatus {
   truncated,         // fewer bytes than the header or than the entry count requires
   bad_magic,
   bad_version,
-  bad_entry_count,   // n < 2 or n > capacity
-  trailing_bytes,    // more bytes than the entry count requires
+  bad_entry_count,  // n < 2 or n > capacity
+  trailing_bytes,   // more bytes than the entry count requires
   bad_crc,
-  bad_period,        // period not finite or outside (0, kGainBlobMaxPeriod_s]
-  non_finite,        // a speed or gain is NaN or infinite
-  not_monotonic,     // grid speeds not strictly increasing
-  out_of_range,      // a speed or gain outside the GainTable plausibility bounds
-  invalid_table,     // encode: speeds/gains the GainTable itself would reject
+  bad_period,     // period not finite or outside (0, kGainBlobMaxPeriod_s]
+  non_finite,     // a speed or gain is NaN or infinite
+  not_monotonic,  // grid speeds not strictly increasing
+  out_of_range,   // a speed or gain outside the GainTable plausibility bounds
+  invalid_table,  // encode: speeds/gains the GainTable itself would reject
 };
 
 struct BlobResult {
   BlobStatus status = BlobStatus::ok;
-  std::size_t entry = 0;          // offending entry for non_finite / not_monotonic
-  std::uint32_t version = 0;      // version found in the file (bad_version) or decoded
-  std::uint32_t entries = 0;      // entry count found in the file
-  std::uint64_t input_hash = 0;   // decoded input hash
-  double period_s = 0.0;          // decoded period
+  std::size_t entry = 0;         // offending entry for non_finite / not_monotonic
+  std::uint32_t version = 0;     // version found in the file (bad_version) or decoded
+  std::uint32_t entries = 0;     // entry count found in the file
+  std::uint64_t input_hash = 0;  // decoded input hash
+  double period_s = 0.0;         // decoded period
   [[nodiscard]] bool ok() const noexcept { return status == BlobStatus::ok; }
 };
 

@@ -32,7 +32,7 @@ struct CheckedInputs {
   CheckedLane right;
   bool e2e_failure = false;
   bool relay_malfunction = false;  // no fault bit of its own (all 16 are taken): LATCTL_SAFETY carries it
-  std::uint16_t fault_bits = 0;  // the *_invalid, eps_fault and e2e_failure bits of fault_bit
+  std::uint16_t fault_bits = 0;    // the *_invalid, eps_fault and e2e_failure bits of fault_bit
 };
 
 // A lane line is usable when its message is fresh, every coefficient is finite and within the configured bounds,

@@ -20,10 +20,10 @@ enum class EpsState : std::uint8_t { not_ready = 0, ready = 1, fault = 2 };
 // exposure time, so the arrival is all a producer knows. The controller alone takes ControllerParams::
 // camera_latency_s off it to place the line at the pose it was taken from; a producer must not do it too.
 struct LaneLineInput {
-  double c0_m = 0.0;        // lateral offset at x = 0 (left positive)
-  double c1_rad = 0.0;      // heading as slope dy/dx at x = 0 (small-angle radians)
-  double c2_per_m = 0.0;    // half the second derivative (curvature/2 for a small slope)
-  double c3_per_m2 = 0.0;   // a sixth of the third derivative
+  double c0_m = 0.0;         // lateral offset at x = 0 (left positive)
+  double c1_rad = 0.0;       // heading as slope dy/dx at x = 0 (small-angle radians)
+  double c2_per_m = 0.0;     // half the second derivative (curvature/2 for a small slope)
+  double c3_per_m2 = 0.0;    // a sixth of the third derivative
   std::uint8_t quality = 0;  // 0..3 (Mobileye convention: 2 and 3 are usable)
   double view_range_m = 0.0;
   double arrival_time_s = 0.0;  // when the frame arrived, on the same clock as Inputs::time_s (not its exposure)

@@ -1,5 +1,5 @@
-// Target point and 4-state error (docs/theory.md, sections 6 and 7) from the lane-centre polynomial in the vehicle frame,
-// where the vehicle sits at the origin with heading 0.
+// Target point and 4-state error (docs/theory.md, sections 6 and 7) from the lane-centre polynomial in the vehicle
+// frame, where the vehicle sits at the origin with heading 0.
 #pragma once
 
 #include "latctl/core/lane_polynomial.hpp"
@@ -8,7 +8,7 @@
 namespace latctl::core {
 
 struct LaneError {
-  Vec4 e = Vec4::Zero();        // [e_d m, e_d_dot m/s, e_phi rad, e_phi_dot rad/s], vehicle relative to the centre
+  Vec4 e = Vec4::Zero();         // [e_d m, e_d_dot m/s, e_phi rad, e_phi_dot rad/s], vehicle relative to the centre
   double curvature_per_m = 0.0;  // centre-line curvature at the reference point (robust formula)
   double ref_x_m = 0.0;          // reference (preview) point Dx, Dy
   double ref_y_m = 0.0;
@@ -22,7 +22,7 @@ struct LaneError {
 // without biasing e_d or e_phi on a curve. On a straight road this is exactly the error of docs/theory.md, section 6.
 // vy: lateral body velocity (see steady_state_lateral_velocity_mps). False when the geometry is degenerate (vehicle
 // near or beyond the centre of curvature) or non-finite.
-[[nodiscard]] bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_mps,
-                                      double yaw_rate_rps, double preview_time_s, LaneError& out) noexcept;
+[[nodiscard]] bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_mps, double yaw_rate_rps,
+                                      double preview_time_s, LaneError& out) noexcept;
 
 }  // namespace latctl::core

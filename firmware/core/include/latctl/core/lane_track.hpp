@@ -10,9 +10,9 @@
 namespace latctl::core {
 
 struct LaneFilterParams {
-  double gain = 1.0;                   // (0, 1]
-  double reset_m = 0.5;                // |c0 innovation| beyond this replaces the estimate
-  double max_heading_change_rad = 0.5; // dead-reckoning limit (move_polynomial)
+  double gain = 1.0;                    // (0, 1]
+  double reset_m = 0.5;                 // |c0 innovation| beyond this replaces the estimate
+  double max_heading_change_rad = 0.5;  // dead-reckoning limit (move_polynomial)
 };
 
 class LaneTrack {

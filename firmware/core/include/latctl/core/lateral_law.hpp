@@ -52,9 +52,9 @@ struct LawReference {
 
 // What became of the command, for the law's integrators and anti-windup.
 struct LawFeedback {
-  Mode mode = Mode::off;    // this cycle's final mode
-  bool sent = false;        // a limited command went out with the request bit on (ACTIVE or RAMP_OUT)
-  double u_rad = 0.0;       // what was limited: the law's command in ACTIVE, the ramp in RAMP_OUT
+  Mode mode = Mode::off;     // this cycle's final mode
+  bool sent = false;         // a limited command went out with the request bit on (ACTIVE or RAMP_OUT)
+  double u_rad = 0.0;        // what was limited: the law's command in ACTIVE, the ramp in RAMP_OUT
   LimitedCommand limited{};  // the limiter's result for u_rad (meaningful when sent)
   double dt_s = 0.0;
 };

@@ -1,4 +1,5 @@
-// Lateral error dynamics of the linear single-track model (docs/theory.md, section 3), the model the LQR is designed on.
+// Lateral error dynamics of the linear single-track model (docs/theory.md, section 3), the model the LQR is designed
+// on.
 #pragma once
 
 #include "latctl/core/types.hpp"

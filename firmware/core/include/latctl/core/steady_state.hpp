@@ -1,5 +1,5 @@
-// Steady-state cornering of the linear single-track model (docs/theory.md, sections 2 and 5): the steer angle a curve needs,
-// and the sideslip the car shows while cornering. Per-AXLE cornering stiffness throughout (VehicleParams).
+// Steady-state cornering of the linear single-track model (docs/theory.md, sections 2 and 5): the steer angle a curve
+// needs, and the sideslip the car shows while cornering. Per-AXLE cornering stiffness throughout (VehicleParams).
 #pragma once
 
 #include "latctl/core/vehicle.hpp"

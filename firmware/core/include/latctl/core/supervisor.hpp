@@ -10,18 +10,18 @@
 namespace latctl::core {
 
 struct SupervisorInputs {
-  bool request_on = false;        // switch on and its message fresh
-  bool fault = false;             // a FAULT condition this cycle (E2E failure, EPS fault, internal non-finite)
-  bool signals_ok = false;        // speed, yaw rate, EPS message fresh and plausible, time valid
-  bool speed_in_range = false;    // validated speed in [engage_speed_min, speed_max]
-  bool eps_ready = false;         // EPS reports ready
-  bool lane_available = false;    // a centre line from at least one current line
-  bool lane_hold_expired = false; // no current line for longer than lane_hold_time_s
-  bool target_valid = false;      // an error could be computed (current or dead-reckoned centre)
+  bool request_on = false;          // switch on and its message fresh
+  bool fault = false;               // a FAULT condition this cycle (E2E failure, EPS fault, internal non-finite)
+  bool signals_ok = false;          // speed, yaw rate, EPS message fresh and plausible, time valid
+  bool speed_in_range = false;      // validated speed in [engage_speed_min, speed_max]
+  bool eps_ready = false;           // EPS reports ready
+  bool lane_available = false;      // a centre line from at least one current line
+  bool lane_hold_expired = false;   // no current line for longer than lane_hold_time_s
+  bool target_valid = false;        // an error could be computed (current or dead-reckoned centre)
   bool driver_torque_high = false;  // |driver torque| >= threshold this cycle
   bool driver_hands_light = true;   // |driver torque| <= the (lower) engage threshold: the driver is not steering
-  bool swa_within_limit = false;  // |measured angle| <= angle limit: a bumpless engage is possible
-  bool ramp_agrees = false;       // |last sent command - measured| <= ramp_out_agree
+  bool swa_within_limit = false;    // |measured angle| <= angle limit: a bumpless engage is possible
+  bool ramp_agrees = false;         // |last sent command - measured| <= ramp_out_agree
   double dt_s = 0.0;
 };
 

@@ -29,8 +29,8 @@ struct VehicleParams {
 
 // Field access for every declared [vehicle] key, in the order of params::kVehicle.
 inline constexpr params::Access<VehicleParams> kVehicleParamAccess[] = {
-#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)               \
-  {[](const VehicleParams& p) { return static_cast<double>(p.field); },            \
+#define LATCTL_PARAM(key, type, field, unit, to_si, def, lo, hi, doc)   \
+  {[](const VehicleParams& p) { return static_cast<double>(p.field); }, \
    [](VehicleParams& p, double v) { p.field = ::latctl::params::from_si<type>(v); }},
 #include "latctl/params/vehicle.def"
 #undef LATCTL_PARAM

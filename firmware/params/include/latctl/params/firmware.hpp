@@ -1,5 +1,5 @@
-// [rx], [rt] and [watchdog] of the firmware file: the declared keys (rx.def, rt.def, watchdog.def) as tables of ParamInfo, and the defaults
-// the app's structs take from them.
+// [rx], [rt] and [watchdog] of the firmware file: the declared keys (rx.def, rt.def, watchdog.def) as tables of
+// ParamInfo, and the defaults the app's structs take from them.
 #pragma once
 
 #include <cstddef>

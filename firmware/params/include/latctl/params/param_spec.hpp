@@ -113,8 +113,17 @@ template <class T>
   // A key is an integer when its field counts in the key's own unit; seconds held in integer nanoseconds are a
   // real key.
   const Kind kind = kind_of<T>() == Kind::integer && to_si != 1.0 ? Kind::real : kind_of<T>();
-  return {key, kind, unit, to_si, def, lo, hi, doc, std::is_integral_v<T>,
-          static_cast<double>(std::numeric_limits<T>::lowest()), static_cast<double>(std::numeric_limits<T>::max())};
+  return {key,
+          kind,
+          unit,
+          to_si,
+          def,
+          lo,
+          hi,
+          doc,
+          std::is_integral_v<T>,
+          static_cast<double>(std::numeric_limits<T>::lowest()),
+          static_cast<double>(std::numeric_limits<T>::max())};
 }
 
 using Section = std::span<const ParamInfo>;

@@ -21,13 +21,13 @@ namespace latctl::fleet {
 
 struct ManifestEntry {
   std::string id;
-  std::string trace;         // as written in the manifest
-  std::string config;        // as written in the manifest
-  std::string trace_path;    // resolved against the manifest's folder
-  std::string config_path;   // resolved against the manifest's folder
-  std::string interface;     // empty: every interface
+  std::string trace;        // as written in the manifest
+  std::string config;       // as written in the manifest
+  std::string trace_path;   // resolved against the manifest's folder
+  std::string config_path;  // resolved against the manifest's folder
+  std::string interface;    // empty: every interface
   std::vector<std::string> tags;
-  std::size_t line = 0;      // 1-based line in the manifest
+  std::size_t line = 0;  // 1-based line in the manifest
 };
 
 struct Manifest {

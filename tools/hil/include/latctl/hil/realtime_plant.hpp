@@ -36,9 +36,9 @@
 namespace latctl::hil {
 
 struct RealtimePlantOptions {
-  double duration_s = 0.0;                // 0: the scenario's duration; otherwise at most that
-  std::optional<std::uint64_t> seed;      // empty: the scenario's seed
-  double wait_controller_s = 30.0;        // wait this long for the controller's first LATCTL_STATUS; 0: do not wait
+  double duration_s = 0.0;            // 0: the scenario's duration; otherwise at most that
+  std::optional<std::uint64_t> seed;  // empty: the scenario's seed
+  double wait_controller_s = 30.0;    // wait this long for the controller's first LATCTL_STATUS; 0: do not wait
 };
 
 // Nearest-rank distribution of per-tick times, microseconds.
@@ -52,39 +52,39 @@ struct TimeDistribution {
 [[nodiscard]] TimeDistribution distribution_us(std::vector<std::int64_t> samples_ns);
 
 struct RealtimePlantStats {
-  std::int64_t start_monotonic_ns = 0;     // scenario time 0 on CLOCK_MONOTONIC (0: the run never started)
-  std::int64_t start_realtime_ns = 0;      // the same instant on CLOCK_REALTIME, the clock candump stamps with
-  double controller_wait_s = 0.0;          // from bus open until the first LATCTL_STATUS (0 when not waiting)
+  std::int64_t start_monotonic_ns = 0;  // scenario time 0 on CLOCK_MONOTONIC (0: the run never started)
+  std::int64_t start_realtime_ns = 0;   // the same instant on CLOCK_REALTIME, the clock candump stamps with
+  double controller_wait_s = 0.0;       // from bus open until the first LATCTL_STATUS (0 when not waiting)
   bool controller_seen_before_start = false;
   std::uint64_t frames_discarded_at_start = 0;  // controller frames received before scenario time started
 
-  std::uint64_t ticks = 0;                 // trace rows
-  std::uint64_t wakes = 0;                 // timer wake-ups (< ticks when ticks were worked off late)
-  std::uint64_t late_ticks = 0;            // ticks processed after the next one was already due
-  std::uint64_t missed_deadlines = 0;      // deadlines the timer skipped (the process was not running)
-  TimeDistribution wake_latency;           // wake-up minus deadline
-  TimeDistribution tick_compute;           // work per wake-up (drain, physics, sends, row)
-  TimeDistribution send_lateness;          // frame sent minus its publish time (scenario clock), per frame
+  std::uint64_t ticks = 0;             // trace rows
+  std::uint64_t wakes = 0;             // timer wake-ups (< ticks when ticks were worked off late)
+  std::uint64_t late_ticks = 0;        // ticks processed after the next one was already due
+  std::uint64_t missed_deadlines = 0;  // deadlines the timer skipped (the process was not running)
+  TimeDistribution wake_latency;       // wake-up minus deadline
+  TimeDistribution tick_compute;       // work per wake-up (drain, physics, sends, row)
+  TimeDistribution send_lateness;      // frame sent minus its publish time (scenario clock), per frame
 
-  sim::VehicleTxStats frames_encoded{};    // sensor frames encoded (shared encoder's counters)
+  sim::VehicleTxStats frames_encoded{};  // sensor frames encoded (shared encoder's counters)
   std::uint64_t frames_sent = 0;
-  std::uint64_t frames_send_dropped = 0;   // queue full (ENOBUFS/EAGAIN): counted, the frame is lost
-  std::uint64_t frames_send_failed = 0;    // bus fault / not active / invalid
+  std::uint64_t frames_send_dropped = 0;  // queue full (ENOBUFS/EAGAIN): counted, the frame is lost
+  std::uint64_t frames_send_failed = 0;   // bus fault / not active / invalid
 
-  sim::EcuRxStats controller_frames{};     // what the EPS/gateway side accepted, rejected, ignored
+  sim::EcuRxStats controller_frames{};  // what the EPS/gateway side accepted, rejected, ignored
   std::uint64_t commands_applied = 0;
-  std::uint64_t commands_applied_late = 0; // stamped before the plant's current time (applied at that time)
-  double max_command_gap_ms = 0.0;         // longest time between two accepted commands during the run
-  double first_command_s = -1.0;           // scenario time of the first accepted command (-1: none)
+  std::uint64_t commands_applied_late = 0;  // stamped before the plant's current time (applied at that time)
+  double max_command_gap_ms = 0.0;          // longest time between two accepted commands during the run
+  double first_command_s = -1.0;            // scenario time of the first accepted command (-1: none)
   double wall_time_s = 0.0;
-  bool stopped_early = false;              // a signal ended the run before the scenario did
+  bool stopped_early = false;  // a signal ended the run before the scenario did
 };
 
 struct RealtimePlantResult {
-  sim::RunResult run;                      // scenario, seed, trace, summary (run.stats unused: SIL-only counters)
+  sim::RunResult run;  // scenario, seed, trace, summary (run.stats unused: SIL-only counters)
   RealtimePlantStats stats;
   std::string bus_spec;
-  bool controller_missing = false;         // no LATCTL_STATUS within wait_controller_s: the run did not start
+  bool controller_missing = false;  // no LATCTL_STATUS within wait_controller_s: the run did not start
 };
 
 // Runs the scenario on an opened and activated bus. `stop` (set from a signal handler) ends the run early; what

@@ -29,7 +29,7 @@ struct DiscreteModel {
 
 struct DareSolution {
   core::Mat4 p;
-  core::Gain k;     // u = -K e
+  core::Gain k;  // u = -K e
   int iterations = 0;
   double residual = 0.0;  // max |P - riccati(P)| / max |P|
 };

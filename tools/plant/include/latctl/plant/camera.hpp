@@ -18,7 +18,7 @@ struct CameraParams {
   double view_range_m = 60.0;
   double c0_noise_std_m = 0.02;
   double c1_noise_std_rad = 0.001;
-  double c2_noise_std_per_m = 0.0;   // a real camera's curvature noise (0: c2, c3 exactly as fitted)
+  double c2_noise_std_per_m = 0.0;  // a real camera's curvature noise (0: c2, c3 exactly as fitted)
   double c3_noise_std_per_m2 = 0.0;
   double sample_spacing_m = 1.0;  // along the road, between the points the fit sees
 };

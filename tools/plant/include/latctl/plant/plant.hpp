@@ -87,8 +87,8 @@ class Plant {
   MotionSensor motion_;
   double dt_;
   std::int64_t step_ = 0;
-  double camera_step_per_frame_;      // integration steps per camera frame (need not be whole)
-  std::int64_t camera_frames_ = 0;    // frames exposed so far
+  double camera_step_per_frame_;    // integration steps per camera frame (need not be whole)
+  std::int64_t camera_frames_ = 0;  // frames exposed so far
   std::int64_t motion_every_;
   std::int64_t eps_every_;
   std::int64_t lka_every_;

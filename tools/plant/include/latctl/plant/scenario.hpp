@@ -71,9 +71,9 @@ struct ScenarioEvents {
 };
 
 struct InitialState {
-  double s_m = 0.0;               // arc length of the start point on the road
-  double lateral_offset_m = 0.0;  // + left of the centre line
-  double heading_error_rad = 0.0; // vehicle heading minus road heading (config key in degrees)
+  double s_m = 0.0;                // arc length of the start point on the road
+  double lateral_offset_m = 0.0;   // + left of the centre line
+  double heading_error_rad = 0.0;  // vehicle heading minus road heading (config key in degrees)
 };
 
 // Where "steady state" is measured: an arc-length window of the road.

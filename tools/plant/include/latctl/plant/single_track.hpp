@@ -9,12 +9,12 @@
 namespace latctl::plant {
 
 struct VehicleState {
-  double x_m = 0.0;        // world position of the centre of gravity
+  double x_m = 0.0;  // world position of the centre of gravity
   double y_m = 0.0;
-  double psi_rad = 0.0;    // yaw, CCW from world x
-  double vx_mps = 0.0;     // body-frame velocity of the centre of gravity
+  double psi_rad = 0.0;  // yaw, CCW from world x
+  double vx_mps = 0.0;   // body-frame velocity of the centre of gravity
   double vy_mps = 0.0;
-  double r_rad_s = 0.0;    // yaw rate
+  double r_rad_s = 0.0;  // yaw rate
 };
 
 // What the tyres see and produce for one state and front-wheel angle.
@@ -30,9 +30,9 @@ struct AxleForces {
 // sideways at its centre of pressure, ahead of the centre of gravity; a banked road tilts gravity into the lateral
 // direction (the road's cross slope; positive when its left edge is higher, so the car is pulled to the right).
 struct SideLoad {
-  double crosswind_force_n = 0.0;             // + pushes left
-  double crosswind_arm_m = 0.0;               // centre of pressure ahead of the CG (yaw moment F * arm)
-  double bank_slope = 0.0;                    // tan of the bank angle (0.04: a 4 % cross slope)
+  double crosswind_force_n = 0.0;  // + pushes left
+  double crosswind_arm_m = 0.0;    // centre of pressure ahead of the CG (yaw moment F * arm)
+  double bank_slope = 0.0;         // tan of the bank angle (0.04: a 4 % cross slope)
 
   // Lateral acceleration of the body from gravity on the bank: -g sin(phi).
   [[nodiscard]] double gravity_lateral_mps2() const noexcept;

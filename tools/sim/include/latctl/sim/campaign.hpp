@@ -37,15 +37,15 @@ struct CampaignRanges {
   double camera_c2_noise_per_m[2] = {0.0, 5e-5};
   double camera_c3_noise_per_m2[2] = {0.0, 5e-7};
   double yaw_rate_noise_rad_s[2] = {0.0005, 0.002};
-  double yaw_rate_bias_rad_s = 0.01;     // +-
-  double swa_offset_deg = 1.0;           // +- (the steering-wheel angle sensor's)
+  double yaw_rate_bias_rad_s = 0.01;            // +-
+  double swa_offset_deg = 1.0;                  // +- (the steering-wheel angle sensor's)
   double crosswind_speed_mps[2] = {0.0, 20.0};  // side force 0.5 rho (Cy A) w^2, either side
-  double crosswind_cy_area_m2 = 3.0;     // side-force coefficient x side area of a mid-size saloon
-  double crosswind_arm_m[2] = {0.0, 0.5};  // centre of pressure ahead of the CG
-  double bank_percent = 4.0;             // +-
-  double straight_speed_mps[2] = {15.0, 33.0};     // the noise-only straight run, and the straight road
+  double crosswind_cy_area_m2 = 3.0;            // side-force coefficient x side area of a mid-size saloon
+  double crosswind_arm_m[2] = {0.0, 0.5};       // centre of pressure ahead of the CG
+  double bank_percent = 4.0;                    // +-
+  double straight_speed_mps[2] = {15.0, 33.0};  // the noise-only straight run, and the straight road
   double lane_change_speed_mps[2] = {15.0, 30.0};
-  double lane_change_accel_mps2[2] = {1.0, 2.5};   // peak lateral acceleration of the lane change
+  double lane_change_accel_mps2[2] = {1.0, 2.5};  // peak lateral acceleration of the lane change
 };
 
 [[nodiscard]] const CampaignRanges& campaign_ranges() noexcept;
@@ -55,10 +55,10 @@ struct CampaignRanges {
 
 struct CampaignCase {
   std::size_t index = 0;
-  std::uint64_t seed = 0;   // the plant's noise seed
-  std::string road;         // "straight", "curve", "lane_change" or a suite scenario's name
-  double speed_mps = 0.0;   // straight, curve, lane change (suite roads: their own profile; 0 here)
-  double radius_m = 0.0;    // curve: signed radius (+ left)
+  std::uint64_t seed = 0;               // the plant's noise seed
+  std::string road;                     // "straight", "curve", "lane_change" or a suite scenario's name
+  double speed_mps = 0.0;               // straight, curve, lane change (suite roads: their own profile; 0 here)
+  double radius_m = 0.0;                // curve: signed radius (+ left)
   double lane_change_accel_mps2 = 0.0;  // lane change: signed peak lateral acceleration (+ to the left first)
   double mass_scale = 1.0;
   double yaw_inertia_scale = 1.0;
@@ -104,10 +104,10 @@ struct CampaignCase {
 inline constexpr double kCampaignTransient_s = 5.0;  // peak error and command rate are taken from here on
 
 struct CampaignMetrics {
-  std::optional<double> steady_offset_m;  // |mean e| over the road's steady-state window (roads that have one)
-  double peak_error_m = 0.0;              // max |e| from kCampaignTransient_s on
+  std::optional<double> steady_offset_m;     // |mean e| over the road's steady-state window (roads that have one)
+  double peak_error_m = 0.0;                 // max |e| from kCampaignTransient_s on
   double straight_swa_rate_rms_deg_s = 0.0;  // rms d(command)/dt on the noise-only straight, from 5 s on
-  std::uint64_t limit_violations = 0;     // both runs
+  std::uint64_t limit_violations = 0;        // both runs
   // Share of the road run's steering cycles from kCampaignTransient_s on with the command within
   // kAngleLimitBand_deg of the speed-dependent angle limit: a case above kAngleLimitedShare asks for more steering
   // than the ISO 11270 budget the configured vehicle's limit allows, and no law can hold the lane in it.

@@ -22,11 +22,11 @@ namespace latctl::sim {
 
 // One cycle of a baseline law: the front-wheel angle and the law's own view of the error.
 struct LawOutput {
-  bool valid = false;          // a command could be computed (the supervisor's target_valid)
-  double delta_rad = 0.0;      // front-wheel angle, + left
+  bool valid = false;      // a command could be computed (the supervisor's target_valid)
+  double delta_rad = 0.0;  // front-wheel angle, + left
   // Diagnostics (LATCTL_STATUS and the trace): the law's own view of the error.
-  double e_d_m = 0.0;          // + vehicle left of the centre
-  double e_phi_rad = 0.0;      // vehicle heading minus centre heading
+  double e_d_m = 0.0;      // + vehicle left of the centre
+  double e_phi_rad = 0.0;  // vehicle heading minus centre heading
   double curvature_per_m = 0.0;
   double delta_ff_rad = 0.0;
   core::Gain k = core::Gain::Zero();
@@ -140,10 +140,10 @@ class ApolloLaw final : public BaselineLaw {
 // the front tyre's steady slip angle, what the geometric terms lack for e = 0 in a steady turn (docs/sim.md).
 struct StanleyParams {
   // The tuned values of the sweep in docs/sim.md (scripts/sim_sweep.py baselines) on the nominal plant.
-  double gain_k = 1.0;           // 1/s
-  double soft_speed_mps = 1.0;   // Hoffmann's k_soft (1 m/s in the paper; not swept)
-  double yaw_damping_s = 0.05;   // k_d,yaw
-  double steer_damping = 0.0;    // k_d,steer
+  double gain_k = 1.0;          // 1/s
+  double soft_speed_mps = 1.0;  // Hoffmann's k_soft (1 m/s in the paper; not swept)
+  double yaw_damping_s = 0.05;  // k_d,yaw
+  double steer_damping = 0.0;   // k_d,steer
   bool curvature_feedforward = true;
 };
 
@@ -161,7 +161,7 @@ class StanleyLaw final : public BaselineLaw {
 // L_d = max(L_min, k v) around the rear axle; alpha its bearing from the vehicle's heading;
 // delta = atan(2 L sin(alpha) / L_d).
 struct PurePursuitParams {
-  double lookahead_min_m = 3.0;    // choice and sweep in docs/sim.md
+  double lookahead_min_m = 3.0;  // choice and sweep in docs/sim.md
   double lookahead_gain_s = 0.75;
 };
 

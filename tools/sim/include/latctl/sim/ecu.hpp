@@ -24,8 +24,8 @@ namespace latctl::sim {
 struct EcuRxCounters {
   std::uint64_t frames = 0;
   std::uint64_t accepted = 0;
-  std::uint64_t rejected = 0;  // failed a check (length, CRC, counter, range)
-  std::uint64_t ignored = 0;   // not a controller input
+  std::uint64_t rejected = 0;             // failed a check (length, CRC, counter, range)
+  std::uint64_t ignored = 0;              // not a controller input
   std::uint64_t cycles_with_backlog = 0;  // the per-cycle frame limit left frames for the next cycle
 };
 

@@ -39,7 +39,7 @@ struct MetricsSpec {
   double settle_band_m = 0.05;
   double initial_offset_m = 0.0;  // the scenario's start offset (overshoot is defined when it leaves the band)
   bool has_steady_window = false;
-  double steady_from_s_m = 0.0;   // arc-length window on the road
+  double steady_from_s_m = 0.0;  // arc-length window on the road
   double steady_to_s_m = 0.0;
 };
 
@@ -65,9 +65,9 @@ struct Summary {
   std::uint64_t limit_violations = 0;  // angle_violations + rate_violations
   std::uint64_t angle_violations = 0;
   std::uint64_t rate_violations = 0;
-  std::uint64_t command_jumps = 0;     // engage not from the measured angle, or a rate violation while steering
-  double max_command_step_deg = 0.0;   // largest |cmd_k - cmd_k-1| while the request bit was set in both
-  double active_fraction = 0.0;        // share of cycles in ACTIVE
+  std::uint64_t command_jumps = 0;           // engage not from the measured angle, or a rate violation while steering
+  double max_command_step_deg = 0.0;         // largest |cmd_k - cmd_k-1| while the request bit was set in both
+  double active_fraction = 0.0;              // share of cycles in ACTIVE
   std::vector<ModeChange> mode_transitions;  // the first row's mode, then every change
 };
 

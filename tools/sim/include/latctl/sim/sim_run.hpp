@@ -75,11 +75,11 @@ struct SimSetupOptions {
 
 struct RunStats {
   VehicleTxStats vehicle_tx{};
-  EcuRxStats ecu_frames{};   // what the vehicle side read back
-  EcuRxCounters ecu_rx{};    // what the controller's RX checks did with the vehicle's frames
+  EcuRxStats ecu_frames{};  // what the vehicle side read back
+  EcuRxCounters ecu_rx{};   // what the controller's RX checks did with the vehicle's frames
   std::uint64_t bus_frames = 0;
   std::uint64_t cycles = 0;
-  ApolloStats apollo{};      // apollo only
+  ApolloStats apollo{};  // apollo only
   double wall_time_s = 0.0;
 };
 

@@ -13,11 +13,11 @@
 namespace latctl::sim {
 
 struct SuiteOptions {
-  std::vector<std::string> scenarios;           // names or files; empty: every shipped scenario
+  std::vector<std::string> scenarios;  // names or files; empty: every shipped scenario
   std::vector<ControllerKind> controllers = all_controllers();
-  unsigned jobs = 2;                            // worker threads
-  std::optional<std::uint64_t> seed;            // empty: each scenario's own seed
-  bool keep_traces = true;                      // false: drop the traces after summarising (saves memory)
+  unsigned jobs = 2;                  // worker threads
+  std::optional<std::uint64_t> seed;  // empty: each scenario's own seed
+  bool keep_traces = true;            // false: drop the traces after summarising (saves memory)
 };
 
 struct SuiteResult {
@@ -41,10 +41,10 @@ struct SuiteResult {
 [[nodiscard]] std::vector<core::Mode> without_leading_off(std::vector<core::Mode> seq);
 
 struct TargetCheck {
-  std::string scenario;     // "*" for a target over several scenarios
+  std::string scenario;  // "*" for a target over several scenarios
   std::string controller;
-  std::string target;       // e.g. "settle_time_s <= 4"
-  std::string measured;     // the value, formatted
+  std::string target;    // e.g. "settle_time_s <= 4"
+  std::string measured;  // the value, formatted
   bool met = false;
 };
 

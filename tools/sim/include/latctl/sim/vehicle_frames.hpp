@@ -83,9 +83,9 @@ struct ControllerStatusRx {
 };
 
 struct EcuRxStats {
-  std::uint64_t commands = 0;       // STEERING_COMMAND frames accepted
-  std::uint64_t statuses = 0;       // LATCTL_STATUS frames accepted
-  std::uint64_t ignored = 0;        // other ids (the vehicle's own frames echoed, foreign traffic)
+  std::uint64_t commands = 0;  // STEERING_COMMAND frames accepted
+  std::uint64_t statuses = 0;  // LATCTL_STATUS frames accepted
+  std::uint64_t ignored = 0;   // other ids (the vehicle's own frames echoed, foreign traffic)
   std::uint64_t bad_length = 0;
   std::uint64_t bad_checksum = 0;
   std::uint64_t counter_errors = 0;  // repeated or jumping STEERING_COMMAND counter (frame still accepted)
