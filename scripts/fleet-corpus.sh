@@ -63,13 +63,13 @@ for v in "${vehicles[@]}"; do
   done
 done
 
-# One run: sim with --can-log, then the vehicle's side of the bus only (ids 200 and 210 are the controller's).
+# One run: sim with --can-log, then the vehicle's side of the bus only (ids 200, 210 and 211 are the controller's).
 run_one() {
   local id="$1" vehicle="$2" scenario="$3" seed="$4"
   local bus="$work/$id.bus.log" final="$out/traces/$id.log"
   "$bin/latctl" sim --vehicle "$vehicle" --scenario "$scenario" --seed "$seed" --out "$work/$id" \
     --can-log "$bus" > "$work/$id.out" 2>&1 || { cat "$work/$id.out" >&2; return 1; }
-  grep -v -E '^\([0-9.]+\) [^ ]+ (200|210)#' "$bus" > "$final.tmp"
+  grep -v -E '^\([0-9.]+\) [^ ]+ (200|210|211)#' "$bus" > "$final.tmp"
   mv "$final.tmp" "$final"
   rm -rf "$work/$id" "$bus" "$work/$id.out"
 }

@@ -6,7 +6,7 @@ from the same trace (the can-utils-interop check, docs/hil.md).
 
 Owns the alignment and the verdict:
   - Input to the replay: the played frames exactly as the live firmware received them (candump -l of the
-    playback, kernel receive stamps, the firmware's own 0x200/0x210 removed), read by the project's candump reader.
+    playback, kernel receive stamps, the firmware's own 0x200/0x210/0x211 removed), read by the project's candump reader.
   - Alignment: the replay ticks every 10 ms from its first frame; the live firmware wakes on its own 10 ms grid plus
     its wake-up latency (the --tx-log stamps each cycle's frames with the wake-up time it used). A foreign frame
     (0x7FF, not a controller input: the replay ignores and counts it) is put first, on the firmware's grid at its
@@ -42,7 +42,7 @@ def read_frames(path):
 
 
 def own(m):
-    return not m.is_extended_id and m.arbitration_id in (0x200, 0x210)
+    return not m.is_extended_id and m.arbitration_id in (0x200, 0x210, 0x211)
 
 
 def cycles_of(msgs):
@@ -111,7 +111,7 @@ def main():
         dst.write(f"({anchor:.6f}) {iface} 7FF#00\n")
         for ln in lines:
             ident = ln.split()[2].split("#")[0]
-            if ident not in ("200", "210"):
+            if ident not in ("200", "210", "211"):
                 dst.write(ln)
     replay_out = os.path.join(a.out, "replay-out.log")
     summary = os.path.join(a.out, "replay.json")

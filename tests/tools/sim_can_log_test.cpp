@@ -71,22 +71,32 @@ TEST(SimCanLog, HoldsTheWholeBusAndReplaysToTheControllersOwnFrames) {
   // The scenario lasts 15 s (tools/scenarios/offset_left_20mps.toml); the last cycle is at its end.
   EXPECT_NEAR(seconds(bus.back()), 15.0, 1e-9);
 
-  // Both sides of docs/can-interface.md: the vehicle's seven messages and the controller's two.
+  // Both sides of docs/can-interface.md: the vehicle's seven messages and the controller's three.
   std::set<unsigned> ids;
   for (const Line& l : bus) ids.insert(l.id);
-  EXPECT_EQ(ids, (std::set<unsigned>{0x100, 0x110, 0x120, 0x200, 0x210, 0x766, 0x767, 0x768, 0x769}));
+  EXPECT_EQ(ids, (std::set<unsigned>{0x100, 0x110, 0x120, 0x200, 0x210, 0x211, 0x766, 0x767, 0x768, 0x769}));
 
   const auto replay = run_command(latctl_cli() + " replay --config " +
                                   (latctl::test::source_dir() / "firmware/config/latctl-fw.toml").string() + " --in " +
-                                  (dir / "bus.log").string() + " --out " + (dir / "replay.log").string());
+                                  (dir / "bus.log").string() + " --out " + (dir / "replay.log").string() +
+                                  " --summary " + (dir / "replay.json").string());
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  // The recorded controller's commands are the output replay recomputes, not an input: they are counted, and never
+  // reach the RX checks as a relay malfunction (which would latch FAULT and change every frame after the first).
+  std::ifstream replay_summary_in(dir / "replay.json");
+  const std::string replay_summary((std::istreambuf_iterator<char>(replay_summary_in)),
+                                   std::istreambuf_iterator<char>());
+  const auto own = replay_summary.find("\"frames_own_command\": ");
+  ASSERT_NE(own, std::string::npos) << replay_summary;
+  EXPECT_EQ(std::stoul(replay_summary.substr(own + 22)), 1501U);
   std::vector<std::string> recorded, replayed;
   for (const Line& l : bus) {
-    if (l.id == 0x200 || l.id == 0x210) recorded.push_back(l.stamp + " " + l.frame);
+    if (l.id == 0x200 || l.id == 0x210 || l.id == 0x211) recorded.push_back(l.stamp + " " + l.frame);
   }
   for (const Line& l : read_lines(dir / "replay.log")) replayed.push_back(l.stamp + " " + l.frame);
-  // 100 Hz for 15 s plus the cycle at t = 0: 1501 cycles, one STEERING_COMMAND and one LATCTL_STATUS each.
-  EXPECT_EQ(recorded.size(), 2U * 1501U);
+  // 100 Hz for 15 s plus the cycle at t = 0: 1501 cycles, one STEERING_COMMAND, LATCTL_STATUS and LATCTL_SAFETY
+  // each.
+  EXPECT_EQ(recorded.size(), 3U * 1501U);
   EXPECT_EQ(replayed, recorded);
   fs::remove_all(dir);
 }

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "latctl/app/fw_report.hpp"
+#include "latctl/app/latctl_rx.hpp"
 #include "latctl/hal/candump.hpp"
 
 namespace latctl::app {
@@ -42,6 +43,17 @@ class TraceQueueBus final : public hal::CanBus {
 
   std::deque<hal::CanFrame> queue_;
 };
+
+// A recorded frame of latctl's own command id: what the recorded controller sent. Replay recomputes it (and compares
+// nothing against it), as a process replay feeds a process its inputs only. A live latctl-fw that receives this id
+// from the bus, by contrast, sees another node sending it: the relay-malfunction fault of the RX checks.
+bool is_own_command(const hal::CanFrame& f) noexcept {
+  if (f.error || f.extended) return false;
+  for (const std::uint32_t id : latctl_command_ids()) {
+    if (id == f.id) return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -104,6 +116,10 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
       ++s.frames_other_interface;
       continue;
     }
+    if (is_own_command(rec.frame)) {
+      ++s.frames_own_command;
+      continue;
+    }
     bus.push(rec.frame);
   }
   if (started) {
@@ -112,7 +128,7 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   }
   if (writer) writer->flush();
   const RxChecker& rx = fw.rx();
-  s.frames_ignored = rx.frames_ignored() + s.frames_other_interface;
+  s.frames_ignored = rx.frames_ignored() + s.frames_other_interface + s.frames_own_command;
   s.frames_rejected = rx.frames_rejected();
   s.frames_accepted = rx.total(RxResult::kAccepted);
   return s;
@@ -130,6 +146,7 @@ std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw) {
   o.add("frames_accepted", s.frames_accepted);
   o.add("frames_out", s.frames_out);
   o.add("frames_other_interface", s.frames_other_interface);
+  o.add("frames_own_command", s.frames_own_command);
   o.add("frames_out_of_order", s.frames_out_of_order);
   o.add("frames_dropped_backlog", c.frames_dropped_backlog);
   o.add("cycles_with_backlog", c.cycles_with_backlog);

@@ -7,7 +7,7 @@
 # Owns the can-utils interoperability check (docs/hil.md, "What each check proves"). The bus part records and
 # plays; the post part compares with `latctl replay` of the same trace and reads every file with the project's reader.
 #   1. rec/: a short closed loop (offset_left_20mps, HIL_INTEROP_DURATION_S, default 8 s), candump -l of the bus;
-#   2. vehicle.log: that trace without the firmware's own frames (0x200, 0x210): what a car would send;
+#   2. vehicle.log: that trace without the firmware's own frames (0x200, 0x210, 0x211): what a car would send;
 #   3. play/: a fresh latctl-fw on the bus while `canplayer` plays vehicle.log in real time; candump -l records
 #      everything (the played frames as the firmware received them, and its answers); its --tx-log is the
 #      project's candump writer's view of the same answers;
@@ -21,7 +21,7 @@ duration="${HIL_INTEROP_DURATION_S:-8}"
 hil_closed_loop rec offset_left_20mps fw-first --duration "$duration"
 
 # The vehicle's frames only (field 3 is ID#DATA).
-awk '{ split($3, f, "#"); if (f[1] != "200" && f[1] != "210") print }' rec/candump.log >vehicle.log
+awk '{ split($3, f, "#"); if (f[1] != "200" && f[1] != "210" && f[1] != "211") print }' rec/candump.log >vehicle.log
 n_vehicle="$(wc -l <vehicle.log)"
 [ "$n_vehicle" -gt 100 ] || hil_fail "only $n_vehicle vehicle frames in rec/candump.log"
 
@@ -37,7 +37,7 @@ hil_fw_stop fw
 hil_candump_l_stop candump
 HIL_OUT="$(dirname "$HIL_OUT")"
 cd "$HIL_OUT"
-played="$(awk '{ split($3, f, "#"); if (f[1] != "200" && f[1] != "210") n++ } END { print n + 0 }' play/candump.log)"
+played="$(awk '{ split($3, f, "#"); if (f[1] != "200" && f[1] != "210" && f[1] != "211") n++ } END { print n + 0 }' play/candump.log)"
 [ "$played" -eq "$n_vehicle" ] || hil_fail "candump saw $played of the $n_vehicle frames canplayer played"
 hil_log "canplayer played $n_vehicle frames into a fresh latctl-fw: $(grep 'stopped by' play/fw.out)"
 
@@ -58,6 +58,6 @@ cmp -s tx.frames back.frames ||
   hil_fail "canplayer sent $(wc -l <back.frames) frames for latctl-fw's $n_tx --tx-log lines, or other ones" \
     "(diff tx.frames back.frames)${drops:+; the candump socket dropped frames: $drops}"
 # And the firmware's own log agrees with what candump saw it send during the playback.
-awk '{ split($3, f, "#"); if (f[1] == "200" || f[1] == "210") print $3 }' play/candump.log >play-fw.frames
+awk '{ split($3, f, "#"); if (f[1] == "200" || f[1] == "210" || f[1] == "211") print $3 }' play/candump.log >play-fw.frames
 cmp -s tx.frames play-fw.frames || hil_fail "latctl-fw's --tx-log differs from what candump recorded it sending (diff tx.frames play-fw.frames)"
 hil_log "canplayer replayed all $n_tx lines of latctl-fw's --tx-log; they equal what candump saw the firmware send"

@@ -28,6 +28,10 @@ struct ReplaySummary {
   std::string input;
   std::uint64_t frames_in = 0;               // frames read from the trace
   std::uint64_t frames_other_interface = 0;  // skipped by interface_filter (counted as ignored)
+  // The trace's own STEERING_COMMAND frames (a recording of a bus latctl was on holds the commands it sent): they
+  // are the output being recomputed, not an input, so they do not reach the RX checks, where they would be the
+  // relay-malfunction fault (counted as ignored).
+  std::uint64_t frames_own_command = 0;
   std::uint64_t frames_ignored = 0;          // unknown ids, error frames, other interfaces
   std::uint64_t frames_rejected = 0;
   std::uint64_t frames_accepted = 0;
