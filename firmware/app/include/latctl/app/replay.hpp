@@ -32,7 +32,7 @@ struct ReplaySummary {
   // are the output being recomputed, not an input, so they do not reach the RX checks, where they would be the
   // relay-malfunction fault (counted as ignored).
   std::uint64_t frames_own_command = 0;
-  std::uint64_t frames_ignored = 0;          // unknown ids, error frames, other interfaces
+  std::uint64_t frames_ignored = 0;  // unknown ids, error frames, other interfaces
   std::uint64_t frames_rejected = 0;
   std::uint64_t frames_accepted = 0;
   std::uint64_t frames_out = 0;
