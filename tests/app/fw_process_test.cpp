@@ -203,7 +203,7 @@ fs::path crafted(const fs::path& table, const std::string& name, double speed_sh
 // table the controller under test runs with). Each must exit 2 with every fragment of `mentions`.
 void expect_every_front_end_refuses(const std::string& vehicle_path, const fs::path& table, const std::string& name,
                                     const std::vector<std::string>& mentions) {
-  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const std::string latctl = latctl::test::program("latctl");
   const fs::path cfg = config(name, "vehicle = \"" + vehicle_path + "\"\ngain_table = \"" + table.string() + "\"");
   SCOPED_TRACE(name);
   expect_startup_error(fw(cfg, "--bus null --duration 0.05 --no-mlock"), mentions);
@@ -222,7 +222,7 @@ void expect_every_front_end_refuses(const std::string& vehicle_path, const fs::p
 }
 
 TEST(FwStartup, GainsWithARightChecksumAndHashButWrongContentsStopEveryFrontEnd) {
-  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const std::string latctl = latctl::test::program("latctl");
   const std::string mkz = fs::path(vehicle("lincoln_mkz")).lexically_normal().string();
   const fs::path good = dir() / "mkz_for_crafting.bin";
   ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + mkz + " --table " + good.string()).exit_code, 0);
@@ -259,7 +259,7 @@ TEST(FwStartup, GainsWithARightChecksumAndHashButWrongContentsStopEveryFrontEnd)
 }
 
 TEST(FwStartup, VehicleFilesTheGeneratorCannotSolveStopEveryFrontEnd) {
-  const std::string latctl = (latctl::test::bin_dir() / "latctl").string();
+  const std::string latctl = latctl::test::program("latctl");
   const std::string base = slurp(vehicle("lincoln_mkz"));
   const struct {
     const char* name;
