@@ -65,12 +65,63 @@ hil_plant_wait() {
   [ -s "$HIL_OUT/$1/summary.json" ] && [ -s "$HIL_OUT/$1/trace.csv" ] || hil_fail "latctl plant ($1) wrote no results"
 }
 
-# hil_closed_loop DIR SCENARIO ORDER [LATCTL PLANT OPTIONS...]: one whole run into $HIL_OUT/DIR. ORDER is fw-first
+# The firmware's LATCTL_STATUS fault bits that mean "an input did not arrive in time" when latctl-fw rejected no
+# frame (the judge checks that): speed, yaw rate, EPS, LKA switch invalid, lane lost, time invalid (bits 0 1 2 3 7 8,
+# firmware/core/include/latctl/core/outputs.hpp).
+HIL_STALE_INPUT_MASK=$(( (1 << 0) | (1 << 1) | (1 << 2) | (1 << 3) | (1 << 7) | (1 << 8) ))
+
+# hil_cl_stale_disengage RUN_DIR: prints "t_s mode bits" and returns 0 when latctl-fw left ACTIVE while the plant
+# still ran with a stale-input bit set in that cycle's LATCTL_STATUS (read from its --tx-log with `latctl dbc
+# decode`). Such a run measured the machine, not the controller: the vehicle's data reached the firmware later
+# than its RX timeouts allow (50 ms for the 10 ms messages), and the firmware disengaged as it must; the plant,
+# which never toggles the LKA switch, then drives on uncontrolled. Returns 1 otherwise (also with no evidence).
+hil_cl_stale_disengage() {
+  local d="$1" start wall
+  start="$(tr -d ' \n' <"$d/plant/summary.json" | sed -n 's/.*"start_unix_ns":\([0-9]*\).*/\1/p')"
+  wall="$(tr -d ' \n' <"$d/plant/summary.json" | sed -n 's/.*"wall_time_s":\([0-9.eE+-]*\).*/\1/p')"
+  [ -n "$start" ] && [ -n "$wall" ] && [ -s "$d/fw-tx.log" ] || return 1
+  "$(hil_bin latctl)" dbc decode --dbc "$HIL_ROOT/dbc/latctl.dbc" --log "$d/fw-tx.log" \
+    --signals LATCTL_STATUS.MODE LATCTL_STATUS.FAULT_BITS --csv "$d/fw-status.csv" >/dev/null 2>&1 || return 1
+  awk -F, -v t0="$start" -v wall="$wall" -v mask="$HIL_STALE_INPUT_MASK" '
+    function has_stale(v,   b) { for (b = 0; b < 16; b++) if (int(v / 2 ^ b) % 2 && int(mask / 2 ^ b) % 2) return 1; return 0 }
+    NR == 1 { next }
+    $3 == "MODE" { t = $1; m = $4 + 0; next }
+    $3 == "FAULT_BITS" && $1 == t {
+      rel = t - t0 / 1e9
+      if (prev == 2 && m != 2 && rel >= 0 && rel < wall && has_stale($4 + 0)) { printf "%.2f %d %d\n", rel, m, $4; found = 1; exit }
+      prev = m
+    }
+    END { exit found ? 0 : 1 }' "$d/fw-status.csv"
+}
+
+# hil_closed_loop DIR SCENARIO ORDER [LATCTL PLANT OPTIONS...]: one run as below, repeated up to HIL_CL_ATTEMPTS
+# times in all (default 2) while the previous one ended in a stale-input disengage (hil_cl_stale_disengage): on the
+# emulated (TCG) machine a burst of host activity can hold the vehicle's frames for more than 50 ms. Each such
+# attempt is kept in DIR/void-N/ with void.txt (time, mode, fault bits); the post part requires each to show the
+# firmware's correct reaction (stale inputs only, no frame rejected, limits kept, released) and judges the last
+# attempt in DIR as usual, so an environment that keeps stalling still fails the check.
+hil_closed_loop() {
+  local dir="$1" n=1 max="${HIL_CL_ATTEMPTS:-2}" why f
+  while true; do
+    _hil_closed_loop_once "$@"
+    [ "$n" -lt "$max" ] || break
+    why="$(hil_cl_stale_disengage "$HIL_OUT/$dir")" || break
+    mkdir -p "$HIL_OUT/$dir/void-$n"
+    for f in "$HIL_OUT/$dir"/*; do
+      case "$f" in */void-*) ;; *) mv "$f" "$HIL_OUT/$dir/void-$n/" ;; esac
+    done
+    echo "$why" >"$HIL_OUT/$dir/void-$n/void.txt"
+    hil_log "$2: attempt $n void: latctl-fw left ACTIVE at t = ${why%% *} s on stale inputs (mode/fault bits ${why#* }); running it again"
+    n=$((n + 1))
+  done
+}
+
+# _hil_closed_loop_once DIR SCENARIO ORDER [LATCTL PLANT OPTIONS...]: one whole run into $HIL_OUT/DIR. ORDER is fw-first
 # (the plant finds a controller already talking) or plant-first (the plant waits for the controller's first
 # LATCTL_STATUS): the plant's start-up rule must make both give the same run. A check may define the functions
 # hil_cl_during (called once both processes run) and hil_cl_after_plant (after the plant ended, before the firmware
 # is stopped), e.g. to add traffic; HIL_CANDUMP_FILTER (candump's id:mask list) limits what candump.log records.
-hil_closed_loop() {
+_hil_closed_loop_once() {
   local dir="$1" scenario="$2" order="$3" saved_out="$HIL_OUT" t0 limit duration; shift 3
   duration="$(sed -n 's/^duration_s *= *\([0-9.]*\).*/\1/p' "$HIL_ROOT/tools/scenarios/$scenario.toml" | head -1)"
   [ -n "$duration" ] || hil_fail "cannot read duration_s of $HIL_ROOT/tools/scenarios/$scenario.toml"
@@ -97,4 +148,19 @@ hil_closed_loop() {
   hil_log "$scenario: $(grep 'stopped by' fw.out)"
   HIL_OUT="$saved_out"
   cd "$HIL_OUT"
+}
+
+# hil_judge_closed_loop DIR [--header]: (post part, on the host) judge_closed_loop.py on each void attempt of the run
+# in DIR (with --void), then on the run itself; the rows go to stdout and table.md. Returns 1 if any verdict failed.
+hil_judge_closed_loop() {
+  local d="$1" header="${2:-}" rc=0 a
+  for a in "$d"/void-* "$d"; do
+    [ -f "$a/run.env" ] || continue
+    /usr/bin/python3 "$HIL_ROOT/scripts/hil/judge_closed_loop.py" "$a" --latctl "$(hil_bin latctl)" \
+      --vehicle "$HIL_VEHICLE" --dbc "$HIL_ROOT/dbc/latctl.dbc" \
+      ${HIL_MAX_MISSED_FRACTION:+--max-missed-fraction "$HIL_MAX_MISSED_FRACTION"} --json "$a/verdict.json" \
+      $([ "$a" = "$d" ] || echo --void) $header | tee -a table.md || rc=1
+    header=""
+  done
+  return "$rc"
 }

@@ -18,6 +18,11 @@ Owns the verdict on a closed-loop run (docs/hil.md, "Closed loop"):
     tick can hold two firmware cycles' commands, which that audit counts as a double step;
   - the firmware stopped cleanly on SIGTERM: its last STEERING_COMMAND on the bus has the request bit off, read
     back from the candump -l log with the project's own decoder (`latctl dbc decode`).
+Every verdict also says whether and why the firmware left ACTIVE while the plant ran (its LATCTL_STATUS mode and
+fault bits, from --tx-log). With --void the run is an attempt the bus part repeated because the firmware left
+ACTIVE on stale inputs (closed_loop.sh, hil_cl_stale_disengage): it passes when that disengage is what the firmware
+must do, i.e. a stale-input fault bit set in that cycle and no frame rejected, the limits kept and the release
+sent; tracking and timing are reported, not judged, since the machine (not the controller) broke the run.
 Prints one markdown row and the reasons for any failure; exit 0 pass, 1 fail, 2 missing evidence.
 """
 
@@ -69,6 +74,41 @@ def last_command_request(latctl, dbc, log, out_csv):
     return (float(rows[-1]["value"]) if rows else None), len(rows)
 
 
+# LATCTL_STATUS.FAULT_BITS, bit by bit (firmware/core/include/latctl/core/outputs.hpp, namespace fault_bit).
+FAULT_BITS = ("speed_invalid", "yaw_rate_invalid", "eps_invalid", "request_invalid", "lane_left_invalid",
+              "lane_right_invalid", "lane_degraded", "lane_lost", "time_invalid", "e2e_failure", "internal_non_finite",
+              "eps_fault", "driver_override", "limit_active", "limit_conflict", "fault_latched")
+# Bits that mean an input did not arrive in time, when no frame was rejected (the same set as closed_loop.sh).
+STALE_INPUT_BITS = ("speed_invalid", "yaw_rate_invalid", "eps_invalid", "request_invalid", "lane_lost", "time_invalid")
+MODES = ("OFF", "STANDBY", "ACTIVE", "RAMP_OUT", "FAULT")
+
+
+def bit_names(bits):
+    return [n for i, n in enumerate(FAULT_BITS) if (bits >> i) & 1]
+
+
+def first_disengage(latctl, dbc, tx_log, out_csv, t0_s, wall_s):
+    """The first cycle in which latctl-fw left ACTIVE while the plant ran: {t_s, mode, fault_bits, faults}, or None."""
+    cmd = [latctl, "dbc", "decode", "--dbc", dbc, "--log", tx_log, "--signals", "LATCTL_STATUS.MODE",
+           "LATCTL_STATUS.FAULT_BITS", "--csv", out_csv]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"judge: the project's reader failed on {tx_log}: {' '.join(cmd)}: {p.stderr.strip()}")
+    prev, mode, t_mode = None, None, None
+    with open(out_csv, encoding="utf-8") as f:
+        for r in csv.DictReader(f):
+            if r["signal"] == "MODE":
+                mode, t_mode = int(float(r["value"])), r["t"]
+            elif r["signal"] == "FAULT_BITS" and r["t"] == t_mode:
+                rel = float(r["t"]) - t0_s
+                bits = int(float(r["value"]))
+                if prev == 2 and mode != 2 and 0 <= rel < wall_s:
+                    return {"t_s": round(rel, 3), "mode": MODES[mode] if mode < len(MODES) else str(mode),
+                            "fault_bits": bits, "faults": bit_names(bits)}
+                prev = mode
+    return None
+
+
 def ratio(hil, sil):
     if sil is None or hil is None:
         return None
@@ -93,6 +133,14 @@ def judge(args):
     sil = sil_summary(args.latctl, args.vehicle, scenario, seed, os.path.join(d, "sil"))
     hs, hm, sm, fs = hil["stats"], hil["metrics"], sil["metrics"], fw
     problems = []
+    void = args.void
+    disengage = first_disengage(args.latctl, args.dbc, os.path.join(d, "fw-tx.log"), os.path.join(d, "fw-status.csv"),
+                                hs["start_unix_ns"] * 1e-9, hs["wall_time_s"])
+    stale = disengage is not None and any(n in STALE_INPUT_BITS for n in disengage["faults"])
+    if void and not stale:
+        problems.append("a repeated attempt without a stale-input disengage: "
+                        + (f"latctl-fw left ACTIVE at t = {disengage['t_s']} s with {disengage['faults']}"
+                           if disengage else "latctl-fw never left ACTIVE while the plant ran"))
 
     if hs["controller_missing"] or hs["stopped_early"]:
         problems.append(f"the plant did not run the whole scenario (controller_missing={hs['controller_missing']}, "
@@ -100,15 +148,15 @@ def judge(args):
     period_s = fs["period_ns"] * 1e-9
     deadlines = fs["cycles"] + fs["missed_deadlines"]
     expected = fs["duration_s"] / period_s
-    if abs(deadlines - expected) > 2:
+    if abs(deadlines - expected) > 2 and not void:
         problems.append(f"latctl-fw served {fs['cycles']} cycles + skipped {fs['missed_deadlines']} deadlines in "
                         f"{fs['duration_s']:.3f} s; 100 Hz means {expected:.0f}")
     missed_fraction = fs["missed_deadlines"] / max(deadlines, 1)
-    if missed_fraction > args.max_missed_fraction:
+    if missed_fraction > args.max_missed_fraction and not void:
         problems.append(f"latctl-fw skipped {fs['missed_deadlines']} of {deadlines} deadlines "
                         f"({100 * missed_fraction:.2f} % > {100 * args.max_missed_fraction:.2f} %)")
     cmd_fraction = hs["eps_commands_accepted"] / max(hs["cycles"], 1)
-    if cmd_fraction < min_command_fraction:
+    if cmd_fraction < min_command_fraction and not void:
         problems.append(f"the plant accepted {hs['eps_commands_accepted']} commands in {hs['cycles']} cycles "
                         f"({cmd_fraction:.3f} < {min_command_fraction:.3f})")
     if hs["eps_commands_rejected"] or hs["eps_counter_errors"]:
@@ -127,7 +175,7 @@ def judge(args):
     f_max = ratio(hm["max_abs_lateral_error_m"], sm["max_abs_lateral_error_m"])
     f_rms = ratio(hm["rms_lateral_error_m"], sm["rms_lateral_error_m"])
     for name, f in (("max |e|", f_max), ("rms e", f_rms)):
-        if f is None or f > args.max_factor:
+        if (f is None or f > args.max_factor) and not void:
             problems.append(f"{name}: HIL/SIL = {f} > {args.max_factor}")
     request, n_cmd = last_command_request(args.latctl, args.dbc, os.path.join(d, "candump.log"),
                                           os.path.join(d, "candump-steer-request.csv"))
@@ -138,7 +186,9 @@ def judge(args):
 
     result = {
         "scenario": scenario, "seed": seed, "order": env.get("order"), "in_vm": env.get("in_vm"),
-        "pass": not problems, "problems": problems,
+        "pass": not problems, "problems": problems, "void": void,
+        # Where and why the firmware left ACTIVE while the plant ran (None: it stayed engaged).
+        "disengage": disengage, "time_in_mode_s": fs.get("time_in_mode_s"),
         "hil": {"max_abs_lateral_error_m": hm["max_abs_lateral_error_m"], "rms_lateral_error_m": hm["rms_lateral_error_m"],
                 "limit_violations": audit["limit_violations"], "plant_grid_limit_violations": hm["limit_violations"],
                 "mode_sequence": hm["mode_sequence"]},
@@ -171,7 +221,21 @@ def row(r):
             f"{s['max_abs_lateral_error_m']:.3f} / {s['rms_lateral_error_m']:.3f} | {r['factor_max']:.2f} / "
             f"{r['factor_rms']:.2f} | {h['limit_violations']} / {h['plant_grid_limit_violations']} | {fw['cycles']}/{fw['missed_deadlines']}/{fw['overruns']} | "
             f"{fw['wakeup_p99_us']:.0f} / {fw['wakeup_max_us']:.0f} | {pl['commands']}/{pl['cycles']}, "
-            f"{pl['max_command_gap_ms']:.1f} | {'pass' if r['pass'] else 'FAIL'} |")
+            f"{pl['max_command_gap_ms']:.1f} | {verdict(r)} |")
+
+
+def verdict(r):
+    if r["void"]:
+        return "void: stale inputs, fw reacted correctly" if r["pass"] else "FAIL (void attempt)"
+    return "pass" if r["pass"] else "FAIL"
+
+
+def disengage_line(r):
+    g = r["disengage"]
+    if g is None:
+        return None
+    return (f"latctl-fw left ACTIVE for {g['mode']} at t = {g['t_s']} s of the plant's run, fault bits "
+            f"0x{g['fault_bits']:04x} ({', '.join(g['faults']) or 'none'}); time in mode {r['time_in_mode_s']}")
 
 
 def main():
@@ -184,6 +248,7 @@ def main():
     ap.add_argument("--max-missed-fraction", type=float, help="default 0.01, in the VM 0.05")
     ap.add_argument("--json", help="write the verdict here")
     ap.add_argument("--header", action="store_true", help="print the table header first")
+    ap.add_argument("--void", action="store_true", help="judge an attempt the bus part repeated (see above)")
     args = ap.parse_args()
     rc, result = judge(args)
     if result is None:
@@ -197,6 +262,9 @@ def main():
     print(row(result))
     for p in result["problems"]:
         print(f"  FAIL {result['scenario']}: {p}")
+    line = disengage_line(result)
+    if line and (result["problems"] or result["void"]):
+        print(f"  {result['scenario']}: {line}")
     return rc
 
 

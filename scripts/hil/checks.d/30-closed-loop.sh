@@ -2,7 +2,7 @@
 # hil-check: closed-loop HIL of offset_left_20mps and clothoid_r250_25mps: latctl-fw and latctl plant as separate processes on kernel vcan, both start orders, clean SIGTERM stop
 # hil-bin: latctl-fw latctl
 # hil-tools: candump
-# hil-data: firmware/config tools/scenarios
+# hil-data: firmware/config tools/scenarios dbc
 # hil-timeout: 300
 # Owns the closed-loop runs (docs/hil.md, "What each check proves"). The bus part only runs them and requires each
 # process to start, finish and stop cleanly; the post part (on the host) judges them against the SIL run of the same scenario and

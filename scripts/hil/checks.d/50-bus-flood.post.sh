@@ -5,12 +5,10 @@
 # socket: the proof is that its bus counters equal the frames the plant sent, with none dropped or ignored, while
 # the link carried many times more.
 source "$HIL_LIB"
-latctl="$(hil_bin latctl)"
-: "${HIL_VEHICLE:=$HIL_ROOT/firmware/config/vehicles/lincoln_mkz.toml}"
+source "$(dirname "$HIL_LIB")/closed_loop.sh"
 scenario="${HIL_FLOOD_SCENARIO:-clothoid_r250_25mps}"
 rc=0
-/usr/bin/python3 "$HIL_ROOT/scripts/hil/judge_closed_loop.py" "$scenario" --latctl "$latctl" --vehicle "$HIL_VEHICLE" \
-  --dbc "$HIL_ROOT/dbc/latctl.dbc" ${HIL_MAX_MISSED_FRACTION:+--max-missed-fraction "$HIL_MAX_MISSED_FRACTION"} --json "$scenario/verdict.json" --header || rc=1
+hil_judge_closed_loop "$scenario" --header || rc=1
 /usr/bin/python3 - "$scenario" <<'PY' || rc=1
 import json, sys
 d = sys.argv[1]

@@ -2,7 +2,7 @@
 # hil-check: bus flood: cangen sends random foreign frames at full rate during a closed-loop HIL run of clothoid_r250_25mps; the firmware keeps its rate, never sees them, and tracking holds
 # hil-bin: latctl-fw latctl
 # hil-tools: candump cangen ip
-# hil-data: firmware/config tools/scenarios
+# hil-data: firmware/config tools/scenarios dbc
 # hil-timeout: 240
 # Owns the bus-flood check (docs/hil.md, "What each check proves"). Two cangen processes at full rate (-g 0,
 # ENOBUFS ignored) from the moment the firmware and the plant both run until the plant ends: random 29-bit ids
