@@ -76,22 +76,25 @@ HIL_STALE_INPUT_MASK=$(( (1 << 0) | (1 << 1) | (1 << 2) | (1 << 3) | (1 << 7) | 
 # than its RX timeouts allow (50 ms for the 10 ms messages), and the firmware disengaged as it must; the plant,
 # which never toggles the LKA switch, then drives on uncontrolled. Returns 1 otherwise (also with no evidence).
 hil_cl_stale_disengage() {
-  local d="$1" start wall
+  local d="$1" start wall first
   start="$(tr -d ' \n' <"$d/plant/summary.json" | sed -n 's/.*"start_unix_ns":\([0-9]*\).*/\1/p')"
   wall="$(tr -d ' \n' <"$d/plant/summary.json" | sed -n 's/.*"wall_time_s":\([0-9.eE+-]*\).*/\1/p')"
   [ -n "$start" ] && [ -n "$wall" ] && [ -s "$d/fw-tx.log" ] || return 1
   "$(hil_bin latctl)" dbc decode --dbc "$HIL_ROOT/dbc/latctl.dbc" --log "$d/fw-tx.log" \
     --signals LATCTL_STATUS.MODE LATCTL_STATUS.FAULT_BITS --csv "$d/fw-status.csv" >/dev/null 2>&1 || return 1
-  awk -F, -v t0="$start" -v wall="$wall" -v mask="$HIL_STALE_INPUT_MASK" '
-    function has_stale(v,   b) { for (b = 0; b < 16; b++) if (int(v / 2 ^ b) % 2 && int(mask / 2 ^ b) % 2) return 1; return 0 }
+  # The first cycle that left ACTIVE while the plant ran (busybox awk: no math library, so the bits are tested below).
+  first="$(awk -F, -v t0="$start" -v wall="$wall" '
     NR == 1 { next }
     $3 == "MODE" { t = $1; m = $4 + 0; next }
     $3 == "FAULT_BITS" && $1 == t {
       rel = t - t0 / 1e9
-      if (prev == 2 && m != 2 && rel >= 0 && rel < wall && has_stale($4 + 0)) { printf "%.2f %d %d\n", rel, m, $4; found = 1; exit }
+      if (prev == 2 && m != 2 && rel >= 0 && rel < wall) { printf "%.2f %d %d\n", rel, m, $4; exit }
       prev = m
-    }
-    END { exit found ? 0 : 1 }' "$d/fw-status.csv"
+    }' "$d/fw-status.csv")"
+  [ -n "$first" ] || return 1
+  set -- $first
+  [ $(( $3 & HIL_STALE_INPUT_MASK )) -ne 0 ] || return 1
+  echo "$first"
 }
 
 # hil_closed_loop DIR SCENARIO ORDER [LATCTL PLANT OPTIONS...]: one run as below, repeated up to HIL_CL_ATTEMPTS
