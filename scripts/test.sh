@@ -15,13 +15,12 @@
 #      compile_commands.json (configured and built here when the release stage is not selected); last, so that a
 #      style finding never hides what the functional stages found.
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service") selects stages; "lint" is
-# selectable but not yet in the default list: clang-tidy has findings in code merged after its check set was chosen.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service lint") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service lint}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)

@@ -28,7 +28,7 @@ bool ServiceNotifier::send(const char* head, const char* status) noexcept {
     std::memcpy(buffer_.data() + n, kKey, sizeof kKey - 1);
     n += sizeof kKey - 1;
     // One line: a newline in the text would start another assignment (STATUS=x\nREADY=1).
-    for (std::size_t i = 0; status[i] != '\0' && i < kMaxStatus; ++i) {
+    for (std::size_t i = 0; i < kMaxStatus && status[i] != '\0'; ++i) {
       const char c = status[i];
       buffer_[n++] = (c == '\n' || c == '\r') ? ' ' : c;
     }

@@ -203,8 +203,8 @@ TEST(Replay, AnOutputThatIsTheInputIsRefusedAndTheInputKept) {
   const std::string before = slurp(in);
   const fs::path link = dir / "link.log";
   fs::create_symlink(in, link);
-  const std::string base = latctl::test::program("latctl") + " replay --config " + fw_config().string() +
-                           " --in " + in.string();
+  const std::string base =
+      latctl::test::program("latctl") + " replay --config " + fw_config().string() + " --in " + in.string();
   for (const std::string& args : {" --out " + in.string(), " --out " + link.string(),
                                   " --out " + (dir / "o.log").string() + " --summary " + in.string()}) {
     const auto r = run_command(base + args);

@@ -34,8 +34,8 @@ void add_time(std::string& s, std::int64_t ns) {
   std::array<char, 40> buf{};
   const char* sign = ns < 0 ? "-" : "";
   const std::uint64_t a = ns < 0 ? 0 - static_cast<std::uint64_t>(ns) : static_cast<std::uint64_t>(ns);
-  std::snprintf(buf.data(), buf.size(), "%s%llu.%09llu", sign, static_cast<unsigned long long>(a / 1000000000ULL),
-                static_cast<unsigned long long>(a % 1000000000ULL));
+  (void)std::snprintf(buf.data(), buf.size(), "%s%llu.%09llu", sign, static_cast<unsigned long long>(a / 1000000000ULL),
+                      static_cast<unsigned long long>(a % 1000000000ULL));
   s += buf.data();
 }
 

@@ -71,13 +71,13 @@ void format_service_status(char* out, std::size_t size, const ServiceState& st, 
   char deadlines[96] = "";
   char bus[80] = "";
   if ((st.reasons & kDeadlinesMissed) != 0) {
-    std::snprintf(deadlines, sizeof deadlines, " more than %u deadlines missed in %lld ms,",
-                  params.max_missed_deadlines, window_ms);
+    (void)std::snprintf(deadlines, sizeof deadlines, " more than %u deadlines missed in %lld ms,",
+                        params.max_missed_deadlines, window_ms);
   }
   if ((st.reasons & kBusFaulted) != 0) {
-    std::snprintf(bus, sizeof bus, " bus unable to transmit for more than %lld ms,", bus_limit_ms);
+    (void)std::snprintf(bus, sizeof bus, " bus unable to transmit for more than %lld ms,", bus_limit_ms);
   }
-  std::snprintf(out + used, size - used, "; UNHEALTHY:%s%s watchdog not fed", deadlines, bus);
+  (void)std::snprintf(out + used, size - used, "; UNHEALTHY:%s%s watchdog not fed", deadlines, bus);
 }
 
 }  // namespace latctl::app

@@ -11,7 +11,7 @@ namespace {
 
 std::string number(double v) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.8g", v);
+  (void)std::snprintf(buf, sizeof buf, "%.8g", v);
   return buf;
 }
 

@@ -18,15 +18,15 @@ namespace {
 // The shortest of %.15g / %.17g that reads back as v (1e-06, not 9.9999999999999995e-07).
 std::string exact(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.15g", v);
-  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
+  (void)std::snprintf(buf, sizeof buf, "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) (void)std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 
 // A computed value, to 6 digits.
 std::string approx(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
+  (void)std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
 
@@ -63,7 +63,7 @@ core::VehicleParams parse_vehicle_section(const TomlSection& s, std::string* nam
     const auto u = static_cast<unsigned char>(c);
     if (u < 0x20 || u == 0x7F) {
       char code[8];
-      std::snprintf(code, sizeof code, "0x%02X", u);
+      (void)std::snprintf(code, sizeof code, "0x%02X", u);
       s.fail_value("name", std::string("must not contain control characters (found ") + code + ")");
     }
   }

@@ -71,7 +71,6 @@ class ServiceLink {
   std::atomic<std::uint8_t> reasons_{kHealthy};
   std::atomic<std::int64_t> bus_fault_ns_{0};
   // The helper's own state (read by the main thread only after the helper was stopped).
-  bool started_ = false;
   std::uint64_t last_beat_ = 0;
   std::int64_t last_ping_ns_ = 0;
   std::int64_t last_status_ns_ = 0;

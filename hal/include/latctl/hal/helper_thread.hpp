@@ -27,7 +27,7 @@ class HelperThread {
 
   // Not real-time. False (with the reason in `error`) when the thread cannot be created.
   bool start(const char* name, std::int64_t period_ns, Fn fn, void* ctx, std::string& error,
-             std::size_t stack_bytes = 128 * 1024);
+             std::size_t stack_bytes = std::size_t{128} * 1024);
   // Wakes the thread, waits for the call in progress (if any) to return, joins; true once joined. With
   // timeout_ns >= 0 it waits at most that long and returns false if the thread is still inside `fn`. Idempotent.
   bool stop(std::int64_t timeout_ns = -1) noexcept;
