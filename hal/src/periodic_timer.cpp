@@ -17,19 +17,24 @@ void PeriodicTimer::start(std::int64_t first_deadline_ns) noexcept {
   max_latency_ns_ = 0;
 }
 
-Wake PeriodicTimer::wait() noexcept {
+Wake PeriodicTimer::wait(const volatile std::sig_atomic_t* stop) noexcept {
   Wake w;
   const SkipAhead s = skip_ahead(next_ns_, period_ns_, monotonic_now_ns());
-  if (s.missed > 0) {
-    ++overruns_;
-    missed_ += s.missed;
-  }
   w.missed = s.missed;
   w.deadline_ns = s.deadline_ns;
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(s.deadline_ns / 1'000'000'000LL);
   ts.tv_nsec = static_cast<long>(s.deadline_ns % 1'000'000'000LL);
   while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (stop != nullptr && *stop != 0) {
+      w.stopped = true;
+      w.wake_ns = monotonic_now_ns();
+      return w;
+    }
+  }
+  if (s.missed > 0) {
+    ++overruns_;
+    missed_ += s.missed;
   }
   w.wake_ns = monotonic_now_ns();
   w.latency_ns = w.wake_ns - w.deadline_ns;

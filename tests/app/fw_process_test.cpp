@@ -107,6 +107,18 @@ TEST(FwStartup, ProblemsExitTwoNamingThem) {
                        {"bad_ctrl.toml", "preview_time_s"});
   expect_startup_error(fw(config("ok", v), "--bus null --rt-priority 150"), {"--rt-priority 150"});
   expect_startup_error(fw(config("ok", v), "--bus null --duration -1"), {"--duration"});
+  // --duration, when given, is a positive number of seconds (omitting it is how the firmware runs until a signal).
+  expect_startup_error(fw(config("ok", v), "--bus null --duration 0"), {"--duration 0", "omit it"});
+  expect_startup_error(fw(config("ok", v), "--bus null --duration nan"), {"--duration nan"});
+  // The timer slack is at most the loop period (10 ms); an integer beyond int64 is refused as typed, not saturated.
+  expect_startup_error(fw(config("ok", v), "--bus null --duration 0.05 --timer-slack-ns 99999999999999999999"),
+                       {"--timer-slack-ns '99999999999999999999'"});
+  expect_startup_error(fw(config("ok", v), "--bus null --duration 0.05 --timer-slack-ns 10000001"),
+                       {"timer slack 10000001 ns", "0..10000000"});
+  expect_startup_error(fw(config("ok", v), "--bus null --duration 0.05 --timer-slack-ns -1"), {"timer slack -1 ns"});
+  expect_startup_error(fw(config("ok", v), "--bus null --duration 0.05 --timer-slack-ns 12abc"), {"'12abc'"});
+  expect_startup_error(fw(config("big_slack", v, "[rt]\ntimer_slack_ns = 20000000\n"), "--bus null --duration 0.05"),
+                       {"timer slack 20000000 ns", "big_slack.toml"});
   expect_startup_error(fw(config("ok", v), "--bus null --bogus"), {"--bogus"});
   // The built-in table belongs to the Lincoln MKZ; another vehicle needs its own table.
   expect_startup_error(fw(config("other_vehicle", "vehicle = \"" + vehicle("rajamani_sedan") + "\""), "--bus null"),

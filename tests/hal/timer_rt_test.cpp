@@ -8,9 +8,12 @@
 #include <sys/prctl.h>
 #include <time.h>
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <string>
+#include <thread>
 
 #include "latctl/hal/clock.hpp"
 #include "latctl/hal/periodic_timer.hpp"
@@ -100,6 +103,63 @@ TEST(PeriodicTimer, AnOverrunIsCountedAndSkippedNeverCaughtUp) {
   EXPECT_GE(t.missed_deadlines(), 3U);
   const Wake w2 = t.wait();
   EXPECT_EQ(w2.deadline_ns - w1.deadline_ns, static_cast<std::int64_t>(w2.missed + 1) * 1'000'000);
+}
+
+namespace {
+volatile std::sig_atomic_t g_timer_stop = 0;
+extern "C" void set_timer_stop(int signo) { g_timer_stop = signo; }
+extern "C" void ignore_signal(int) {}
+
+// Sends `signo` to `target` every 20 ms until `done`: one of them lands while the target sleeps in wait().
+void keep_signalling(pthread_t target, int signo, const std::atomic<bool>& done) {
+  while (!done.load()) {
+    (void)::pthread_kill(target, signo);
+    timespec gap{0, 20'000'000};
+    (void)::nanosleep(&gap, nullptr);
+  }
+}
+
+void install(int signo, void (*fn)(int)) {
+  struct sigaction sa {};
+  sa.sa_handler = fn;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: the sleep sees EINTR
+  ASSERT_EQ(::sigaction(signo, &sa, nullptr), 0);
+}
+}  // namespace
+
+TEST(PeriodicTimer, AStopSignalEndsTheWaitBeforeItsDeadline) {
+  install(SIGUSR1, set_timer_stop);
+  g_timer_stop = 0;
+  PeriodicTimer t(60'000'000'000LL);  // a minute: the wake can only come from the signal
+  t.start();
+  std::atomic<bool> done{false};
+  std::thread sender(keep_signalling, ::pthread_self(), SIGUSR1, std::cref(done));
+  const Wake w = t.wait(&g_timer_stop);
+  done = true;
+  sender.join();
+  EXPECT_TRUE(w.stopped);
+  EXPECT_EQ(g_timer_stop, SIGUSR1);
+  EXPECT_LT(w.wake_ns, w.deadline_ns);
+  EXPECT_EQ(t.cycles(), 0U);  // nothing served, nothing counted
+  EXPECT_EQ(t.overruns(), 0U);
+  signal(SIGUSR1, SIG_DFL);
+}
+
+TEST(PeriodicTimer, OtherSignalsResumeTheSleepUntilTheDeadline) {
+  install(SIGUSR2, ignore_signal);
+  g_timer_stop = 0;
+  PeriodicTimer t(200'000'000);  // 0.2 s: about ten signals arrive during the sleep
+  t.start();
+  std::atomic<bool> done{false};
+  std::thread sender(keep_signalling, ::pthread_self(), SIGUSR2, std::cref(done));
+  const Wake w = t.wait(&g_timer_stop);
+  done = true;
+  sender.join();
+  EXPECT_FALSE(w.stopped);
+  EXPECT_GE(w.wake_ns, w.deadline_ns);
+  EXPECT_EQ(t.cycles(), 1U);
+  signal(SIGUSR2, SIG_DFL);
 }
 
 TEST(RtSetup, TimerSlackIsSetAndReadBack) {

@@ -1,6 +1,7 @@
 // latctl-fw: start-up, the 100 Hz loop, the release on a signal.
 #include "fw_run.hpp"
 
+#include <charconv>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -108,20 +109,41 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
 
   // ---- Start-up: everything is validated before the loop starts; any problem is exit code 2. ----
   try {
-    if (!(o.duration_s >= 0.0) || o.duration_s > 1e9) {
-      throw std::runtime_error("--duration must be a number of seconds >= 0 (0: until SIGINT/SIGTERM)");
+    if (o.duration_given && (!(o.duration_s > 0.0) || o.duration_s > 1e9)) {
+      char text[32];
+      (void)std::snprintf(text, sizeof text, "%g", o.duration_s);
+      throw std::runtime_error(std::string("--duration ") + text +
+                               ": must be a number of seconds in (0, 1e9]; omit it to run until SIGINT/SIGTERM");
     }
     cfg = load_fw_config(o.config_path);
     if (o.rt_priority) cfg.rt.priority = *o.rt_priority;
     if (o.cpu) cfg.rt.cpu = *o.cpu;
     if (o.lock_memory) cfg.rt.lock_memory = *o.lock_memory;
-    if (o.timer_slack_ns) cfg.rt.timer_slack_ns = *o.timer_slack_ns;
     if (cfg.rt.priority < 0 || cfg.rt.priority > 99) {
       throw std::runtime_error("--rt-priority " + std::to_string(cfg.rt.priority) + ": must be 0 (off) or 1..99");
     }
     if (cfg.rt.cpu < -1)
       throw std::runtime_error("--cpu " + std::to_string(cfg.rt.cpu) + ": must be >= 0 (or -1: off)");
-    if (cfg.rt.timer_slack_ns < 0) throw std::runtime_error("--timer-slack-ns must be >= 0");
+    if (o.timer_slack_text) {
+      // Read here, not by the option parser, which saturates an out-of-range integer at INT64_MAX.
+      const std::string& t = *o.timer_slack_text;
+      std::int64_t v = 0;
+      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (t.empty() || ec != std::errc{} || end != t.data() + t.size()) {
+        throw std::runtime_error("--timer-slack-ns '" + t + "': not an integer number of nanoseconds");
+      }
+      cfg.rt.timer_slack_ns = v;
+    }
+    // A slack beyond the period would let every wake-up drift past the next deadline (and keep a stop signal
+    // waiting as long): at most one period, 0 meaning the kernel's default of 50 us.
+    {
+      const std::int64_t period = std::llround(cfg.controller.nominal_period_s * 1e9);
+      if (cfg.rt.timer_slack_ns < 0 || cfg.rt.timer_slack_ns > period) {
+        throw std::runtime_error("timer slack " + std::to_string(cfg.rt.timer_slack_ns) +
+                                 " ns (--timer-slack-ns or [rt] timer_slack_ns in " + cfg.path + "): must be in 0.." +
+                                 std::to_string(period) + " ns, at most the loop period");
+      }
+    }
     const std::string bus_text = o.bus.empty() ? cfg.bus : o.bus;
     if (bus_text.empty())
       throw std::runtime_error("no bus: give --bus SPEC or [firmware] bus = \"SPEC\" in " + cfg.path);
@@ -152,7 +174,7 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       << "); [controller] from " << cfg.controller_source << "\n"
       << "latctl-fw: " << cc.gains.description << "\n"
       << "latctl-fw: bus " << spec.text << "; " << 1e9 / static_cast<double>(period_ns) << " Hz; "
-      << (o.duration_s > 0 ? "for " + std::to_string(o.duration_s) + " s" : std::string("until SIGINT/SIGTERM"))
+      << (o.duration_given ? "for " + std::to_string(o.duration_s) + " s" : std::string("until SIGINT/SIGTERM"))
       << "\n";
   if (notifier.enabled()) {
     err << "latctl-fw: service manager: notifications on";
@@ -183,7 +205,7 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const bool realtime_stamps = bus->timestamp_clock() == hal::TimestampClock::kRealtime;
   hal::PeriodicTimer timer(period_ns);
   const std::int64_t start_ns = hal::monotonic_now_ns();
-  const std::int64_t end_ns = o.duration_s > 0 ? start_ns + static_cast<std::int64_t>(o.duration_s * 1e9)
+  const std::int64_t end_ns = o.duration_given ? start_ns + static_cast<std::int64_t>(o.duration_s * 1e9)
                                                : std::numeric_limits<std::int64_t>::max();
   fwc.start(start_ns);
   timer.start(start_ns + period_ns);
@@ -196,8 +218,8 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   service->ready(service_state());
   while (true) {
     if (g_stop != 0) break;
-    const hal::Wake w = timer.wait();
-    if (g_stop != 0) break;
+    const hal::Wake w = timer.wait(&g_stop);
+    if (g_stop != 0 || w.stopped) break;
     if (w.deadline_ns > end_ns) break;
     const std::int64_t rt_offset = realtime_minus_monotonic();
     fwc.run(*bus, w.wake_ns, LoopReport{timer.overruns(), timer.max_latency_ns()}, realtime_stamps ? rt_offset : 0);

@@ -16,14 +16,15 @@ namespace latctl::app::fw {
 
 struct RunOptions {
   std::string config_path;
-  std::string bus;                             // overrides [firmware] bus
-  double duration_s = 0.0;                     // 0: until SIGINT/SIGTERM
-  std::optional<int> rt_priority;              // override [rt] priority
-  std::optional<int> cpu;                      // override [rt] cpu
-  std::optional<bool> lock_memory;             // override [rt] lock_memory
-  std::optional<std::int64_t> timer_slack_ns;  // override [rt] timer_slack_ns
-  std::string stats_json;                      // write the exit statistics here too
-  std::string tx_log;                          // candump -l log of every frame sent
+  std::string bus;                              // overrides [firmware] bus
+  bool duration_given = false;                  // --duration given: run duration_s (> 0) seconds
+  double duration_s = 0.0;                      // not given: until SIGINT/SIGTERM
+  std::optional<int> rt_priority;               // override [rt] priority
+  std::optional<int> cpu;                       // override [rt] cpu
+  std::optional<bool> lock_memory;              // override [rt] lock_memory
+  std::optional<std::string> timer_slack_text;  // override [rt] timer_slack_ns, as typed (checked by run())
+  std::string stats_json;                       // write the exit statistics here too
+  std::string tx_log;                           // candump -l log of every frame sent
 };
 
 struct RtReport {

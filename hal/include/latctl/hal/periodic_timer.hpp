@@ -4,6 +4,7 @@
 // (actual wake time - deadline).
 #pragma once
 
+#include <csignal>
 #include <cstdint>
 
 namespace latctl::hal {
@@ -28,6 +29,7 @@ struct Wake {
   std::int64_t wake_ns = 0;      // CLOCK_MONOTONIC when clock_nanosleep returned
   std::int64_t latency_ns = 0;   // wake_ns - deadline_ns (>= 0: an absolute sleep never returns early)
   std::uint64_t missed = 0;      // deadlines skipped because the previous cycle overran
+  bool stopped = false;          // the sleep was interrupted by a signal that set *stop: no deadline was served
 };
 
 class PeriodicTimer {
@@ -36,8 +38,11 @@ class PeriodicTimer {
 
   // First deadline = first_deadline_ns, or one period from now when negative.
   void start(std::int64_t first_deadline_ns = -1) noexcept;
-  // Sleeps until the next deadline (skipping ahead first if it has already passed). Real-time safe.
-  Wake wait() noexcept;
+  // Sleeps until the next deadline (skipping ahead first if it has already passed). Real-time safe. A signal that
+  // interrupts the sleep resumes it, unless `stop` is given and the handler set *stop != 0: then it returns at once
+  // with Wake::stopped (the deadline stays planned, nothing is counted), so a stop signal ends the loop within the
+  // signal's delivery, never after the remaining period plus the timer slack.
+  Wake wait(const volatile std::sig_atomic_t* stop = nullptr) noexcept;
 
   [[nodiscard]] std::int64_t period_ns() const noexcept { return period_ns_; }
   [[nodiscard]] std::int64_t next_deadline_ns() const noexcept { return next_ns_; }
