@@ -46,8 +46,15 @@ TEST(NearestPoint, OnAParabolaMatchesTheStationaryCondition) {
   EXPECT_NEAR(signed_offset(line, x, 1.4, 0.0), -1.2, 1e-12);
 }
 
+// The law's geometric terms alone: the steering-delay damping (on in the tuned defaults) set to 0.
+StanleyParams undamped(double gain_k) {
+  StanleyParams p{gain_k};
+  p.steer_damping = 0.0;
+  return p;
+}
+
 TEST(Stanley, StraightOffsetLineIsAtanOfGainTimesOffsetOverSoftenedSpeed) {
-  StanleyLaw law(mkz(), StanleyParams{0.5});
+  StanleyLaw law(mkz(), undamped(0.5));
   const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};  // centre 0.4 m to the right: vehicle left of it
   core::LawInput in;
   in.speed_mps = 20.0;
@@ -93,6 +100,7 @@ TEST(Stanley, TheCurvatureFeedforwardHoldsTheBicycleModelsSteadyTurn) {
   StanleyParams p;
   p.gain_k = 2.0;
   p.yaw_damping_s = 0.3;
+  p.steer_damping = 0.0;  // the law's own angle (no blend with a measured angle)
   StanleyLaw law(car, p);
   const double v = 25.0;
   const double kappa = 1.0 / 400.0;
@@ -117,7 +125,7 @@ TEST(Stanley, TheCurvatureFeedforwardHoldsTheBicycleModelsSteadyTurn) {
 TEST(Stanley, HeadingTermOnAParallelTiltedLine) {
   // Centre through the front axle at 0.05 rad to the vehicle: no offset at the foot point (which is the axle
   // itself for a line through it), delta = the line's heading.
-  StanleyLaw law(mkz(), StanleyParams{2.0});
+  StanleyLaw law(mkz(), undamped(2.0));
   const double lf = 1.4224;
   const core::LanePolynomial centre{-0.05 * lf, 0.05, 0.0, 0.0};
   core::LawInput in;
@@ -260,7 +268,7 @@ TEST(Apollo, TheLookAheadExtrapolatesTheLateralError) {
 }
 
 TEST(BaselineLaw, TheCommandIsTheFrontWheelAngleTimesTheRatioWithoutAnInnerLoop) {
-  StanleyLaw law(mkz(), StanleyParams{0.5});
+  StanleyLaw law(mkz(), undamped(0.5));  // the measured angle does not enter
   const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};
   core::LawInput in;
   in.speed_mps = 20.0;

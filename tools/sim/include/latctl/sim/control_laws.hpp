@@ -143,7 +143,7 @@ struct StanleyParams {
   double gain_k = 1.0;          // 1/s
   double soft_speed_mps = 1.0;  // Hoffmann's k_soft (1 m/s in the paper; not swept)
   double yaw_damping_s = 0.05;  // k_d,yaw
-  double steer_damping = 0.0;   // k_d,steer
+  double steer_damping = 0.5;   // k_d,steer
   bool curvature_feedforward = true;
 };
 
