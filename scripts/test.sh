@@ -11,16 +11,18 @@
 #   7. hil-arm64: the HIL checks on an emulated ARM ECU (scripts/hil-vm.sh --arch arm64) with the aarch64 binaries,
 #   8. service: the Debian packages (scripts/package.sh, lintian; arm64 too when the aarch64 stage ran), the amd64
 #      one installed and its service checked on a booted Debian 12 with systemd (scripts/service-vm.sh),
-#   9. lint: clang-format, clang-tidy and cppcheck gates (scripts/lint.sh; docs/lint.md) on the release build's
+#   9. mutation: a fixed sample of 16 mutants of the safety code (scripts/mutate.py --in-place build; supervisor,
+#      limiter, RX checks, E2E, TX guard), each of which some test must kill (docs/safety.md, "Mutation testing"),
+#  10. lint: clang-format, clang-tidy and cppcheck gates (scripts/lint.sh; docs/lint.md) on the release build's
 #      compile_commands.json (configured and built here when the release stage is not selected); last, so that a
 #      style finding never hides what the functional stages found.
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service lint") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service mutation lint") selects stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service lint}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service mutation lint}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
@@ -108,6 +110,14 @@ if has_stage service; then
   echo "== [service] the package and its service on a booted Debian 12 (QEMU/TCG, systemd as PID 1)"
   ./scripts/service-vm.sh --out out/service-vm
   echo "== [service] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
+fi
+
+if has_stage mutation; then
+  echo "== [mutation] a sample of mutants of the safety code, each to be killed by a test"
+  ts=$(stamp)
+  has_stage release || latctl_build release
+  /usr/bin/python3 scripts/mutate.py --sample 16 --seed 1 --in-place build --out out/mutation
+  echo "== [mutation] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
 fi
 
 if has_stage lint; then

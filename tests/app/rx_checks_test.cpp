@@ -366,6 +366,19 @@ TEST_F(RxTest, TimeoutsAreExactAtTheBoundaryAndJudgedOnArrival) {
   EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
 }
 
+// "Late by more than its timeout": a message exactly 5 periods (50 ms) old is still fresh, 1 ns later it is stale,
+// in the cycle's update and in the health a caller asks for alike.
+TEST_F(RxTest, AMessageExactlyItsTimeoutOldIsFreshAndOneNanosecondMoreIsStale) {
+  const std::int64_t t = 7 * kMs;
+  ASSERT_EQ(feed(hf::vehicle_dynamics(0, 10.0, 0.0), t), RxResult::kAccepted);
+  EXPECT_EQ(inputs(t + 50 * kMs).speed_health, Health::fresh);
+  EXPECT_EQ(rx.health(kVd, t + 50 * kMs), Health::fresh);
+  EXPECT_EQ(rx.stats(kVd).timeouts, 0U);
+  EXPECT_EQ(rx.health(kVd, t + 50 * kMs + 1), Health::stale);
+  EXPECT_EQ(inputs(t + 50 * kMs + 1).speed_health, Health::stale);
+  EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
+}
+
 TEST_F(RxTest, AFrameStampedBeforeThePreviousOneIsRejectedAndTheGenuineOneAccepted) {
   ASSERT_EQ(feed(hf::vehicle_dynamics(1, 10.0, 0.0), 20 * kMs), RxResult::kAccepted);
   // Valid CRC and the next counter, but stamped 10 ms before the frame already accepted.

@@ -78,6 +78,17 @@ TEST(LatctlE2E, UnusableDescriptorsAreRefusedNotApplied) {
   EXPECT_FALSE(verify_e2e(kProfile, 0x100, too_short).usable);
 }
 
+// A message without E2E protection has nothing to verify: every payload is usable and passes, counter 0.
+TEST(LatctlE2E, AMessageWithoutAProfileAlwaysPasses) {
+  const E2EDesc none{};
+  ASSERT_EQ(none.profile, E2EProfile::kNone);
+  std::array<std::uint8_t, 3> p{0xFF, 0x00, 0xA5};
+  const E2ECheck c = verify_e2e(none, 0x766, p);
+  EXPECT_TRUE(c.usable);
+  EXPECT_TRUE(c.checksum_ok);
+  EXPECT_EQ(c.counter, 0);
+}
+
 TEST(Counter, StepsPlusOneModSixteen) {
   EXPECT_TRUE(counter_follows(0, 1));
   EXPECT_TRUE(counter_follows(14, 15));
