@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Mutation testing of the safety code: each mutant is one small change to one line, and some test must fail on it.
 
-  scripts/mutate.py [--sample K] [--seed S] [--file F]... [--list] [--jobs N] [--out DIR]
+  scripts/mutate.py [--sample K] [--seed S] [--file F]... [--match KEY]... [--list] [--jobs N] [--out DIR]
                     [--in-place BUILD_DIR | --work DIR [--keep]]
 
 The safety code is the supervisor (mode logic), the command limiter, the RX checks, the E2E check and the TX guard
@@ -199,6 +199,7 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--file", action="append", help="only this target file (repeatable)")
     ap.add_argument("--list", action="store_true", help="print the mutants and exit")
+    ap.add_argument("--match", action="append", help="only mutants whose FILE:LINE:COL key contains this (repeatable)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "mutation"))
     ap.add_argument("--work", help="scratch folder (default: a temporary one; reused if it holds a build)")
@@ -218,6 +219,8 @@ def main():
             return 2
     sources = {f: open(os.path.join(ROOT, f), encoding="utf-8").read() for f in files}
     everything = [(f, m) for f in files for m in mutants_of(f, sources[f])]
+    if args.match:
+        everything = [(f, m) for f, m in everything if any(x in key(f, m) for x in args.match)]
     chosen = everything
     if args.sample is not None:
         if args.sample < 1:

@@ -210,6 +210,75 @@ TEST_F(SupervisorTest, RampOutEndsEvenIfTheClockStops) {
   EXPECT_EQ(sup.mode(), Mode::standby);
 }
 
+TEST_F(SupervisorTest, TheStalledClockCapFollowsTheRampTime) {
+  params.ramp_out_time_s = 0.5;  // 2 x 0.5 s / 10 ms = 100 cycles
+  sup.configure(params);
+  to_ramp_out();
+  SupervisorInputs s = all_ok();
+  s.dt_s = 0.0;
+  int cycles = 0;
+  while (sup.step(s) == Mode::ramp_out && cycles < 10000) ++cycles;
+  EXPECT_EQ(cycles, 99);
+}
+
+// Binary-exact times (dt 0.0625 s, ramp time and override time 0.25 s = 4 cycles): each condition holds on the
+// cycle its time is reached, not one later, and a second ramp-out starts its clock from zero again.
+TEST_F(SupervisorTest, RampOutAndOverrideTimesAreReachedOnTheirCycleAndRestartEachTime) {
+  params.ramp_out_time_s = 0.25;
+  params.driver_override_time_s = 0.25;
+  sup.configure(params);
+  SupervisorInputs s = all_ok();
+  s.dt_s = 0.0625;
+  for (int round = 0; round < 2; ++round) {
+    s.lane_hold_expired = false;
+    s.driver_torque_high = false;
+    if (sup.mode() != Mode::standby) {
+      ASSERT_EQ(sup.step(s), Mode::standby);
+    }
+    ASSERT_EQ(sup.step(s), Mode::active) << round;
+    s.lane_hold_expired = true;  // leaves ACTIVE without a re-arm: back to STANDBY, then ACTIVE again
+    ASSERT_EQ(sup.step(s), Mode::ramp_out) << round;
+    int cycles = 0;
+    while (sup.step(s) == Mode::ramp_out && cycles < 100) ++cycles;
+    EXPECT_EQ(cycles, 3) << round;  // the 4th cycle reaches 0.25 s and ends it
+    EXPECT_EQ(sup.mode(), Mode::standby) << round;
+  }
+  s.lane_hold_expired = false;
+  ASSERT_EQ(sup.step(s), Mode::active);
+  s.driver_torque_high = true;
+  for (int k = 1; k <= 3; ++k) EXPECT_EQ(sup.step(s), Mode::active) << k;
+  EXPECT_EQ(sup.step(s), Mode::ramp_out);  // 4 x 0.0625 = 0.25 s of torque
+  EXPECT_TRUE(sup.override_detected());
+}
+
+TEST_F(SupervisorTest, OnlyTheStepIntoActiveSaysEngaged) {
+  EXPECT_FALSE(sup.engaged());
+  EXPECT_FALSE(sup.override_detected());
+  ASSERT_EQ(sup.step(all_ok()), Mode::standby);
+  EXPECT_FALSE(sup.engaged());
+  ASSERT_EQ(sup.step(all_ok()), Mode::active);
+  EXPECT_TRUE(sup.engaged());
+  ASSERT_EQ(sup.step(all_ok()), Mode::active);
+  EXPECT_FALSE(sup.engaged());
+  SupervisorInputs off = all_ok();
+  off.request_on = false;
+  ASSERT_EQ(sup.step(off), Mode::ramp_out);
+  EXPECT_FALSE(sup.engaged());
+  // enter_fault() after the decision: an engage decided in the same cycle is withdrawn.
+  Supervisor other;
+  other.configure(params);
+  ASSERT_EQ(other.step(all_ok()), Mode::standby);
+  ASSERT_EQ(other.step(all_ok()), Mode::active);
+  ASSERT_TRUE(other.engaged());
+  other.enter_fault();
+  EXPECT_FALSE(other.engaged());
+  EXPECT_EQ(other.mode(), Mode::fault);
+  // reset() forgets an engage and a detected override.
+  other.reset();
+  EXPECT_FALSE(other.engaged());
+  EXPECT_FALSE(other.override_detected());
+}
+
 TEST_F(SupervisorTest, RampOutDoesNotReengageDirectly) {
   to_ramp_out();
   EXPECT_EQ(sup.step(all_ok()), Mode::ramp_out);

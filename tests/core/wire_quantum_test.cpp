@@ -81,6 +81,30 @@ TEST(WireQuantum, BelowOneStepPerCycleTheRateHoldsOverEveryWindow) {
   EXPECT_EQ(changes, 40);
 }
 
+// A limit that is a whole number of quanta is reached, not one quantum short: k x 0.1 deg in radians divided by the
+// quantum in radians is k to within an ulp, often just below it, and the limiter's floor must still give k.
+TEST(WireQuantum, ALimitOfWholeQuantaIsReachedExactly) {
+  int short_by_one = 0;
+  for (int k = 1; k <= 8000; ++k) {
+    const SteeringLimits lim{k * 0.1 * kRadPerDeg, 1000.0 * kRadPerDeg};
+    const LimitedCommand c = limit_command(1000.0 * kRadPerDeg, k * 0.1 * kRadPerDeg, lim, kDt, {kQ, 0.0});
+    short_by_one += quanta(c.swa_rad) != k;
+  }
+  EXPECT_EQ(short_by_one, 0);
+}
+
+// Below one quantum per cycle the held time lets a step out once rate x (held + dt) covers a quantum: exactly at
+// that product (binary-exact numbers: q = 0.125 rad, rate 1 rad/s, held 0.0625 s, dt 0.0625 s), not before, and
+// never without time passing.
+TEST(WireQuantum, AHeldCommandStepsOnceTheRateCoversOneQuantumAndNeverWithoutTime) {
+  const SteeringLimits lim{10.0, 1.0};
+  const double q = 0.125;
+  EXPECT_EQ(limit_command(1.0, 0.0, lim, 0.0625, {q, 0.0625}).swa_rad, q);    // 1 x (0.0625 + 0.0625) = q
+  EXPECT_EQ(limit_command(1.0, 0.0, lim, 0.0625, {q, 0.0624}).swa_rad, 0.0);  // just short of it
+  EXPECT_EQ(limit_command(1.0, 0.0, lim, 0.0, {q, 10.0}).swa_rad, 0.0);       // no time, no motion
+  EXPECT_EQ(limit_command(-1.0, 0.0, lim, 0.0625, {q, 0.0625}).swa_rad, -q);
+}
+
 TEST(WireQuantum, QuantizeTowardZeroNeverGrows) {
   EXPECT_EQ(quanta(quantize_toward_zero(6.69 * kRadPerDeg, kQ)), 66);
   EXPECT_EQ(quanta(quantize_toward_zero(-6.69 * kRadPerDeg, kQ)), -66);
