@@ -210,7 +210,7 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
       if (g.chance(0.005)) speed = g.uniform(0.0, 45.0);  // a jump (e.g. a bad but plausible frame)
       offset += g.uniform(-0.01, 0.01);
       heading += g.uniform(-0.001, 0.001);
-      if (g.chance(0.005)) request = !request;
+      if (g.chance(0.01)) request = !request;
       if (g.chance(0.005)) eps = static_cast<EpsState>(g.pick(g.chance(0.1) ? 6 : 3));
       torque = g.chance(0.02) ? g.uniform(-5.0, 5.0) : (g.chance(0.9) ? torque : 0.0);
       if (g.chance(0.2)) frame_time = t - g.uniform(0.0, 0.12);  // a camera frame, late
@@ -264,12 +264,13 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
   std::cout << "steps " << total_steps << ", requested " << total_requested << ", engagements " << total_engagements
             << ", limited " << total_limited << ", ramp-out " << total_ramp << ", fault " << total_faults
             << ", limit conflicts " << total_conflicts << "\n";
-  // (A disengage on lost data needs the switch seen off before the next engagement, which the random switch gives
-  // less often: 7 % of the steps request.)
+  // (A disengage on lost data, and one on a stale LKA_REQUEST, needs the switch read off from a fresh frame before
+  // the next engagement, and only such an off clears FAULT; the random switch, toggling about once a second, gives
+  // that less often: 5 % of the steps request, 0.35 % ramp out.)
   EXPECT_GT(total_requested, total_steps / 20);
   EXPECT_GT(total_engagements, 5000);
   EXPECT_GT(total_limited, total_requested / 10);
-  EXPECT_GT(total_ramp, 10000);
+  EXPECT_GT(total_ramp, 5000);
   EXPECT_GT(total_faults, 10000);
   EXPECT_GT(total_conflicts, 10);
 }

@@ -310,6 +310,44 @@ TEST_F(SupervisorRearm, AnEpsThatStopsBeingReadyAlsoNeedsARisingEdge) {
   EXPECT_EQ(sup.step(ok()), Mode::standby);
 }
 
+// A silent LKA_REQUEST reads as off, but it is not the driver switching off: when the message comes back with the
+// switch still on, that is no rising edge (panda keeps the last received state). Only an off read from a fresh
+// frame re-arms, and only such an off clears a latched FAULT.
+TEST_F(SupervisorRearm, AStaleRequestIsNotTheDriverSwitchingOff) {
+  ASSERT_EQ(sup.step(ok()), Mode::standby);
+  ASSERT_EQ(sup.step(ok()), Mode::active);
+  SupervisorInputs stale = ok();
+  stale.request_on = false;
+  stale.request_stale = true;
+  EXPECT_EQ(sup.step(stale), Mode::ramp_out);
+  EXPECT_TRUE(sup.rearm_needed());
+  EXPECT_EQ(sup.step(stale), Mode::off);
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(sup.step(stale), Mode::off) << i;
+  EXPECT_TRUE(sup.rearm_needed());
+  // The message is back, switch on: STANDBY, and no engagement of its own.
+  for (int i = 0; i < 100; ++i) ASSERT_NE(sup.step(ok()), Mode::active) << i;
+  SupervisorInputs off = ok();
+  off.request_on = false;
+  EXPECT_EQ(sup.step(off), Mode::off);
+  EXPECT_FALSE(sup.rearm_needed());
+  EXPECT_EQ(sup.step(ok()), Mode::standby);
+  EXPECT_EQ(sup.step(ok()), Mode::active);
+}
+
+TEST_F(SupervisorRearm, OnlyAFreshOffClearsALatchedFault) {
+  ASSERT_EQ(sup.step(ok()), Mode::standby);
+  SupervisorInputs fault = ok();
+  fault.fault = true;
+  ASSERT_EQ(sup.step(fault), Mode::fault);
+  SupervisorInputs stale = ok();
+  stale.request_on = false;
+  stale.request_stale = true;
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(sup.step(stale), Mode::fault) << i;
+  SupervisorInputs off = ok();
+  off.request_on = false;
+  EXPECT_EQ(sup.step(off), Mode::off);
+}
+
 TEST_F(SupervisorRearm, LaneLossAndSpeedRangeResumeOnTheirOwn) {
   ASSERT_EQ(sup.step(ok()), Mode::standby);
   ASSERT_EQ(sup.step(ok()), Mode::active);

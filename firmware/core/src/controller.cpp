@@ -236,6 +236,7 @@ void Controller::supervise(const CheckedInputs& in, const LawReference& ref, Cyc
   c.limits = steering_limits(vehicle_, p, speed_mps_);
   SupervisorInputs s;
   s.request_on = in.request_on;
+  s.request_stale = !in.request_fresh;
   s.fault = in.e2e_failure || in.relay_malfunction || (in.eps_ok && in.eps_state == EpsState::fault) || !c.internal_ok;
   s.signals_ok = in.speed_ok && in.yaw_rate_ok && in.eps_ok && c.time_ok;
   s.speed_in_range = in.speed_ok && in.speed_mps >= p.engage_speed_min_mps && in.speed_mps <= p.speed_max_mps;

@@ -64,6 +64,7 @@ CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const Contr
 
   const bool request_fresh = fresh(in.request_health);
   c.request_on = request_fresh && in.lka_request;
+  c.request_fresh = request_fresh;
   if (!request_fresh) c.fault_bits |= fault_bit::request_invalid;
 
   c.left.ok = lane_line_usable(in.left_lane, in.time_s, p) && !in.e2e.lane_left;

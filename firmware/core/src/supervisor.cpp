@@ -26,7 +26,6 @@ void Supervisor::reset() noexcept {
 
 void Supervisor::enter(Mode m) noexcept {
   engaged_ = m == Mode::active && mode_ != Mode::active;
-  if (m == Mode::off) rearm_needed_ = false;  // the request was seen off: the next one is a fresh rising edge
   if (m == Mode::ramp_out && mode_ != Mode::ramp_out) {
     ramp_time_s_ = 0.0;
     ramp_cycles_ = 0;
@@ -49,6 +48,8 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
   const double dt = in.dt_s > 0.0 ? in.dt_s : 0.0;
   override_time_s_ = in.driver_torque_high ? override_time_s_ + dt : 0.0;
   override_detected_ = in.driver_torque_high && override_time_s_ >= override_torque_time_s_;
+  // The request seen off on a fresh frame: the next one is a fresh rising edge.
+  if (!in.request_on && !in.request_stale) rearm_needed_ = false;
 
   if (in.fault && mode_ != Mode::fault) {
     enter(Mode::fault);
@@ -73,8 +74,9 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
       const bool keep = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready && in.target_valid &&
                         !in.lane_hold_expired && !override_detected_;
       if (!keep) {
-        // Lost data or EPS: a fault-driven disengage. Lane, speed range and the driver's override are not.
-        if (!in.signals_ok || !in.eps_ready) rearm_needed_ = true;
+        // Lost data, EPS or request message: a fault-driven disengage. Lane, speed range, the driver's override
+        // and the driver's switch (read off from a fresh frame) are not.
+        if (!in.signals_ok || !in.eps_ready || in.request_stale) rearm_needed_ = true;
         enter(Mode::ramp_out);
       }
       break;
@@ -88,7 +90,7 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
       break;
     case Mode::fault:
       // Latched: only a switch seen off (with the cause gone) clears it; switching on again then starts from OFF.
-      if (!in.request_on && !in.fault) enter(Mode::off);
+      if (!in.request_on && !in.request_stale && !in.fault) enter(Mode::off);
       break;
   }
   return mode_;

@@ -10,7 +10,11 @@
 namespace latctl::core {
 
 struct SupervisorInputs {
-  bool request_on = false;          // switch on and its message fresh
+  bool request_on = false;  // switch on and its message fresh
+  // LKA_REQUEST not fresh: request_on is false, but the switch's state is unknown. Leaving ACTIVE for it needs a
+  // fresh rising edge afterwards, and only an off read from a fresh frame re-arms or clears FAULT: a silent bus
+  // that comes back with the switch still on is not the driver switching on.
+  bool request_stale = false;
   bool fault = false;               // a FAULT condition this cycle (E2E failure, EPS fault, internal non-finite)
   bool signals_ok = false;          // speed, yaw rate, EPS message fresh and plausible, time valid
   bool speed_in_range = false;      // validated speed in [engage_speed_min, speed_max]
@@ -42,9 +46,9 @@ class Supervisor {
   [[nodiscard]] bool engaged() const noexcept { return engaged_; }
   [[nodiscard]] bool override_detected() const noexcept { return override_detected_; }
   [[nodiscard]] double ramp_time_s() const noexcept { return ramp_time_s_; }
-  // ACTIVE ended because signals or the EPS failed: STANDBY does not engage again until the request has been seen
-  // off (a fresh rising edge of the driver's request, as panda requires), so intermittent data cannot make the
-  // controller re-engage on its own again and again.
+  // ACTIVE ended because signals, the EPS or the request's message failed: STANDBY does not engage again until the
+  // request has been seen off (a fresh rising edge of the driver's request, as panda requires), so intermittent data
+  // cannot make the controller re-engage on its own again and again.
   [[nodiscard]] bool rearm_needed() const noexcept { return rearm_needed_; }
 
  private:
