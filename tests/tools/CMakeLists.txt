@@ -42,3 +42,10 @@ latctl_add_gtest(latctl_fleet_tests LABEL tools
   SOURCES fleet_replay_test.cpp fleet_report_test.cpp fleet_diff_test.cpp
   LIBS latctl::fleet latctl::hal nlohmann_json::nlohmann_json)
 add_dependencies(latctl_fleet_tests latctl)
+
+# The standing fault campaign: every fault class through the firmware cycle, judged against docs/safety.md's table,
+# the frames decoded by hand and checked against the golden limits, and the CLI.
+latctl_add_gtest(latctl_faults_tests LABEL tools
+  SOURCES faults_test.cpp
+  LIBS latctl::faults)
+add_dependencies(latctl_faults_tests latctl)

@@ -30,6 +30,9 @@ set_source_files_properties(cmd_sim.cpp PROPERTIES COMPILE_DEFINITIONS
 # plant: the HIL plant in real time on a CAN bus.
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_plant.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::hil)
+# faults: the fault campaign through the firmware cycle (tools/faults).
+list(APPEND LATCTL_CLI_FULL_SOURCES cmd_faults.cpp)
+list(APPEND LATCTL_CLI_FULL_LIBS latctl::faults)
 
 # latctl-bootstrap: the generator subset of `latctl`, built first so CMake can run it to generate sources
 # (the gain-table header, the latctl.dbc codec tables) that the full `latctl` and `latctl-fw` compile in.

@@ -19,5 +19,6 @@ void add_replay_report_command(CLI::App& app, CommandContext& ctx);  // cmd_flee
 void add_replay_diff_command(CLI::App& app, CommandContext& ctx);    // cmd_fleet.cpp (two corpus runs compared)
 void add_sim_command(CLI::App& app, CommandContext& ctx);            // cmd_sim.cpp (closed-loop simulation, suite)
 void add_plant_command(CLI::App& app, CommandContext& ctx);          // cmd_plant.cpp (HIL plant on a real bus)
+void add_faults_command(CLI::App& app, CommandContext& ctx);         // cmd_faults.cpp (the fault campaign)
 
 }  // namespace latctl::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   latctl::cli::add_replay_diff_command(app, ctx);
   latctl::cli::add_sim_command(app, ctx);
   latctl::cli::add_plant_command(app, ctx);
+  latctl::cli::add_faults_command(app, ctx);
 
 #endif
   try {
