@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -39,7 +40,18 @@ struct WireAudit {
   double last_angle_deg = 0.0;
   int bad_crc = 0, bad_length = 0, bad_counter = 0, request_outside_active = 0, over_angle = 0, over_rate = 0;
   int cycles = 0;
+  double max_abs_requested_deg = 0.0;
 };
+
+// The straight road and a 300 m left curve (a steady 9 deg command, so the release and the limits see a real angle).
+constexpr double kRoads[] = {0.0, 300.0};
+std::string key(double radius, const std::string& c) {
+  std::string k = radius == 0.0 ? std::string("straight") : std::string("R") + std::to_string(std::lround(radius));
+  k += '/';
+  k += c;
+  return k;
+}
+std::string class_of(const std::string& k) { return k.substr(k.find('/') + 1); }
 
 class FaultCampaign : public ::testing::Test {
  protected:
@@ -57,31 +69,39 @@ class FaultCampaign : public ::testing::Test {
       }
     }
     audits_ = new std::map<std::string, WireAudit>();
-    CampaignOptions o;
-    o.on_cycle = [](const std::string& c, int k, const app::TxFrames& tx) {
-      WireAudit& a = (*audits_)[c];
-      ++a.cycles;
-      const hal::CanFrame& f = tx.steering_command;
-      const apptest::Command cmd = apptest::read_command(f);
-      if (f.id != 0x200 || f.len != 4) ++a.bad_length;
-      if (!cmd.crc_ok) ++a.bad_crc;
-      if (a.have && cmd.counter != ((a.last_counter + 1) % 16)) ++a.bad_counter;
-      const apptest::Status st = apptest::read_status(tx.status);
-      if (tx.status.id != 0x210 || tx.status.len != 8 || tx.safety.id != 0x211 || tx.safety.len != 8) ++a.bad_length;
-      if (cmd.request && st.mode != 2 && st.mode != 3) ++a.request_outside_active;  // 2 ACTIVE, 3 RAMP_OUT
-      if (cmd.request && std::fabs(cmd.angle_deg) > golden_angle_deg_ + 1e-9) ++a.over_angle;
-      if (cmd.request && a.have && a.last_request) {
-        // 0.1 deg wire steps: the step may not exceed the rate limit times the time since the last frame.
-        const double dt = (k - a.last_cycle) * 0.01;
-        if (std::fabs(cmd.angle_deg - a.last_angle_deg) > golden_rate_deg_s_ * dt + 1e-6) ++a.over_rate;
+    rows_ = new std::vector<FaultRow>();
+    for (const double radius : kRoads) {
+      CampaignOptions o;
+      o.curve_radius_m = radius;
+      o.on_cycle = [radius](const std::string& c, int k, const app::TxFrames& tx) {
+        WireAudit& a = (*audits_)[key(radius, c)];
+        ++a.cycles;
+        const hal::CanFrame& f = tx.steering_command;
+        const apptest::Command cmd = apptest::read_command(f);
+        if (f.id != 0x200 || f.len != 4) ++a.bad_length;
+        if (!cmd.crc_ok) ++a.bad_crc;
+        if (a.have && cmd.counter != ((a.last_counter + 1) % 16)) ++a.bad_counter;
+        const apptest::Status st = apptest::read_status(tx.status);
+        if (tx.status.id != 0x210 || tx.status.len != 8 || tx.safety.id != 0x211 || tx.safety.len != 8) ++a.bad_length;
+        if (cmd.request && st.mode != 2 && st.mode != 3) ++a.request_outside_active;  // 2 ACTIVE, 3 RAMP_OUT
+        if (cmd.request && std::fabs(cmd.angle_deg) > golden_angle_deg_ + 1e-9) ++a.over_angle;
+        if (cmd.request) a.max_abs_requested_deg = std::max(a.max_abs_requested_deg, std::fabs(cmd.angle_deg));
+        if (cmd.request && a.have && a.last_request) {
+          // 0.1 deg wire steps: the step may not exceed the rate limit times the time since the last frame.
+          const double dt = (k - a.last_cycle) * 0.01;
+          if (std::fabs(cmd.angle_deg - a.last_angle_deg) > golden_rate_deg_s_ * dt + 1e-6) ++a.over_rate;
+        }
+        a.have = true;
+        a.last_cycle = k;
+        a.last_counter = cmd.counter;
+        a.last_request = cmd.request;
+        a.last_angle_deg = cmd.angle_deg;
+      };
+      for (FaultRow& r : run_campaign(*cc.cycle, *cfg_, o)) {
+        r.fault_class = key(radius, r.fault_class);
+        rows_->push_back(r);
       }
-      a.have = true;
-      a.last_cycle = k;
-      a.last_counter = cmd.counter;
-      a.last_request = cmd.request;
-      a.last_angle_deg = cmd.angle_deg;
-    };
-    rows_ = new std::vector<FaultRow>(run_campaign(*cc.cycle, *cfg_, o));
+    }
   }
   static void TearDownTestSuite() {
     delete rows_;
@@ -121,12 +141,12 @@ TEST_F(FaultCampaign, TheTableAndTheCampaignNameTheSameClasses) {
 
 TEST_F(FaultCampaign, EveryClassMeetsTheTableInSafetyMd) {
   const std::vector<SpecRow> spec = parse_spec(safety_md());
-  ASSERT_EQ(rows_->size(), fault_classes().size());
+  ASSERT_EQ(rows_->size(), fault_classes().size() * std::size(kRoads));
   for (const FaultRow& r : *rows_) {
     SCOPED_TRACE(r.fault_class);
     const SpecRow* s = nullptr;
     for (const SpecRow& x : spec) {
-      if (x.fault_class == r.fault_class) s = &x;
+      if (x.fault_class == class_of(r.fault_class)) s = &x;
     }
     ASSERT_NE(s, nullptr);
     ASSERT_TRUE(r.engaged) << "the baseline never engaged";
@@ -134,7 +154,9 @@ TEST_F(FaultCampaign, EveryClassMeetsTheTableInSafetyMd) {
     for (const std::string& t : s->detected_by) token = token || has_token(r.detected_by, t);
     EXPECT_TRUE(r.detected);
     EXPECT_TRUE(token) << "detected by " << r.detected_by;
-    EXPECT_EQ(r.mode_after, s->mode);
+    bool mode_ok = false;
+    for (const std::string& m : s->modes) mode_ok = mode_ok || r.mode_after == m;
+    EXPECT_TRUE(mode_ok) << r.mode_after;
     if (s->mode_change_max < 0) {
       EXPECT_EQ(r.cycles_to_mode_change, -1);
     } else {
@@ -176,7 +198,8 @@ TEST_F(FaultCampaign, EveryClassMeetsTheTableInSafetyMd) {
 
 TEST_F(FaultCampaign, EveryFrameSentIsWellFormedAndInsideTheGoldenLimits) {
   ASSERT_GT(golden_angle_deg_, 0.0) << "no golden row for the shipped vehicle at 20 m/s";
-  for (const std::string& c : fault_classes()) {
+  for (const FaultRow& row : *rows_) {
+    const std::string& c = row.fault_class;
     SCOPED_TRACE(c);
     const WireAudit& a = audits_->at(c);
     const FaultRow* r = nullptr;
@@ -192,6 +215,11 @@ TEST_F(FaultCampaign, EveryFrameSentIsWellFormedAndInsideTheGoldenLimits) {
     EXPECT_EQ(a.request_outside_active, 0);
     EXPECT_EQ(a.over_angle, 0);
     EXPECT_EQ(a.over_rate, 0);
+    // On the curve the command is far from 0 (steady state: ratio x (L + K_us v^2) / R, about 9 deg for the
+    // shipped car), so the angle and rate checks judge real values.
+    if (c.rfind("R", 0) == 0) {
+      EXPECT_GT(a.max_abs_requested_deg, 5.0);
+    }
   }
 }
 
@@ -206,7 +234,7 @@ TEST_F(FaultCampaign, TheSpecJudgementFlagsAMissedRow) {
   ASSERT_NE(silence, nullptr);
   FaultRow row;
   for (const FaultRow& r : *rows_) {
-    if (r.fault_class == "bus_silence") row = r;
+    if (r.fault_class == key(0.0, "bus_silence")) row = r;
   }
   EXPECT_TRUE(check_row(*silence, row).empty());
   FaultRow on_its_own = row;

@@ -1,7 +1,10 @@
-// `latctl faults --config FILE --out DIR [--spec docs/safety.md] [--class NAME ...]`: the standing fault campaign
-// (tools/faults, docs/safety.md "The fault campaign"). One run per fault class through the firmware's own cycle on a
-// simulated clock; writes DIR/faults.csv and DIR/faults.md (each to a temporary file renamed on success). With
+// `latctl faults --config FILE --out DIR [--spec docs/safety.md] [--class NAME ...] [--curve-radius R]`: the standing
+// fault campaign (tools/faults, docs/safety.md "The fault campaign"). One run per fault class through the firmware's
+// own cycle on a simulated clock; writes DIR/faults.csv and DIR/faults.md (each to a temporary file renamed on
+// success). With
 // --spec, every row is judged against the document's table and any miss is printed and exits 1.
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -22,6 +25,7 @@ struct FaultsCliOptions {
   std::string out;
   std::string spec;
   std::vector<std::string> classes;
+  faults::CampaignOptions campaign;
 };
 
 int run_faults_command(const FaultsCliOptions& o) {
@@ -37,7 +41,7 @@ int run_faults_command(const FaultsCliOptions& o) {
   app::ConfiguredCycle cc = app::build_cycle(cfg);
   std::vector<faults::FaultRow> rows;
   for (const std::string& c : o.classes.empty() ? faults::fault_classes() : o.classes) {
-    rows.push_back(faults::run_fault(*cc.cycle, cfg, c));
+    rows.push_back(faults::run_fault(*cc.cycle, cfg, c, o.campaign));
   }
   faults::write_outputs(o.out, rows);
   std::size_t misses = 0;
@@ -73,6 +77,15 @@ void add_faults_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--out", o->out, "directory for faults.csv and faults.md");
   cmd->add_option("--spec", o->spec, "judge the rows against this document's fault-campaign table (exit 1 on a miss)");
   cmd->add_option("--class", o->classes, "run only these classes (repeatable)");
+  cmd->add_option("--curve-radius", o->campaign.curve_radius_m,
+                  "the road: 0 straight, R > 0 a left curve of radius R m, R < 0 a right one")
+      ->capture_default_str()
+      ->check([](const std::string& text) {
+        const double v = std::strtod(text.c_str(), nullptr);
+        return std::isfinite(v) && (v == 0.0 || std::fabs(v) >= 50.0)
+                   ? std::string()
+                   : std::string("must be 0 or a radius of at least 50 m, got " + text);
+      });
   cmd->add_flag_callback(
       "--list",
       [] {

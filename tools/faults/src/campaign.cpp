@@ -16,6 +16,7 @@
 #include "latctl/app/tx_guard.hpp"
 #include "latctl/core/outputs.hpp"
 #include "latctl/dbc/e2e.hpp"
+#include "latctl/dbc/lane_convention.hpp"
 #include "latctl/dbc/latctl_messages.hpp"
 
 namespace latctl::faults {
@@ -150,7 +151,8 @@ void reseal(hal::CanFrame& f) {
 // The car: what the vehicle, EPS, body and camera send each 10 ms tick, with the fault applied while it is on.
 class Car {
  public:
-  Car(Fault fault, double speed_mps) : fault_(fault), speed_mps_(speed_mps) {}
+  Car(Fault fault, double speed_mps, double radius_m)
+      : fault_(fault), speed_mps_(speed_mps), curvature_per_m_(radius_m != 0.0 ? 1.0 / radius_m : 0.0) {}
 
   bool switch_on = true;
   bool fault_on = false;
@@ -251,13 +253,15 @@ class Car {
     const bool drop_rb = on && (fault_ == Fault::drop_right_lane_b || fault_ == Fault::lane_loss_both);
     const bool extremes = on && fault_ == Fault::lane_raw_extremes;
     if (drop_la || drop_lb || drop_ra || drop_rb || extremes) mark();
-    // ISO 8855 lines 1.8 m to either side; Mobileye sign (y positive right) on the wire.
+    // ISO 8855 lines 1.8 m to either side, y = c0 + c2 x^2 with c2 = curvature / 2 (the car on the lane centre,
+    // heading along it); the one sign conversion to the Mobileye wire convention is dbc/lane_convention.hpp's.
     const auto line_a = [&](auto a, double c0_iso_m) {
+      const dbc::LaneCoefficients me = dbc::iso8855_lane_to_mobileye({c0_iso_m, 0.0, 0.5 * curvature_per_m_, 0.0});
       a.lane_type = decltype(a)::LaneType::kSolid;
       a.quality = 3;
       a.model_degree = decltype(a)::ModelDegree::kCubic;
-      a.position_c0_m = -c0_iso_m;
-      a.curvature_c2_per_m = 0.0;
+      a.position_c0_m = me.c0_m;
+      a.curvature_c2_per_m = me.c2_per_m;
       a.curvature_derivative_c3_per_m2 = 0.0;
       a.marking_width_m = 0.15;
       hal::CanFrame f = header(decltype(a)::kId, decltype(a)::kLength, t);
@@ -286,7 +290,7 @@ class Car {
   void dynamics(int k, std::int64_t t, bool on) {
     msg::VehicleDynamics v;
     v.vehicle_speed_mps = speed_mps_;
-    v.yaw_rate_rad_s = 0.0;
+    v.yaw_rate_rad_s = speed_mps_ * curvature_per_m_;  // steady on the curve
     if (on && fault_ == Fault::speed_above_operating_range) v.vehicle_speed_mps = kSpeedAboveRangeMps;
     if (on && fault_ == Fault::speed_negative) v.vehicle_speed_mps = kSpeedNegativeMps;
     std::uint8_t counter = vd_counter_;
@@ -339,6 +343,7 @@ class Car {
 
   Fault fault_;
   double speed_mps_;
+  double curvature_per_m_;
   double measured_deg_ = 0.0;
   std::vector<hal::CanFrame> frames_;
   std::uint8_t vd_counter_ = 0, vd_last_counter_ = 0, eps_counter_ = 0, lka_counter_ = 0, own_counter_ = 0;
@@ -461,7 +466,7 @@ FaultRow run_fault(app::FwCycle& fw, const app::FwConfig& cfg, const std::string
   QueueBus bus;
   (void)bus.open();
   (void)bus.activate();
-  Car car(fault, o.speed_mps);
+  Car car(fault, o.speed_mps, o.curve_radius_m);
   WireJudge judge;
   judge.limits = app::guard_limits(cfg.vehicle.vehicle, cfg.controller);
   judge.speed_mps = o.speed_mps;

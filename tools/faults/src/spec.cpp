@@ -87,9 +87,18 @@ std::vector<SpecRow> parse_spec(const std::string& path) {
     SpecRow r;
     r.line = n;
     r.fault_class = c[0];
-    r.mode = c[1];
-    if (r.mode != "ACTIVE" && r.mode != "RAMP_OUT" && r.mode != "FAULT" && r.mode != "STANDBY" && r.mode != "OFF") {
-      throw std::runtime_error(where + ": mode \"" + r.mode + "\" is not ACTIVE, RAMP_OUT, FAULT, STANDBY or OFF");
+    std::istringstream modes(c[1]);
+    std::string m;
+    while (std::getline(modes, m, '/')) {
+      m = trim(m);
+      if (m != "ACTIVE" && m != "RAMP_OUT" && m != "FAULT" && m != "STANDBY" && m != "OFF") {
+        throw std::runtime_error(where + ": mode \"" + m + "\" is not ACTIVE, RAMP_OUT, FAULT, STANDBY or OFF");
+      }
+      r.modes.push_back(m);
+    }
+    const bool stays = r.modes.size() == 1 && r.modes[0] == "ACTIVE";
+    for (const std::string& x : r.modes) {
+      if (x == "ACTIVE" && !stays) throw std::runtime_error(where + ": ACTIVE cannot be one of several modes");
     }
     std::istringstream tokens(c[2]);
     std::string tok;
@@ -116,7 +125,7 @@ std::vector<SpecRow> parse_spec(const std::string& path) {
       throw std::runtime_error(where + ": recovery \"" + c[5] + "\" " + (needs_bound ? "needs" : "takes no") +
                                " bound");
     }
-    if ((r.mode == "ACTIVE") != (r.mode_change_max < 0)) {
+    if (stays != (r.mode_change_max < 0)) {
       throw std::runtime_error(where + ": mode ACTIVE goes with mode change '-', any other mode with a bound");
     }
     for (const SpecRow& other : rows) {
@@ -142,7 +151,13 @@ std::vector<std::string> check_row(const SpecRow& s, const FaultRow& r) {
     if (hay.find("+" + t + "+") != std::string::npos) found = true;
   }
   if (!found) fail("detected by " + r.detected_by + ", none of the required tokens");
-  if (r.mode_after != s.mode) fail("mode " + r.mode_after + ", required " + s.mode);
+  bool mode_ok = false;
+  std::string modes;
+  for (const std::string& m : s.modes) {
+    mode_ok = mode_ok || r.mode_after == m;
+    modes += (modes.empty() ? "" : "/") + m;
+  }
+  if (!mode_ok) fail("mode " + r.mode_after + ", required " + modes);
   if (s.mode_change_max < 0 ? r.cycles_to_mode_change >= 0
                             : (r.cycles_to_mode_change < 0 || r.cycles_to_mode_change > s.mode_change_max)) {
     fail("mode change after " + std::to_string(r.cycles_to_mode_change) + " cycles, bound " +

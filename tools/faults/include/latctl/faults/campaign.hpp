@@ -19,6 +19,7 @@ namespace latctl::faults {
 
 struct CampaignOptions {
   double speed_mps = 20.0;           // the car's true speed (the wire limits are judged at it)
+  double curve_radius_m = 0.0;       // the road: 0 straight, > 0 a left curve, < 0 a right one
   int max_engage_cycles = 300;       // the baseline must reach ACTIVE within this
   int settle_cycles = 50;            // ACTIVE for this long before the fault
   int fault_cycles = 250;            // how long the fault lasts (longer than the slowest reaction: lane hold + ramp)

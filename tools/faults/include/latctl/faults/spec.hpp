@@ -1,8 +1,9 @@
 // The fault campaign's specification: the machine-readable table of docs/safety.md ("The fault campaign"), one row
 // per fault class with the required reaction, its bounds in cycles and the recovery rule, and the judgement of a
 // campaign row against it. The table sits between the lines `<!-- fault-campaign-spec: begin -->` and
-// `<!-- fault-campaign-spec: end -->`; columns: class | mode | detected by | mode change <= | request off <= |
-// recovery | recovery <=. A bound of `-` means "must not happen" (mode change, request off) or "not applicable".
+// `<!-- fault-campaign-spec: end -->`; columns: class | mode (or modes, `/`-separated) | detected by | mode change <= |
+// request off <= | recovery | recovery <=. A bound of `-` means "must not happen" (mode change, request off) or "not
+// applicable".
 #pragma once
 
 #include <string>
@@ -22,7 +23,8 @@ enum class Recovery : std::uint8_t {
 
 struct SpecRow {
   std::string fault_class;
-  std::string mode;                      // the first mode other than ACTIVE, or ACTIVE for "stays engaged"
+  // The first mode other than ACTIVE (any one of these), or ACTIVE alone for "stays engaged".
+  std::vector<std::string> modes;
   std::vector<std::string> detected_by;  // any one of these tokens must be in the row's detected_by
   int mode_change_max = -1;              // cycles; -1: the mode must not change
   int request_off_max = -1;              // cycles; -1: the request bit must stay on
