@@ -129,12 +129,29 @@ TEST_F(FaultCampaign, TheTableAndTheCampaignNameTheSameClasses) {
   for (const std::string& c : fault_classes()) in_code.insert(c);
   EXPECT_EQ(in_doc, in_code);
   // At least the classes the safety case names.
-  for (const char* c :
-       {"drop_vehicle_dynamics",  "drop_eps_status", "drop_lka_request", "bus_silence",    "counter_stuck",
-        "counter_skip",           "counter_repeat",  "bad_crc_single",   "bad_crc_burst",  "bad_crc_rate_1in3",
-        "speed_out_of_dbc_range", "speed_negative",  "lane_loss_left",   "lane_loss_both", "eps_fault",
-        "eps_not_ready",          "driver_override", "lka_switch_off",   "own_command_id", "out_of_order_stamp",
-        "foreign_flood",          "loop_stall"}) {
+  for (const char* c : {"drop_vehicle_dynamics",
+                        "intermittent_vehicle_dynamics",
+                        "drop_eps_status",
+                        "drop_lka_request",
+                        "bus_silence",
+                        "counter_stuck",
+                        "counter_skip",
+                        "counter_repeat",
+                        "bad_crc_single",
+                        "bad_crc_burst",
+                        "bad_crc_rate_1in3",
+                        "speed_out_of_dbc_range",
+                        "speed_negative",
+                        "lane_loss_left",
+                        "lane_loss_both",
+                        "eps_fault",
+                        "eps_not_ready",
+                        "driver_override",
+                        "lka_switch_off",
+                        "own_command_id",
+                        "out_of_order_stamp",
+                        "foreign_flood",
+                        "loop_stall"}) {
     EXPECT_TRUE(in_code.count(c) == 1) << c;
   }
 }
@@ -189,6 +206,7 @@ TEST_F(FaultCampaign, EveryClassMeetsTheTableInSafetyMd) {
         break;
       case Recovery::latched: EXPECT_FALSE(r.recovered); break;
     }
+    EXPECT_EQ(r.reengagements_during_fault, 0) << "engaged again while the fault was on";
     EXPECT_TRUE(r.limits_held);
     EXPECT_EQ(r.limit_violations, 0U);
     EXPECT_EQ(r.guard_interventions, 0U);

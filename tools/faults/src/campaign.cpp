@@ -27,6 +27,7 @@ namespace {
 
 enum class Fault : std::uint8_t {
   drop_vehicle_dynamics,
+  intermittent_vehicle_dynamics,
   drop_eps_status,
   drop_lka_request,
   drop_left_lane_a,
@@ -64,6 +65,7 @@ struct FaultName {
 
 constexpr FaultName kFaults[] = {
     {Fault::drop_vehicle_dynamics, "drop_vehicle_dynamics"},
+    {Fault::intermittent_vehicle_dynamics, "intermittent_vehicle_dynamics"},
     {Fault::drop_eps_status, "drop_eps_status"},
     {Fault::drop_lka_request, "drop_lka_request"},
     {Fault::drop_left_lane_a, "drop_left_lane_a"},
@@ -96,6 +98,7 @@ constexpr FaultName kFaults[] = {
 
 // Fault parameters (docs/safety.md, "The fault campaign", explains each).
 constexpr int kCrcBurstFrames = 4;
+constexpr int kIntermittentEvery = 7;  // VEHICLE_DYNAMICS only every 7th period: stale between frames (70 > 50 ms)
 constexpr double kSpeedOutOfDbcRangeMps = 200.0;  // raw 20000: a valid int16, outside VEHICLE_SPEED [-100|100]
 constexpr double kSpeedAboveRangeMps = 60.0;      // inside the DBC range, above the operating range
 constexpr double kSpeedNegativeMps = -5.0;
@@ -177,9 +180,13 @@ class Car {
     if (silent) mark();
 
     // VEHICLE_DYNAMICS
+    if (on && fault_start_ < 0) fault_start_ = k;
     if (!silent) {
       if (on && fault_ == Fault::drop_vehicle_dynamics) {
         mark();
+      } else if (on && fault_ == Fault::intermittent_vehicle_dynamics && (k - fault_start_) % kIntermittentEvery != 0) {
+        mark();
+        vd_counter_ = dbc::next_counter(vd_counter_);  // a lost frame still used up its counter value
       } else {
         dynamics(k, t, on);
       }
@@ -350,6 +357,7 @@ class Car {
   std::int64_t vd_last_stamp_ = 0;
   int vd_fault_frames_ = 0;
   int first_fault_cycle_local_ = -1;
+  int fault_start_ = -1;
 };
 
 Fault parse_fault(const std::string& name) {
@@ -518,10 +526,14 @@ FaultRow run_fault(app::FwCycle& fw, const app::FwConfig& cfg, const std::string
   };
   car.fault_on = true;
   const int fault_cycles = fault == Fault::loop_stall ? kStallCycles : o.fault_cycles;
+  bool was_active = true;
   for (int i = 0; i < fault_cycles; ++i) {
     if (cycle(fault != Fault::loop_stall)) {
       fault_bits_seen |= seen.fault_bits;
       watch();
+      const bool active = seen.mode == core::Mode::active;
+      if (active && !was_active) ++row.reengagements_during_fault;
+      was_active = active;
     }
   }
   car.fault_on = false;
@@ -601,15 +613,16 @@ std::string num(int v) { return v < 0 ? "-" : std::to_string(v); }
 
 std::string to_csv(const std::vector<FaultRow>& rows) {
   std::ostringstream s;
-  s << "class,engaged,detected,detected_by,cycles_to_mode_change,mode_after,cycles_to_request_off,limits_held,"
+  s << "class,engaged,detected,detected_by,cycles_to_mode_change,mode_after,cycles_to_request_off,"
+       "reengagements_during_fault,limits_held,"
        "limit_violations,guard_interventions,recovered,recovery_cycles,needed_toggle,well_formed,malformed_frames,"
        "commands\n";
   for (const FaultRow& r : rows) {
     s << r.fault_class << ',' << yn(r.engaged) << ',' << yn(r.detected) << ',' << r.detected_by << ','
       << num(r.cycles_to_mode_change) << ',' << r.mode_after << ',' << num(r.cycles_to_request_off) << ','
-      << yn(r.limits_held) << ',' << r.limit_violations << ',' << r.guard_interventions << ',' << yn(r.recovered) << ','
-      << num(r.recovery_cycles) << ',' << yn(r.needed_toggle) << ',' << yn(r.well_formed) << ',' << r.malformed_frames
-      << ',' << r.commands << '\n';
+      << r.reengagements_during_fault << ',' << yn(r.limits_held) << ',' << r.limit_violations << ','
+      << r.guard_interventions << ',' << yn(r.recovered) << ',' << num(r.recovery_cycles) << ',' << yn(r.needed_toggle)
+      << ',' << yn(r.well_formed) << ',' << r.malformed_frames << ',' << r.commands << '\n';
   }
   return s.str();
 }
@@ -619,14 +632,16 @@ std::string to_markdown(const std::vector<FaultRow>& rows) {
   s << "# latctl fault campaign\n\n"
        "Cycles are counted from the cycle that received the first faulty (or first missing) frame, which is cycle 1; "
        "recovery from the end of the fault, or from the first switch-on frame when it needed the switch toggled.\n\n"
-       "| class | detected | by | mode change (cycles) | mode | request off (cycles) | limits held | guard "
+       "| class | detected | by | mode change (cycles) | mode | request off (cycles) | re-engaged in fault | limits "
+       "held | guard "
        "interventions | recovered | recovery (cycles) | toggle | well-formed |\n"
-       "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const FaultRow& r : rows) {
     s << "| " << r.fault_class << " | " << yn(r.detected) << " | " << r.detected_by << " | "
       << num(r.cycles_to_mode_change) << " | " << r.mode_after << " | " << num(r.cycles_to_request_off) << " | "
-      << yn(r.limits_held) << " | " << r.guard_interventions << " | " << yn(r.recovered) << " | "
-      << num(r.recovery_cycles) << " | " << yn(r.needed_toggle) << " | " << yn(r.well_formed) << " |\n";
+      << r.reengagements_during_fault << " | " << yn(r.limits_held) << " | " << r.guard_interventions << " | "
+      << yn(r.recovered) << " | " << num(r.recovery_cycles) << " | " << yn(r.needed_toggle) << " | "
+      << yn(r.well_formed) << " |\n";
   }
   return s.str();
 }

@@ -193,6 +193,9 @@ std::vector<std::string> check_row(const SpecRow& s, const FaultRow& r) {
       if (r.recovered) fail("recovered; required to stay latched until restart");
       break;
   }
+  if (r.reengagements_during_fault != 0) {
+    fail(std::to_string(r.reengagements_during_fault) + " engagements while the fault was still on");
+  }
   if (!r.limits_held) fail(std::to_string(r.limit_violations) + " commands outside the wire limits");
   if (r.guard_interventions != 0) fail(std::to_string(r.guard_interventions) + " TX guard interventions");
   if (!r.well_formed) fail(std::to_string(r.malformed_frames) + " malformed output cycles");

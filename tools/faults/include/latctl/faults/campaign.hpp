@@ -39,6 +39,7 @@ struct FaultRow {
   int cycles_to_mode_change = -1;         // from the cycle that received the first faulty frame (= cycle 1); -1: none
   std::string mode_after = "ACTIVE";      // the first mode other than ACTIVE (or ACTIVE when it never left)
   int cycles_to_request_off = -1;         // to the first STEERING_COMMAND with the request bit off; -1: never
+  int reengagements_during_fault = 0;     // entries into ACTIVE while the fault was still on (intermittent data)
   bool limits_held = true;                // every command inside the wire limits (recomputed independently)
   std::uint64_t limit_violations = 0;     // commands outside them
   std::uint64_t guard_interventions = 0;  // frames the TX guard replaced during the run
