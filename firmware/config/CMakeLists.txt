@@ -9,6 +9,8 @@ add_library(latctl_config STATIC
   src/gain_identity.cpp
   src/gain_trust.cpp
   src/file_checks.cpp
+  src/staged_files.cpp
+  src/printable.cpp
 )
 add_library(latctl::config ALIAS latctl_config)
 target_include_directories(latctl_config PUBLIC include)

@@ -16,3 +16,8 @@ latctl_add_gtest(latctl_param_decl_tests LABEL config
   SOURCES param_decl_test.cpp
   LIBS latctl::config)
 add_dependencies(latctl_param_decl_tests latctl_params_json)
+
+# The stage-and-rename facility for every output file, and the escaping of control characters in file text.
+latctl_add_gtest(latctl_staged_files_tests LABEL config
+  SOURCES staged_files_test.cpp
+  LIBS latctl::config)
