@@ -483,6 +483,7 @@ Database parse_dbc(std::string_view text, const std::string& file, const ParseOp
 Database load_dbc_file(const std::filesystem::path& path, const ParseOptions& options) {
   const std::string name = path.string();
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw DbcError(name, 0, 0, "is a directory");
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw DbcError(name, 0, 0, "cannot read: " + ec.message());
   if (size > kMaxDbcFileBytes) {

@@ -50,6 +50,8 @@ BusSpec parse_bus_spec(std::string_view spec) {
     if (target.size() >= IFNAMSIZ) bad(spec, "interface name longer than 15 characters");
     for (char c : target) {
       if (c == '/' || c == ' ' || c == '\t') bad(spec, "interface name contains '" + std::string(1, c) + "'");
+      // It is printed in start-up reports and stats: a control character would reach the terminal.
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) bad(spec, "interface name contains a control character");
     }
   } else if (kind == "candump") {
     out.kind = BusSpec::Kind::kCandump;

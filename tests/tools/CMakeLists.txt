@@ -42,3 +42,10 @@ latctl_add_gtest(latctl_fleet_tests LABEL tools
   SOURCES fleet_replay_test.cpp fleet_report_test.cpp fleet_diff_test.cpp
   LIBS latctl::fleet latctl::hal nlohmann_json::nlohmann_json)
 add_dependencies(latctl_fleet_tests latctl)
+
+# No data loss, no misleading output, in every command: failed runs, outputs that are inputs, folders given as
+# files, Riccati failures, control characters (docs/safety.md, "Outputs that are inputs").
+latctl_add_gtest(latctl_no_loss_tests LABEL tools
+  SOURCES no_loss_cli_test.cpp
+  LIBS latctl::core)
+add_dependencies(latctl_no_loss_tests latctl latctl-fw)

@@ -332,7 +332,9 @@ TEST(CampaignCli, WritesCampaignJsonAndTableAndRefusesBadInput) {
   EXPECT_NE(js.find("\"seed\": 3"), std::string::npos);
   EXPECT_NE(js.find("\"stanley\""), std::string::npos);
   EXPECT_EQ(js.find("\"apollo\""), std::string::npos);
-  EXPECT_FALSE(std::filesystem::exists(dir / "campaign.json.tmp"));
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {  // no staged temporary (NAME.tmp.PID.N) left
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  }
   EXPECT_FALSE(std::filesystem::exists(dir / "campaign.png"));
   EXPECT_NE(read_file(dir / "campaign.md").find("| metric | statistic | lqr | stanley |"), std::string::npos);
   std::filesystem::remove_all(dir);

@@ -56,7 +56,9 @@ TEST(SimCanLog, HoldsTheWholeBusAndReplaysToTheControllersOwnFrames) {
   const auto sim = run_command(latctl_cli() + " sim --vehicle " + vehicle + " --scenario offset_left_20mps --out " +
                                (dir / "run").string() + " --can-log " + (dir / "bus.log").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
-  EXPECT_FALSE(fs::exists(dir / "bus.log.tmp"));
+  for (const auto& e : fs::directory_iterator(dir)) {  // no staged temporary (NAME.tmp.PID.N) left
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  }
   const std::vector<Line> bus = read_lines(dir / "bus.log");
 
   // Every frame the bus carried ("bus_frames" in the run's summary), on the simulated clock, never going back.

@@ -22,6 +22,8 @@
 
 #include "commands.hpp"
 #include "latctl/config/file_checks.hpp"
+#include "latctl/config/printable.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/dbc/codegen.hpp"
 #include "latctl/dbc/database.hpp"
 #include "latctl/dbc/frame_decoder.hpp"
@@ -47,11 +49,14 @@ std::string hex_id(std::uint32_t id, bool extended) {
   return buf.data();
 }
 
+// A DBC string as UTF-8 with its control characters escaped (\x1b): it goes to a terminal or a CSV report.
+std::string shown(std::string_view dbc_text) { return config::printable(dbc::to_utf8(dbc_text)); }
+
 void print_warnings(const dbc::Database& db) {
   for (const auto& w : db.warnings) {
     std::cerr << db.file;
     if (w.line != 0) std::cerr << ":" << w.line << ":" << w.column;
-    std::cerr << ": warning: " << dbc::to_utf8(w.message) << "\n";
+    std::cerr << ": warning: " << shown(w.message) << "\n";
   }
 }
 
@@ -65,13 +70,13 @@ struct InfoOptions {
 
 void list_signal(const dbc::Signal& s) {
   const auto& l = s.desc.layout;
-  std::cout << "    SG_ " << dbc::to_utf8(s.name);
+  std::cout << "    SG_ " << shown(s.name);
   if (s.is_multiplexer && !s.mux_value) std::cout << " M";
   if (s.mux_value) std::cout << " m" << *s.mux_value << (s.is_multiplexer ? "M" : "");
   std::cout << " : " << l.start_bit << "|" << static_cast<unsigned>(l.length) << "@"
             << (l.order == dbc::ByteOrder::kIntel ? "1" : "0") << (l.is_signed ? "-" : "+") << " ("
             << shortest(s.desc.factor) << "," << shortest(s.desc.offset) << ") [" << shortest(s.desc.minimum) << "|"
-            << shortest(s.desc.maximum) << "] \"" << dbc::to_utf8(s.unit) << "\"";
+            << shortest(s.desc.maximum) << "] \"" << shown(s.unit) << "\"";
   if (l.value_type == dbc::ValueType::kFloat32) std::cout << " float";
   if (l.value_type == dbc::ValueType::kFloat64) std::cout << " double";
   if (!s.values.empty()) std::cout << " {" << s.values.size() << " values}";
@@ -79,6 +84,7 @@ void list_signal(const dbc::Signal& s) {
 }
 
 int run_info(const InfoOptions& o) {
+  config::refuse_directory("FILE", o.file);
   const dbc::Database db = dbc::load_dbc_file(o.file, dbc::ParseOptions{o.strict});
   print_warnings(db);
   std::size_t fd = 0, ext = 0, muxed_msgs = 0, cyc = 0, e2e = 0;
@@ -110,10 +116,10 @@ int run_info(const InfoOptions& o) {
             << "warnings: " << db.warnings.size() << "\n";
   if (!o.verbose) return kExitOk;
   for (const auto& m : db.messages) {
-    std::cout << "  BO_ " << hex_id(m.id, m.extended) << " " << dbc::to_utf8(m.name) << " "
-              << static_cast<unsigned>(m.length) << " bytes";
+    std::cout << "  BO_ " << hex_id(m.id, m.extended) << " " << shown(m.name) << " " << static_cast<unsigned>(m.length)
+              << " bytes";
     if (m.cycle_time_ms) std::cout << ", " << *m.cycle_time_ms << " ms";
-    if (!m.transmitter.empty()) std::cout << ", from " << dbc::to_utf8(m.transmitter);
+    if (!m.transmitter.empty()) std::cout << ", from " << shown(m.transmitter);
     if (m.e2e.profile != dbc::E2EProfile::kNone) std::cout << ", E2E";
     std::cout << "\n";
     for (const auto& s : m.signals) list_signal(s);
@@ -132,6 +138,7 @@ struct CodegenCliOptions {
 };
 
 int run_codegen(const CodegenCliOptions& o) {
+  config::refuse_directory("--dbc", o.dbc);
   std::ifstream in(o.dbc, std::ios::binary);
   if (!in) throw std::runtime_error(o.dbc + ": cannot open for reading");
   std::ostringstream text;
@@ -145,26 +152,10 @@ int run_codegen(const CodegenCliOptions& o) {
   opt.source_name = std::filesystem::path(o.dbc).filename().string();
   opt.source_hash = dbc::fnv1a64(bytes);
   const std::string header = dbc::generate_cpp_header(db, opt);
-  // Rewrite only on change, so an unchanged DBC does not rebuild everything that includes the header.
-  {
-    std::ifstream old(o.out, std::ios::binary);
-    if (old) {
-      std::ostringstream prev;
-      prev << old.rdbuf();
-      if (prev.str() == header) return kExitOk;
-    }
-  }
+  // Rewritten only on change, so an unchanged DBC does not rebuild everything that includes the header.
   const std::filesystem::path out(o.out);
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  const std::string tmp = o.out + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error(tmp + ": cannot open for writing");
-    f << header;
-    f.flush();
-    if (!f) throw std::runtime_error(tmp + ": write failed");
-  }
-  std::filesystem::rename(tmp, out);
+  config::write_file_atomically(o.out, header, true, "--out");
   return kExitOk;
 }
 
@@ -296,9 +287,9 @@ class DbcSet {
     for (const auto& m : b.db.messages) {
       const dbc::Message* other = a.db.find_message(m.id, m.extended);
       if (!other) continue;
-      throw std::runtime_error("--dbc: id " + hex_id(m.id, m.extended) + " is message '" + dbc::to_utf8(other->name) +
-                               "' in " + a.path + " (line " + std::to_string(other->line) + ") and '" +
-                               dbc::to_utf8(m.name) + "' in " + b.path + " (line " + std::to_string(m.line) +
+      throw std::runtime_error("--dbc: id " + hex_id(m.id, m.extended) + " is message '" + shown(other->name) +
+                               "' in " + a.path + " (line " + std::to_string(other->line) + ") and '" + shown(m.name) +
+                               "' in " + b.path + " (line " + std::to_string(m.line) +
                                "); give each file for its own bus as IFACE=FILE");
     }
   }
@@ -318,6 +309,9 @@ const std::string* label_of(const dbc::Signal& s, std::span<const std::uint8_t> 
 }
 
 int run_decode(const DecodeOptions& o) {
+  for (const auto& f : o.dbcs)
+    config::refuse_directory("--dbc", f.find('=') == std::string::npos ? f : f.substr(f.find('=') + 1));
+  config::refuse_directory("--log", o.log);
   const DbcSet dbcs(o.dbcs, o.strict);
   // --signals MSG.SIG,...: every item must name a real signal.
   std::set<std::pair<const dbc::Message*, std::size_t>> wanted;
@@ -342,10 +336,13 @@ int run_decode(const DecodeOptions& o) {
     inputs.push_back({"--dbc", f.find('=') == std::string::npos ? f : f.substr(f.find('=') + 1)});
   }
   config::refuse_same_files(inputs, {{"--csv", o.csv}});
+  // Staged: a bad log line part-way leaves --csv as it was, not a valid-looking CSV of the frames before it.
+  config::StagedFiles staged;
   std::ofstream file;
   std::ostream* out = &std::cout;
   if (o.csv != "-") {
-    file.open(o.csv, std::ios::binary | std::ios::trunc);
+    const std::string tmp = staged.stage(o.csv, "--csv");
+    file.open(tmp, std::ios::binary | std::ios::trunc);
     if (!file) throw std::runtime_error(o.csv + ": cannot open for writing");
     out = &file;
   }
@@ -356,8 +353,8 @@ int run_decode(const DecodeOptions& o) {
   dbcs.for_each_message([&](const dbc::Message& m) {
     max_signals = std::max(max_signals, m.signals.size());
     auto& n = names[&m];
-    n.first = csv_field(dbc::to_utf8(m.name));
-    for (const auto& s : m.signals) n.second.push_back(csv_field(dbc::to_utf8(s.name)));
+    n.first = csv_field(shown(m.name));
+    for (const auto& s : m.signals) n.second.push_back(csv_field(shown(s.name)));
   });
   std::vector<dbc::SignalValue> values(max_signals);
 
@@ -401,7 +398,7 @@ int run_decode(const DecodeOptions& o) {
       *out << t << ',' << nm.first << ',' << nm.second[v.signal_index] << ',';
       const std::string* label = o.labels ? label_of(m->signals[v.signal_index], payload) : nullptr;
       if (label) {
-        *out << csv_field(dbc::to_utf8(*label)) << '\n';
+        *out << csv_field(shown(*label)) << '\n';
         ++labelled;
       } else {
         *out << shortest(v.result.value) << '\n';
@@ -411,6 +408,11 @@ int run_decode(const DecodeOptions& o) {
   }
   out->flush();
   if (!*out) throw std::runtime_error(o.csv + ": write failed");
+  if (file.is_open()) {
+    file.close();
+    if (!file) throw std::runtime_error(o.csv + ": write failed");
+  }
+  staged.commit();
   std::cerr << "latctl dbc decode: " << frames << " frames, " << other_if << " on other interfaces, " << decoded
             << " decoded, " << unknown << " with ids not in the DBC, " << skipped_kind << " remote/error, "
             << length_mismatch << " with a length other than the DBC's; " << rows << " rows, " << truncated

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "latctl/config/file_checks.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/fleet/diff.hpp"
 #include "latctl/fleet/fleet_replay.hpp"
@@ -30,6 +32,7 @@ void add_fleet_replay_options(CLI::App& replay, FleetCliOptions& o) {
 
 int run_fleet_command(const FleetCliOptions& o) {
   if (o.out_dir.empty()) throw config::ConfigError("--manifest needs --out-dir");
+  config::refuse_directory("--manifest", o.manifest);
   const Manifest m = read_manifest(o.manifest);
   FleetOptions fo;
   fo.out_dir = o.out_dir;
@@ -50,29 +53,6 @@ int run_fleet_command(const FleetCliOptions& o) {
   return st.failed == 0 ? cli::kExitOk : cli::kExitFailure;
 }
 
-InputsCsvFile::InputsCsvFile(const std::string& path, app::ReplayOptions& replay) : path_(path) {
-  if (path_.empty()) return;
-  tmp_ = path_ + ".tmp";
-  writer_.emplace(tmp_);
-  replay.on_cycle = [this](std::int64_t tick_ns, const app::FwCycle& fw) { writer_->row(tick_ns, fw.inputs()); };
-}
-
-InputsCsvFile::~InputsCsvFile() {
-  if (path_.empty() || committed_) return;
-  writer_.reset();
-  std::error_code ec;
-  fs::remove(tmp_, ec);
-}
-
-void InputsCsvFile::commit() {
-  if (path_.empty()) return;
-  writer_->close();
-  std::error_code ec;
-  fs::rename(tmp_, path_, ec);
-  if (ec) throw config::ConfigError("--inputs-csv " + path_ + ": cannot rename " + tmp_ + ": " + ec.message());
-  committed_ = true;
-}
-
 }  // namespace latctl::fleet
 
 namespace latctl::cli {
@@ -87,9 +67,10 @@ struct ReportCliOptions {
 };
 
 int run_report_command(const ReportCliOptions& o) {
+  config::refuse_directory("--manifest", o.manifest);
   const fleet::Report r = fleet::build_report(o.dirs, o.manifest);
-  if (!o.json.empty()) fleet::write_file_atomically(o.json, r.json);
-  if (!o.markdown.empty()) fleet::write_file_atomically(o.markdown, r.markdown);
+  if (!o.json.empty()) config::write_file_atomically(o.json, r.json, false, "--json");
+  if (!o.markdown.empty()) config::write_file_atomically(o.markdown, r.markdown, false, "--markdown");
   if (o.json.empty() && o.markdown.empty()) std::cout << r.markdown;
   std::fprintf(stderr, "latctl replay-report: %zu traces from %zu folders, %zu failed\n", r.traces, o.dirs.size(),
                r.failed);
@@ -108,8 +89,8 @@ int run_diff_command(const DiffCliOptions& o) {
   fleet::DiffOptions d;
   d.angle_tolerance_deg = o.tolerance;
   const fleet::DiffResult r = fleet::diff_runs(o.base, o.next, d);
-  if (!o.json.empty()) fleet::write_file_atomically(o.json, r.json);
-  if (!o.markdown.empty()) fleet::write_file_atomically(o.markdown, r.markdown);
+  if (!o.json.empty()) config::write_file_atomically(o.json, r.json, false, "--json");
+  if (!o.markdown.empty()) config::write_file_atomically(o.markdown, r.markdown, false, "--markdown");
   if (o.json.empty() && o.markdown.empty()) std::cout << r.markdown;
   std::fprintf(stderr, "latctl replay-diff: %zu traces, %zu differ, %zu beyond the tolerance\n", r.traces, r.differing,
                r.regressions);

@@ -25,21 +25,4 @@ void add_fleet_replay_options(CLI::App& replay, FleetCliOptions& o);
 // an unreadable manifest.
 [[nodiscard]] int run_fleet_command(const FleetCliOptions& o);
 
-// `latctl replay --inputs-csv FILE` for a single trace: hooks the writer into the replay options, writes FILE.tmp
-// and renames it on commit(); without commit() (a failed replay) the temporary is removed. Empty path: nothing.
-class InputsCsvFile {
- public:
-  InputsCsvFile(const std::string& path, app::ReplayOptions& replay);
-  ~InputsCsvFile();
-  InputsCsvFile(const InputsCsvFile&) = delete;
-  InputsCsvFile& operator=(const InputsCsvFile&) = delete;
-  void commit();
-
- private:
-  std::string path_;
-  std::string tmp_;
-  std::optional<app::InputsCsvWriter> writer_;
-  bool committed_ = false;
-};
-
 }  // namespace latctl::fleet

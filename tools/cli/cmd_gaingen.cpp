@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include "commands.hpp"
+#include "latctl/config/file_checks.hpp"
 #include "latctl/config/gain_trust.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/lqr/gain_outputs.hpp"
 #include "latctl/lqr/lqr.hpp"
@@ -32,63 +32,6 @@ struct Outputs {
   std::string plot;
 };
 
-// Temporary files that are removed unless committed (renamed onto their targets).
-class StagedFiles {
- public:
-  StagedFiles() = default;
-  StagedFiles(const StagedFiles&) = delete;
-  StagedFiles& operator=(const StagedFiles&) = delete;
-  ~StagedFiles() {
-    std::error_code ec;
-    for (const auto& s : staged_) fs::remove(s.temp, ec);
-    for (const auto& t : scratch_) fs::remove(t, ec);
-  }
-
-  // A temporary path in the target's directory (same file system, so the final rename is atomic).
-  fs::path stage(const std::string& target) {
-    const fs::path t = temp_for(target);
-    staged_.push_back({t, target});
-    return t;
-  }
-  fs::path scratch(const std::string& near, const std::string& suffix) {
-    const fs::path t = temp_for(near).string() + suffix;
-    scratch_.push_back(t);
-    return t;
-  }
-
-  void commit() {
-    for (auto& s : staged_) {
-      std::error_code ec;
-      fs::rename(s.temp, s.target, ec);
-      if (ec) throw std::runtime_error(s.target + ": cannot write: " + ec.message());
-    }
-    staged_.clear();
-  }
-
- private:
-  static fs::path temp_for(const std::string& target) {
-    const fs::path p(target);
-    const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec))
-      throw config::ConfigError(target + ": directory '" + dir.string() + "' does not exist");
-    return dir / ("." + p.filename().string() + ".tmp" + std::to_string(::getpid()));
-  }
-  struct Staged {
-    fs::path temp;
-    std::string target;
-  };
-  std::vector<Staged> staged_;
-  std::vector<fs::path> scratch_;
-};
-
-void write_file(const fs::path& path, const void* data, std::size_t size, const std::string& target) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (f) f.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
-  f.close();
-  if (!f) throw std::runtime_error(target + ": cannot write");
-}
-
 std::string shell_quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -106,14 +49,16 @@ std::vector<double> checked_grid(const config::VehicleFile& f) {
 }
 
 int run(const Outputs& o) {
+  config::refuse_directory("--vehicle", o.vehicle);
+  config::refuse_same_files({{"--vehicle", o.vehicle}},
+                            {{"--csv", o.csv}, {"--header", o.header}, {"--table", o.table}, {"--plot", o.plot}});
   const config::VehicleFile file = config::load_vehicle_file(o.vehicle);
   (void)checked_grid(file);
   lqr::GainGrid grid;
   try {
     grid = lqr::generate_gain_grid(file.vehicle, file.lqr);
   } catch (const lqr::LqrError& e) {
-    std::fprintf(stderr, "latctl gaingen: %s: %s\n", o.vehicle.c_str(), e.what());
-    return kExitFailure;
+    throw config::ConfigError(o.vehicle + ": " + e.what());  // the vehicle file cannot be solved: bad input
   }
   // The firmware checks every table against its vehicle model at start-up: one it would refuse is not written.
   {
@@ -124,25 +69,24 @@ int run(const Outputs& o) {
   }
   const std::uint64_t hash = grid.identity.input_hash;
 
-  StagedFiles staged;
+  config::StagedFiles staged;
+  config::StagedFiles scratch;  // the plot's input data: never committed, removed on return
   const std::string csv = lqr::gains_csv(grid);
-  if (!o.csv.empty()) write_file(staged.stage(o.csv), csv.data(), csv.size(), o.csv);
+  if (!o.csv.empty()) staged.stage_text(o.csv, csv, "--csv");
   if (!o.header.empty()) {
     const std::string h = lqr::gains_header(file.name, file.lqr, grid, fs::path(o.vehicle).filename().string());
-    write_file(staged.stage(o.header), h.data(), h.size(), o.header);
+    staged.stage_text(o.header, h, "--header");
   }
   if (!o.table.empty()) {
     const std::vector<std::byte> blob = lqr::gains_blob(grid);
-    write_file(staged.stage(o.table), blob.data(), blob.size(), o.table);
+    staged.stage_text(o.table, std::string_view(reinterpret_cast<const char*>(blob.data()), blob.size()), "--table");
   }
   if (!o.plot.empty()) {
-    const fs::path png = staged.stage(o.plot);
-    const fs::path data = staged.scratch(o.plot, ".csv");
-    write_file(data, csv.data(), csv.size(), o.plot);
+    const std::string png = staged.stage(o.plot, "--plot");
+    const std::string data = scratch.stage_text(o.plot + ".data.csv", csv, "--plot");
     const std::string title = file.name + " (" + config::to_string(file.lqr.discretization) + ")";
     const std::string cmd = shell_quote(LATCTL_PYTHON) + " " + shell_quote(LATCTL_PLOT_SCRIPT) + " --csv " +
-                            shell_quote(data.string()) + " --out " + shell_quote(png.string()) + " --title " +
-                            shell_quote(title);
+                            shell_quote(data) + " --out " + shell_quote(png) + " --title " + shell_quote(title);
     if (std::system(cmd.c_str()) != 0) {
       std::fprintf(stderr, "latctl gaingen: plotting failed (%s); nothing written\n", cmd.c_str());
       return kExitFailure;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "latctl/config/file_checks.hpp"
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/gain_table.hpp"
 #include "latctl/core/gain_table_blob.hpp"
@@ -72,6 +73,8 @@ void load(const std::vector<std::byte>& blob, const std::string& source, core::G
 
 int run(const Options& o) {
   if (o.vehicle.empty() == o.table.empty()) throw config::ConfigError("give exactly one of --vehicle and --table");
+  config::refuse_directory("--vehicle", o.vehicle);
+  config::refuse_directory("--table", o.table);
   const std::vector<double> speeds_mps = parse_speeds(o.speeds);
   auto table = std::make_unique<core::GainTable>();  // 40 KB: not for the stack
   if (!o.vehicle.empty()) {

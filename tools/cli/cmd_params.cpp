@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "latctl/config/param_docs.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/config/toml_section.hpp"
 
 namespace latctl::cli {
@@ -37,33 +38,12 @@ std::string read_text(const std::string& path) {
   return os.str();
 }
 
-// Writes a temporary file beside `path` and renames it into place; with `keep_unchanged`, a file that already
-// holds `text` is left alone (a docs file keeps its time stamp).
+// Through config::StagedFiles (a failed write leaves the old file); with `keep_unchanged`, a file that already holds
+// `text` is left alone (a docs file keeps its time stamp).
 void write_text(const std::string& path, const std::string& text, bool keep_unchanged) {
-  if (keep_unchanged) {
-    std::ifstream old(path, std::ios::binary);
-    if (old) {
-      std::ostringstream prev;
-      prev << old.rdbuf();
-      if (prev.str() == text) return;
-    }
-  }
   const fs::path out(path);
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw config::ConfigError(tmp + ": cannot open for writing");
-    f << text;
-    f.flush();
-    if (!f) throw config::ConfigError(tmp + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, out, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw config::ConfigError(path + ": cannot write: " + ec.message());
-  }
+  config::write_file_atomically(path, text, keep_unchanged);
 }
 
 int run(const Options& o) {

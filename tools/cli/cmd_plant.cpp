@@ -13,6 +13,9 @@
 #include <string>
 
 #include "commands.hpp"
+#include "latctl/config/file_checks.hpp"
+#include "latctl/config/printable.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/hal/bus_factory.hpp"
 #include "latctl/hal/clock.hpp"
@@ -53,6 +56,12 @@ int run_plant_command(const PlantOptions& o) {
   sim::SimSetupOptions so;
   so.solve_gains = false;
   if (!o.gain_table.empty()) so.gain_table = o.gain_table;
+  config::refuse_directory("--vehicle", o.vehicle);
+  config::refuse_directory("--scenario", o.scenario);
+  config::refuse_directory("--gain-table", o.gain_table);
+  config::refuse_inputs_in_output_dir(
+      {{"--vehicle", o.vehicle}, {"--gain-table", o.gain_table}, {"--scenario", plant::resolve_scenario(o.scenario)}},
+      {"--out", o.out}, {"trace.csv", "summary.json"});
   const sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
   if (setup.table) std::cerr << "latctl plant: the controller's " << setup.table_description << "\n";
   const plant::Scenario scenario = plant::load_scenario_file(plant::resolve_scenario(o.scenario));
@@ -97,8 +106,10 @@ int run_plant_command(const PlantOptions& o) {
   bus->deactivate();
   bus->close();
 
-  sim::write_trace_csv(o.out + "/trace.csv", r.run.trace);
-  sim::write_text_file(o.out + "/summary.json", hil::hil_summary_json(r, setup.vehicle_name));
+  config::StagedFiles staged;
+  sim::write_trace_csv(o.out + "/trace.csv", r.run.trace, staged);
+  staged.stage_text(o.out + "/summary.json", hil::hil_summary_json(r, setup.vehicle_name));
+  staged.commit();
   if (r.controller_missing) {
     std::fprintf(stderr,
                  "latctl plant: no LATCTL_STATUS from a controller on %s within %.1f s; the scenario did not "
@@ -111,7 +122,7 @@ int run_plant_command(const PlantOptions& o) {
   std::printf(
       "plant %s (seed %llu) on %s: %llu cycles, max|e| %.3f m, rms %.3f m, plant-grid limit audit %llu; "
       "%llu commands, longest gap %.1f ms; plant wake-up p99 %.0f us, %llu late ticks\n",
-      r.run.scenario.c_str(), static_cast<unsigned long long>(r.run.seed), spec.text.c_str(),
+      config::printable(r.run.scenario).c_str(), static_cast<unsigned long long>(r.run.seed), spec.text.c_str(),
       static_cast<unsigned long long>(st.ticks), s.max_abs_lateral_error_m, s.rms_lateral_error_m,
       static_cast<unsigned long long>(s.limit_violations),
       static_cast<unsigned long long>(st.controller_frames.commands), st.max_command_gap_ms, st.wake_latency.p99_us,

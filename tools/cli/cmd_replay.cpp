@@ -5,16 +5,18 @@
 // trace of a corpus manifest (tools/fleet, docs/fleet.md).
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cmd_fleet.hpp"
 #include "commands.hpp"
 #include "latctl/app/fw_config.hpp"
+#include "latctl/app/inputs_csv.hpp"
 #include "latctl/app/replay.hpp"
 #include "latctl/config/file_checks.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/config/toml_section.hpp"
 
 namespace latctl::cli {
@@ -51,19 +53,27 @@ int run_replay_command(ReplayCliOptions o) {
     throw config::ConfigError("--tx-interface \"" + o.replay.tx_interface + "\": must be 1..15 characters " +
                               "without spaces, '(', ')' or '#' (a candump interface name)");
   }
+  config::refuse_directory("--config", o.config);
+  config::refuse_directory("--in", o.replay.in);
   config::refuse_same_files({{"--config", o.config}, {"--in", o.replay.in}},
                             {{"--out", o.replay.out}, {"--summary", o.summary}, {"--inputs-csv", o.inputs_csv}});
   const app::FwConfig cfg = app::load_fw_config(o.config);
   app::ConfiguredCycle cc = app::build_cycle(cfg);
-  fleet::InputsCsvFile inputs(o.inputs_csv, o.replay);
-  const app::ReplaySummary s = app::run_replay(*cc.cycle, o.replay);
-  inputs.commit();
-  const std::string json = app::replay_summary_json(s, *cc.cycle);
-  if (!o.summary.empty()) {
-    std::ofstream f(o.summary);
-    f << json << "\n";
-    if (!f) throw config::ConfigError(o.summary + ": cannot write the summary");
+  // Every output is staged and renamed only when the whole trace has replayed: a bad line, a gap or a write error
+  // part-way leaves each output path as it was.
+  config::StagedFiles staged;
+  const std::string out_target = o.replay.out;
+  o.replay.out = staged.stage(out_target, "--out");
+  std::optional<app::InputsCsvWriter> inputs;
+  if (!o.inputs_csv.empty()) {
+    inputs.emplace(staged.stage(o.inputs_csv, "--inputs-csv"));
+    o.replay.on_cycle = [&inputs](std::int64_t tick_ns, const app::FwCycle& fw) { inputs->row(tick_ns, fw.inputs()); };
   }
+  const app::ReplaySummary s = app::run_replay(*cc.cycle, o.replay);
+  if (inputs) inputs->close();
+  const std::string json = app::replay_summary_json(s, *cc.cycle);
+  if (!o.summary.empty()) staged.stage_text(o.summary, json + "\n", "--summary");
+  staged.commit();
   const app::CycleCounters& c = cc.cycle->counters();
   std::cerr << "latctl replay: " << s.frames_in << " frames in (" << s.frames_ignored << " ignored, "
             << s.frames_rejected << " rejected), " << c.cycles << " cycles, " << s.frames_out << " frames out; "

@@ -14,6 +14,9 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "latctl/config/file_checks.hpp"
+#include "latctl/config/printable.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/hal/candump.hpp"
 #include "latctl/plant/scenario.hpp"
@@ -58,7 +61,26 @@ struct SimOptions {
   sim::BaselineSettings baselines{};
 };
 
+// Every file `latctl sim` reads, for the same-file refusal.
+std::vector<config::NamedPath> sim_inputs(const SimOptions& o) {
+  std::vector<config::NamedPath> in{{"--vehicle", o.vehicle}, {"--gain-table", o.gain_table}};
+  if (!o.scenario.empty()) in.push_back({"--scenario", plant::resolve_scenario(o.scenario)});
+  return in;
+}
+
+// The names a run, the suite or the campaign writes inside --out (and its run folders).
+const std::vector<std::string>& sim_output_names() {
+  static const std::vector<std::string> names{"trace.csv",     "summary.json", "suite.json", "comparison.md",
+                                              "campaign.json", "campaign.md",  "timing.txt", "campaign.png"};
+  return names;
+}
+
 sim::SimSetup setup_for(const SimOptions& o) {
+  config::refuse_directory("--vehicle", o.vehicle);
+  config::refuse_directory("--scenario", o.scenario);
+  config::refuse_directory("--gain-table", o.gain_table);
+  config::refuse_same_files(sim_inputs(o), {{"--can-log", o.can_log}});
+  config::refuse_inputs_in_output_dir(sim_inputs(o), {"--out", o.out}, sim_output_names());
   sim::SimSetupOptions so;
   if (!o.gain_table.empty()) so.gain_table = o.gain_table;
   sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
@@ -130,23 +152,16 @@ bool run_script(const std::string& script, const std::string& args) {
 }
 
 // The run's bus as `candump -l` lines on interface "sim", stamped on the simulated clock (scenario time 0 = 0 s): the
-// vehicle's frames and the controller's, what a candump on the car would have recorded. Written to FILE.tmp and
-// renamed, so a failed run leaves no trace that looks complete.
-void write_can_log(const std::string& path, const std::vector<hal::CanFrame>& frames) {
-  const std::string tmp = path + ".tmp";
+// vehicle's frames and the controller's, what a candump on the car would have recorded. Staged with the run's other
+// outputs, so a failed run leaves no trace that looks complete.
+void write_can_log(const std::string& path, const std::vector<hal::CanFrame>& frames, config::StagedFiles& staged) {
   try {
-    hal::candump::LogWriter w(tmp);
+    hal::candump::LogWriter w(staged.stage(path, "--can-log"));
     for (const hal::CanFrame& f : frames) w.write(f, "sim");
     w.flush();
   } catch (const hal::candump::CandumpError& e) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
     throw config::ConfigError("--can-log " + path + ": " + e.what());
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw config::ConfigError("--can-log " + path + ": cannot rename " + tmp + ": " + ec.message());
-  std::printf("wrote %s (%zu frames)\n", path.c_str(), frames.size());
 }
 
 int run_single(const SimOptions& o) {
@@ -156,15 +171,19 @@ int run_single(const SimOptions& o) {
   const plant::Scenario scenario = plant::load_scenario_file(plant::resolve_scenario(o.scenario));
   make_dir(o.out);
   const sim::RunResult r = sim::run_scenario(setup, scenario, kind, parse_seed(o.seed), !o.can_log.empty());
-  sim::write_run(o.out, r, setup.vehicle_name);
-  if (!o.can_log.empty()) write_can_log(o.can_log, r.bus_log);
+  config::StagedFiles staged;
+  sim::write_run(o.out, r, setup.vehicle_name, staged);
+  if (!o.can_log.empty()) write_can_log(o.can_log, r.bus_log, staged);
+  staged.commit();
+  if (!o.can_log.empty()) std::printf("wrote %s (%zu frames)\n", o.can_log.c_str(), r.bus_log.size());
   const sim::Summary& s = r.summary;
   std::printf(
       "sim %s / %s (seed %llu): max|e| %.3f m, rms %.3f m, settle %s, a_y %.2f m/s^2, jerk %.2f m/s^3, "
       "limit violations %llu, %.0fx real time\n",
-      r.scenario.c_str(), sim::to_string(kind), static_cast<unsigned long long>(r.seed), s.max_abs_lateral_error_m,
-      s.rms_lateral_error_m, s.settle_time_s ? (std::to_string(*s.settle_time_s) + " s").c_str() : "not settled",
-      s.max_lateral_accel_mps2, s.max_lateral_jerk_mps3, static_cast<unsigned long long>(s.limit_violations),
+      config::printable(r.scenario).c_str(), sim::to_string(kind), static_cast<unsigned long long>(r.seed),
+      s.max_abs_lateral_error_m, s.rms_lateral_error_m,
+      s.settle_time_s ? (std::to_string(*s.settle_time_s) + " s").c_str() : "not settled", s.max_lateral_accel_mps2,
+      s.max_lateral_jerk_mps3, static_cast<unsigned long long>(s.limit_violations),
       r.stats.wall_time_s > 0.0 ? s.duration_s / r.stats.wall_time_s : 0.0);
   std::printf("wrote %s/trace.csv, %s/summary.json\n", o.out.c_str(), o.out.c_str());
   if (o.plot && !run_script("plot_sim.py", "--run " + shell_quote(o.out))) return kExitFailure;
@@ -188,18 +207,20 @@ int run_suite(const SimOptions& o) {
   const sim::SuiteResult suite = sim::run_suite(setup, so);
   std::uint64_t violations = 0;
   double simulated_s = 0.0;
+  config::StagedFiles staged;  // every run's files and the suite's, renamed together once all are written
   for (const sim::RunResult& r : suite.runs) {
-    sim::write_run(o.out + "/" + r.scenario + "/" + sim::to_string(r.controller), r, setup.vehicle_name);
+    sim::write_run(o.out + "/" + r.scenario + "/" + sim::to_string(r.controller), r, setup.vehicle_name, staged);
     violations += r.summary.limit_violations;
     simulated_s += r.summary.duration_s;
   }
   const std::vector<sim::TargetCheck> targets = sim::evaluate_targets(suite, sim::ControllerKind::lqr);
-  sim::write_text_file(o.out + "/suite.json", sim::suite_json(suite, targets, setup));
+  staged.stage_text(o.out + "/suite.json", sim::suite_json(suite, targets, setup));
   const std::string table = sim::comparison_markdown(suite);
   const std::string target_table = sim::targets_markdown(targets);
   std::size_t met = 0;
   for (const sim::TargetCheck& t : targets) met += t.met ? 1 : 0;
-  sim::write_text_file(o.out + "/comparison.md", table + "\n" + target_table);
+  staged.stage_text(o.out + "/comparison.md", table + "\n" + target_table);
+  staged.commit();
   std::printf(
       "## Suite: %s, %zu scenarios x %zu controllers\n\n%s\n## Targets (lqr, docs/sim.md): %zu of %zu "
       "met\n\n%s\n",
@@ -250,8 +271,10 @@ int run_campaign(const SimOptions& o) {
     for (sim::ControllerKind k : co.controllers) {
       const sim::CampaignCaseRuns runs = sim::run_campaign_case(setup, c, k);
       const std::string dir = o.out + "/case_" + std::to_string(index) + "/" + sim::to_string(k);
-      sim::write_run(dir + "/road", runs.road, setup.vehicle_name);
-      sim::write_run(dir + "/straight", runs.straight, setup.vehicle_name);
+      config::StagedFiles staged;
+      sim::write_run(dir + "/road", runs.road, setup.vehicle_name, staged);
+      sim::write_run(dir + "/straight", runs.straight, setup.vehicle_name, staged);
+      staged.commit();
       const sim::CampaignMetrics m = sim::campaign_metrics(runs.road, runs.straight, runs.limits);
       violations += m.limit_violations;
       char steady[32] = "-";
@@ -272,11 +295,9 @@ int run_campaign(const SimOptions& o) {
     fs::remove(o.out + f, rm);
   }
   const sim::CampaignResult r = sim::run_campaign(setup, co);
-  // Written to a temporary name and renamed: a failed run never leaves a valid-looking campaign.json.
-  sim::write_text_file(o.out + "/campaign.json.tmp", sim::campaign_json(r, setup));
-  std::error_code ec;
-  fs::rename(o.out + "/campaign.json.tmp", o.out + "/campaign.json", ec);
-  if (ec) throw std::runtime_error(o.out + "/campaign.json: cannot rename the finished file: " + ec.message());
+  // Staged and renamed together: a failed run never leaves a valid-looking campaign.json.
+  config::StagedFiles staged;
+  staged.stage_text(o.out + "/campaign.json", sim::campaign_json(r, setup));
   const std::string table = sim::campaign_markdown(r);
   std::string targets = "| target (lqr) | measured | |\n|---|---|---|\n";
   std::size_t met = 0;
@@ -288,8 +309,9 @@ int run_campaign(const SimOptions& o) {
   char timing[200];
   std::snprintf(timing, sizeof timing, "%zu cases x %zu controllers, %.0f s simulated in %.1f s wall (%u threads)",
                 r.cases.size(), r.controllers.size(), r.simulated_s, r.wall_time_s, co.jobs);
-  sim::write_text_file(o.out + "/campaign.md", table + "\n" + targets);
-  sim::write_text_file(o.out + "/timing.txt", std::string(timing) + "\n");
+  staged.stage_text(o.out + "/campaign.md", table + "\n" + targets);
+  staged.stage_text(o.out + "/timing.txt", std::string(timing) + "\n");
+  staged.commit();
   std::printf(
       "## Campaign: %s, seed %llu\n\n%s\n## Targets (lqr): %zu of %zu met\n\n%s\ncampaign: %s; wrote "
       "%s/campaign.json\n",

@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "latctl/config/controller_section.hpp"
+#include "latctl/config/file_checks.hpp"
 #include "latctl/config/param_reader.hpp"
 
 namespace latctl::app {
@@ -120,9 +121,11 @@ FwConfig load_fw_config(const std::string& path) {
   const std::string vehicle = fw.string("vehicle");
   if (vehicle.empty()) fw.fail_value("vehicle", "must name the vehicle TOML file");
   cfg.vehicle_path = resolve(path, vehicle);
+  config::refuse_directory(path + ": [firmware] vehicle =", cfg.vehicle_path);
   if (const auto g = fw.optional_string("gain_table")) {
     if (g->empty()) fw.fail_value("gain_table", "must not be empty (leave the key out to use the built-in table)");
     cfg.gain_table_path = resolve(path, *g);
+    config::refuse_directory(path + ": [firmware] gain_table =", *cfg.gain_table_path);
   }
   // A configured table is always required now (no fallback to other gains): the key that chose is gone.
   if (fw.has("gain_table_required")) {

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "latctl/config/file_checks.hpp"
+
 namespace latctl::config {
 namespace {
 
@@ -187,6 +189,7 @@ void TomlSection::finish() const {
 }
 
 toml::table parse_toml_file(const std::string& path) {
+  refuse_directory("", path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open file");
   std::ostringstream content;

@@ -1,13 +1,10 @@
 // Corpus replay: per-trace outputs, worker threads, write-then-rename.
 #include "latctl/fleet/fleet_replay.hpp"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -18,6 +15,7 @@
 #include "latctl/app/fw_report.hpp"
 #include "latctl/app/inputs_csv.hpp"
 #include "latctl/app/replay.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/config/toml_section.hpp"
 
 namespace latctl::fleet {
@@ -25,21 +23,6 @@ namespace latctl::fleet {
 namespace fs = std::filesystem;
 
 namespace {
-
-// A temporary name beside `path` that no other process or thread uses, and that the report's glob does not match.
-std::string temp_name(const std::string& path) {
-  static std::atomic<unsigned long> serial{0};
-  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial.fetch_add(1));
-}
-
-void rename_or_throw(const std::string& from, const std::string& to) {
-  std::error_code ec;
-  fs::rename(from, to, ec);
-  if (ec) {
-    fs::remove(from, ec);
-    throw std::runtime_error(to + ": cannot rename " + from + " to it: " + ec.message());
-  }
-}
 
 std::string tags_json(const std::vector<std::string>& tags) {
   std::string s = "[";
@@ -63,8 +46,6 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
   const std::string log = (dir / log_name(e.id)).string();
   const std::string csv = (dir / inputs_csv_name(e.id)).string();
   const std::string summary = (dir / summary_name(e.id)).string();
-  const std::string log_tmp = temp_name(log);
-  const std::string csv_tmp = temp_name(csv);
   app::JsonObject head;
   head.add("id", e.id);
   head.add("trace", e.trace);
@@ -87,6 +68,9 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
     if (!fs::is_regular_file(e.trace_path, ec)) {
       throw std::runtime_error(e.trace_path + ": not a regular file (missing, a directory or a device)");
     }
+    config::StagedFiles staged;  // the log, the inputs and the summary: renamed together, the summary last
+    const std::string log_tmp = staged.stage(log, "--out-dir");
+    const std::string csv_tmp = staged.stage(csv, "--out-dir");
     std::optional<app::InputsCsvWriter> inputs;
     inputs.emplace(csv_tmp);
     app::ReplayOptions ro;
@@ -104,9 +88,8 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
     out.frames_in = s.frames_in;
     out.cycles = cc.cycle->counters().cycles;
     out.duration_s = static_cast<double>(s.last_ns - s.first_ns) * 1e-9;
-    rename_or_throw(log_tmp, log);
-    rename_or_throw(csv_tmp, csv);
-    write_file_atomically(summary, head.str() + "\n");
+    staged.stage_text(summary, head.str() + "\n", "--out-dir");
+    staged.commit();
     out.ok = true;
     return out;
   } catch (const std::exception& ex) {
@@ -114,7 +97,6 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
   }
   // Failed: nothing of this trace may look valid, including what an earlier run left.
   std::error_code ec;
-  for (const std::string& f : {log_tmp, csv_tmp}) fs::remove(f, ec);
   if (!output_is_input) {
     for (const std::string& f : {log, csv}) fs::remove(f, ec);
   }
@@ -127,7 +109,7 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
   failed.add("status", "failed");
   failed.add("error", out.error);
   try {
-    write_file_atomically(summary, failed.str() + "\n");
+    config::write_file_atomically(summary, failed.str() + "\n");
   } catch (const std::exception& ex) {
     out.error += std::string("; and the failure summary could not be written: ") + ex.what();
   }
@@ -139,21 +121,6 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
 std::string log_name(const std::string& id) { return id + ".log"; }
 std::string inputs_csv_name(const std::string& id) { return id + ".inputs.csv"; }
 std::string summary_name(const std::string& id) { return id + ".summary.json"; }
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = temp_name(path);
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error(path + ": cannot write (temporary " + tmp + ")");
-    }
-  }
-  rename_or_throw(tmp, path);
-}
 
 FleetRunStats run_fleet(const Manifest& manifest, const FleetOptions& o) {
   if (o.jobs == 0) throw config::ConfigError("--jobs: must be >= 1");

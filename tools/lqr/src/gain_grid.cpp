@@ -58,8 +58,30 @@ DareSolution solve_at_speed(const core::VehicleParams& v, const config::LqrSetti
     if (!(std::isfinite(r) && r > 0.0)) throw LqrError("R(v) = " + fmt(r) + " must be finite and > 0");
     return solve_dare(discretize(m, s.period_s, s.discretization), s.q, r);
   } catch (const LqrError& e) {
-    throw LqrError("LQR at speed " + fmt(speed_mps) + " m/s (" + config::to_string(s.discretization) +
-                   "): " + e.what());
+    // The keys most likely responsible, by the step that failed: the model (vehicle parameters), R(v) (the R
+    // schedule), or the solve itself, whose conditioning is set by how far apart the weights are.
+    const std::string what = e.what();
+    std::string hint;
+    if (what.rfind("R(v)", 0) == 0) {
+      hint = "lqr.r, lqr.r_speed_exponent and lqr.r_reference_speed_mps set R(v)";
+    } else if (what.rfind("discretize", 0) == 0 || what.find("Ad or Bd") != std::string::npos ||
+               what.rfind("speed", 0) == 0) {
+      hint = "the [vehicle] parameters give no finite model at this speed";
+    } else {
+      double q_max = 0.0;
+      double q_min = s.q[0];
+      for (double q : s.q) {
+        q_max = std::fmax(q_max, q);
+        q_min = std::fmin(q_min, q);
+      }
+      char ratios[96];
+      (void)std::snprintf(ratios, sizeof ratios, "max(q)/R(v) = %.3g, max(q)/min(q) = %.3g", q_max / s.r_at(speed_mps),
+                          q_max / q_min);
+      hint = std::string("most likely lqr.q and lqr.r: ") + ratios +
+             " (weights that far apart leave the Riccati equation ill-conditioned)";
+    }
+    throw LqrError("LQR at speed " + fmt(speed_mps) + " m/s (" + config::to_string(s.discretization) + "): " + what +
+                   "; " + hint);
   }
 }
 

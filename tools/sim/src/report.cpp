@@ -2,7 +2,6 @@
 #include "latctl/sim/report.hpp"
 
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
 namespace latctl::sim {
@@ -77,20 +76,13 @@ std::string summary_json(const RunResult& r, const std::string& vehicle_name) {
   return w.str();
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path + ": cannot open for writing");
-  f << text;
-  f.flush();
-  if (!f) throw std::runtime_error(path + ": write failed");
-}
-
-void write_run(const std::string& dir, const RunResult& r, const std::string& vehicle_name) {
+void write_run(const std::string& dir, const RunResult& r, const std::string& vehicle_name,
+               config::StagedFiles& staged) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
-  write_trace_csv(dir + "/trace.csv", r.trace);
-  write_text_file(dir + "/summary.json", summary_json(r, vehicle_name));
+  write_trace_csv(dir + "/trace.csv", r.trace, staged);
+  staged.stage_text(dir + "/summary.json", summary_json(r, vehicle_name));
 }
 
 }  // namespace latctl::sim

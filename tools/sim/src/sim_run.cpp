@@ -8,6 +8,7 @@
 
 #include "latctl/app/gain_selection.hpp"
 #include "latctl/config/gain_identity.hpp"
+#include "latctl/config/toml_section.hpp"
 #include "latctl/core/types.hpp"
 #include "latctl/hal/clock.hpp"
 #include "latctl/hal/memory_bus.hpp"
@@ -60,7 +61,11 @@ SimSetup load_sim_setup(const std::string& vehicle_path, const SimSetupOptions& 
     s.table = std::move(table);
   } else if (options.solve_gains) {
     auto table = std::make_shared<core::GainTable>();
-    lqr::fill_table(lqr::generate_gain_grid(file.vehicle, file.lqr), *table);
+    try {
+      lqr::fill_table(lqr::generate_gain_grid(file.vehicle, file.lqr), *table);
+    } catch (const lqr::LqrError& e) {
+      throw config::ConfigError(vehicle_path + ": " + e.what());
+    }
     // Made from this very file, so the hash holds by construction; the period check is the real one here.
     app::check_gain_identity(*table, "the gain table solved from " + vehicle_path,
                              app::default_table_path(vehicle_path), file, loop);

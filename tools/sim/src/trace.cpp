@@ -60,11 +60,11 @@ void write_trace_csv(std::ostream& os, const std::vector<TraceRow>& rows) {
   }
 }
 
-void write_trace_csv(const std::string& path, const std::vector<TraceRow>& rows) {
-  std::ofstream f(path, std::ios::binary);
+void write_trace_csv(const std::string& path, const std::vector<TraceRow>& rows, config::StagedFiles& staged) {
+  std::ofstream f(staged.stage(path), std::ios::binary | std::ios::trunc);
   if (!f) throw std::runtime_error(path + ": cannot open for writing");
   write_trace_csv(f, rows);
-  f.flush();
+  f.close();
   if (!f) throw std::runtime_error(path + ": write failed");
 }
 

@@ -13,6 +13,9 @@
 
 #include "fw_stats.hpp"
 #include "latctl/app/latctl_rx.hpp"
+#include "latctl/config/file_checks.hpp"
+#include "latctl/config/printable.hpp"
+#include "latctl/config/staged_files.hpp"
 #include "latctl/hal/bus_factory.hpp"
 #include "latctl/hal/clock.hpp"
 #include "latctl/hal/periodic_timer.hpp"
@@ -115,7 +118,14 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       throw std::runtime_error(std::string("--duration ") + text +
                                ": must be a number of seconds in (0, 1e9]; omit it to run until SIGINT/SIGTERM");
     }
+    config::refuse_directory("--config", o.config_path);
     cfg = load_fw_config(o.config_path);
+    {
+      // The outputs must not be any file the firmware reads (--tx-log is opened here, truncating).
+      std::vector<config::NamedPath> inputs{{"--config", cfg.path}, {"[firmware] vehicle", cfg.vehicle_path}};
+      if (cfg.gain_table_path) inputs.push_back({"[firmware] gain_table", *cfg.gain_table_path});
+      config::refuse_same_files(inputs, {{"--tx-log", o.tx_log}, {"--stats-json", o.stats_json}});
+    }
     if (o.rt_priority) cfg.rt.priority = *o.rt_priority;
     if (o.cpu) cfg.rt.cpu = *o.cpu;
     if (o.lock_memory) cfg.rt.lock_memory = *o.lock_memory;
@@ -164,7 +174,7 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     std::string why;
     if (!service->start(why)) throw std::runtime_error("cannot start the service notification thread: " + why);
   } catch (const std::exception& e) {
-    err << "latctl-fw: " << e.what() << "\n";
+    err << "latctl-fw: " << config::printable(e.what(), true) << "\n";  // file text: control characters escaped
     return 2;
   }
   FwCycle& fwc = *cc.cycle;
@@ -268,10 +278,11 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   out.flush();
   bus->close();
   if (!o.stats_json.empty()) {
-    std::ofstream f(o.stats_json);
-    f << json << "\n";
-    if (!f) {
-      err << "latctl-fw: " << o.stats_json << ": cannot write the statistics\n";
+    // A whole document: staged and renamed, so a write that fails (disk full, killed) leaves no half a JSON.
+    try {
+      config::write_file_atomically(o.stats_json, json + "\n", false, "--stats-json");
+    } catch (const std::exception& e) {
+      err << "latctl-fw: " << e.what() << ": cannot write the statistics\n";
       return 1;
     }
   }

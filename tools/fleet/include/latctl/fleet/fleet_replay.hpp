@@ -7,7 +7,7 @@
 //   ID.summary.json   {"id", "trace", "config", "interface", "tags", "status": "ok"|"failed", ["error"],
 //                      ["replay": the single replay's summary JSON]}
 //
-// Each file is written to a temporary name in DIR and renamed when complete, the summary last, so a summary is
+// Each file is staged in DIR (config::StagedFiles) and renamed when complete, the summary last, so a summary is
 // present only for a finished trace and a log or CSV only beside an "ok" summary. A failing trace (missing file,
 // bad line, configuration refused, write error) gets a "failed" summary with the message; its stale log and CSV
 // from an earlier run are removed; the other traces go on. The outputs depend only on the inputs: the same bytes
@@ -48,9 +48,5 @@ struct FleetRunStats {
 
 // Creates out_dir if needed (ConfigError when it cannot, or jobs == 0). Per-trace failures do not throw.
 [[nodiscard]] FleetRunStats run_fleet(const Manifest& manifest, const FleetOptions& options);
-
-// Writes text to path through a temporary file in the same folder and a rename. Throws std::runtime_error naming
-// the file on failure (the temporary removed).
-void write_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace latctl::fleet

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "latctl/config/staged_files.hpp"
 #include "latctl/sim/json_writer.hpp"
 #include "latctl/sim/sim_run.hpp"
 
@@ -14,10 +15,9 @@ void write_metrics(JsonWriter& w, const Summary& s);
 // summary.json: scenario, controller, seed, vehicle, metrics, stats.
 [[nodiscard]] std::string summary_json(const RunResult& r, const std::string& vehicle_name);
 
-// Writes DIR/trace.csv and DIR/summary.json (DIR is created). Throws std::runtime_error naming the path.
-void write_run(const std::string& dir, const RunResult& r, const std::string& vehicle_name);
-
-// Writes `text` to `path` (whole file). Throws std::runtime_error naming the path.
-void write_text_file(const std::string& path, const std::string& text);
+// Stages DIR/trace.csv and DIR/summary.json in `staged` (DIR is created); they appear when the caller commits, so a
+// run, suite or campaign that fails later leaves neither. Throws std::runtime_error naming the path.
+void write_run(const std::string& dir, const RunResult& r, const std::string& vehicle_name,
+               config::StagedFiles& staged);
 
 }  // namespace latctl::sim

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "latctl/config/staged_files.hpp"
 #include "latctl/core/outputs.hpp"
 
 namespace latctl::sim {
@@ -46,8 +47,8 @@ struct TraceRow {
 
 // Header line plus one line per row; numbers in a fixed format so that equal runs give equal bytes.
 void write_trace_csv(std::ostream& os, const std::vector<TraceRow>& rows);
-// Throws std::runtime_error naming the path when the file cannot be written.
-void write_trace_csv(const std::string& path, const std::vector<TraceRow>& rows);
+// Stages `path` in `staged` and writes the rows to it. Throws std::runtime_error naming the path on a write error.
+void write_trace_csv(const std::string& path, const std::vector<TraceRow>& rows, config::StagedFiles& staged);
 
 // Fills jerk_y_mps3 of `row` from the previous row (the recorder calls it as rows are appended).
 void fill_jerk(const TraceRow* previous, TraceRow& row) noexcept;
