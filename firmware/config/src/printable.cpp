@@ -21,9 +21,8 @@ std::string printable(std::string_view text, bool keep_newlines) {
   out.reserve(text.size());
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
-    if (keep_newlines && (c == '\n' || c == '\t')) {
-      out += static_cast<char>(c);
-    } else if (c < 0x20 || c == 0x7f) {
+    const bool kept = keep_newlines && (c == '\n' || c == '\t');
+    if (!kept && (c < 0x20 || c == 0x7f)) {
       append_hex(out, c);
     } else if (c == 0xc2 && i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
                static_cast<unsigned char>(text[i + 1]) <= 0x9f) {

@@ -60,7 +60,7 @@ std::string StagedFiles::stage(const std::string& target, std::string_view optio
 }
 
 std::string StagedFiles::stage_text(const std::string& target, std::string_view text, std::string_view option) {
-  const std::string temp = stage(target, option);
+  std::string temp = stage(target, option);
   if (temp.empty() || temp == "-") throw ConfigError(named(option, target) + ": needs a file name");
   std::ofstream f(temp, std::ios::binary | std::ios::trunc);
   if (f) f.write(text.data(), static_cast<std::streamsize>(text.size()));
