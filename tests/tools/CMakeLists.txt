@@ -49,3 +49,10 @@ latctl_add_gtest(latctl_faults_tests LABEL tools
   SOURCES faults_test.cpp
   LIBS latctl::faults)
 add_dependencies(latctl_faults_tests latctl)
+
+# No data loss, no misleading output, in every command: failed runs, outputs that are inputs, folders given as
+# files, Riccati failures, control characters (docs/safety.md, "Outputs that are inputs").
+latctl_add_gtest(latctl_no_loss_tests LABEL tools
+  SOURCES no_loss_cli_test.cpp
+  LIBS latctl::core)
+add_dependencies(latctl_no_loss_tests latctl latctl-fw)
