@@ -217,6 +217,12 @@ TEST(NoLoss, AFolderGivenAsAnInputFileIsSaidToBeOne) {
        latctl_fw() + " --config " + quote(d / "fw_vehicle.toml") + " --bus null --duration 0.05",
        "[firmware] vehicle = {D}: is a directory"},
   };
+  // A scenario NAME is not a path: a folder of that name in the working directory (as a run's own output folder
+  // is) does not shadow the shipped scenario.
+  fs::create_directories(d / "cwd" / "offset_left_20mps");
+  const auto named = run_command("cd " + quote(d / "cwd") + " && " + latctl() +
+                                 " sim --scenario offset_left_20mps --out " + quote(d / "cwd" / "o"));
+  EXPECT_EQ(named.exit_code, 0) << named.output;
   for (const DirectoryCase& c : cases) {
     std::string cmd = c.command;
     std::string expect = c.expect;

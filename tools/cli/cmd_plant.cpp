@@ -57,7 +57,7 @@ int run_plant_command(const PlantOptions& o) {
   so.solve_gains = false;
   if (!o.gain_table.empty()) so.gain_table = o.gain_table;
   config::refuse_directory("--vehicle", o.vehicle);
-  config::refuse_directory("--scenario", o.scenario);
+  if (plant::is_scenario_path(o.scenario)) config::refuse_directory("--scenario", o.scenario);
   config::refuse_directory("--gain-table", o.gain_table);
   config::refuse_inputs_in_output_dir(
       {{"--vehicle", o.vehicle}, {"--gain-table", o.gain_table}, {"--scenario", plant::resolve_scenario(o.scenario)}},

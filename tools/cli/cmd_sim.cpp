@@ -77,7 +77,7 @@ const std::vector<std::string>& sim_output_names() {
 
 sim::SimSetup setup_for(const SimOptions& o) {
   config::refuse_directory("--vehicle", o.vehicle);
-  config::refuse_directory("--scenario", o.scenario);
+  if (plant::is_scenario_path(o.scenario)) config::refuse_directory("--scenario", o.scenario);
   config::refuse_directory("--gain-table", o.gain_table);
   config::refuse_same_files(sim_inputs(o), {{"--can-log", o.can_log}});
   config::refuse_inputs_in_output_dir(sim_inputs(o), {"--out", o.out}, sim_output_names());

@@ -9,6 +9,7 @@
 
 #include "latctl/app/fw_report.hpp"
 #include "latctl/app/latctl_rx.hpp"
+#include "latctl/app/queue_bus.hpp"
 #include "latctl/hal/candump.hpp"
 
 namespace latctl::app {
@@ -16,33 +17,6 @@ namespace latctl::app {
 namespace cd = hal::candump;
 
 namespace {
-
-// The trace's frames as the firmware's bus: FwCycle::run() drains it exactly as it drains a socket, so replay
-// applies the same per-cycle RX limit and drop policy as latctl-fw. What the cycle sends is taken from
-// FwCycle::tx_frames() after the cycle.
-class TraceQueueBus final : public hal::CanBus {
- public:
-  TraceQueueBus() : hal::CanBus("replay") {}
-  [[nodiscard]] hal::TimestampClock timestamp_clock() const noexcept override {
-    return hal::TimestampClock::kMonotonic;
-  }
-  void push(const hal::CanFrame& f) { queue_.push_back(f); }
-
- private:
-  bool do_open() override { return true; }
-  void do_close() noexcept override {}
-  std::size_t do_receive(std::span<hal::CanFrame> out) noexcept override {
-    std::size_t n = 0;
-    while (n < out.size() && !queue_.empty()) {
-      out[n++] = queue_.front();
-      queue_.pop_front();
-    }
-    return n;
-  }
-  hal::SendResult do_send(const hal::CanFrame&) noexcept override { return hal::SendResult::kSent; }
-
-  std::deque<hal::CanFrame> queue_;
-};
 
 // A recorded frame of latctl's own command id: what the recorded controller sent. Replay recomputes it (and compares
 // nothing against it), as a process replay feeds a process its inputs only. A live latctl-fw that receives this id
@@ -68,7 +42,7 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   const auto max_gap_ns = static_cast<std::int64_t>(o.max_gap_s * 1e9);
 
   const LoopReport loop{};  // a trace has no wake-ups: the loop fields stay 0
-  TraceQueueBus bus;
+  QueueBus bus("replay");   // drained by FwCycle::run() as a socket is: the same RX limit and drop policy
   (void)bus.open();
   (void)bus.activate();
   const auto cycle = [&](std::int64_t now_ns) -> const TxFrames& {

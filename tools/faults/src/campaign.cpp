@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "latctl/app/fw_report.hpp"
+#include "latctl/app/queue_bus.hpp"
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/app/tx_guard.hpp"
 #include "latctl/core/outputs.hpp"
@@ -111,32 +112,6 @@ constexpr int kStallCycles = 10;
 constexpr std::int64_t kFrameLeadNs = 2'000'000;  // the car's frames arrive 2 ms before the cycle's tick
 constexpr int kSlowDivider = 5;                   // LKA_REQUEST and the lane frames: every 5th 10 ms tick
 
-// The firmware's bus in the campaign: a queue the car fills and FwCycle::run() drains; what the cycle sends is
-// read from FwCycle::tx_frames().
-class QueueBus final : public hal::CanBus {
- public:
-  QueueBus() : hal::CanBus("faults") {}
-  [[nodiscard]] hal::TimestampClock timestamp_clock() const noexcept override {
-    return hal::TimestampClock::kMonotonic;
-  }
-  void push(const hal::CanFrame& f) { queue_.push_back(f); }
-
- private:
-  bool do_open() override { return true; }
-  void do_close() noexcept override {}
-  std::size_t do_receive(std::span<hal::CanFrame> out) noexcept override {
-    std::size_t n = 0;
-    while (n < out.size() && !queue_.empty()) {
-      out[n++] = queue_.front();
-      queue_.pop_front();
-    }
-    return n;
-  }
-  hal::SendResult do_send(const hal::CanFrame&) noexcept override { return hal::SendResult::kSent; }
-
-  std::deque<hal::CanFrame> queue_;
-};
-
 std::span<std::uint8_t> payload(hal::CanFrame& f) { return {f.data.data(), f.len}; }
 
 hal::CanFrame header(std::uint32_t id, std::uint8_t len, std::int64_t t_ns) {
@@ -168,7 +143,7 @@ class Car {
     }
   }
 
-  void tick(int k, std::int64_t tick_ns, QueueBus& bus) {
+  void tick(int k, std::int64_t tick_ns, app::QueueBus& bus) {
     frames_.clear();
     const std::int64_t t = tick_ns - kFrameLeadNs;
     const bool slow = k % kSlowDivider == 0;
@@ -471,7 +446,7 @@ FaultRow run_fault(app::FwCycle& fw, const app::FwConfig& cfg, const std::string
   row.fault_class = fault_class;
 
   const std::int64_t period_ns = fw.period_ns();
-  QueueBus bus;
+  app::QueueBus bus("faults");
   (void)bus.open();
   (void)bus.activate();
   Car car(fault, o.speed_mps, o.curve_radius_m);

@@ -268,9 +268,13 @@ std::string scenario_dir() {
   return LATCTL_SCENARIO_DIR;
 }
 
+bool is_scenario_path(const std::string& name_or_path) {
+  return name_or_path.find('/') != std::string::npos || std::filesystem::path(name_or_path).extension() == ".toml";
+}
+
 std::string resolve_scenario(const std::string& name_or_path) {
   namespace fs = std::filesystem;
-  if (name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".toml") {
+  if (is_scenario_path(name_or_path)) {
     if (!fs::is_regular_file(name_or_path)) throw ConfigError(name_or_path + ": cannot open scenario file");
     return name_or_path;
   }

@@ -118,6 +118,9 @@ struct Scenario {
 
 // Directory of the shipped scenarios: $LATCTL_SCENARIO_DIR, else the source tree's tools/scenarios.
 [[nodiscard]] std::string scenario_dir();
+// True when the argument is a path (it holds a '/' or ends in .toml); else it is a shipped scenario's NAME, which a
+// file or folder of that name in the working directory does not shadow.
+[[nodiscard]] bool is_scenario_path(const std::string& name_or_path);
 // NAME (a file NAME.toml in scenario_dir()) or a path to a .toml file. Throws ConfigError naming what was tried.
 [[nodiscard]] std::string resolve_scenario(const std::string& name_or_path);
 // Names of the shipped scenarios, sorted.
