@@ -78,7 +78,8 @@ HIL_STALE_INPUT_MASK=$(( (1 << 0) | (1 << 1) | (1 << 2) | (1 << 3) | (1 << 7) | 
 hil_cl_stale_disengage() {
   local d="$1" start wall first
   start="$(tr -d ' \n' <"$d/plant/summary.json" | sed -n 's/.*"start_unix_ns":\([0-9]*\).*/\1/p')"
-  wall="$(tr -d ' \n' <"$d/plant/summary.json" | sed -n 's/.*"wall_time_s":\([0-9.eE+-]*\).*/\1/p')"
+  # The scenario's length, not the plant's wall time: once its last tick is sent the inputs go stale by design.
+  wall="$(tr -d ' \n' <"$d/plant/summary.json" | sed -n 's/^{.*"duration_s":\([0-9.eE+-]*\),.*/\1/p')"
   [ -n "$start" ] && [ -n "$wall" ] && [ -s "$d/fw-tx.log" ] || return 1
   "$(hil_bin latctl)" dbc decode --dbc "$HIL_ROOT/dbc/latctl.dbc" --log "$d/fw-tx.log" \
     --signals LATCTL_STATUS.MODE LATCTL_STATUS.FAULT_BITS --csv "$d/fw-status.csv" >/dev/null 2>&1 || return 1

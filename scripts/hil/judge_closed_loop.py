@@ -88,7 +88,8 @@ def bit_names(bits):
 
 
 def first_disengage(latctl, dbc, tx_log, out_csv, t0_s, wall_s):
-    """The first cycle in which latctl-fw left ACTIVE while the plant ran: {t_s, mode, fault_bits, faults}, or None."""
+    """The first cycle in which latctl-fw left ACTIVE within the scenario (t0_s .. t0_s + wall_s, its duration: after
+    the plant's last tick the inputs go stale by design): {t_s, mode, fault_bits, faults}, or None."""
     cmd = [latctl, "dbc", "decode", "--dbc", dbc, "--log", tx_log, "--signals", "LATCTL_STATUS.MODE",
            "LATCTL_STATUS.FAULT_BITS", "--csv", out_csv]
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -135,7 +136,7 @@ def judge(args):
     problems = []
     void = args.void
     disengage = first_disengage(args.latctl, args.dbc, os.path.join(d, "fw-tx.log"), os.path.join(d, "fw-status.csv"),
-                                hs["start_unix_ns"] * 1e-9, hs["wall_time_s"])
+                                hs["start_unix_ns"] * 1e-9, hil["duration_s"])
     stale = disengage is not None and any(n in STALE_INPUT_BITS for n in disengage["faults"])
     if void and not stale:
         problems.append("a repeated attempt without a stale-input disengage: "
