@@ -101,5 +101,49 @@ TEST(Counter, StepsPlusOneModSixteen) {
 
 static_assert(crc8_sae_j1850(std::array<std::uint8_t, 9>{'1', '2', '3', '4', '5', '6', '7', '8', '9'}) == 0x4B);
 
+// Toyota's byte sum on frames of the real RAV4 recording (comma2k19, can0), added up here by hand:
+//   KINEMATICS 0x024, 8 bytes 01 FE 01 D5 41 F9 80 | BB: 0x00 + 0x24 + 8 + (1 + 254 + 1 + 213 + 65 + 249 + 128)
+//     = 36 + 8 + 911 = 955 = 0x3BB -> 0xBB
+//   EPS_STATUS 0x262, 5 bytes 00 00 00 02 | 6B: 0x02 + 0x62 + 5 + 2 = 107 = 0x6B
+TEST(ToyotaChecksum, RealFramesOfTheRav4Recording) {
+  const std::array<std::uint8_t, 8> kin{0x01, 0xFE, 0x01, 0xD5, 0x41, 0xF9, 0x80, 0xBB};
+  EXPECT_EQ(toyota_checksum(0x024, kin, 7), 0xBB);
+  const std::array<std::uint8_t, 5> eps{0x00, 0x00, 0x00, 0x02, 0x6B};
+  EXPECT_EQ(toyota_checksum(0x262, eps, 4), 0x6B);
+  const E2EDesc toyota{E2EProfile::kToyotaSum, 7, SignalLayout{}};
+  const E2ECheck c = verify_e2e(toyota, 0x024, kin);
+  EXPECT_TRUE(c.usable && c.checksum_ok);
+  EXPECT_FALSE(has_counter(toyota));
+  EXPECT_EQ(counter_modulus(toyota), 1U);
+  std::array<std::uint8_t, 8> flipped = kin;
+  flipped[3] ^= 0x10;
+  EXPECT_FALSE(verify_e2e(toyota, 0x024, flipped).checksum_ok);
+  EXPECT_FALSE(verify_e2e(toyota, 0x025, kin).checksum_ok);  // the id is part of the sum
+}
+
+// A 6-bit counter (STEERING_LKA's COUNTER 6|6@0+: Motorola, bits 6..1 of byte 0) steps mod 64; the checksum is the
+// last byte and nothing else may be.
+TEST(ToyotaChecksum, ACounterOfSixBitsStepsModulo64AndTheChecksumIsTheLastByte) {
+  const E2EDesc lka{E2EProfile::kToyotaSum, 4, SignalLayout{6, 6, ByteOrder::kMotorola, false, ValueType::kInteger}};
+  EXPECT_TRUE(has_counter(lka));
+  EXPECT_EQ(counter_modulus(lka), 64U);
+  std::array<std::uint8_t, 5> p{0x81, 0x00, 0x00, 0x00, 0x00};  // SET_ME_1 (bit 7) and STEER_REQUEST (bit 0)
+  ASSERT_TRUE(fill_e2e(lka, 0x2E4, 70, p));                     // 70 mod 64 = 6 -> bits 6..1 = 000110
+  EXPECT_EQ(p[0], 0x81 | (6U << 1U));
+  // 0x02 + 0xE4 + 5 + 0x8D = 2 + 228 + 5 + 141 = 376 = 0x178 -> 0x78
+  EXPECT_EQ(p[4], 0x78);
+  const E2ECheck c = verify_e2e(lka, 0x2E4, p);
+  EXPECT_TRUE(c.usable && c.checksum_ok);
+  EXPECT_EQ(c.counter, 6U);
+  const E2EDesc not_last{E2EProfile::kToyotaSum, 3, SignalLayout{}};
+  EXPECT_FALSE(e2e_is_valid(not_last, 5));
+  const E2EDesc too_wide{E2EProfile::kToyotaSum, 4,
+                         SignalLayout{15, 9, ByteOrder::kMotorola, false, ValueType::kInteger}};
+  EXPECT_FALSE(e2e_is_valid(too_wide, 5));
+  const E2EDesc on_checksum{E2EProfile::kToyotaSum, 4,
+                            SignalLayout{39, 4, ByteOrder::kMotorola, false, ValueType::kInteger}};
+  EXPECT_FALSE(e2e_is_valid(on_checksum, 5));
+}
+
 }  // namespace
 }  // namespace latctl::dbc

@@ -49,12 +49,16 @@ enum class E2EProfile : std::uint8_t {
   // CRC-8/SAE-J1850 in a whole payload byte over [id low byte, id high byte, every other payload byte], plus
   // a 4-bit counter that steps +1 mod 16 per frame.
   kCrc8J1850Counter4,
+  // Toyota's checksum: the low byte of the sum of the id's high and low bytes, the payload length and every payload
+  // byte but the checksum, which is the last byte. An optional counter of 1..8 bits steps +1 mod 2^bits per frame
+  // (counter.length == 0: none). Declared by a vehicle port, never by a DBC attribute.
+  kToyotaSum,
 };
 
 struct E2EDesc {
   E2EProfile profile = E2EProfile::kNone;
   std::uint8_t checksum_byte = 0;  // payload byte that carries the CRC
-  SignalLayout counter{};          // 4-bit unsigned
+  SignalLayout counter{};          // unsigned; 4 bits for kCrc8J1850Counter4, 0 (none) to 8 for kToyotaSum
 };
 
 // One message: its identifier, payload length, nominal period and signals. `signals` views static storage in
