@@ -26,8 +26,9 @@ class RxTest : public ::testing::Test {
   void SetUp() override {
     const auto table = app::latctl_rx_table();
     ASSERT_EQ(rx.configure(table), app::RxTableStatus::kOk);
-    store.configure({});
+    store.configure({}, port);
   }
+  const latctl::app::Port port = latctl::app::latctl_port();
   RxResult feed(const CanFrame& f, std::int64_t t) {
     const auto v = rx.check(f, t);
     if (v.result == RxResult::kAccepted) store.accept(v.index, f, t);
@@ -434,6 +435,75 @@ TEST(RxOwnId, OurCommandIdOnTheBusIsARelayMalfunctionLatchedUntilReset) {
   // An own id that is also a receive id is a configuration error.
   const std::uint32_t clash[] = {0x100};
   EXPECT_EQ(rx.configure(table, {}, clash), app::RxTableStatus::kOwnIdInTable);
+}
+
+}  // namespace
+
+namespace {
+
+// A port on two buses: the same id on each is a different message; an id is known only on its own bus; own ids
+// count only on bus 0 (where the command goes out). A Toyota-summed message with a 6-bit counter steps mod 64.
+TEST(RxBuses, TheSameIdOnTwoBusesIsTwoMessagesAndOwnIdsCountOnBusZeroOnly) {
+  static constexpr std::array<latctl::dbc::SignalDesc, 1> kSig{
+      {{{0, 8, latctl::dbc::ByteOrder::kIntel, false, latctl::dbc::ValueType::kInteger}}}};
+  // 0x2E4-like: COUNTER 6|6@0+ and Toyota's sum in the last of 5 bytes.
+  static constexpr latctl::dbc::MessageDesc kPt{
+      0x100,
+      false,
+      5,
+      10,
+      kSig,
+      {latctl::dbc::E2EProfile::kToyotaSum,
+       4,
+       {6, 6, latctl::dbc::ByteOrder::kMotorola, false, latctl::dbc::ValueType::kInteger}}};
+  static constexpr latctl::dbc::MessageDesc kCam{0x100, false, 1, 10, kSig, {}};
+  app::RxChecker rx;
+  const std::array<app::RxSpec, 2> table{{{&kPt, 5, 0}, {&kCam, 5, 1}}};
+  const std::array<std::uint32_t, 1> own{0x2E4};
+  ASSERT_EQ(rx.configure(table, {}, own), app::RxTableStatus::kOk);
+  EXPECT_EQ(rx.index_of(0x100, false, 0), 0U);
+  EXPECT_EQ(rx.index_of(0x100, false, 1), 1U);
+  EXPECT_EQ(rx.index_of(0x101, false, 1), app::RxChecker::kNoMessage);
+
+  const auto pt_frame = [](std::uint8_t counter) {
+    CanFrame f;
+    f.id = 0x100;
+    f.len = 5;
+    f.data[0] = static_cast<std::uint8_t>((counter & 0x3FU) << 1U);
+    unsigned sum = 0x01 + 0x00 + 5 + f.data[0];  // id high + id low + length + bytes 0..3
+    f.data[4] = static_cast<std::uint8_t>(sum & 0xFFU);
+    return f;
+  };
+  std::int64_t t = 0;
+  for (unsigned c = 60; c < 70; ++c) {  // 60..63, then 0..5: the wrap at 64 is a step, not a jump
+    t += 10 * kMs;
+    EXPECT_EQ(rx.check(pt_frame(static_cast<std::uint8_t>(c % 64)), t).result, RxResult::kAccepted) << c;
+  }
+  t += 10 * kMs;
+  EXPECT_EQ(rx.check(pt_frame(7), t).result, RxResult::kCounterJump);  // 5 -> 7: one lost
+  CanFrame bad = pt_frame(8);
+  bad.data[4] ^= 1U;
+  EXPECT_EQ(rx.check(bad, t + kMs).result, RxResult::kBadChecksum);
+
+  CanFrame cam;
+  cam.id = 0x100;
+  cam.len = 1;
+  cam.bus = 1;
+  EXPECT_EQ(rx.check(cam, t).result, RxResult::kAccepted);  // no E2E on the camera's 0x100
+  EXPECT_EQ(rx.stats(1).by_result[0], 1U);
+
+  CanFrame own_on_cam;
+  own_on_cam.id = 0x2E4;
+  own_on_cam.len = 5;
+  own_on_cam.bus = 1;
+  EXPECT_EQ(rx.check(own_on_cam, t).result, RxResult::kUnknownId);
+  EXPECT_FALSE(rx.relay_malfunction());
+  own_on_cam.bus = 0;
+  EXPECT_EQ(rx.check(own_on_cam, t).result, RxResult::kOwnId);
+  EXPECT_TRUE(rx.relay_malfunction());
+
+  const std::array<app::RxSpec, 1> bad_bus{{{&kCam, 5, 2}}};
+  EXPECT_EQ(rx.configure(bad_bus), app::RxTableStatus::kBadBus);
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ const char* to_string(RxTableStatus s) noexcept {
     case RxTableStatus::kEmpty: return "RX table is empty";
     case RxTableStatus::kTooMany: return "RX table has more messages than kMaxRxMessages";
     case RxTableStatus::kNullDesc: return "RX table entry without a message descriptor";
-    case RxTableStatus::kDuplicateId: return "RX table lists an id twice";
+    case RxTableStatus::kDuplicateId: return "RX table lists an id twice on one bus";
+    case RxTableStatus::kBadBus: return "RX message on a bus index >= kMaxBuses";
     case RxTableStatus::kNoCycleTime: return "RX message without GenMsgCycleTime (no timeout can be derived)";
     case RxTableStatus::kBadTimeout: return "RX timeout_periods must be >= 1";
     case RxTableStatus::kBadLength: return "RX message length must be 1..64 bytes";
@@ -50,7 +51,7 @@ RxTableStatus RxChecker::configure(std::span<const RxSpec> table, const RxCheckP
                                    std::span<const std::uint32_t> own_tx_ids) noexcept {
   size_ = 0;
   own_tx_count_ = 0;
-  standard_index_.fill(kNoMessage);
+  for (auto& per_bus : standard_index_) per_bus.fill(kNoMessage);
   if (table.empty()) return RxTableStatus::kEmpty;
   if (table.size() > kMaxRxMessages) return RxTableStatus::kTooMany;
   if (params.e2e_error_weight == 0 || params.e2e_threshold == 0) return RxTableStatus::kBadParams;
@@ -58,19 +59,22 @@ RxTableStatus RxChecker::configure(std::span<const RxSpec> table, const RxCheckP
     const dbc::MessageDesc* d = table[i].desc;
     if (d == nullptr) return RxTableStatus::kNullDesc;
     if (d->cycle_time_ms == 0) return RxTableStatus::kNoCycleTime;
+    if (table[i].bus >= kMaxBuses) return RxTableStatus::kBadBus;
     if (table[i].timeout_periods == 0) return RxTableStatus::kBadTimeout;
     if (d->length == 0 || d->length > dbc::kMaxPayloadBytes) return RxTableStatus::kBadLength;
     if (!dbc::e2e_is_valid(d->e2e, d->length)) return RxTableStatus::kBadE2E;
     if (d->id > (d->extended ? hal::kMaxExtendedId : hal::kMaxStandardId)) return RxTableStatus::kBadId;
     for (std::size_t j = 0; j < i; ++j) {
-      if (table[j].desc->id == d->id && table[j].desc->extended == d->extended) return RxTableStatus::kDuplicateId;
+      if (table[j].desc->id == d->id && table[j].desc->extended == d->extended && table[j].bus == table[i].bus) {
+        return RxTableStatus::kDuplicateId;
+      }
     }
   }
   if (own_tx_ids.size() > kMaxOwnTxIds) return RxTableStatus::kOwnIdInTable;
   for (const std::uint32_t id : own_tx_ids) {
     if (id > hal::kMaxStandardId) return RxTableStatus::kBadId;
     for (const RxSpec& r : table) {
-      if (!r.desc->extended && r.desc->id == id) return RxTableStatus::kOwnIdInTable;
+      if (!r.desc->extended && r.desc->id == id && r.bus == 0) return RxTableStatus::kOwnIdInTable;
     }
   }
   params_ = params;
@@ -80,7 +84,7 @@ RxTableStatus RxChecker::configure(std::span<const RxSpec> table, const RxCheckP
     specs_[i] = table[i];
     timeout_ns_[i] = static_cast<std::int64_t>(table[i].timeout_periods) *
                      static_cast<std::int64_t>(table[i].desc->cycle_time_ms) * 1'000'000LL;
-    if (!table[i].desc->extended) standard_index_[table[i].desc->id] = static_cast<std::uint8_t>(i);
+    if (!table[i].desc->extended) standard_index_[table[i].bus][table[i].desc->id] = static_cast<std::uint8_t>(i);
   }
   size_ = table.size();
   reset();
@@ -94,10 +98,13 @@ void RxChecker::reset() noexcept {
   relay_malfunction_ = false;
 }
 
-std::uint8_t RxChecker::index_of(std::uint32_t id, bool extended) const noexcept {
-  if (!extended) return id < standard_index_.size() ? standard_index_[id] : kNoMessage;
+std::uint8_t RxChecker::index_of(std::uint32_t id, bool extended, std::uint8_t bus) const noexcept {
+  if (bus >= kMaxBuses) return kNoMessage;
+  if (!extended) return id < standard_index_[bus].size() ? standard_index_[bus][id] : kNoMessage;
   for (std::size_t i = 0; i < size_; ++i) {
-    if (specs_[i].desc->extended && specs_[i].desc->id == id) return static_cast<std::uint8_t>(i);
+    if (specs_[i].desc->extended && specs_[i].desc->id == id && specs_[i].bus == bus) {
+      return static_cast<std::uint8_t>(i);
+    }
   }
   return kNoMessage;
 }
@@ -108,9 +115,9 @@ RxChecker::Verdict RxChecker::check(const hal::CanFrame& frame, std::int64_t rx_
   if (frame.error) {
     v.result = RxResult::kErrorFrame;
   } else {
-    v.index = index_of(frame.id, frame.extended);
+    v.index = index_of(frame.id, frame.extended, frame.bus);
     v.result = v.index == kNoMessage ? RxResult::kUnknownId : judge(v.index, frame, rx_time_ns);
-    if (v.index == kNoMessage && !frame.extended) {
+    if (v.index == kNoMessage && !frame.extended && frame.bus == 0) {
       for (std::size_t i = 0; i < own_tx_count_; ++i) {
         if (own_tx_ids_[i] == frame.id) {
           v.result = RxResult::kOwnId;
@@ -144,29 +151,33 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
   }
 
   if (d.e2e.profile != dbc::E2EProfile::kNone) {
+    const unsigned modulus = dbc::counter_modulus(d.e2e);
     const dbc::E2ECheck e = dbc::verify_e2e(d.e2e, d.id, payload);
     if (!e.usable || !e.checksum_ok) {
       // A corrupt frame says nothing reliable about the sender's counter: the sequence is left as it was, and the
       // next good frame may be as many steps ahead as frames were lost to corruption (else one bad CRC would cost
       // the good frame after it too, as a counter jump).
-      if (s.bad_crc_run < dbc::kCounterModulus - 2) ++s.bad_crc_run;
+      if (s.bad_crc_run + 2U < modulus) ++s.bad_crc_run;
       score_e2e(s, true);
       return RxResult::kBadChecksum;
     }
-    const std::uint8_t ahead =
-        static_cast<std::uint8_t>((e.counter + dbc::kCounterModulus - s.last_counter) % dbc::kCounterModulus);
-    const bool follows = ahead >= 1 && ahead <= 1 + s.bad_crc_run;
-    s.bad_crc_run = 0;
-    if (s.have_counter && !follows) {
-      const bool repeated = e.counter == s.last_counter;
-      // Resynchronise on the frame (its CRC is good, so the counter is what the sender sent): after one lost
-      // frame the next one is accepted again.
+    if (!dbc::has_counter(d.e2e)) {
+      s.bad_crc_run = 0;
+    } else {
+      const auto ahead = static_cast<unsigned>((e.counter + modulus - s.last_counter) % modulus);
+      const bool follows = ahead >= 1U && ahead <= 1U + s.bad_crc_run;
+      s.bad_crc_run = 0;
+      if (s.have_counter && !follows) {
+        const bool repeated = e.counter == s.last_counter;
+        // Resynchronise on the frame (its CRC is good, so the counter is what the sender sent): after one lost
+        // frame the next one is accepted again.
+        s.last_counter = e.counter;
+        score_e2e(s, true);
+        return repeated ? RxResult::kCounterRepeated : RxResult::kCounterJump;
+      }
+      s.have_counter = true;
       s.last_counter = e.counter;
-      score_e2e(s, true);
-      return repeated ? RxResult::kCounterRepeated : RxResult::kCounterJump;
     }
-    s.have_counter = true;
-    s.last_counter = e.counter;
   }
 
   bool not_finite = false;

@@ -19,6 +19,9 @@ struct CanFrame {
   // Classic CAN only: the raw DLC 9..15 that a controller may put on the wire for an 8-byte payload
   // (SocketCAN's len8_dlc, candump's `_D` suffix). 0 when the DLC is simply `len`.
   std::uint8_t len8_dlc = 0;
+  // Which of the node's buses the frame came on (a vehicle port's bus order: 0 is the bus the command goes out on).
+  // Set by whoever owns several buses (the replay's interface map); a single-bus node leaves it 0.
+  std::uint8_t bus = 0;
 };
 
 // CAN FD payload lengths the DLC can express (ISO 11898-1: 0..8, 12, 16, 20, 24, 32, 48, 64).

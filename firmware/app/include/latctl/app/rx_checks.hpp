@@ -51,9 +51,12 @@ inline constexpr std::size_t kRxResultCount = static_cast<std::size_t>(RxResult:
 }
 
 // One message the controller receives.
+inline constexpr std::size_t kMaxBuses = 2;
+
 struct RxSpec {
   const dbc::MessageDesc* desc = nullptr;  // id, length, cycle time, signals and E2E profile from the DBC
   std::uint32_t timeout_periods = 5;       // stale after this many periods without an accepted frame
+  std::uint8_t bus = 0;                    // the bus it is received on (hal::CanFrame::bus), < kMaxBuses
 };
 
 struct RxCheckParams {
@@ -78,7 +81,8 @@ enum class RxTableStatus : std::uint8_t {
   kEmpty,
   kTooMany,  // more than kMaxRxMessages
   kNullDesc,
-  kDuplicateId,
+  kDuplicateId,   // the same id twice on one bus
+  kBadBus,        // bus >= kMaxBuses
   kNoCycleTime,   // GenMsgCycleTime missing: no timeout could be derived
   kBadTimeout,    // timeout_periods == 0
   kBadLength,     // DBC length 0 or above 64 bytes
@@ -103,9 +107,9 @@ class RxChecker {
 
   // Validates and copies the table (the descriptors themselves must outlive the checker: they are the generated
   // constexpr tables, or a test's statics). On error the checker is left empty: every frame is unknown.
-  // own_tx_ids: the standard ids this node transmits. A SocketCAN socket does not receive its own frames, so one of
-  // them on the bus means another node sends on our id (panda's relay malfunction): the frame is rejected as
-  // kOwnId and relay_malfunction() latches until reset().
+  // own_tx_ids: the standard ids this node transmits (on bus 0). A SocketCAN socket does not receive its own
+  // frames, so one of them on bus 0 means another node sends on our id (panda's relay malfunction): the frame is
+  // rejected as kOwnId and relay_malfunction() latches until reset().
   [[nodiscard]] RxTableStatus configure(std::span<const RxSpec> table, const RxCheckParams& params = {},
                                         std::span<const std::uint32_t> own_tx_ids = {}) noexcept;
 
@@ -122,8 +126,8 @@ class RxChecker {
   // also loses its counter sequence, so the first frame after it restarts the sequence).
   void update(std::int64_t now_ns) noexcept;
 
-  // Table index of a message, kNoMessage when not in the table.
-  [[nodiscard]] std::uint8_t index_of(std::uint32_t id, bool extended) const noexcept;
+  // Table index of a message on a bus, kNoMessage when not in the table.
+  [[nodiscard]] std::uint8_t index_of(std::uint32_t id, bool extended, std::uint8_t bus = 0) const noexcept;
 
   [[nodiscard]] core::Health health(std::uint8_t index, std::int64_t now_ns) const noexcept;
   // Seconds since the last accepted frame (infinity when none yet).
@@ -135,6 +139,7 @@ class RxChecker {
   [[nodiscard]] std::uint32_t e2e_score(std::uint8_t index) const noexcept;
   [[nodiscard]] std::int64_t timeout_ns(std::uint8_t index) const noexcept;
   [[nodiscard]] const dbc::MessageDesc& desc(std::uint8_t index) const noexcept { return *specs_[index].desc; }
+  [[nodiscard]] std::uint8_t bus(std::uint8_t index) const noexcept { return specs_[index].bus; }
 
   [[nodiscard]] std::size_t size() const noexcept { return size_; }
   [[nodiscard]] const RxMessageStats& stats(std::uint8_t index) const noexcept { return states_[index].stats; }
@@ -168,8 +173,8 @@ class RxChecker {
   std::array<State, kMaxRxMessages> states_{};
   std::size_t size_ = 0;
   RxCheckParams params_{};
-  // Standard ids index straight into this (kNoMessage = not ours): an unknown id costs one load.
-  std::array<std::uint8_t, 2048> standard_index_{};
+  // Standard ids index straight into this, per bus (kNoMessage = not ours): an unknown id costs one load.
+  std::array<std::array<std::uint8_t, 2048>, kMaxBuses> standard_index_{};
   std::array<std::uint64_t, kRxResultCount> totals_{};
   std::uint64_t frames_checked_ = 0;
   std::array<std::uint32_t, kMaxOwnTxIds> own_tx_ids_{};
