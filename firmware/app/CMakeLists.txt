@@ -3,6 +3,7 @@
 add_library(latctl_fwcycle STATIC
   src/rx_checks.cpp
   src/latctl_rx.cpp
+  src/port.cpp
   src/signal_store.cpp
   src/tx_encoder.cpp
   src/tx_guard.cpp
@@ -25,11 +26,12 @@ add_library(latctl_fwhost STATIC
   src/fw_report.cpp
   src/replay.cpp
   src/inputs_csv.cpp
+  src/port_file.cpp
 )
 add_library(latctl::fwhost ALIAS latctl_fwhost)
 target_include_directories(latctl_fwhost PUBLIC include)
 target_link_libraries(latctl_fwhost PUBLIC latctl::fwcycle latctl::config latctl::builtin_gains
-                      PRIVATE latctl::warnings)
+                      PRIVATE latctl::dbc latctl::warnings)
 
 # latctl-fw (build/bin/latctl-fw): the firmware executable.
 add_executable(latctl-fw

@@ -28,6 +28,7 @@ struct ReplayCliOptions {
   app::ReplayOptions replay;
   std::string summary;
   std::string inputs_csv;
+  std::string gain_table;
   fleet::FleetCliOptions fleet;
 };
 
@@ -57,8 +58,25 @@ int run_replay_command(ReplayCliOptions o) {
   config::refuse_directory("--in", o.replay.in);
   config::refuse_same_files({{"--config", o.config}, {"--in", o.replay.in}},
                             {{"--out", o.replay.out}, {"--summary", o.summary}, {"--inputs-csv", o.inputs_csv}});
-  const app::FwConfig cfg = app::load_fw_config(o.config);
+  app::FwConfig cfg = app::load_fw_config(o.config);
+  for (const std::string& w : cfg.port_warnings) std::cerr << "latctl replay: warning: " << w << "\n";
+  if (!o.gain_table.empty()) {
+    config::refuse_directory("--gain-table", o.gain_table);
+    cfg.gain_table_path = o.gain_table;
+  }
   app::ConfiguredCycle cc = app::build_cycle(cfg);
+  if (!cfg.interfaces.empty()) {
+    for (std::size_t b = 0; b < cfg.interfaces.size(); ++b) {
+      if (cfg.interfaces[b].empty()) {
+        throw config::ConfigError(cfg.path + ": [firmware] interfaces: no interface for the port's bus '" +
+                                  std::string(cc.cycle->port().bus_names[b].data()) + "'");
+      }
+    }
+    o.replay.bus_interfaces = cfg.interfaces;
+  } else if (cc.cycle->port().bus_count > 1) {
+    throw config::ConfigError(cfg.path + ": the port " + std::string(cc.cycle->port().port_name()) +
+                              " has several buses: [firmware] interfaces must name the log interface of each");
+  }
   // Every output is staged and renamed only when the whole trace has replayed: a bad line, a gap or a write error
   // part-way leaves each output path as it was.
   config::StagedFiles staged;
@@ -91,6 +109,8 @@ void add_replay_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--in", o->replay.in, "candump log to replay ('-' = stdin)");
   cmd->add_option("--out", o->replay.out, "candump -l log of what the firmware sends ('-' = stdout)");
   cmd->add_option("--summary", o->summary, "summary JSON (cycles, frames, modes, faults)");
+  cmd->add_option("--gain-table", o->gain_table,
+                  "gain table file in place of [firmware] gain_table (it must match the vehicle all the same)");
   cmd->add_option("--inputs-csv", o->inputs_csv, "per-cycle inputs the firmware built (t_s, speed_mps, ...)");
   fleet::add_fleet_replay_options(*cmd, o->fleet);
   cmd->add_option("--interface", o->replay.interface_filter, "replay only frames logged on this interface");

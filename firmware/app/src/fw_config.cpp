@@ -5,6 +5,7 @@
 #include <ostream>
 #include <type_traits>
 
+#include "latctl/app/port_file.hpp"
 #include "latctl/config/controller_section.hpp"
 #include "latctl/config/file_checks.hpp"
 #include "latctl/config/param_reader.hpp"
@@ -134,9 +135,34 @@ FwConfig load_fw_config(const std::string& path) {
                   "(there is no fallback to other gains); remove the key");
   }
   cfg.bus = fw.string_or("bus", "");
+  if (const auto port = fw.optional_string("port")) {
+    if (port->empty()) fw.fail_value("port", "must name a port file (leave the key out for latctl's own matrix)");
+    cfg.port_path = resolve(path, *port);
+    LoadedPort loaded = load_port_file(*cfg.port_path);
+    cfg.port = std::make_shared<const Port>(loaded.port);
+    cfg.port_warnings = std::move(loaded.warnings);
+    cfg.port_dbc_path = loaded.dbc_path;
+  }
+  if (const toml::node* ifs = fw.node("interfaces")) {
+    if (!ifs->is_table()) fw.fail_value("interfaces", "expected a table { BUS = \"INTERFACE\" }");
+    const Port& port = cfg.port ? *cfg.port : latctl_port();
+    cfg.interfaces.assign(port.bus_count, "");
+    for (const auto& [key, node] : *ifs->as_table()) {
+      std::size_t b = 0;
+      while (b < port.bus_count && key.str() != port.bus_names[b].data()) ++b;
+      if (b == port.bus_count) {
+        fw.fail_value("interfaces",
+                      "'" + std::string(key.str()) + "' is not a bus of the port " + std::string(port.port_name()));
+      }
+      const auto* text = node.as_string();
+      if (text == nullptr || text->get().empty()) fw.fail_value("interfaces", "expected an interface name per bus");
+      cfg.interfaces[b] = text->get();
+    }
+  }
   fw.finish();
 
   cfg.cycle = parse_rx(section_of(path, root, "rx"));
+  cfg.cycle.port = cfg.port.get();
   cfg.rt = parse_rt(section_of(path, root, "rt"));
   cfg.watchdog = parse_watchdog(section_of(path, root, "watchdog"));
 

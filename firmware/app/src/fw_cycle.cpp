@@ -39,8 +39,12 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
     r.status = FwConfigureStatus::kController;
     return r;
   }
-  const auto rx_table = latctl_rx_table(cycle.timeouts);
-  r.rx = rx_.configure(rx_table, cycle.e2e, latctl_command_ids());
+  // The checker and the store point into this object's copy of the port.
+  params_ = cycle;
+  port_ = cycle.port != nullptr ? *cycle.port : latctl_port();
+  params_.port = nullptr;
+  const auto rx_table = port_rx_table(port_, params_.timeouts);
+  r.rx = rx_.configure(std::span<const RxSpec>(rx_table.data(), port_.message_count), params_.e2e, port_.own_ids());
   if (r.rx != RxTableStatus::kOk) {
     r.status = FwConfigureStatus::kRxTable;
     return r;
@@ -53,8 +57,7 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
     r.status = FwConfigureStatus::kTxGuard;
     return r;
   }
-  store_.configure(cycle.store);
-  params_ = cycle;
+  store_.configure(params_.store, port_);
   ring_.assign(cycle.max_rx_frames_per_cycle, hal::CanFrame{});  // start-up: the only allocation of the cycle
   start(0);
   return r;
@@ -148,12 +151,16 @@ void FwCycle::run(hal::CanBus& bus, std::int64_t now_ns, const LoopReport& loop,
   }
 
   const TxFrames& tx = step(now_ns, loop);
+  if (!transmits()) return;
   send(bus, tx.steering_command);
   send(bus, tx.status);
   send(bus, tx.safety);
 }
 
-void FwCycle::send_release(hal::CanBus& bus, std::int64_t now_ns) noexcept { send(bus, release(now_ns)); }
+void FwCycle::send_release(hal::CanBus& bus, std::int64_t now_ns) noexcept {
+  const hal::CanFrame& f = release(now_ns);
+  if (transmits()) send(bus, f);
+}
 
 void FwCycle::send(hal::CanBus& bus, const hal::CanFrame& f) noexcept {
   switch (bus.send(f)) {

@@ -159,7 +159,7 @@ JsonObject tx_guard_json(const TxGuardStats& g) {
   return o;
 }
 
-JsonObject per_message_json(const RxChecker& rx) {
+JsonObject per_message_json(const RxChecker& rx, const Port& port) {
   JsonObject o;
   for (std::size_t i = 0; i < rx.size(); ++i) {
     const auto index = static_cast<std::uint8_t>(i);
@@ -169,12 +169,29 @@ JsonObject per_message_json(const RxChecker& rx) {
       if (is_rejected(static_cast<RxResult>(r))) rejected += s.by_result[r];
     }
     JsonObject m;
+    if (i < port.message_count) {
+      m.add("name", std::string(port.message_name(i)));
+      m.add("bus", std::string(port.bus_names[rx.bus(index)].data()));
+    }
     m.add("accepted", s.by_result[static_cast<std::size_t>(RxResult::kAccepted)]);
     m.add("rejected", rejected);
     m.add("timeouts", s.timeouts);
     m.add("e2e_failure_onsets", s.e2e_failure_onsets);
-    char id[16];
-    (void)std::snprintf(id, sizeof id, "0x%03X", static_cast<unsigned>(rx.desc(index).id));
+    JsonObject by_class;
+    for (std::size_t r = 0; r < kRxResultCount; ++r) {
+      if (is_rejected(static_cast<RxResult>(r)) && s.by_result[r] != 0) {
+        by_class.add(to_string(static_cast<RxResult>(r)), s.by_result[r]);
+      }
+    }
+    m.add("rejected_by_class", by_class);
+    // The id, with the bus for a port on several buses (the same id may be on both).
+    char id[32];
+    if (port.bus_count > 1) {
+      (void)std::snprintf(id, sizeof id, "%s:0x%03X", port.bus_names[rx.bus(index)].data(),
+                          static_cast<unsigned>(rx.desc(index).id));
+    } else {
+      (void)std::snprintf(id, sizeof id, "0x%03X", static_cast<unsigned>(rx.desc(index).id));
+    }
     o.add(id, m);
   }
   return o;

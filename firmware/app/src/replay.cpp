@@ -21,9 +21,9 @@ namespace {
 // A recorded frame of latctl's own command id: what the recorded controller sent. Replay recomputes it (and compares
 // nothing against it), as a process replay feeds a process its inputs only. A live latctl-fw that receives this id
 // from the bus, by contrast, sees another node sending it: the relay-malfunction fault of the RX checks.
-bool is_own_command(const hal::CanFrame& f) noexcept {
-  if (f.error || f.extended) return false;
-  for (const std::uint32_t id : latctl_command_ids()) {
+bool is_own_command(const hal::CanFrame& f, const Port& port) noexcept {
+  if (f.error || f.extended || f.bus != 0) return false;
+  for (const std::uint32_t id : port.own_ids()) {
     if (id == f.id) return true;
   }
   return false;
@@ -51,6 +51,7 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   };
   const auto emit = [&](std::int64_t tick_ns, const TxFrames& tx) {
     if (o.on_cycle) o.on_cycle(tick_ns, fw);
+    if (!fw.transmits()) return;  // a receive-only port sends nothing
     if (writer) {
       writer->write(tx.steering_command, o.tx_interface);
       writer->write(tx.status, o.tx_interface);
@@ -90,11 +91,22 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
       ++s.frames_other_interface;
       continue;
     }
-    if (is_own_command(rec.frame)) {
+    hal::CanFrame frame = rec.frame;
+    if (!o.bus_interfaces.empty()) {
+      // A port on several buses: each interface of the log is one of its buses, any other is not the node's.
+      std::size_t b = 0;
+      while (b < o.bus_interfaces.size() && rec.interface_name != o.bus_interfaces[b]) ++b;
+      if (b == o.bus_interfaces.size()) {
+        ++s.frames_other_interface;
+        continue;
+      }
+      frame.bus = static_cast<std::uint8_t>(b);
+    }
+    if (is_own_command(frame, fw.port())) {
       ++s.frames_own_command;
       continue;
     }
-    bus.push(rec.frame);
+    bus.push(frame);
   }
   if (started) {
     emit(tick, cycle(tick));  // the cycle that consumes the last frames
@@ -130,7 +142,9 @@ std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw) {
   o.add("mode_transitions", c.mode_transitions);
   o.add("final_mode", core::to_string(fw.outputs().mode));
   o.add("faults_seen_cycles", faults_seen_json(c));
-  o.add("rx_messages", per_message_json(fw.rx()));
+  o.add("port", std::string(fw.port().port_name()));
+  o.add("transmits", fw.transmits());
+  o.add("rx_messages", per_message_json(fw.rx(), fw.port()));
   JsonObject lanes;
   lanes.add("left_pairs", fw.store().lane_stats(true).pairs);
   lanes.add("left_unpaired", fw.store().lane_stats(true).unpaired);

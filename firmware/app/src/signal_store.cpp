@@ -18,16 +18,6 @@ double seconds_since(std::int64_t t_ns, std::int64_t epoch_ns) noexcept {
   return static_cast<double>(t_ns - epoch_ns) * 1e-9;
 }
 
-core::EpsState to_core(msg::EpsStatus::EpsState s) noexcept {
-  switch (s) {
-    case msg::EpsStatus::EpsState::kReady:
-    case msg::EpsStatus::EpsState::kActive: return core::EpsState::ready;  // following commands: ready to
-    case msg::EpsStatus::EpsState::kFault: return core::EpsState::fault;
-    case msg::EpsStatus::EpsState::kNotReady: break;
-  }
-  return core::EpsState::not_ready;
-}
-
 template <typename A>
 void decode_half_a(const hal::CanFrame& f, std::int64_t t, auto& half) noexcept {
   A m;
@@ -69,24 +59,29 @@ const char* to_string(SignalId s) noexcept {
   return "?";
 }
 
-LatctlRx source_message(SignalId s) noexcept {
+namespace {
+
+PortInput to_input(SignalId s) noexcept {
   switch (s) {
-    case SignalId::kSpeed:
-    case SignalId::kYawRate: return LatctlRx::kVehicleDynamics;
-    case SignalId::kSwaMeas:
-    case SignalId::kSwaRate:
-    case SignalId::kDriverTorque:
-    case SignalId::kEpsState: return LatctlRx::kEpsStatus;
-    case SignalId::kLkaSwitch: return LatctlRx::kLkaRequest;
-    case SignalId::kLeftLane: return LatctlRx::kLeftLaneA;
+    case SignalId::kSpeed: return PortInput::kSpeed;
+    case SignalId::kYawRate: return PortInput::kYawRate;
+    case SignalId::kSwaMeas: return PortInput::kSwa;
+    case SignalId::kSwaRate: return PortInput::kSwaRate;
+    case SignalId::kDriverTorque: return PortInput::kDriverTorque;
+    case SignalId::kEpsState: return PortInput::kEpsState;
+    case SignalId::kLkaSwitch: return PortInput::kEngage;
+    case SignalId::kLeftLane:
     case SignalId::kRightLane:
     case SignalId::kCount: break;
   }
-  return LatctlRx::kRightLaneA;
+  return PortInput::kCount;
 }
 
-void SignalStore::configure(const StoreParams& params) noexcept {
+}  // namespace
+
+void SignalStore::configure(const StoreParams& params, const Port& port) noexcept {
   params_ = params;
+  port_ = &port;
   reset();
 }
 
@@ -96,55 +91,79 @@ void SignalStore::reset() noexcept {
 }
 
 void SignalStore::accept(std::uint8_t index, const hal::CanFrame& f, std::int64_t t) noexcept {
-  switch (static_cast<LatctlRx>(index)) {
-    case LatctlRx::kVehicleDynamics: {
-      msg::VehicleDynamics m;
-      (void)msg::decode(payload_of(f), m);
-      set(SignalId::kSpeed, m.vehicle_speed_mps, t);
-      set(SignalId::kYawRate, m.yaw_rate_rad_s, t);
-      return;
-    }
-    case LatctlRx::kEpsStatus: {
-      msg::EpsStatus m;
-      (void)msg::decode(payload_of(f), m);
-      set(SignalId::kSwaMeas, m.steer_angle_deg, t);
-      set(SignalId::kSwaRate, m.steer_rate_deg_s, t);
-      set(SignalId::kDriverTorque, m.driver_torque_nm, t);
-      set(SignalId::kEpsState, static_cast<double>(to_core(m.eps_state)), t);
-      return;
-    }
-    case LatctlRx::kLkaRequest: {
-      msg::LkaRequest m;
-      (void)msg::decode(payload_of(f), m);
-      set(SignalId::kLkaSwitch, m.lka_switch ? 1.0 : 0.0, t);
-      return;
-    }
-    case LatctlRx::kLeftLaneA: {
+  if (port_ == nullptr || index >= port_->message_count) return;
+  Slot& slot = slots_[index];
+  slot.valid = true;
+  slot.time_ns = t;
+  slot.len = f.len < slot.payload.size() ? f.len : static_cast<std::uint8_t>(slot.payload.size());
+  for (std::size_t i = 0; i < slot.len; ++i) slot.payload[i] = f.data[i];
+  switch (port_->messages[index].lane) {
+    case LaneRole::kNone: return;
+    case LaneRole::kLeftA: {
       HalfA a;
       decode_half_a<msg::LkaLeftLaneA>(f, t, a);
       lane_half_a(lanes_[0], a);
       return;
     }
-    case LatctlRx::kLeftLaneB: {
+    case LaneRole::kLeftB: {
       HalfB b;
       decode_half_b<msg::LkaLeftLaneB>(f, t, b);
       lane_half_b(lanes_[0], b);
       return;
     }
-    case LatctlRx::kRightLaneA: {
+    case LaneRole::kRightA: {
       HalfA a;
       decode_half_a<msg::LkaRightLaneA>(f, t, a);
       lane_half_a(lanes_[1], a);
       return;
     }
-    case LatctlRx::kRightLaneB: {
+    case LaneRole::kRightB: {
       HalfB b;
       decode_half_b<msg::LkaRightLaneB>(f, t, b);
       lane_half_b(lanes_[1], b);
       return;
     }
-    case LatctlRx::kCount: return;
   }
+}
+
+const PortScalar* SignalStore::scalar(SignalId s) const noexcept {
+  const PortInput input = to_input(s);
+  if (port_ == nullptr || input == PortInput::kCount) return nullptr;
+  const PortScalar& sc = port_->input(input);
+  return sc.count == 0 ? nullptr : &sc;
+}
+
+bool SignalStore::has_value(SignalId s) const noexcept {
+  const PortScalar* sc = scalar(s);
+  if (sc == nullptr) return false;
+  for (std::size_t i = 0; i < sc->count; ++i) {
+    if (!slots_[sc->terms[i].message].valid) return false;
+  }
+  return true;
+}
+
+double SignalStore::value(SignalId s) const noexcept {
+  if (!has_value(s)) return 0.0;
+  const PortScalar& sc = *scalar(s);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < sc.count; ++i) {
+    const PortTerm& term = sc.terms[i];
+    const Slot& slot = slots_[term.message];
+    // An accepted frame: the layout fits and the value passed the range check, so the decode is kOk.
+    sum += term.weight * dbc::decode_signal(term.signal, {slot.payload.data(), slot.len}).value;
+  }
+  return sc.scale * sum + sc.offset;
+}
+
+std::int64_t SignalStore::time_ns(SignalId s) const noexcept {
+  if (!has_value(s)) return 0;
+  const PortScalar& sc = *scalar(s);
+  std::int64_t oldest = slots_[sc.terms[0].message].time_ns;
+  for (std::size_t i = 1; i < sc.count; ++i) {
+    const std::int64_t t = slots_[sc.terms[i].message].time_ns;
+    oldest = t < oldest ? t : oldest;
+  }
+  return oldest;
 }
 
 void SignalStore::lane_half_a(LaneAssembly& l, const HalfA& a) noexcept {
@@ -189,6 +208,14 @@ void SignalStore::try_complete(LaneAssembly& l) noexcept {
   ++l.stats.pairs;
 }
 
+namespace {
+
+core::Health worse(core::Health a, core::Health b) noexcept {
+  return static_cast<std::uint8_t>(a) >= static_cast<std::uint8_t>(b) ? a : b;
+}
+
+}  // namespace
+
 double SignalStore::age_s(SignalId s, std::int64_t now_ns) const noexcept {
   std::int64_t t = 0;
   if (s == SignalId::kLeftLane || s == SignalId::kRightLane) {
@@ -196,8 +223,8 @@ double SignalStore::age_s(SignalId s, std::int64_t now_ns) const noexcept {
     if (!l.valid) return std::numeric_limits<double>::infinity();
     t = l.arrival_time_ns;
   } else {
-    if (!slots_[idx(s)].valid) return std::numeric_limits<double>::infinity();
-    t = slots_[idx(s)].time_ns;
+    if (!has_value(s)) return std::numeric_limits<double>::infinity();
+    t = time_ns(s);
   }
   return static_cast<double>(now_ns - t) * 1e-9;
 }
@@ -205,18 +232,47 @@ double SignalStore::age_s(SignalId s, std::int64_t now_ns) const noexcept {
 core::Health SignalStore::health(SignalId s, const RxChecker& rx, std::int64_t now_ns) const noexcept {
   if (s == SignalId::kLeftLane || s == SignalId::kRightLane) {
     const Lane& l = s == SignalId::kLeftLane ? lanes_[0].line : lanes_[1].line;
-    if (!l.valid) return core::Health::invalid;
-    // A line is as fresh as its camera frame; both halves share the lane timeout.
-    const std::int64_t timeout = rx.timeout_ns(index_of(source_message(s)));
+    if (!l.valid || port_ == nullptr) return core::Health::invalid;
+    // A line is as fresh as its camera frame; both halves share the lane timeout (the A half's).
+    const LaneRole role = s == SignalId::kLeftLane ? LaneRole::kLeftA : LaneRole::kRightA;
+    std::int64_t timeout = 0;
+    for (std::size_t i = 0; i < port_->message_count; ++i) {
+      if (port_->messages[i].lane == role) timeout = rx.timeout_ns(static_cast<std::uint8_t>(i));
+    }
     return now_ns - l.arrival_time_ns <= timeout ? core::Health::fresh : core::Health::stale;
   }
-  if (!slots_[idx(s)].valid) return core::Health::invalid;
-  return rx.health(index_of(source_message(s)), now_ns);
+  const PortScalar* sc = scalar(s);
+  if (sc == nullptr) return core::Health::invalid;
+  core::Health h = core::Health::fresh;
+  for (std::size_t i = 0; i < sc->count; ++i) {
+    const std::uint8_t m = sc->terms[i].message;
+    h = worse(h, slots_[m].valid ? rx.health(m, now_ns) : core::Health::invalid);
+  }
+  return h;
+}
+
+bool SignalStore::e2e_failed(const RxChecker& rx, PortInput input) const noexcept {
+  const PortScalar& sc = port_->input(input);
+  for (std::size_t i = 0; i < sc.count; ++i) {
+    if (rx.e2e_failed(sc.terms[i].message)) return true;
+  }
+  return false;
+}
+
+bool SignalStore::lane_e2e_failed(const RxChecker& rx, bool left) const noexcept {
+  for (std::size_t i = 0; i < port_->message_count; ++i) {
+    const LaneRole r = port_->messages[i].lane;
+    const bool side =
+        left ? (r == LaneRole::kLeftA || r == LaneRole::kLeftB) : (r == LaneRole::kRightA || r == LaneRole::kRightB);
+    if (side && rx.e2e_failed(static_cast<std::uint8_t>(i))) return true;
+  }
+  return false;
 }
 
 void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t epoch_ns,
                        core::Inputs& in) const noexcept {
   in.time_s = seconds_since(now_ns, epoch_ns);
+  if (port_ == nullptr) return;
 
   in.speed_mps = value(SignalId::kSpeed);
   in.speed_health = health(SignalId::kSpeed, rx, now_ns);
@@ -226,10 +282,22 @@ void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t ep
   in.swa_meas_deg = value(SignalId::kSwaMeas);
   in.swa_rate_meas_deg_s = value(SignalId::kSwaRate);
   in.driver_torque_nm = value(SignalId::kDriverTorque);
-  in.eps_state = static_cast<core::EpsState>(static_cast<std::uint8_t>(value(SignalId::kEpsState)));
-  in.eps_health = health(SignalId::kSwaMeas, rx, now_ns);
+  // The EPS state as the port classifies its signal: ready and active both mean "would follow commands".
+  const double eps = value(SignalId::kEpsState);
+  if (!has_value(SignalId::kEpsState)) {
+    in.eps_state = core::EpsState::not_ready;
+  } else if (port_->eps_fault.contains(eps)) {
+    in.eps_state = core::EpsState::fault;
+  } else if (port_->eps_ready.contains(eps) || port_->eps_active.contains(eps)) {
+    in.eps_state = core::EpsState::ready;
+  } else {
+    in.eps_state = core::EpsState::not_ready;
+  }
+  // One health for everything the EPS reports (angle, rate, torque, state): the worst of them.
+  in.eps_health = worse(worse(health(SignalId::kSwaMeas, rx, now_ns), health(SignalId::kSwaRate, rx, now_ns)),
+                        worse(health(SignalId::kDriverTorque, rx, now_ns), health(SignalId::kEpsState, rx, now_ns)));
 
-  in.lka_request = value(SignalId::kLkaSwitch) != 0.0;
+  in.lka_request = has_value(SignalId::kLkaSwitch) && port_->engage_on.contains(value(SignalId::kLkaSwitch));
   in.request_health = health(SignalId::kLkaSwitch, rx, now_ns);
 
   const auto lane = [&](SignalId id, const Lane& l, core::LaneLineInput& out) {
@@ -245,11 +313,12 @@ void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t ep
   lane(SignalId::kLeftLane, lanes_[0].line, in.left_lane);
   lane(SignalId::kRightLane, lanes_[1].line, in.right_lane);
 
-  in.e2e.vehicle_dynamics = rx.e2e_failed(index_of(LatctlRx::kVehicleDynamics));
-  in.e2e.eps_status = rx.e2e_failed(index_of(LatctlRx::kEpsStatus));
-  in.e2e.lka_request = rx.e2e_failed(index_of(LatctlRx::kLkaRequest));
-  in.e2e.lane_left = rx.e2e_failed(index_of(LatctlRx::kLeftLaneA)) || rx.e2e_failed(index_of(LatctlRx::kLeftLaneB));
-  in.e2e.lane_right = rx.e2e_failed(index_of(LatctlRx::kRightLaneA)) || rx.e2e_failed(index_of(LatctlRx::kRightLaneB));
+  in.e2e.vehicle_dynamics = e2e_failed(rx, PortInput::kSpeed) || e2e_failed(rx, PortInput::kYawRate);
+  in.e2e.eps_status = e2e_failed(rx, PortInput::kSwa) || e2e_failed(rx, PortInput::kSwaRate) ||
+                      e2e_failed(rx, PortInput::kDriverTorque) || e2e_failed(rx, PortInput::kEpsState);
+  in.e2e.lka_request = e2e_failed(rx, PortInput::kEngage);
+  in.e2e.lane_left = lane_e2e_failed(rx, true);
+  in.e2e.lane_right = lane_e2e_failed(rx, false);
   in.relay_malfunction = rx.relay_malfunction();
 }
 

@@ -66,9 +66,11 @@ std::int64_t realtime_minus_monotonic() noexcept {
   return r - (m1 + (m2 - m1) / 2);
 }
 
-std::vector<hal::socketcan::RxId> rx_ids() {
+std::vector<hal::socketcan::RxId> rx_ids(const Port& port) {
   std::vector<hal::socketcan::RxId> ids;
-  for (const RxSpec& s : latctl_rx_table()) ids.push_back({s.desc->id, s.desc->extended});
+  for (std::size_t i = 0; i < port.message_count; ++i) {
+    ids.push_back({port.messages[i].desc.id, port.messages[i].desc.extended});
+  }
   return ids;
 }
 
@@ -159,8 +161,19 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
       throw std::runtime_error("no bus: give --bus SPEC or [firmware] bus = \"SPEC\" in " + cfg.path);
     spec = hal::parse_bus_spec(bus_text);
     cc = build_cycle(cfg);  // refuses a gain table that is not this vehicle's, or not for this period
+    const Port& port = cc.cycle->port();
+    if (port.bus_count != 1) {
+      throw std::runtime_error(cfg.path + ": port '" + std::string(port.port_name()) + "' uses " +
+                               std::to_string(port.bus_count) +
+                               " buses; latctl-fw drives one bus (several buses run in latctl replay)");
+    }
+    if (!cc.cycle->transmits()) {
+      throw std::runtime_error(cfg.path + ": port '" + std::string(port.port_name()) +
+                               "' is receive-only (it maps no steering command): latctl replay runs it, latctl-fw "
+                               "cannot steer with it");
+    }
     hal::BusContext context;
-    context.rx_ids = rx_ids();
+    context.rx_ids = rx_ids(port);
     context.memory = &memory;
     bus = hal::make_bus(spec, context);
     if (!bus->open()) {

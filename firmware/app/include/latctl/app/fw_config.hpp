@@ -3,7 +3,8 @@
 // key (errors name the file, key and value: ConfigError, exit 2 in the front ends); building turns a loaded
 // file into a configured FwCycle. Start-up only: allocates and throws.
 //
-//   [firmware]  vehicle (path, relative to this file), gain_table (a `latctl gaingen --table` file), bus
+//   [firmware]  vehicle (path, relative to this file), gain_table (a `latctl gaingen --table` file), bus,
+//               port (a port file; absent: latctl's own matrix), interfaces = { BUS = "can0", ... }
 //   [rx]        *_timeout_periods, lane_pair_window_s, e2e_error_weight, e2e_threshold, max_frames_per_cycle
 //   [rt]        priority, cpu, lock_memory, timer_slack_ns
 //   [watchdog]  window_s, max_missed_deadlines, bus_fault_s (when the loop feeds the service watchdog)
@@ -15,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "latctl/app/fw_cycle.hpp"
 #include "latctl/app/gain_selection.hpp"
@@ -43,6 +45,13 @@ struct FwConfig {
   std::string controller_source;               // where [controller] came from (for the start-up report)
   std::optional<std::string> gain_table_path;  // resolved; empty: the built-in table (if it is this vehicle's)
   std::string bus;                             // bus spec; empty: must come from --bus
+  std::optional<std::string> port_path;        // resolved; empty: the port `latctl` (dbc/latctl.dbc)
+  std::shared_ptr<const Port> port;            // loaded from port_path (cycle.port points at it)
+  std::string port_dbc_path;
+  std::vector<std::string> port_warnings;  // the port DBC parser's warnings
+  // The interface each of the port's buses is logged or received on (index = bus); empty: a single-bus port takes
+  // every interface.
+  std::vector<std::string> interfaces;
   FwCycleParams cycle;
   RtOptions rt;
   WatchdogParams watchdog;

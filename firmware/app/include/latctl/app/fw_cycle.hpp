@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "latctl/app/latctl_rx.hpp"
+#include "latctl/app/port.hpp"
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/app/signal_store.hpp"
 #include "latctl/app/tx_encoder.hpp"
@@ -23,6 +24,10 @@
 namespace latctl::app {
 
 struct FwCycleParams {
+  // The car's matrix: which messages and signals are the inputs, on which buses, what is transmitted. nullptr is
+  // latctl's own matrix (dbc/latctl.dbc, latctl_port()); a port file (app/port_file.hpp) gives a car's. configure()
+  // copies it: it need only live until then.
+  const Port* port = nullptr;
   RxTimeouts timeouts{};
   RxCheckParams e2e{};
   StoreParams store{};
@@ -99,6 +104,7 @@ class FwCycle {
   // --- The whole cycle on a bus ---
   // rx_clock_offset_ns: (bus timestamp clock) - (loop clock), subtracted from every frame's timestamp; frames
   // stamped after now_ns are taken as received at now_ns.
+  // A receive-only port (PortTxKind::kNone) sends nothing: the cycle still computes its frames (tx_frames()).
   void run(hal::CanBus& bus, std::int64_t now_ns, const LoopReport& loop, std::int64_t rx_clock_offset_ns) noexcept;
   // Sends the release frame on the bus.
   void send_release(hal::CanBus& bus, std::int64_t now_ns) noexcept;
@@ -113,6 +119,8 @@ class FwCycle {
   [[nodiscard]] const TxSendStats& tx_send_stats() const noexcept { return send_stats_; }
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const core::Controller& controller() const noexcept { return controller_; }
+  [[nodiscard]] const Port& port() const noexcept { return port_; }
+  [[nodiscard]] bool transmits() const noexcept { return port_.tx != PortTxKind::kNone; }
   [[nodiscard]] std::int64_t epoch_ns() const noexcept { return epoch_ns_; }
   // The loop period: the controller's nominal_period_s (which configure() checked against the gain table's), in ns.
   // latctl-fw's timer, replay's ticks and the reports all take it from here.
@@ -128,6 +136,7 @@ class FwCycle {
   TxEncoder encoder_;
   TxGuard guard_;
   FwCycleParams params_{};
+  Port port_ = latctl_port();
   std::array<hal::CanFrame, 64> batch_{};
   std::vector<hal::CanFrame> ring_;  // the newest max_rx_frames_per_cycle frames of a cycle (sized in configure())
 

@@ -41,7 +41,7 @@ class JsonObject {
 // {"truncated": n, ...}: the rejection classes with a non-zero count.
 [[nodiscard]] JsonObject rejections_json(const RxChecker& rx);
 // {"0x100": {"accepted": n, "rejected": n, "timeouts": n, "e2e_failure_onsets": n}, ...} keyed by CAN id
-[[nodiscard]] JsonObject per_message_json(const RxChecker& rx);
+[[nodiscard]] JsonObject per_message_json(const RxChecker& rx, const Port& port);
 // {"frames": n, "interventions": n, "by_reason": {"angle": n, "rate": n, "request_mode": n, "request_fault": n,
 // "counter": n, "checksum": n}, "last_reason": "none"}: the TX guard's counts, every reason always present (the
 // names are stable: fleet tools count them).

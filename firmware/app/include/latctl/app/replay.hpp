@@ -8,15 +8,19 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "latctl/app/fw_cycle.hpp"
 
 namespace latctl::app {
 
 struct ReplayOptions {
-  std::string in;                     // candump log ("-" = stdin)
-  std::string out;                    // candump -l output ("-" = stdout); empty: nothing written
-  std::string interface_filter;       // only frames logged on this interface; empty: all
+  std::string in;                // candump log ("-" = stdin)
+  std::string out;               // candump -l output ("-" = stdout); empty: nothing written
+  std::string interface_filter;  // only frames logged on this interface; empty: all
+  // For a port on several buses: the log's interface of each bus (index = bus); frames on other interfaces are
+  // skipped. Empty: every frame (after interface_filter) is on bus 0.
+  std::vector<std::string> bus_interfaces;
   std::string tx_interface = "can0";  // interface name written on the output lines
   double max_gap_s = 600.0;           // a longer silence in the trace is an error (a corrupt timestamp would
                                       // otherwise mean billions of cycles)

@@ -1,12 +1,14 @@
-// The latest-value store: every signal the controller reads, as last accepted by the RX checks, with the time it
-// arrived, its age and its health; the lane lines assembled from their Mobileye A/B frame pairs and converted to
-// ISO 8855. fill() turns it into one cycle's core::Inputs. Real-time safe: noexcept, no heap.
+// The latest-value store: the last accepted payload of every message a vehicle port maps, with the time it arrived;
+// each controller input computed from it as the port says (sum or mean of signals, scale, offset, value sets) with
+// its age and its health (the worst of its messages'); the lane lines assembled from their Mobileye A/B frame pairs
+// and converted to ISO 8855. fill() turns it into one cycle's core::Inputs. Real-time safe: noexcept, no heap.
 #pragma once
 
 #include <array>
 #include <cstdint>
 
 #include "latctl/app/latctl_rx.hpp"
+#include "latctl/app/port.hpp"
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/core/inputs.hpp"
 #include "latctl/hal/can_frame.hpp"
@@ -44,19 +46,22 @@ struct LaneAssemblyStats {
 
 class SignalStore {
  public:
-  void configure(const StoreParams& params) noexcept;
+  // The port must outlive the store (FwCycle owns both); the RX table indices are the port's message indices.
+  void configure(const StoreParams& params, const Port& port) noexcept;
   void reset() noexcept;  // forget every value, statistics zero
 
-  // A frame the RX checks accepted, as table index of latctl_rx_table(). The values were range-checked already.
+  // A frame the RX checks accepted, as the port's message index. The values were range-checked already.
   void accept(std::uint8_t index, const hal::CanFrame& frame, std::int64_t rx_time_ns) noexcept;
 
   // One cycle's inputs at now_ns. Times become seconds since epoch_ns (the loop clock's origin) so that the
   // doubles keep sub-microsecond resolution whatever the clock's absolute value.
   void fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t epoch_ns, core::Inputs& out) const noexcept;
 
-  [[nodiscard]] bool has_value(SignalId s) const noexcept { return slots_[idx(s)].valid; }
-  [[nodiscard]] double value(SignalId s) const noexcept { return slots_[idx(s)].value; }
-  [[nodiscard]] std::int64_t time_ns(SignalId s) const noexcept { return slots_[idx(s)].time_ns; }
+  // A scalar input (not the lane lines): has every message it reads been received; its value as the port computes
+  // it (0 until then; eps_state and lka_switch as their raw signal values); the arrival of its oldest message.
+  [[nodiscard]] bool has_value(SignalId s) const noexcept;
+  [[nodiscard]] double value(SignalId s) const noexcept;
+  [[nodiscard]] std::int64_t time_ns(SignalId s) const noexcept;
   [[nodiscard]] double age_s(SignalId s, std::int64_t now_ns) const noexcept;
   [[nodiscard]] core::Health health(SignalId s, const RxChecker& rx, std::int64_t now_ns) const noexcept;
 
@@ -75,8 +80,9 @@ class SignalStore {
  private:
   struct Slot {
     bool valid = false;
-    double value = 0.0;
+    std::uint8_t len = 0;
     std::int64_t time_ns = 0;
+    std::array<std::uint8_t, dbc::kMaxPayloadBytes> payload{};
   };
   // Half of a lane line waiting for its partner.
   struct HalfA {
@@ -98,18 +104,17 @@ class SignalStore {
     LaneAssemblyStats stats;
   };
 
-  static constexpr std::size_t idx(SignalId s) noexcept { return static_cast<std::size_t>(s); }
-  void set(SignalId s, double v, std::int64_t t) noexcept { slots_[idx(s)] = {true, v, t}; }
+  [[nodiscard]] const PortScalar* scalar(SignalId s) const noexcept;
+  [[nodiscard]] bool e2e_failed(const RxChecker& rx, PortInput input) const noexcept;
+  [[nodiscard]] bool lane_e2e_failed(const RxChecker& rx, bool left) const noexcept;
   void lane_half_a(LaneAssembly& l, const HalfA& a) noexcept;
   void lane_half_b(LaneAssembly& l, const HalfB& b) noexcept;
   void try_complete(LaneAssembly& l) noexcept;
 
   StoreParams params_{};
-  std::array<Slot, kSignalCount> slots_{};
-  std::array<LaneAssembly, 2> lanes_{};  // 0 left, 1 right
+  const Port* port_ = nullptr;
+  std::array<Slot, kMaxRxMessages> slots_{};  // by port message index
+  std::array<LaneAssembly, 2> lanes_{};       // 0 left, 1 right
 };
-
-// Which message carries a signal (its health is that message's).
-[[nodiscard]] LatctlRx source_message(SignalId s) noexcept;
 
 }  // namespace latctl::app

@@ -56,6 +56,9 @@ class TomlSection {
   }
   [[nodiscard]] std::vector<double> number_array(std::string_view key, std::size_t expected_size) const;
 
+  // The raw node of a key (nullptr when absent), marked as read: for shapes the getters above do not cover.
+  [[nodiscard]] const toml::node* node(std::string_view key) const { return lookup(key); }
+
   // Sub-table (e.g. [plant.eps]); absent gives a section whose getters fall back to their defaults.
   [[nodiscard]] TomlSection subsection(std::string_view key) const;
 

@@ -1,0 +1,468 @@
+// Port file loading: TOML + DBC -> app::Port, every mapped item checked against the DBC.
+#include "latctl/app/port_file.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "latctl/config/file_checks.hpp"
+#include "latctl/config/toml_section.hpp"
+#include "latctl/dbc/database.hpp"
+#include "latctl/dbc/e2e.hpp"
+#include "latctl/dbc/parser.hpp"
+
+namespace latctl::app {
+
+namespace fs = std::filesystem;
+using config::ConfigError;
+using config::TomlSection;
+
+namespace {
+
+// The Mobileye-layout lane frames are latctl.dbc's; a port places them on one of its buses.
+struct LaneMessage {
+  const char* name;
+  LaneRole role;
+};
+
+std::string find_dbc(const std::string& port_path, const std::string& dbc) {
+  const fs::path p(dbc);
+  if (p.is_absolute()) return p.string();
+  std::vector<fs::path> dirs{fs::path(port_path).parent_path()};
+  if (const char* env = std::getenv("LATCTL_DBC_PATH"); env != nullptr) {
+    std::stringstream list(env);
+    std::string dir;
+    while (std::getline(list, dir, ':')) {
+      if (!dir.empty()) dirs.emplace_back(dir);
+    }
+  }
+  std::string searched;
+  for (const fs::path& d : dirs) {
+    const fs::path candidate = d / p;
+    std::error_code ec;
+    if (fs::is_regular_file(candidate, ec)) return candidate.lexically_normal().string();
+    searched += (searched.empty() ? "" : ", ") + (d.empty() ? std::string(".") : d.string());
+  }
+  throw ConfigError(port_path + ": [port] dbc = \"" + dbc + "\": not found in " + searched +
+                    " (the port file's folder, then each folder of LATCTL_DBC_PATH)");
+}
+
+std::vector<std::string> string_list(const TomlSection& s, std::string_view key, bool required) {
+  const toml::node* n = s.node(key);
+  if (n == nullptr) {
+    if (required) s.fail_missing(key);
+    return {};
+  }
+  std::vector<std::string> out;
+  const toml::array* a = n->as_array();
+  if (a == nullptr) s.fail_value(key, "expected an array of strings");
+  for (const toml::node& e : *a) {
+    const auto* str = e.as_string();
+    if (str == nullptr) s.fail_value(key, "expected an array of strings");
+    out.push_back(str->get());
+  }
+  return out;
+}
+
+PortValueSet value_set(const TomlSection& s, std::string_view key, bool required) {
+  PortValueSet set;
+  const toml::node* n = s.node(key);
+  if (n == nullptr) {
+    if (required) s.fail_missing(key);
+    return set;
+  }
+  const toml::array* a = n->as_array();
+  if (a == nullptr) s.fail_value(key, "expected an array of integers");
+  for (const toml::node& e : *a) {
+    const auto* i = e.as_integer();
+    if (i == nullptr) s.fail_value(key, "expected an array of integers");
+    if (!set.add(i->get())) s.fail_value(key, "more than " + std::to_string(kMaxPortValues) + " values");
+  }
+  return set;
+}
+
+// The unit a port may name for an input, and the factor into the core's unit.
+double unit_factor(const TomlSection& s, PortInput input, const std::string& unit) {
+  struct Unit {
+    PortInput input;
+    const char* name;
+    double factor;
+  };
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  static const Unit kUnits[] = {
+      {PortInput::kSpeed, "m/s", 1.0},
+      {PortInput::kSpeed, "km/h", 1.0 / 3.6},
+      {PortInput::kSpeed, "mph", 0.44704},
+      {PortInput::kYawRate, "rad/s", 1.0},
+      {PortInput::kYawRate, "deg/s", kDeg},
+      {PortInput::kSwa, "deg", 1.0},
+      {PortInput::kSwa, "rad", 1.0 / kDeg},
+      {PortInput::kSwaRate, "deg/s", 1.0},
+      {PortInput::kSwaRate, "rad/s", 1.0 / kDeg},
+      {PortInput::kDriverTorque, "Nm", 1.0},
+      {PortInput::kDriverTorque, "raw", 1.0},
+  };
+  std::string allowed;
+  for (const Unit& u : kUnits) {
+    if (u.input != input) continue;
+    if (unit == u.name) return u.factor;
+    allowed += std::string(allowed.empty() ? "" : ", ") + u.name;
+  }
+  s.fail_value("unit", "'" + unit + "' is not a unit of " + to_string(input) + " (one of " + allowed + ")");
+}
+
+class PortBuilder {
+ public:
+  PortBuilder(std::string path, const toml::table& root, const dbc::Database& db)
+      : path_(std::move(path)), root_(root), db_(db) {}
+
+  Port build() {
+    read_port();
+    read_rx();
+    read_inputs();
+    add_lanes();
+    finish_checks();
+    port_.bind();
+    return port_;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw ConfigError(path_ + ": " + where + ": " + what);
+  }
+
+  TomlSection section(const std::string& name, const toml::node* n) const {
+    if (n != nullptr && !n->is_table()) fail(name, "expected a table");
+    return {path_, name, n != nullptr ? n->as_table() : nullptr};
+  }
+
+  std::uint8_t bus_index(const TomlSection& s, const std::string& name) const {
+    for (std::size_t i = 0; i < port_.bus_count; ++i) {
+      if (name == port_.bus_names[i].data()) return static_cast<std::uint8_t>(i);
+    }
+    std::string buses;
+    for (std::size_t i = 0; i < port_.bus_count; ++i) buses += std::string(i ? ", " : "") + port_.bus_names[i].data();
+    s.fail_value("bus", "'" + name + "' is not one of [port] buses (" + buses + ")");
+  }
+
+  void read_port() {
+    const TomlSection p = section("port", root_.get("port"));
+    if (!p.present()) fail("[port]", "missing section (it names at least the port and its DBC)");
+    const std::string name = p.string("name");
+    if (name.empty() || name.size() >= kMaxPortName)
+      p.fail_value("name", "must be 1.." + std::to_string(kMaxPortName - 1) + " characters");
+    set_name(port_.name, name);
+    (void)p.string("dbc");  // resolved by the caller
+    const std::vector<std::string> buses = string_list(p, "buses", false);
+    const std::vector<std::string> names = buses.empty() ? std::vector<std::string>{"can"} : buses;
+    if (names.size() > kMaxBuses) p.fail_value("buses", "at most " + std::to_string(kMaxBuses) + " buses");
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i].empty() || names[i].size() >= kMaxPortName || !seen.insert(names[i]).second) {
+        p.fail_value("buses", "bus names must be distinct and 1.." + std::to_string(kMaxPortName - 1) + " characters");
+      }
+      set_name(port_.bus_names[i], names[i]);
+    }
+    port_.bus_count = static_cast<std::uint8_t>(names.size());
+    lanes_bus_ = p.optional_string("lanes");
+    if (lanes_bus_) (void)bus_index(p, *lanes_bus_);
+    const std::string tx = p.choice_or("transmit", {"none", "latctl"}, "none");
+    port_.tx = tx == "latctl" ? PortTxKind::kLatctlAngle : PortTxKind::kNone;
+    p.finish();
+  }
+
+  void read_rx() {
+    const toml::node* rx = root_.get("rx");
+    if (rx == nullptr || !rx->is_table() || rx->as_table()->empty()) {
+      fail("[rx]", "missing: a port receives at least one message ([rx.MESSAGE] tables)");
+    }
+    for (const auto& [key, node] : *rx->as_table()) {
+      const std::string name(key.str());
+      const std::string where = "rx." + name;
+      const TomlSection s = section(where, &node);
+      const dbc::Message* m = db_.find_message(name);
+      if (m == nullptr) fail(where, "no message " + name + " in the DBC " + db_.file);
+      if (m->is_multiplexed()) fail(where, "message " + name + " of " + db_.file + " is multiplexed (not supported)");
+      if (m->is_fd()) fail(where, "message " + name + " of " + db_.file + " is CAN FD (not supported)");
+      if (m->signals.size() > kMaxPortSignals) {
+        fail(where, "message " + name + " of " + db_.file + " has " + std::to_string(m->signals.size()) +
+                        " signals, more than " + std::to_string(kMaxPortSignals));
+      }
+      std::vector<dbc::SignalDesc> signals;
+      for (const dbc::Signal& sig : m->signals) signals.push_back(sig.desc);
+      apply_ranges(s, *m, signals);
+
+      dbc::MessageDesc desc;
+      desc.id = m->id;
+      desc.extended = m->extended;
+      desc.length = m->length;
+      desc.signals = signals;
+      desc.e2e = read_e2e(s, *m);
+      const std::int64_t period = s.integer_or("period_ms", m->cycle_time_ms ? *m->cycle_time_ms : 0);
+      if (period <= 0 || period > 10'000) {
+        s.fail_value("period_ms", m->cycle_time_ms ? "must be 1..10000 ms"
+                                                   : "must be 1..10000 ms (the DBC gives no GenMsgCycleTime for " +
+                                                         name + ", so the port must)");
+      }
+      desc.cycle_time_ms = static_cast<std::uint32_t>(period);
+      const std::uint8_t bus = bus_index(s, s.string_or("bus", port_.bus_names[0].data()));
+      const std::int64_t timeout = s.integer_or("timeout_periods", 0);
+      if (timeout < 0 || timeout > 1000) s.fail_value("timeout_periods", "must be 1..1000 (absent: the [rx] timeout)");
+      s.finish();
+      if (port_.message_count >= kMaxRxMessages)
+        fail(where, "more than " + std::to_string(kMaxRxMessages) + " messages");
+      const std::uint8_t index = port_.add_message(name, desc, bus);
+      port_.messages[index].timeout_periods = static_cast<std::uint32_t>(timeout);
+      rx_index_[name] = index;
+      rx_db_[name] = m;
+    }
+  }
+
+  void apply_ranges(const TomlSection& s, const dbc::Message& m, std::vector<dbc::SignalDesc>& signals) const {
+    const toml::node* r = s.node("ranges");
+    if (r == nullptr) return;
+    if (!r->is_table()) s.fail_value("ranges", "expected a table { SIGNAL = [min, max] }");
+    for (const auto& [key, node] : *r->as_table()) {
+      const std::string sig(key.str());
+      std::size_t i = 0;
+      while (i < m.signals.size() && m.signals[i].name != sig) ++i;
+      if (i == m.signals.size())
+        s.fail_value("ranges", "no signal " + sig + " in message " + m.name + " of " + db_.file);
+      const toml::array* a = node.as_array();
+      const std::optional<double> lo_v = a != nullptr && a->size() == 2 ? (*a)[0].value<double>() : std::nullopt;
+      const std::optional<double> hi_v = a != nullptr && a->size() == 2 ? (*a)[1].value<double>() : std::nullopt;
+      if (!lo_v || !hi_v) s.fail_value("ranges", sig + ": expected [min, max]");
+      const double lo = *lo_v;
+      const double hi = *hi_v;
+      if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
+        s.fail_value("ranges", sig + ": needs finite min < max");
+      signals[i].minimum = lo;
+      signals[i].maximum = hi;
+    }
+  }
+
+  const dbc::Signal& signal_of(const TomlSection& s, std::string_view key, const dbc::Message& m,
+                               const std::string& name) const {
+    const dbc::Signal* sig = m.find_signal(name);
+    if (sig == nullptr) s.fail_value(key, "no signal " + name + " in message " + m.name + " of " + db_.file);
+    return *sig;
+  }
+
+  dbc::E2EDesc read_e2e(const TomlSection& s, const dbc::Message& m) const {
+    const std::string kind = s.choice_or("checksum", {"none", "latctl_crc8", "toyota"}, "none");
+    const std::optional<std::string> checksum_signal = s.optional_string("checksum_signal");
+    const std::optional<std::string> counter = s.optional_string("counter");
+    dbc::E2EDesc e;
+    if (kind == "none") {
+      if (counter || checksum_signal) s.fail_value("checksum", "'none' takes no counter or checksum_signal");
+      if (m.e2e.profile != dbc::E2EProfile::kNone) {
+        s.fail_value("checksum", "'none', but the DBC " + db_.file + " declares E2E protection for " + m.name);
+      }
+      return e;
+    }
+    e.profile = kind == "toyota" ? dbc::E2EProfile::kToyotaSum : dbc::E2EProfile::kCrc8J1850Counter4;
+    if (kind == "toyota") {
+      e.checksum_byte = static_cast<std::uint8_t>(m.length - 1U);
+    } else if (!checksum_signal) {
+      s.fail_missing("checksum_signal");
+    }
+    if (checksum_signal) {
+      const dbc::Signal& c = signal_of(s, "checksum_signal", m, *checksum_signal);
+      const dbc::SignalLayout& l = c.desc.layout;
+      const bool whole_byte = l.length == 8 && !l.is_signed && l.value_type == dbc::ValueType::kInteger &&
+                              (l.order == dbc::ByteOrder::kIntel ? l.start_bit % 8 == 0 : l.start_bit % 8 == 7);
+      if (!whole_byte)
+        s.fail_value("checksum_signal", *checksum_signal + " of " + m.name + " is not a whole unsigned byte");
+      const auto byte = static_cast<std::uint8_t>(l.start_bit / 8);
+      if (kind == "toyota" && byte != m.length - 1U) {
+        s.fail_value("checksum_signal", *checksum_signal + " is byte " + std::to_string(byte) + " of " + m.name +
+                                            "; Toyota's checksum is the last byte (" + std::to_string(m.length - 1U) +
+                                            ")");
+      }
+      e.checksum_byte = byte;
+    }
+    if (counter) {
+      const dbc::Signal& c = signal_of(s, "counter", m, *counter);
+      e.counter = c.desc.layout;
+      if (c.desc.factor != 1.0 || c.desc.offset != 0.0)
+        s.fail_value("counter", *counter + " is scaled (factor 1, offset 0 needed)");
+    } else if (kind == "latctl_crc8") {
+      s.fail_missing("counter");
+    }
+    if (!dbc::e2e_is_valid(e, m.length)) {
+      s.fail_value(
+          counter ? "counter" : "checksum",
+          kind + " does not fit " + m.name + " (" + std::to_string(m.length) +
+              " bytes): latctl_crc8 needs a 4-bit unsigned counter, toyota at most 8 bits, neither overlapping "
+              "the checksum byte");
+    }
+    if (m.e2e.profile != dbc::E2EProfile::kNone &&
+        (m.e2e.profile != e.profile || m.e2e.checksum_byte != e.checksum_byte ||
+         m.e2e.counter.start_bit != e.counter.start_bit)) {
+      s.fail_value("checksum", "differs from the E2E profile the DBC " + db_.file + " declares for " + m.name);
+    }
+    return e;
+  }
+
+  // "MESSAGE.SIGNAL" -> a term, the message taken from [rx].
+  PortTerm term(const TomlSection& s, std::string_view key, const std::string& ref, PortInput input) {
+    const auto dot = ref.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == ref.size()) {
+      s.fail_value(key, "'" + ref + "': expected MESSAGE.SIGNAL");
+    }
+    const std::string msg = ref.substr(0, dot);
+    const std::string sig = ref.substr(dot + 1);
+    const auto it = rx_index_.find(msg);
+    if (it == rx_index_.end()) s.fail_value(key, "'" + ref + "': message " + msg + " has no [rx." + msg + "] table");
+    const dbc::Message& m = *rx_db_.at(msg);
+    std::size_t i = 0;
+    while (i < m.signals.size() && m.signals[i].name != sig) ++i;
+    if (i == m.signals.size())
+      s.fail_value(key, "'" + ref + "': no signal " + sig + " in message " + msg + " of " + db_.file);
+    PortMessage& pm = port_.messages[it->second];
+    pm.group = group_of(input);
+    used_.insert(msg);
+    PortTerm t;
+    t.message = it->second;
+    t.signal = pm.signals[i];  // with the port's range, if it gave one
+    units_.push_back(m.signals[i].unit);
+    return t;
+  }
+
+  void read_inputs() {
+    const TomlSection in = section("inputs", root_.get("inputs"));
+    if (!in.present()) fail("[inputs]", "missing section");
+    for (std::size_t k = 0; k < kPortInputCount; ++k) {
+      const auto input = static_cast<PortInput>(k);
+      const std::string key = to_string(input);
+      const TomlSection s = in.subsection(key);
+      if (!s.present()) continue;
+      PortScalar& sc = port_.input(input);
+      units_.clear();
+      if (input == PortInput::kEpsState || input == PortInput::kEngage) {
+        const PortTerm t = term(s, "signal", s.string("signal"), input);
+        const dbc::SignalLayout& l = t.signal.layout;
+        if (l.value_type != dbc::ValueType::kInteger || l.length > 32 || t.signal.factor != 1.0 ||
+            t.signal.offset != 0.0) {
+          s.fail_value("signal", "an enumerated input needs an unscaled integer signal of at most 32 bits");
+        }
+        sc.terms[0] = t;
+        sc.count = 1;
+        if (input == PortInput::kEpsState) {
+          port_.eps_ready = value_set(s, "ready", true);
+          port_.eps_active = value_set(s, "active", false);
+          port_.eps_fault = value_set(s, "fault", false);
+        } else {
+          port_.engage_on = value_set(s, "on", true);
+        }
+      } else {
+        const std::vector<std::string> refs = string_list(s, "signals", true);
+        if (refs.empty() || refs.size() > kMaxPortTerms) {
+          s.fail_value("signals", "1.." + std::to_string(kMaxPortTerms) + " signals");
+        }
+        const bool mean = s.choice_or("combine", {"sum", "mean"}, "sum") == "mean";
+        for (const std::string& r : refs) {
+          PortTerm t = term(s, "signals", r, input);
+          t.weight = mean ? 1.0 / static_cast<double>(refs.size()) : 1.0;
+          sc.terms[sc.count++] = t;
+        }
+        const std::string unit = s.string("unit");
+        const double factor = unit_factor(s, input, unit);
+        for (std::size_t i = 0; i < refs.size(); ++i) {
+          if (!units_[i].empty() && unit != "raw" && units_[i] != unit) {
+            s.fail_value("unit",
+                         "'" + unit + "', but the DBC " + db_.file + " gives " + refs[i] + " in '" + units_[i] + "'");
+          }
+        }
+        const double scale = s.number_or("scale", 1.0);
+        if (!(scale != 0.0) || (unit == "raw" && !s.has("scale"))) {
+          s.fail_value("scale",
+                       unit == "raw" ? "a raw-unit input needs its scale to the core's unit" : "must be non-zero");
+        }
+        sc.scale = factor * scale;
+        sc.offset = s.number_or("offset", 0.0);
+      }
+      s.finish();
+    }
+    in.finish();
+    for (const PortInput required :
+         {PortInput::kSpeed, PortInput::kYawRate, PortInput::kSwa, PortInput::kEpsState, PortInput::kEngage}) {
+      if (port_.input(required).count == 0)
+        fail("[inputs]", std::string("missing [inputs.") + to_string(required) + "]");
+    }
+  }
+
+  void add_lanes() {
+    if (!lanes_bus_) return;
+    std::uint8_t bus = 0;
+    for (std::size_t i = 0; i < port_.bus_count; ++i) {
+      if (*lanes_bus_ == port_.bus_names[i].data()) bus = static_cast<std::uint8_t>(i);
+    }
+    const Port builtin = latctl_port();
+    for (std::size_t i = 0; i < builtin.message_count; ++i) {
+      const PortMessage& m = builtin.messages[i];
+      if (m.lane == LaneRole::kNone) continue;
+      for (std::size_t j = 0; j < port_.message_count; ++j) {
+        if (port_.messages[j].bus == bus && port_.messages[j].desc.id == m.desc.id &&
+            port_.messages[j].desc.extended == m.desc.extended) {
+          fail("[port] lanes", "the lane frame " + std::string(m.name.data()) + " (id " + std::to_string(m.desc.id) +
+                                   ") clashes with [rx." + port_.messages[j].name.data() + "] on bus " + *lanes_bus_);
+        }
+      }
+      const std::uint8_t index = port_.add_message(m.name.data(), m.desc, bus, m.lane);
+      if (index == Port::kNoIndex)
+        fail("[port] lanes", "more than " + std::to_string(kMaxRxMessages) + " messages with the lane frames");
+    }
+    port_.has_lanes = true;
+  }
+
+  void finish_checks() {
+    config::check_top_level(path_, root_, {"port", "rx", "inputs"});
+    for (const auto& [name, index] : rx_index_) {
+      if (used_.count(name) == 0) fail("rx." + name, "no input reads this message (remove it, or map a signal of it)");
+    }
+    if (port_.tx == PortTxKind::kLatctlAngle) {
+      const Port builtin = latctl_port();
+      port_.own_tx_ids = builtin.own_tx_ids;
+      port_.own_tx_count = builtin.own_tx_count;
+    }
+  }
+
+  std::string path_;
+  const toml::table& root_;
+  const dbc::Database& db_;
+  Port port_;
+  std::optional<std::string> lanes_bus_;
+  std::map<std::string, std::uint8_t> rx_index_;
+  std::map<std::string, const dbc::Message*> rx_db_;
+  std::set<std::string> used_;
+  std::vector<std::string> units_;
+};
+
+}  // namespace
+
+LoadedPort load_port_file(const std::string& path) {
+  config::refuse_directory(path + ":", path);
+  const toml::table root = config::parse_toml_file(path);
+  const toml::node* p = root.get("port");
+  if (p == nullptr || !p->is_table()) throw ConfigError(path + ": missing section [port]");
+  const TomlSection ps(path, "port", p->as_table());
+  LoadedPort out;
+  out.path = path;
+  out.dbc_path = find_dbc(path, ps.string("dbc"));
+  dbc::Database db;
+  try {
+    db = dbc::load_dbc_file(out.dbc_path);
+  } catch (const dbc::DbcError& e) {
+    throw ConfigError(path + ": [port] dbc: " + e.what());
+  }
+  for (const dbc::Warning& w : db.warnings)
+    out.warnings.push_back(db.file + ":" + std::to_string(w.line) + ": " + w.message);
+  out.port = PortBuilder(path, root, db).build();
+  return out;
+}
+
+}  // namespace latctl::app

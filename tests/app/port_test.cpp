@@ -1,0 +1,492 @@
+// Vehicle ports: the port file of latctl's own matrix equals the built-in port and replays byte for byte as the
+// built-in; port files are checked against their DBC with errors that name the file, the key and the DBC item; and
+// the Toyota RAV4 port on the real comma2k19 recording: every mapped frame accepted, the inputs equal to the
+// recording's truth and to a decode written here by hand, STANDBY without lanes, ACTIVE with a camera bus merged.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hand_trace.hpp"
+#include "latctl/app/fw_config.hpp"
+#include "latctl/app/port_file.hpp"
+#include "latctl/app/replay.hpp"
+#include "latctl/config/toml_section.hpp"
+#include "support/test_paths.hpp"
+
+namespace app = latctl::app;
+namespace hf = latctl::apptest;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("latctl_app_port_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+fs::path config_dir() { return latctl::test::source_dir() / "firmware/config"; }
+
+const app::PortMessage* find(const app::Port& p, std::uint32_t id) {
+  for (std::size_t i = 0; i < p.message_count; ++i) {
+    if (p.messages[i].desc.id == id) return &p.messages[i];
+  }
+  return nullptr;
+}
+
+void expect_same_signal(const latctl::dbc::SignalDesc& a, const latctl::dbc::SignalDesc& b, const std::string& what) {
+  EXPECT_EQ(a.layout.start_bit, b.layout.start_bit) << what;
+  EXPECT_EQ(a.layout.length, b.layout.length) << what;
+  EXPECT_EQ(a.layout.order, b.layout.order) << what;
+  EXPECT_EQ(a.layout.is_signed, b.layout.is_signed) << what;
+  EXPECT_EQ(a.factor, b.factor) << what;
+  EXPECT_EQ(a.offset, b.offset) << what;
+  EXPECT_EQ(a.minimum, b.minimum) << what;
+  EXPECT_EQ(a.maximum, b.maximum) << what;
+}
+
+TEST(PortFile, TheLatctlPortFileIsTheBuiltInPort) {
+  const app::LoadedPort loaded = app::load_port_file((config_dir() / "ports/latctl.toml").string());
+  const app::Port& f = loaded.port;
+  const app::Port b = app::latctl_port();
+  EXPECT_EQ(f.port_name(), "latctl");
+  ASSERT_EQ(f.message_count, b.message_count);
+  EXPECT_EQ(f.message_count, 7U);  // dbc/latctl.dbc: 3 vehicle messages and the 4 lane frames LATCTL receives
+  for (std::size_t i = 0; i < b.message_count; ++i) {
+    const app::PortMessage& bm = b.messages[i];
+    const app::PortMessage* fm = find(f, bm.desc.id);
+    ASSERT_NE(fm, nullptr) << bm.name.data();
+    EXPECT_EQ(std::string(fm->name.data()), std::string(bm.name.data()));
+    EXPECT_EQ(fm->desc.length, bm.desc.length);
+    EXPECT_EQ(fm->desc.cycle_time_ms, bm.desc.cycle_time_ms);
+    EXPECT_EQ(fm->desc.e2e.profile, bm.desc.e2e.profile) << bm.name.data();
+    EXPECT_EQ(fm->desc.e2e.checksum_byte, bm.desc.e2e.checksum_byte);
+    EXPECT_EQ(fm->desc.e2e.counter.start_bit, bm.desc.e2e.counter.start_bit);
+    EXPECT_EQ(fm->desc.e2e.counter.length, bm.desc.e2e.counter.length);
+    EXPECT_EQ(fm->group, bm.group) << bm.name.data();
+    EXPECT_EQ(fm->lane, bm.lane);
+    EXPECT_EQ(fm->timeout_periods, 0U);  // every timeout from [rx], as the built-in
+    ASSERT_EQ(fm->desc.signals.size(), bm.desc.signals.size());
+    for (std::size_t s = 0; s < bm.desc.signals.size(); ++s) {
+      expect_same_signal(fm->desc.signals[s], bm.desc.signals[s], std::string(bm.name.data()));
+    }
+  }
+  // latctl.dbc facts, written here: VEHICLE_DYNAMICS 0x100 every 10 ms, LKA_REQUEST 0x120 every 50 ms.
+  EXPECT_EQ(find(f, 0x100)->desc.cycle_time_ms, 10U);
+  EXPECT_EQ(find(f, 0x120)->desc.cycle_time_ms, 50U);
+  for (std::size_t k = 0; k < app::kPortInputCount; ++k) {
+    const auto in = static_cast<app::PortInput>(k);
+    const app::PortScalar& fs_ = f.input(in);
+    const app::PortScalar& bs = b.input(in);
+    ASSERT_EQ(fs_.count, bs.count) << app::to_string(in);
+    EXPECT_EQ(fs_.scale, bs.scale) << app::to_string(in);
+    EXPECT_EQ(fs_.offset, bs.offset);
+    for (std::size_t t = 0; t < bs.count; ++t) {
+      EXPECT_EQ(f.messages[fs_.terms[t].message].desc.id, b.messages[bs.terms[t].message].desc.id);
+      expect_same_signal(fs_.terms[t].signal, bs.terms[t].signal, app::to_string(in));
+      EXPECT_EQ(fs_.terms[t].weight, bs.terms[t].weight);
+    }
+  }
+  // EPS_STATE: 1 READY, 3 ACTIVE, 2 FAULT (latctl.dbc's VAL_); LKA_SWITCH 1 = on.
+  EXPECT_TRUE(f.eps_ready.contains(1.0) && f.eps_active.contains(3.0) && f.eps_fault.contains(2.0));
+  EXPECT_FALSE(f.eps_ready.contains(0.0) || f.eps_active.contains(0.0) || f.eps_fault.contains(0.0));
+  EXPECT_TRUE(f.engage_on.contains(1.0));
+  EXPECT_FALSE(f.engage_on.contains(0.0));
+  EXPECT_EQ(f.tx, app::PortTxKind::kLatctlAngle);
+  ASSERT_EQ(f.own_tx_count, 1U);
+  EXPECT_EQ(f.own_tx_ids[0], 0x200U);  // STEERING_COMMAND
+}
+
+std::string replay_bytes(const fs::path& config, const fs::path& trace, const fs::path& out) {
+  const app::FwConfig cfg = app::load_fw_config(config.string());
+  app::ConfiguredCycle cc = app::build_cycle(cfg);
+  app::ReplayOptions o;
+  o.in = trace.string();
+  o.out = out.string();
+  (void)app::run_replay(*cc.cycle, o);
+  return slurp(out);
+}
+
+TEST(PortFile, ReplayWithTheLatctlPortFileIsByteIdenticalToTheBuiltIn) {
+  const fs::path dir = temp_dir("latctl");
+  hf::write_driving_trace((dir / "in.log").string());
+  const std::string vehicle = (config_dir() / "vehicles/lincoln_mkz.toml").string();
+  write(dir / "builtin.toml", "[firmware]\nvehicle = \"" + vehicle + "\"\n");
+  write(dir / "file.toml", "[firmware]\nvehicle = \"" + vehicle + "\"\nport = \"" +
+                               (config_dir() / "ports/latctl.toml").string() + "\"\n");
+  const std::string a = replay_bytes(dir / "builtin.toml", dir / "in.log", dir / "a.log");
+  const std::string b = replay_bytes(dir / "file.toml", dir / "in.log", dir / "b.log");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  // The trace engages: LATCTL_STATUS (0x210) reports ACTIVE (mode 2, its low nibble) in the last cycle.
+  const std::size_t last_status = b.rfind(" 210#");
+  ASSERT_NE(last_status, std::string::npos);
+  EXPECT_EQ(b[last_status + 6], '2') << b.substr(last_status, 24);
+}
+
+// A port file on latctl.dbc with one line changed: every error names the port file, the key and the DBC item.
+struct BadPort {
+  const char* name;
+  std::string text;
+  std::vector<std::string> expect;  // substrings of the error
+};
+
+std::string base_port(const std::string& rx_extra = "", const std::string& speed_extra = "unit = \"m/s\"\n") {
+  const std::string dbc = (latctl::test::source_dir() / "dbc/latctl.dbc").string();
+  return "[port]\nname = \"t\"\ndbc = \"" + dbc +
+         "\"\n"
+         "[rx.VEHICLE_DYNAMICS]\nchecksum = \"latctl_crc8\"\nchecksum_signal = \"CHECKSUM\"\ncounter = \"COUNTER\"\n" +
+         rx_extra +
+         "[rx.EPS_STATUS]\nchecksum = \"latctl_crc8\"\nchecksum_signal = \"CHECKSUM\"\ncounter = \"COUNTER\"\n"
+         "[rx.LKA_REQUEST]\nchecksum = \"latctl_crc8\"\nchecksum_signal = \"CHECKSUM\"\ncounter = \"COUNTER\"\n"
+         "[inputs.speed_mps]\nsignals = [\"VEHICLE_DYNAMICS.VEHICLE_SPEED\"]\n" +
+         speed_extra +
+         "[inputs.yaw_rate_rps]\nsignals = [\"VEHICLE_DYNAMICS.YAW_RATE\"]\nunit = \"rad/s\"\n"
+         "[inputs.swa_deg]\nsignals = [\"EPS_STATUS.STEER_ANGLE\"]\nunit = \"deg\"\n"
+         "[inputs.eps_state]\nsignal = \"EPS_STATUS.EPS_STATE\"\nready = [1]\n"
+         "[inputs.engage]\nsignal = \"LKA_REQUEST.LKA_SWITCH\"\non = [1]\n";
+}
+
+TEST(PortFile, AGoodMinimalPortLoads) {
+  const fs::path dir = temp_dir("good");
+  write(dir / "p.toml", base_port());
+  const app::LoadedPort p = app::load_port_file((dir / "p.toml").string());
+  EXPECT_EQ(p.port.message_count, 3U);  // no lanes named: no lane frames
+  EXPECT_FALSE(p.port.has_lanes);
+  EXPECT_EQ(p.port.tx, app::PortTxKind::kNone);
+  EXPECT_EQ(p.port.input(app::PortInput::kDriverTorque).count, 0U);  // not mapped: stays invalid
+}
+
+TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
+  const std::string dbc = (latctl::test::source_dir() / "dbc/latctl.dbc").string();
+  auto replace = [](std::string s, const std::string& from, const std::string& to) {
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  const std::vector<BadPort> cases = {
+      {"no_message",
+       replace(base_port(), "[rx.LKA_REQUEST]", "[rx.LKA_REQUESTS]"),
+       {"rx.LKA_REQUESTS", "no message LKA_REQUESTS", "latctl.dbc"}},
+      {"no_signal",
+       replace(base_port(), "VEHICLE_DYNAMICS.YAW_RATE", "VEHICLE_DYNAMICS.YAWRATE"),
+       {"inputs.yaw_rate_rps.signals", "no signal YAWRATE in message VEHICLE_DYNAMICS"}},
+      {"unit_clash",
+       base_port("", "unit = \"km/h\"\n"),
+       {"inputs.speed_mps.unit", "'km/h'", "VEHICLE_DYNAMICS.VEHICLE_SPEED in 'm/s'"}},
+      {"unknown_unit", base_port("", "unit = \"furlong/fortnight\"\n"), {"inputs.speed_mps.unit", "m/s, km/h, mph"}},
+      {"unknown_key", base_port("colour = \"red\"\n"), {"rx.VEHICLE_DYNAMICS", "colour"}},
+      {"bad_bus", base_port("bus = \"body\"\n"), {"rx.VEHICLE_DYNAMICS.bus", "'body'", "can"}},
+      {"checksum_clash",
+       replace(base_port(),
+               "[rx.EPS_STATUS]\nchecksum = \"latctl_crc8\"\nchecksum_signal = \"CHECKSUM\"\ncounter = \"COUNTER\"\n",
+               "[rx.EPS_STATUS]\nchecksum = \"none\"\n"),
+       {"rx.EPS_STATUS.checksum", "declares E2E protection for EPS_STATUS"}},
+      {"toyota_not_last_byte",
+       replace(base_port(), "[rx.EPS_STATUS]\nchecksum = \"latctl_crc8\"", "[rx.EPS_STATUS]\nchecksum = \"toyota\""),
+       {"rx.EPS_STATUS.checksum_signal", "CHECKSUM is byte 0 of EPS_STATUS", "last byte (7)"}},
+      {"counter_not_4_bits",
+       replace(base_port(), "counter = \"COUNTER\"\n[rx.EPS_STATUS]", "counter = \"CHECKSUM\"\n[rx.EPS_STATUS]"),
+       {"rx.VEHICLE_DYNAMICS.counter", "latctl_crc8 does not fit VEHICLE_DYNAMICS"}},
+      {"unused_message", base_port() + "[rx.LKA_LEFT_LANE_A]\n", {"rx.LKA_LEFT_LANE_A", "no input reads this message"}},
+      {"missing_input",
+       replace(base_port(), "[inputs.engage]\nsignal = \"LKA_REQUEST.LKA_SWITCH\"\non = [1]\n", ""),
+       {"[inputs]", "missing [inputs.engage]"}},
+      {"scaled_enum",
+       replace(base_port(), "signal = \"EPS_STATUS.EPS_STATE\"", "signal = \"EPS_STATUS.STEER_ANGLE\""),
+       {"inputs.eps_state.signal", "unscaled integer"}},
+      {"raw_needs_scale",
+       base_port() + "[inputs.driver_torque_nm]\nsignals = [\"EPS_STATUS.DRIVER_TORQUE\"]\nunit = \"raw\"\n",
+       {"inputs.driver_torque_nm.scale", "raw-unit input needs its scale"}},
+      {"no_period",
+       replace(
+           replace(replace(base_port(), "[rx.LKA_REQUEST]", "[rx.LATCTL_STATUS]"), "LKA_REQUEST.LKA_SWITCH",
+                   "LATCTL_STATUS.MODE"),
+           "[rx.LATCTL_STATUS]\nchecksum = \"latctl_crc8\"\nchecksum_signal = \"CHECKSUM\"\ncounter = \"COUNTER\"\n",
+           "[rx.LATCTL_STATUS]\nperiod_ms = 0\n"),
+       {"rx.LATCTL_STATUS.period_ms", "1..10000"}},
+      {"missing_dbc",
+       replace(base_port(), dbc, "nowhere.dbc"),
+       {"[port] dbc = \"nowhere.dbc\"", "not found", "LATCTL_DBC_PATH"}},
+      {"lane_clash",
+       replace(base_port() + "[rx.LKA_LEFT_LANE_A]\n", "dbc = ", "lanes = \"can\"\ndbc = "),
+       {"[port] lanes", "LKA_LEFT_LANE_A", "clashes"}},
+  };
+  const fs::path dir = temp_dir("bad");
+  for (const BadPort& c : cases) {
+    const fs::path file = dir / (std::string(c.name) + ".toml");
+    write(file, c.text);
+    try {
+      (void)app::load_port_file(file.string());
+      ADD_FAILURE() << c.name << ": loaded";
+    } catch (const latctl::config::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(file.string()), std::string::npos) << c.name << ": " << what;
+      for (const std::string& s : c.expect) EXPECT_NE(what.find(s), std::string::npos) << c.name << ": " << what;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The real RAV4 recording with the toyota_rav4_tssp port.
+
+struct LogFrame {
+  std::int64_t t_ns = 0;
+  std::string iface;
+  std::uint32_t id = 0;
+  std::vector<std::uint8_t> data;
+};
+
+std::vector<LogFrame> read_candump_by_hand(const fs::path& p) {
+  std::vector<LogFrame> out;
+  std::ifstream in(p);
+  std::string line;
+  while (std::getline(in, line)) {
+    // "(1533226487.584930) can0 024#0201FA0000000046"
+    const auto close = line.find(')');
+    const auto sp = line.find(' ', close + 2);
+    const auto hash = line.find('#');
+    LogFrame f;
+    const std::string ts = line.substr(1, close - 1);
+    const auto dot = ts.find('.');
+    f.t_ns = std::stoll(ts.substr(0, dot)) * 1'000'000'000LL + std::stoll(ts.substr(dot + 1)) * 1000LL;
+    f.iface = line.substr(close + 2, sp - close - 2);
+    f.id = static_cast<std::uint32_t>(std::stoul(line.substr(sp + 1, hash - sp - 1), nullptr, 16));
+    for (std::size_t i = hash + 1; i + 1 < line.size(); i += 2) {
+      f.data.push_back(static_cast<std::uint8_t>(std::stoul(line.substr(i, 2), nullptr, 16)));
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+struct Truth {
+  double t = 0.0;
+  double speed_mps = 0.0;
+  double swa_deg = 0.0;
+};
+
+std::vector<Truth> read_truth(const fs::path& p) {
+  std::vector<Truth> out;
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);  // t,speed_mps,steering_angle_deg,wheel_speed_fl_mps,...
+  EXPECT_EQ(line.rfind("t,speed_mps,steering_angle_deg,", 0), 0U) << line;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string a, b, c;
+    std::getline(ss, a, ',');
+    std::getline(ss, b, ',');
+    std::getline(ss, c, ',');
+    out.push_back({std::stod(a), std::stod(b), std::stod(c)});
+  }
+  return out;
+}
+
+// The index of the last frame stamped at or before t_ns, -1 when none.
+long last_at_or_before(const std::vector<std::int64_t>& times, std::int64_t t_ns) {
+  return static_cast<long>(std::upper_bound(times.begin(), times.end(), t_ns) - times.begin()) - 1;
+}
+
+struct Rav4Run {
+  app::ReplaySummary summary;
+  std::string json;
+  std::vector<std::pair<std::int64_t, latctl::core::Inputs>> inputs;
+  std::vector<latctl::core::Mode> modes;
+  std::uint64_t tx_sent = 0;
+};
+
+class Rav4Port : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    data_ = latctl::test::can_data_dir();
+    if (!data_) GTEST_SKIP() << latctl::test::can_data_missing_message();
+    // opendbc's matrix is in the shared data, not in the repository: found through LATCTL_DBC_PATH.
+    ASSERT_EQ(::setenv("LATCTL_DBC_PATH", (*data_ / "opendbc").c_str(), 1), 0);
+    trace_ = *data_ / "comma2k19_rav4/toyota_rav4_comma2k19.log";
+  }
+
+  Rav4Run run(const fs::path& trace) const {
+    app::FwConfig cfg = app::load_fw_config((config_dir() / "toyota_rav4_tssp.toml").string());
+    // The build's own table of the vehicle (the shipped configuration names it relative to a release build).
+    cfg.gain_table_path = (latctl::test::bin_dir() / "../share/latctl/toyota_rav4_2018.gains.bin").string();
+    app::ConfiguredCycle cc = app::build_cycle(cfg);
+    Rav4Run r;
+    app::ReplayOptions o;
+    o.in = trace.string();
+    o.bus_interfaces = cfg.interfaces;
+    o.on_cycle = [&r](std::int64_t tick, const app::FwCycle& fw) {
+      r.inputs.emplace_back(tick, fw.inputs());
+      r.modes.push_back(fw.outputs().mode);
+    };
+    r.summary = app::run_replay(*cc.cycle, o);
+    r.json = app::replay_summary_json(r.summary, *cc.cycle);
+    r.tx_sent = cc.cycle->tx_send_stats().sent;
+    return r;
+  }
+
+  std::optional<fs::path> data_;
+  fs::path trace_;
+};
+
+TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
+  const std::vector<LogFrame> log = read_candump_by_hand(trace_);
+  ASSERT_EQ(log.size(), 49404U);  // SOURCES.md
+  const Rav4Run r = run(trace_);
+
+  // Per message on can0: accepted = every frame of its id in the log, none rejected.
+  const std::map<std::string, std::uint32_t> mapped = {{"KINEMATICS", 0x024},   {"STEER_ANGLE_SENSOR", 0x025},
+                                                       {"WHEEL_SPEEDS", 0x0AA}, {"STEER_TORQUE_SENSOR", 0x260},
+                                                       {"EPS_STATUS", 0x262},   {"PCM_CRUISE", 0x1D2}};
+  std::uint64_t mapped_frames = 0;
+  for (const auto& [name, id] : mapped) {
+    std::uint64_t n = 0;
+    for (const LogFrame& f : log) n += f.iface == "can0" && f.id == id ? 1 : 0;
+    EXPECT_GT(n, 700U) << name;
+    mapped_frames += n;
+    char key[160];
+    std::snprintf(key, sizeof key,
+                  "\"pt:0x%03X\": {\"name\": \"%s\", \"bus\": \"pt\", \"accepted\": %llu, \"rejected\": 0", id,
+                  name.c_str(), static_cast<unsigned long long>(n));
+    EXPECT_NE(r.json.find(key), std::string::npos) << key << "\n" << r.json;
+  }
+  // SOURCES.md: 2,487 + 2,487 + 2,487 + 1,500 + 750 + 945 frames.
+  EXPECT_EQ(mapped_frames, 10656U);
+  EXPECT_EQ(r.summary.frames_accepted, mapped_frames);
+  EXPECT_EQ(r.summary.frames_rejected, 0U);
+  EXPECT_EQ(r.summary.frames_other_interface, 22500U);  // can1, the radar bus: not one of the port's buses
+
+  // The inputs per cycle against the truth CSV (SOURCES.md: the angle from the latest 0x025 frame, the speed the
+  // mean of the latest 0x0AA frame's wheels, both at or before t + 10 us) and against a decode written here.
+  std::vector<std::int64_t> t25, taa, t24;
+  std::vector<const LogFrame*> kin;
+  for (const LogFrame& f : log) {
+    if (f.iface != "can0") continue;
+    if (f.id == 0x025) t25.push_back(f.t_ns);
+    if (f.id == 0x0AA) taa.push_back(f.t_ns);
+    if (f.id == 0x024) {
+      t24.push_back(f.t_ns);
+      kin.push_back(&f);
+    }
+  }
+  const std::vector<Truth> truth = read_truth(*data_ / "comma2k19_rav4/toyota_rav4_comma2k19_truth.csv");
+  ASSERT_EQ(truth.size(), 2487U);
+  std::map<long, double> swa_by_frame, speed_by_frame;
+  for (const Truth& t : truth) {
+    const auto t_ns = static_cast<std::int64_t>(std::llround(t.t * 1e6)) * 1000 + 10'000;
+    swa_by_frame[last_at_or_before(t25, t_ns)] = t.swa_deg;
+    speed_by_frame[last_at_or_before(taa, t_ns)] = t.speed_mps;
+  }
+  std::size_t checked_swa = 0, checked_speed = 0, checked_yaw = 0;
+  constexpr double kPi = 3.14159265358979323846;
+  for (const auto& [tick, in] : r.inputs) {
+    if (in.eps_health == latctl::core::Health::fresh) {
+      const auto it = swa_by_frame.find(last_at_or_before(t25, tick));
+      if (it != swa_by_frame.end()) {
+        EXPECT_EQ(in.swa_meas_deg, it->second) << "tick " << tick;  // exactly
+        ++checked_swa;
+      }
+    }
+    if (in.speed_health == latctl::core::Health::fresh) {
+      const auto it = speed_by_frame.find(last_at_or_before(taa, tick));
+      if (it != speed_by_frame.end()) {
+        EXPECT_NEAR(in.speed_mps, it->second, 1e-9) << "tick " << tick;
+        ++checked_speed;
+      }
+    }
+    if (in.yaw_rate_health == latctl::core::Health::fresh) {
+      // KINEMATICS.YAW_RATE 1|10@0+ (0.244, -125) deg/s: Motorola, MSB at bit 1 of byte 0, so bits 1..0 of byte 0
+      // then byte 1.
+      const long k = last_at_or_before(t24, tick);
+      ASSERT_GE(k, 0);
+      const std::vector<std::uint8_t>& d = kin[static_cast<std::size_t>(k)]->data;
+      const unsigned raw = ((d[0] & 0x03U) << 8U) | d[1];
+      const double yaw_deg_s = raw * 0.244 - 125.0;
+      EXPECT_NEAR(in.yaw_rate_rps, yaw_deg_s * kPi / 180.0, 1e-12) << "tick " << tick;
+      ++checked_yaw;
+    }
+  }
+  // 3001 cycles; all but the first (before any frame) and the odd cycle that falls between truth rows.
+  EXPECT_GT(checked_swa, 2990U);
+  EXPECT_GT(checked_speed, 2990U);
+  EXPECT_GT(checked_yaw, 2990U);
+
+  // No lane source on the car's bus: OFF until the cruise control engages at 9.02 s, then STANDBY; never ACTIVE;
+  // a receive-only port sends nothing.
+  std::size_t standby = 0;
+  for (const latctl::core::Mode m : r.modes) {
+    EXPECT_TRUE(m == latctl::core::Mode::off || m == latctl::core::Mode::standby) << latctl::core::to_string(m);
+    standby += m == latctl::core::Mode::standby ? 1 : 0;
+  }
+  EXPECT_GT(standby, 2000U);  // 9.02 s .. 30 s
+  EXPECT_EQ(r.summary.frames_out, 0U);
+  EXPECT_EQ(r.tx_sent, 0U);
+}
+
+TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
+  // The recording plus a camera bus (can2) with Mobileye-layout lane frames at 20 Hz: a straight lane, the car
+  // 0.2 m right of its centre (lines at +1.9 / -1.5 m, ISO; the camera's convention is y right).
+  const std::vector<LogFrame> log = read_candump_by_hand(trace_);
+  const fs::path dir = temp_dir("rav4cam");
+  std::vector<std::pair<std::int64_t, std::string>> lines;
+  for (const LogFrame& f : log) {
+    std::string l;
+    char head[64];
+    std::snprintf(head, sizeof head, "(%lld.%06lld) %s %03X#", static_cast<long long>(f.t_ns / 1'000'000'000),
+                  static_cast<long long>((f.t_ns % 1'000'000'000) / 1000), f.iface.c_str(), f.id);
+    l = head;
+    for (const std::uint8_t b : f.data) {
+      char hx[3];
+      std::snprintf(hx, sizeof hx, "%02X", b);
+      l += hx;
+    }
+    lines.emplace_back(f.t_ns, l + "\n");
+  }
+  const std::int64_t t0 = log.front().t_ns;
+  const std::int64_t t1 = log.back().t_ns;
+  for (std::int64_t t = t0 + 1'000'000; t < t1; t += 50'000'000) {
+    std::string l = hf::candump_line(t, "can2", hf::lane_a(0x766, 3, -1.9, 0.0, 0.0));
+    l += hf::candump_line(t, "can2", hf::lane_b(0x767, 0.0, 60.0, true));
+    l += hf::candump_line(t, "can2", hf::lane_a(0x768, 3, 1.5, 0.0, 0.0));
+    l += hf::candump_line(t, "can2", hf::lane_b(0x769, 0.0, 60.0, true));
+    lines.emplace_back(t, l);
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  {
+    std::ofstream out(dir / "merged.log", std::ios::binary);
+    for (const auto& [t, l] : lines) out << l;
+  }
+  const Rav4Run r = run(dir / "merged.log");
+  EXPECT_EQ(r.summary.frames_rejected, 0U);
+  std::size_t active = 0;
+  for (const latctl::core::Mode m : r.modes) active += m == latctl::core::Mode::active ? 1 : 0;
+  EXPECT_GT(active, 1000U) << r.json;  // engaged for most of the 21 s after the cruise control came on
+  for (const auto& [tick, in] : r.inputs) {
+    if (in.left_lane.health == latctl::core::Health::fresh) {
+      EXPECT_NEAR(in.left_lane.c0_m, 1.9, 0.004);  // ISO 8855: left positive (0.0039 m resolution)
+      EXPECT_NEAR(in.right_lane.c0_m, -1.5, 0.004);
+    }
+  }
+  EXPECT_EQ(r.summary.frames_out, 0U);  // still receive-only: computed, not sent
+}
+
+}  // namespace
