@@ -58,4 +58,4 @@ add_dependencies(app_fw_service_test latctl-fw)
 latctl_add_gtest(app_port_test LABEL app
   SOURCES port_test.cpp
   LIBS latctl::fwhost latctl::hal)
-add_dependencies(app_port_test latctl_shipped_gain_tables)
+add_dependencies(app_port_test latctl_shipped_gain_tables latctl)

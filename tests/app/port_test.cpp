@@ -348,6 +348,31 @@ class Rav4Port : public ::testing::Test {
   fs::path trace_;
 };
 
+TEST_F(Rav4Port, TheTss2PortChecksAgainstTheNodsuMatrix) {
+  const app::LoadedPort p = app::load_port_file((config_dir() / "ports/toyota_tss2.toml").string());
+  EXPECT_EQ(p.port.port_name(), "toyota_tss2");
+  EXPECT_EQ(fs::path(p.dbc_path).filename(), "toyota_nodsu_pt_generated.dbc");
+  // SOURCES.md / opendbc: EPS_STATUS 0x262 is 8 bytes on this matrix (5 on TNGA-K), Toyota's sum in byte 7;
+  // LTA_STATE 15|5@0+.
+  const app::PortMessage* eps = find(p.port, 0x262);
+  ASSERT_NE(eps, nullptr);
+  EXPECT_EQ(eps->desc.length, 8U);
+  EXPECT_EQ(eps->desc.e2e.profile, latctl::dbc::E2EProfile::kToyotaSum);
+  EXPECT_EQ(eps->desc.e2e.checksum_byte, 7U);
+  const app::PortScalar& state = p.port.input(app::PortInput::kEpsState);
+  ASSERT_EQ(state.count, 1U);
+  EXPECT_EQ(state.terms[0].signal.layout.start_bit, 15U);
+  EXPECT_EQ(state.terms[0].signal.layout.length, 5U);
+  EXPECT_EQ(p.port.bus_count, 2U);
+  EXPECT_TRUE(p.port.has_lanes);
+  EXPECT_EQ(p.port.tx, app::PortTxKind::kNone);
+  // km/h -> m/s and the mean of four: each wheel weighs 1/4, the scale is 1/3.6.
+  const app::PortScalar& v = p.port.input(app::PortInput::kSpeed);
+  ASSERT_EQ(v.count, 4U);
+  EXPECT_DOUBLE_EQ(v.scale, 1.0 / 3.6);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(v.terms[i].weight, 0.25);
+}
+
 TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
   const std::vector<LogFrame> log = read_candump_by_hand(trace_);
   ASSERT_EQ(log.size(), 49404U);  // SOURCES.md
@@ -440,6 +465,34 @@ TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
   EXPECT_GT(standby, 2000U);  // 9.02 s .. 30 s
   EXPECT_EQ(r.summary.frames_out, 0U);
   EXPECT_EQ(r.tx_sent, 0U);
+}
+
+TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
+  const fs::path dir = temp_dir("rav4cli");
+  const std::string cmd = "LATCTL_DBC_PATH=" + (*data_ / "opendbc").string() + " " + latctl::test::program("latctl") +
+                          " replay --config " + (config_dir() / "toyota_rav4_tssp.toml").string() + " --gain-table " +
+                          (latctl::test::bin_dir() / "../share/latctl/toyota_rav4_2018.gains.bin").string() + " --in " +
+                          trace_.string() + " --out " + (dir / "out.log").string() + " --summary " +
+                          (dir / "s.json").string() + " --inputs-csv " + (dir / "in.csv").string();
+  const auto r = latctl::test::run_command(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = slurp(dir / "s.json");
+  for (const char* key :
+       {"\"port\": \"toyota_rav4_tssp\"", "\"transmits\": false", "\"frames_rejected\": 0",
+        "\"frames_accepted\": 10656", "\"frames_out\": 0", "\"ACTIVE\": 0", "\"final_mode\": \"STANDBY\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  }
+  EXPECT_TRUE(slurp(dir / "out.log").empty());  // receive-only: nothing sent
+  // One header and one row per cycle (3001, see the Replay tests), the columns the inputs CSV documents.
+  std::ifstream csv(dir / "in.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(
+      line.rfind("t_s,speed_mps,yaw_rate_rps,swa_rad,swa_rate_rad_s,driver_torque_nm,eps_state,engage_request,", 0),
+      0U);
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 3001U);
 }
 
 TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
