@@ -284,14 +284,13 @@ void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t ep
   in.driver_torque_nm = value(SignalId::kDriverTorque);
   // The EPS state as the port classifies its signal: ready and active both mean "would follow commands".
   const double eps = value(SignalId::kEpsState);
-  if (!has_value(SignalId::kEpsState)) {
-    in.eps_state = core::EpsState::not_ready;
-  } else if (port_->eps_fault.contains(eps)) {
-    in.eps_state = core::EpsState::fault;
-  } else if (port_->eps_ready.contains(eps) || port_->eps_active.contains(eps)) {
-    in.eps_state = core::EpsState::ready;
-  } else {
-    in.eps_state = core::EpsState::not_ready;
+  in.eps_state = core::EpsState::not_ready;  // also any value the port does not list
+  if (has_value(SignalId::kEpsState)) {
+    if (port_->eps_fault.contains(eps)) {
+      in.eps_state = core::EpsState::fault;
+    } else if (port_->eps_ready.contains(eps) || port_->eps_active.contains(eps)) {
+      in.eps_state = core::EpsState::ready;
+    }
   }
   // One health for everything the EPS reports (angle, rate, torque, state): the worst of them.
   in.eps_health = worse(worse(health(SignalId::kSwaMeas, rx, now_ns), health(SignalId::kSwaRate, rx, now_ns)),
