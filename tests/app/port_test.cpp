@@ -246,6 +246,27 @@ TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
   }
 }
 
+TEST(PortFile, PortCheckPrintsTheResolvedMappingOrTheError) {
+  const auto ok = latctl::test::run_command(latctl::test::program("latctl") + " port check " +
+                                            (config_dir() / "ports/latctl.toml").string() + " 2>&1");
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  // latctl.dbc: VEHICLE_DYNAMICS 0x100, 8 bytes, 10 ms, CRC-8 in byte 0, 4-bit counter; the lane frames 50 ms.
+  for (const char* line :
+       {"port latctl (transmits latctl's STEERING_COMMAND)", "VEHICLE_DYNAMICS,can,0x100,8,10,latctl_crc8,0,4,[rx],-",
+        "LKA_LEFT_LANE_A,can,0x766,8,50,none,-,0,[rx],mobileye",
+        "speed_mps = 1 * (1 * VEHICLE_DYNAMICS.VEHICLE_SPEED) + 0",
+        "eps_state = EPS_STATUS.EPS_STATE ready [1] active [3] fault [2]", "engage = LKA_REQUEST.LKA_SWITCH on [1]"}) {
+    EXPECT_NE(ok.output.find(line), std::string::npos) << line << "\n" << ok.output;
+  }
+  const fs::path dir = temp_dir("check");
+  write(dir / "bad.toml", base_port("bus = \"body\"\n"));
+  const auto bad = latctl::test::run_command(latctl::test::program("latctl") + " port check " +
+                                             (dir / "bad.toml").string() + " 2>&1");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find((dir / "bad.toml").string() + ": rx.VEHICLE_DYNAMICS.bus"), std::string::npos)
+      << bad.output;
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // The real RAV4 recording with the toyota_rav4_tssp port.
 

@@ -17,7 +17,7 @@ list(APPEND LATCTL_CLI_FULL_LIBS latctl::hal)
 # share/latctl/params.json with it (below).
 list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_params.cpp)
 # replay: the firmware cycle (firmware/app) on a candump trace.
-list(APPEND LATCTL_CLI_FULL_SOURCES cmd_replay.cpp)
+list(APPEND LATCTL_CLI_FULL_SOURCES cmd_replay.cpp cmd_port.cpp)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::fwhost)
 # replay --manifest, replay-report, replay-diff: corpus replay (tools/fleet).
 list(APPEND LATCTL_CLI_FULL_SOURCES cmd_fleet.cpp)

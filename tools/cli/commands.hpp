@@ -20,5 +20,6 @@ void add_replay_diff_command(CLI::App& app, CommandContext& ctx);    // cmd_flee
 void add_sim_command(CLI::App& app, CommandContext& ctx);            // cmd_sim.cpp (closed-loop simulation, suite)
 void add_plant_command(CLI::App& app, CommandContext& ctx);          // cmd_plant.cpp (HIL plant on a real bus)
 void add_faults_command(CLI::App& app, CommandContext& ctx);         // cmd_faults.cpp (the fault campaign)
+void add_port_command(CLI::App& app, CommandContext& ctx);           // cmd_port.cpp (vehicle port files)
 
 }  // namespace latctl::cli

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   latctl::cli::add_sim_command(app, ctx);
   latctl::cli::add_plant_command(app, ctx);
   latctl::cli::add_faults_command(app, ctx);
+  latctl::cli::add_port_command(app, ctx);
 
 #endif
   try {

@@ -119,9 +119,12 @@ std::uint8_t Port::add_message(std::string_view message_name, const dbc::Message
 namespace {
 
 template <typename M>
-void term(Port& p, PortInput input, std::uint8_t message, std::size_t signal, PortGroup group) {
+void term(Port& p, PortInput input, std::uint8_t message, std::size_t signal, std::string_view name, PortGroup group) {
   PortScalar& s = p.input(input);
-  s.terms[s.count++] = {message, M::kSignals[signal], 1.0};
+  PortTerm& t = s.terms[s.count++];
+  t.message = message;
+  t.signal = M::kSignals[signal];
+  set_name(t.signal_name, name);
   p.messages[message].group = group;
 }
 
@@ -145,13 +148,13 @@ Port latctl_port() noexcept {
   using VD = msg::VehicleDynamics;
   using ES = msg::EpsStatus;
   using LR = msg::LkaRequest;
-  term<VD>(p, PortInput::kSpeed, vd, VD::kVehicleSpeed, PortGroup::kVehicleDynamics);
-  term<VD>(p, PortInput::kYawRate, vd, VD::kYawRate, PortGroup::kVehicleDynamics);
-  term<ES>(p, PortInput::kSwa, eps, ES::kSteerAngle, PortGroup::kEps);
-  term<ES>(p, PortInput::kSwaRate, eps, ES::kSteerRate, PortGroup::kEps);
-  term<ES>(p, PortInput::kDriverTorque, eps, ES::kDriverTorque, PortGroup::kEps);
-  term<ES>(p, PortInput::kEpsState, eps, ES::kEpsState, PortGroup::kEps);
-  term<LR>(p, PortInput::kEngage, req, LR::kLkaSwitch, PortGroup::kRequest);
+  term<VD>(p, PortInput::kSpeed, vd, VD::kVehicleSpeed, "VEHICLE_SPEED", PortGroup::kVehicleDynamics);
+  term<VD>(p, PortInput::kYawRate, vd, VD::kYawRate, "YAW_RATE", PortGroup::kVehicleDynamics);
+  term<ES>(p, PortInput::kSwa, eps, ES::kSteerAngle, "STEER_ANGLE", PortGroup::kEps);
+  term<ES>(p, PortInput::kSwaRate, eps, ES::kSteerRate, "STEER_RATE", PortGroup::kEps);
+  term<ES>(p, PortInput::kDriverTorque, eps, ES::kDriverTorque, "DRIVER_TORQUE", PortGroup::kEps);
+  term<ES>(p, PortInput::kEpsState, eps, ES::kEpsState, "EPS_STATE", PortGroup::kEps);
+  term<LR>(p, PortInput::kEngage, req, LR::kLkaSwitch, "LKA_SWITCH", PortGroup::kRequest);
   (void)p.eps_ready.add(static_cast<std::int64_t>(ES::EpsState::kReady));
   (void)p.eps_active.add(static_cast<std::int64_t>(ES::EpsState::kActive));
   (void)p.eps_fault.add(static_cast<std::int64_t>(ES::EpsState::kFault));

@@ -139,13 +139,13 @@ class PortBuilder {
     return {path_, name, n != nullptr ? n->as_table() : nullptr};
   }
 
-  std::uint8_t bus_index(const TomlSection& s, const std::string& name) const {
+  std::uint8_t bus_index(const TomlSection& s, const std::string& name, std::string_view key = "bus") const {
     for (std::size_t i = 0; i < port_.bus_count; ++i) {
       if (name == port_.bus_names[i].data()) return static_cast<std::uint8_t>(i);
     }
     std::string buses;
     for (std::size_t i = 0; i < port_.bus_count; ++i) buses += std::string(i ? ", " : "") + port_.bus_names[i].data();
-    s.fail_value("bus", "'" + name + "' is not one of [port] buses (" + buses + ")");
+    s.fail_value(key, "'" + name + "' is not one of [port] buses (" + buses + ")");
   }
 
   void read_port() {
@@ -168,7 +168,7 @@ class PortBuilder {
     }
     port_.bus_count = static_cast<std::uint8_t>(names.size());
     lanes_bus_ = p.optional_string("lanes");
-    if (lanes_bus_) (void)bus_index(p, *lanes_bus_);
+    if (lanes_bus_) (void)bus_index(p, *lanes_bus_, "lanes");
     const std::string tx = p.choice_or("transmit", {"none", "latctl"}, "none");
     port_.tx = tx == "latctl" ? PortTxKind::kLatctlAngle : PortTxKind::kNone;
     p.finish();
@@ -328,6 +328,7 @@ class PortBuilder {
     PortTerm t;
     t.message = it->second;
     t.signal = pm.signals[i];  // with the port's range, if it gave one
+    set_name(t.signal_name, sig);
     units_.push_back(m.signals[i].unit);
     return t;
   }

@@ -61,6 +61,7 @@ struct PortTerm {
   std::uint8_t message = 0;
   dbc::SignalDesc signal{};
   double weight = 1.0;
+  std::array<char, 40> signal_name{};  // the DBC's name, for reports
 };
 
 // input = scale * sum(weight_i * signal_i) + offset. A mean is a sum with weights 1/n.
