@@ -24,15 +24,6 @@ void Supervisor::reset() noexcept {
   ramp_cycles_ = 0;
 }
 
-void Supervisor::enter(Mode m) noexcept {
-  engaged_ = m == Mode::active && mode_ != Mode::active;
-  if (m == Mode::ramp_out && mode_ != Mode::ramp_out) {
-    ramp_time_s_ = 0.0;
-    ramp_cycles_ = 0;
-  }
-  mode_ = m;
-}
-
 void Supervisor::abort_to_standby() noexcept {
   engaged_ = false;
   mode_ = Mode::standby;
@@ -52,21 +43,26 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
   if (!in.request_on && !in.request_stale) rearm_needed_ = false;
 
   if (in.fault && mode_ != Mode::fault) {
-    enter(Mode::fault);
+    mode_ = Mode::fault;
     return mode_;
   }
-  switch (mode_) {
+  // Each transition is written where it happens: engaged_ is set only on STANDBY -> ACTIVE, the ramp restarts only
+  // on ACTIVE -> RAMP_OUT (the only ways into those modes).
+  // The switch's one branch gcc adds for a value outside Mode cannot be taken: mode_ is only ever assigned one of
+  // the five enumerators.
+  switch (mode_) {  // GCOVR_EXCL_BR_LINE
     case Mode::off:
-      if (in.request_on) enter(Mode::standby);
+      if (in.request_on) mode_ = Mode::standby;
       break;
     case Mode::standby: {
       const bool engage_ok = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready && in.lane_available &&
                              in.target_valid && !in.driver_torque_high && in.driver_hands_light &&
                              in.swa_within_limit && !rearm_needed_;
       if (!in.request_on) {
-        enter(Mode::off);
+        mode_ = Mode::off;
       } else if (engage_ok) {
-        enter(Mode::active);
+        mode_ = Mode::active;
+        engaged_ = true;
       }
       break;
     }
@@ -77,7 +73,9 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
         // Lost data, EPS or request message: a fault-driven disengage. Lane, speed range, the driver's override
         // and the driver's switch (read off from a fresh frame) are not.
         if (!in.signals_ok || !in.eps_ready || in.request_stale) rearm_needed_ = true;
-        enter(Mode::ramp_out);
+        mode_ = Mode::ramp_out;
+        ramp_time_s_ = 0.0;
+        ramp_cycles_ = 0;
       }
       break;
     }
@@ -85,12 +83,12 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
       ramp_time_s_ += dt;
       ++ramp_cycles_;
       if (in.ramp_agrees || ramp_time_s_ >= ramp_out_time_s_ || ramp_cycles_ >= ramp_max_cycles_) {
-        enter(in.request_on ? Mode::standby : Mode::off);
+        mode_ = in.request_on ? Mode::standby : Mode::off;
       }
       break;
     case Mode::fault:
       // Latched: only a switch seen off (with the cause gone) clears it; switching on again then starts from OFF.
-      if (!in.request_on && !in.request_stale && !in.fault) enter(Mode::off);
+      if (!in.request_on && !in.request_stale && !in.fault) mode_ = Mode::off;
       break;
   }
   return mode_;

@@ -52,8 +52,6 @@ class Supervisor {
   [[nodiscard]] bool rearm_needed() const noexcept { return rearm_needed_; }
 
  private:
-  void enter(Mode m) noexcept;
-
   double override_torque_time_s_ = 0.2;
   double ramp_out_time_s_ = 1.0;
   std::uint32_t ramp_max_cycles_ = 200;
