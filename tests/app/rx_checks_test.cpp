@@ -5,6 +5,10 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <set>
+#include <span>
+#include <string_view>
+#include <utility>
 
 #include "hand_frames.hpp"
 #include "latctl/app/latctl_rx.hpp"
@@ -171,6 +175,15 @@ TEST_F(RxTest, NonFiniteSignalsAreRejected) {
   EXPECT_EQ(checker.check(frame_with(INFINITY), 0).result, RxResult::kNotFinite);
   EXPECT_EQ(checker.check(frame_with(-INFINITY), 0).result, RxResult::kNotFinite);
   EXPECT_EQ(checker.total(RxResult::kNotFinite), 3U);
+}
+
+// A timeout judged at a cycle restarts the sequence too: a frame delivered after that cycle but stamped inside the
+// timeout (40 ms after the last, within 50 ms; no gap on arrival) may carry any counter (0 -> 5 is no jump).
+TEST_F(RxTest, ATimeoutSeenAtACycleRestartsTheSequenceForALateDeliveredFrame) {
+  ASSERT_EQ(feed(hf::vehicle_dynamics(0, 10.0, 0.0), 0), RxResult::kAccepted);
+  EXPECT_EQ(inputs(60 * kMs).speed_health, Health::stale);
+  EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
+  EXPECT_EQ(feed(hf::vehicle_dynamics(5, 10.0, 0.0), 40 * kMs), RxResult::kAccepted);
 }
 
 TEST_F(RxTest, MessagesTimeOutAfterTheirPeriodsAndRestartTheirSequence) {
@@ -417,12 +430,172 @@ TEST_F(RxTest, OneBadChecksumInEightLosesOnlyTheBadFrames) {
             RxResult::kCounterJump);
 }
 
+// The names the statistics and logs print: those of the result table in docs/firmware.md, one per result and
+// table status, none shared, and "?" for a value outside the enumeration (a corrupted byte, not a new result).
+TEST(RxNames, EveryResultAndTableStatusHasItsOwnName) {
+  const std::array<std::pair<RxResult, std::string_view>, 12> documented{{
+      {RxResult::kUnknownId, "unknown_id"},
+      {RxResult::kErrorFrame, "error_frame"},
+      {RxResult::kWrongFormat, "wrong_format"},
+      {RxResult::kTruncated, "truncated"},
+      {RxResult::kWrongDlc, "wrong_dlc"},
+      {RxResult::kBadChecksum, "bad_checksum"},
+      {RxResult::kCounterRepeated, "counter_repeated"},
+      {RxResult::kCounterJump, "counter_jump"},
+      {RxResult::kNotFinite, "not_finite"},
+      {RxResult::kOutOfRange, "out_of_range"},
+      {RxResult::kAccepted, "accepted"},
+      {RxResult::kOwnId, "own_id"},
+  }};
+  for (const auto& [r, name] : documented) EXPECT_EQ(std::string_view(app::to_string(r)), name);
+  std::set<std::string_view> results;
+  for (std::size_t i = 0; i < app::kRxResultCount; ++i) {
+    const std::string_view n = app::to_string(static_cast<RxResult>(i));
+    EXPECT_NE(n, "?") << i;
+    results.insert(n);
+  }
+  EXPECT_EQ(results.size(), app::kRxResultCount);
+  EXPECT_EQ(std::string_view(app::to_string(RxResult::kCount)), "?");
+  EXPECT_EQ(std::string_view(app::to_string(static_cast<RxResult>(200))), "?");
+
+  EXPECT_EQ(std::string_view(app::to_string(app::RxTableStatus::kOk)), "ok");
+  std::set<std::string_view> statuses;
+  const auto last = static_cast<int>(app::RxTableStatus::kOwnIdInTable);
+  for (int i = 0; i <= last; ++i) {
+    const std::string_view n = app::to_string(static_cast<app::RxTableStatus>(i));
+    EXPECT_NE(n, "?") << i;
+    statuses.insert(n);
+  }
+  EXPECT_EQ(statuses.size(), static_cast<std::size_t>(last + 1));
+  EXPECT_EQ(std::string_view(app::to_string(static_cast<app::RxTableStatus>(last + 1))), "?");
+}
+
+namespace rxt {
+using latctl::dbc::ByteOrder;
+using latctl::dbc::E2EProfile;
+using latctl::dbc::MessageDesc;
+using latctl::dbc::SignalDesc;
+using latctl::dbc::ValueType;
+inline constexpr std::array<SignalDesc, 1> kByte{{{{0, 8, ByteOrder::kIntel, false, ValueType::kInteger}}}};
+// 17 distinct 1-byte messages, one more than kMaxRxMessages.
+constexpr std::array<MessageDesc, 17> many() {
+  std::array<MessageDesc, 17> m{};
+  for (std::uint32_t i = 0; i < m.size(); ++i) m[i] = MessageDesc{0x20 + i, false, 1, 10, kByte, {}};
+  return m;
+}
+inline constexpr std::array<MessageDesc, 17> kMany = many();
+}  // namespace rxt
+
+// Every table the checker could not check as specified is refused, each with its own status; what is allowed
+// (an 11-bit and a 29-bit message of the same number, a 29-bit message numbered like an own 11-bit id) is not.
+TEST(RxTable, RejectsEveryLimitItCannotHoldAndKeepsTheTwoIdSpacesApart) {
+  using namespace rxt;
+  static constexpr MessageDesc kStd{0x10, false, 1, 10, kByte, {}};
+  static constexpr MessageDesc kExt{0x10, true, 1, 10, kByte, {}};
+  static constexpr MessageDesc kExtMax{0x1FFFFFFF, true, 1, 10, kByte, {}};
+  static constexpr MessageDesc kExtBig{0x20000000, true, 1, 10, kByte, {}};
+  static constexpr MessageDesc kEmpty{0x11, false, 0, 10, kByte, {}};
+  static constexpr MessageDesc kHuge{0x12, false, 65, 10, kByte, {}};
+  static constexpr MessageDesc kExtOwn{0x200, true, 1, 10, kByte, {}};
+  app::RxChecker c;
+
+  std::array<app::RxSpec, 17> too_many{};
+  for (std::size_t i = 0; i < too_many.size(); ++i) too_many[i] = {&kMany[i], 5};
+  EXPECT_EQ(c.configure(too_many), app::RxTableStatus::kTooMany);
+  EXPECT_EQ(c.configure(std::span(too_many).first(app::kMaxRxMessages)), app::RxTableStatus::kOk);
+
+  const std::array<app::RxSpec, 1> one{{{&kStd, 5}}};
+  EXPECT_EQ(c.configure(one, {3, 0}), app::RxTableStatus::kBadParams);
+  EXPECT_EQ(c.configure(one, {0, 10}), app::RxTableStatus::kBadParams);
+  EXPECT_EQ(c.configure(std::array<app::RxSpec, 1>{{{&kEmpty, 5}}}), app::RxTableStatus::kBadLength);
+  EXPECT_EQ(c.configure(std::array<app::RxSpec, 1>{{{&kHuge, 5}}}), app::RxTableStatus::kBadLength);
+  EXPECT_EQ(c.configure(std::array<app::RxSpec, 1>{{{&kExtBig, 5}}}), app::RxTableStatus::kBadId);
+  EXPECT_EQ(c.configure(std::array<app::RxSpec, 1>{{{&kExtMax, 5}}}), app::RxTableStatus::kOk);
+
+  // Own transmit ids: at most kMaxOwnTxIds, each an 11-bit id.
+  const std::array<std::uint32_t, 9> nine{0x200, 0x201, 0x202, 0x203, 0x204, 0x205, 0x206, 0x207, 0x208};
+  EXPECT_EQ(c.configure(one, {}, nine), app::RxTableStatus::kOwnIdInTable);
+  EXPECT_EQ(c.configure(one, {}, std::span(nine).first(app::kMaxOwnTxIds)), app::RxTableStatus::kOk);
+  const std::array<std::uint32_t, 1> wide{0x800};
+  EXPECT_EQ(c.configure(one, {}, wide), app::RxTableStatus::kBadId);
+  const std::array<std::uint32_t, 1> highest{0x7FF};
+  EXPECT_EQ(c.configure(one, {}, highest), app::RxTableStatus::kOk);
+  const std::array<std::uint32_t, 1> own{0x200};
+  const std::array<app::RxSpec, 1> ext_own{{{&kExtOwn, 5}}};
+  EXPECT_EQ(c.configure(ext_own, {}, own), app::RxTableStatus::kOk);
+
+  // 0x10 as an 11-bit and as a 29-bit id are two messages, each found only in its own id space.
+  const std::array<app::RxSpec, 2> both{{{&kStd, 5}, {&kExt, 5}}};
+  ASSERT_EQ(c.configure(both), app::RxTableStatus::kOk);
+  EXPECT_EQ(c.index_of(0x10, false), 0);
+  EXPECT_EQ(c.index_of(0x10, true), 1);
+  EXPECT_EQ(c.index_of(0x11, true), app::RxChecker::kNoMessage);
+  CanFrame ext = hf::base(0x10, 1, 0);
+  ext.extended = true;
+  const auto v = c.check(ext, 0);
+  EXPECT_EQ(v.result, RxResult::kAccepted);
+  EXPECT_EQ(v.index, 1);
+  EXPECT_EQ(c.health(1, 0), Health::fresh);
+  EXPECT_EQ(c.health(0, 0), Health::invalid);  // the 11-bit one was never received
+  // A frame that claims 11 bits with a number only 29 bits can hold is no message of the table.
+  EXPECT_EQ(c.check(hf::base(0x10 + 0x800, 1, 0), 0).result, RxResult::kUnknownId);
+}
+
+// A descriptor whose signal lies beyond its payload (a foreign table's error; configure() checks lengths, ids and
+// E2E, not each signal) or has no bits at all never lets a frame through: it is judged truncated.
+TEST(RxTable, ASignalNoPayloadOfTheMessageCanHoldRejectsEveryFrame) {
+  using namespace rxt;
+  static constexpr std::array<SignalDesc, 2> kBeyond{{{{0, 8, ByteOrder::kIntel, false, ValueType::kInteger}},
+                                                      {{16, 8, ByteOrder::kIntel, false, ValueType::kInteger}}}};
+  static constexpr std::array<SignalDesc, 1> kNoBits{{{{0, 0, ByteOrder::kIntel, false, ValueType::kInteger}}}};
+  static constexpr MessageDesc kA{0x30, false, 2, 10, kBeyond, {}};
+  static constexpr MessageDesc kB{0x31, false, 2, 10, kNoBits, {}};
+  app::RxChecker c;
+  const std::array<app::RxSpec, 2> t{{{&kA, 5}, {&kB, 5}}};
+  ASSERT_EQ(c.configure(t), app::RxTableStatus::kOk);
+  EXPECT_EQ(c.check(hf::base(0x30, 2, 0), 0).result, RxResult::kTruncated);
+  EXPECT_EQ(c.check(hf::base(0x31, 2, 0), 0).result, RxResult::kTruncated);
+  EXPECT_EQ(c.health(0, 0), Health::invalid);
+  EXPECT_EQ(c.health(1, 0), Health::invalid);
+}
+
+// The per-message queries answer for an index outside the table as for a message never received: invalid, no
+// E2E failure, score 0, no timeout.
+TEST_F(RxTest, QueriesOutsideTheTableAnswerAsForNothingReceived) {
+  const auto outside = static_cast<std::uint8_t>(app::latctl_rx_table().size());
+  EXPECT_EQ(rx.health(outside, 0), Health::invalid);
+  EXPECT_EQ(rx.health(app::RxChecker::kNoMessage, 0), Health::invalid);
+  EXPECT_FALSE(rx.e2e_failed(outside));
+  EXPECT_EQ(rx.e2e_score(outside), 0U);
+  EXPECT_EQ(rx.timeout_ns(outside), 0);
+  EXPECT_EQ(rx.timeout_ns(kVd), 50 * kMs);  // VEHICLE_DYNAMICS: 5 periods of 10 ms
+}
+
+// However many corrupt frames in a row (256 here, where an 8-bit run counter would wrap to 0), the next frame with
+// a good CRC may be as far ahead as the 4-bit counter can be: 7 steps is accepted, not a jump. The persistent E2E
+// failure starts once, at its onset, and the score stops at 2 x threshold (2 x 10).
+TEST_F(RxTest, ALongRunOfCorruptFramesNeitherWrapsTheSequenceNorCountsTheOnsetTwice) {
+  ASSERT_EQ(feed(hf::vehicle_dynamics(0, 10.0, 0.0), 0), RxResult::kAccepted);
+  for (int i = 0; i < 256; ++i) {
+    CanFrame bad = hf::vehicle_dynamics(static_cast<std::uint8_t>((i + 1) % 16), 10.0, 0.0);
+    bad.data[2] ^= 0x01;  // one bit of VEHICLE_SPEED
+    ASSERT_EQ(feed(bad, 5 * kMs), RxResult::kBadChecksum) << i;
+  }
+  EXPECT_TRUE(rx.e2e_failed(kVd));
+  EXPECT_EQ(rx.stats(kVd).e2e_failure_onsets, 1U);
+  EXPECT_EQ(rx.e2e_score(kVd), 2U * app::RxCheckParams{}.e2e_threshold);
+  EXPECT_EQ(feed(hf::vehicle_dynamics(7, 10.0, 0.0), 6 * kMs), RxResult::kAccepted);
+}
+
 TEST(RxOwnId, OurCommandIdOnTheBusIsARelayMalfunctionLatchedUntilReset) {
   app::RxChecker rx;
   const auto table = app::latctl_rx_table();
   ASSERT_EQ(rx.configure(table, {}, app::latctl_command_ids()), app::RxTableStatus::kOk);
   CanFrame f = hf::base(0x200, 4, 0);
   f.data = {0x00, 0x10, 0xE8, 0x03};  // request on, +100 deg
+  EXPECT_FALSE(rx.relay_malfunction());
+  // An 11-bit id that is neither received nor ours is only unknown.
+  EXPECT_EQ(rx.check(hf::base(0x7FE, 4, 0), 0).result, RxResult::kUnknownId);
   EXPECT_FALSE(rx.relay_malfunction());
   EXPECT_EQ(rx.check(f, 0).result, RxResult::kOwnId);
   EXPECT_TRUE(rx.relay_malfunction());

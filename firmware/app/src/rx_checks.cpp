@@ -1,8 +1,6 @@
 // RX checks: one table lookup per frame, then format, length, CRC, counter and value checks in that order.
 #include "latctl/app/rx_checks.hpp"
 
-#include <limits>
-
 #include "latctl/dbc/codec.hpp"
 #include "latctl/dbc/e2e.hpp"
 
@@ -145,7 +143,8 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
 
   if (d.e2e.profile != dbc::E2EProfile::kNone) {
     const dbc::E2ECheck e = dbc::verify_e2e(d.e2e, d.id, payload);
-    if (!e.usable || !e.checksum_ok) {
+    // configure() admitted only descriptors that fit their payload, and an unusable check reads checksum_ok false.
+    if (!e.checksum_ok) {
       // A corrupt frame says nothing reliable about the sender's counter: the sequence is left as it was, and the
       // next good frame may be as many steps ahead as frames were lost to corruption (else one bad CRC would cost
       // the good frame after it too, as a counter jump).
@@ -173,12 +172,13 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
   bool out_of_range = false;
   for (const dbc::SignalDesc& sig : d.signals) {
     const dbc::DecodeResult r = dbc::decode_signal(sig, payload);
-    switch (r.status) {
-      case dbc::DecodeStatus::kOk: break;
-      case dbc::DecodeStatus::kNotFinite: not_finite = true; break;
-      case dbc::DecodeStatus::kOutOfRange: out_of_range = true; break;
-      case dbc::DecodeStatus::kTruncated:
-      case dbc::DecodeStatus::kBadLayout: return RxResult::kTruncated;  // a signal beyond the payload
+    // Any other status than these three (kTruncated, kBadLayout): the signal cannot be read from this payload.
+    if (r.status == dbc::DecodeStatus::kNotFinite) {
+      not_finite = true;
+    } else if (r.status == dbc::DecodeStatus::kOutOfRange) {
+      out_of_range = true;
+    } else if (r.status != dbc::DecodeStatus::kOk) {
+      return RxResult::kTruncated;
     }
   }
   // The frame itself was intact (E2E passed): it counts as good for the E2E score even when a value is absurd.
@@ -225,11 +225,6 @@ core::Health RxChecker::health(std::uint8_t index, std::int64_t now_ns) const no
   if (index >= size_ || !states_[index].seen) return core::Health::invalid;
   if (states_[index].gap_this_cycle) return core::Health::stale;
   return now_ns - states_[index].last_accepted_ns <= timeout_ns_[index] ? core::Health::fresh : core::Health::stale;
-}
-
-double RxChecker::age_s(std::uint8_t index, std::int64_t now_ns) const noexcept {
-  if (index >= size_ || !states_[index].seen) return std::numeric_limits<double>::infinity();
-  return static_cast<double>(now_ns - states_[index].last_accepted_ns) * 1e-9;
 }
 
 bool RxChecker::e2e_failed(std::uint8_t index) const noexcept { return index < size_ && states_[index].e2e_failed; }

@@ -126,8 +126,6 @@ class RxChecker {
   [[nodiscard]] std::uint8_t index_of(std::uint32_t id, bool extended) const noexcept;
 
   [[nodiscard]] core::Health health(std::uint8_t index, std::int64_t now_ns) const noexcept;
-  // Seconds since the last accepted frame (infinity when none yet).
-  [[nodiscard]] double age_s(std::uint8_t index, std::int64_t now_ns) const noexcept;
   [[nodiscard]] bool e2e_failed(std::uint8_t index) const noexcept;
   [[nodiscard]] bool relay_malfunction() const noexcept { return relay_malfunction_; }
   // The largest E2E score over the table (0 .. 2 * threshold): the error rate's leaky counter, as reported.
