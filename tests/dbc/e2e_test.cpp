@@ -89,6 +89,37 @@ TEST(LatctlE2E, AMessageWithoutAProfileAlwaysPasses) {
   EXPECT_EQ(c.counter, 0);
 }
 
+// The counter must be a 4-bit unsigned integer that some payload can hold: a signed, a floating-point or an
+// unplaceable counter (start bit 600, beyond the 64 bytes of the largest CAN FD payload) makes the descriptor
+// unusable, and neither fill_e2e nor verify_e2e touches or trusts the payload.
+TEST(LatctlE2E, ACounterThatIsNotAFourBitUnsignedIntegerInsideThePayloadIsRefused) {
+  ASSERT_TRUE(e2e_is_valid(kProfile, 2));
+  E2EDesc is_signed = kProfile;
+  is_signed.counter.is_signed = true;
+  E2EDesc is_float = kProfile;
+  is_float.counter.value_type = ValueType::kFloat32;
+  E2EDesc nowhere = kProfile;
+  nowhere.counter.start_bit = 600;
+  E2EDesc three_bits = kProfile;
+  three_bits.counter.length = 3;
+  for (const E2EDesc& e : {is_signed, is_float, nowhere, three_bits}) {
+    EXPECT_FALSE(e2e_is_valid(e, 64));
+    std::array<std::uint8_t, 2> p{0x12, 0x34};
+    EXPECT_FALSE(fill_e2e(e, 0x100, 1, p));
+    EXPECT_EQ(p, (std::array<std::uint8_t, 2>{0x12, 0x34}));
+    EXPECT_FALSE(verify_e2e(e, 0x100, p).usable);
+    EXPECT_FALSE(verify_e2e(e, 0x100, p).checksum_ok);
+  }
+}
+
+// Filling a message without a profile succeeds and leaves every byte as the signals were packed.
+TEST(LatctlE2E, FillingAMessageWithoutAProfileChangesNothing) {
+  const E2EDesc none{};
+  std::array<std::uint8_t, 3> p{0xFF, 0x00, 0xA5};
+  EXPECT_TRUE(fill_e2e(none, 0x766, 7, p));
+  EXPECT_EQ(p, (std::array<std::uint8_t, 3>{0xFF, 0x00, 0xA5}));
+}
+
 TEST(Counter, StepsPlusOneModSixteen) {
   EXPECT_TRUE(counter_follows(0, 1));
   EXPECT_TRUE(counter_follows(14, 15));
