@@ -160,6 +160,15 @@ TEST(CommandLimiter, RateLimitedOnlyWhenTheStepExceedsTheRate) {
   EXPECT_EQ(back.swa_rad, 0.1 - step);
 }
 
+// A step exactly the rate allows is not limited: 4 rad/s x 0.0625 s = 0.25 rad, all three exact in binary.
+TEST(CommandLimiter, AStepOfExactlyTheRateIsNotLimited) {
+  const SteeringLimits lim{1.0, 4.0};
+  const LimitedCommand c = limit_command(0.375, 0.125, lim, 0.0625);
+  EXPECT_FALSE(c.rate_limited);
+  EXPECT_EQ(c.swa_rad, 0.375);
+  EXPECT_TRUE(limit_command(0.38, 0.125, lim, 0.0625).rate_limited);
+}
+
 TEST(CommandLimiter, NoTimeNoMotion) {
   const SteeringLimits lim{0.5, 10.0};
   EXPECT_DOUBLE_EQ(limit_command(0.3, 0.1, lim, 0.0).swa_rad, 0.1);

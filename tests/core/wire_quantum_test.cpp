@@ -116,5 +116,23 @@ TEST(WireQuantum, NonFiniteTargetsStayNonFinite) {
   EXPECT_TRUE(std::isnan(limit_command(NAN, 0.0, kAt20, kDt, {kQ, 0.0}).swa_rad));
 }
 
+// The conflict on the grid: a previous command beyond the angle limit (the limit shrank as the car sped up) that one
+// step cannot bring back inside. At 40 m/s the limit is 48 whole quanta (4.8899 deg) and one step 0.081497 deg per
+// cycle rounds down to 0 quanta, so the held-time rule gives 1 quantum when held_s + dt covers it (0.0123 s): from
+// +60 quanta toward 0 the command is 59 quanta, still outside, on either side; from 49 it is 48, inside.
+TEST(WireQuantum, ACommandOneStepCannotBringInsideTheAngleLimitIsAConflict) {
+  const WireQuantum held{kQ, 0.02};
+  const LimitedCommand pos = limit_command(0.0, 60 * kQ, kAt40, kDt, held);
+  EXPECT_EQ(quanta(pos.swa_rad), 59);
+  EXPECT_TRUE(pos.rate_limited);
+  EXPECT_TRUE(pos.conflict);
+  const LimitedCommand neg = limit_command(0.0, -60 * kQ, kAt40, kDt, held);
+  EXPECT_EQ(quanta(neg.swa_rad), -59);
+  EXPECT_TRUE(neg.conflict);
+  const LimitedCommand back = limit_command(0.0, 49 * kQ, kAt40, kDt, held);
+  EXPECT_EQ(quanta(back.swa_rad), 48);
+  EXPECT_FALSE(back.conflict);
+}
+
 }  // namespace
 }  // namespace latctl::core
