@@ -13,22 +13,26 @@
 #      one installed and its service checked on a booted Debian 12 with systemd (scripts/service-vm.sh),
 #   9. mutation: a fixed sample of 16 mutants of the safety code (scripts/mutate.py --in-place build; supervisor,
 #      limiter, RX checks, E2E, TX guard), each of which some test must kill (docs/safety.md, "Mutation testing"),
-#  10. lint: clang-format, clang-tidy and cppcheck gates (scripts/lint.sh; docs/lint.md) on the release build's
+#  10. coverage: line and branch coverage of the safety code (scripts/coverage.sh; docs/lint.md): a gcov build of the
+#      unit-test programs of the supervisor, limiter, steering limits, input validation, RX checks and E2E check in
+#      build-cov/; fails below 100 % of lines or 95 % of branches of any of those files,
+#  11. lint: clang-format, clang-tidy and cppcheck gates (scripts/lint.sh; docs/lint.md) on the release build's
 #      compile_commands.json (configured and built here when the release stage is not selected); last, so that a
 #      style finding never hides what the functional stages found.
 # Each stage prints its own verdict; the script stops at the first failing stage and exits non-zero.
-# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service mutation lint") selects stages.
+# LATCTL_TEST_STAGES (default "release dev fuzz hil fleet aarch64 hil-arm64 service mutation coverage lint") selects
+# stages.
 set -euo pipefail
 source "$(dirname "$0")/lib/setup.sh"
 cd "$LATCTL_ROOT"
 
-stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service mutation lint}"
+stages="${LATCTL_TEST_STAGES:-release dev fuzz hil fleet aarch64 hil-arm64 service mutation coverage lint}"
 has_stage() { [[ " $stages " == *" $1 "* ]]; }
 stamp() { date +%s; }
 t0=$(stamp)
 
 latctl_install_packages "${LATCTL_PACKAGES[@]}" qemu-system-x86 busybox-static rt-tests binutils slurm-wlm munge \
-  clang-format-14 clang-tidy-14 cppcheck
+  clang-format-14 clang-tidy-14 cppcheck gcovr
 
 if has_stage release; then
   echo "== [release] build"
@@ -118,6 +122,13 @@ if has_stage mutation; then
   has_stage release || latctl_build release
   /usr/bin/python3 scripts/mutate.py --sample 16 --seed 1 --in-place build --out out/mutation
   echo "== [mutation] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
+fi
+
+if has_stage coverage; then
+  echo "== [coverage] line and branch coverage of the safety code (gcov build in build-cov/, gcovr)"
+  ts=$(stamp)
+  ./scripts/coverage.sh
+  echo "== [coverage] done in $(( $(stamp) - ts )) s, after $(( $(stamp) - t0 )) s"
 fi
 
 if has_stage lint; then
