@@ -28,7 +28,8 @@ GATED=(
   dbc/include/latctl/dbc/e2e.hpp
 )
 REPORTED=(firmware/app/src/tx_guard.cpp)
-# The test programs of those files (built alone: the gcov build of every suite takes four times as long).
+# The test programs of those files, built alone: the gcov build and run of every core, dbc and app suite took 2.5
+# times as long.
 TESTS=(
   latctl_controller_unit_tests    # supervisor, limiter, input validation, steering limits, the controller's step
   latctl_limits_golden_core_tests # steering limits against the golden table
