@@ -72,7 +72,10 @@ TEST(LatctlE2E, UnusableDescriptorsAreRefusedNotApplied) {
   EXPECT_FALSE(fill_e2e(overlapping, 0x100, 1, p));
   EXPECT_EQ(p, (std::array<std::uint8_t, 2>{0x12, 0x34}));
   E2EDesc outside = kProfile;
-  outside.checksum_byte = 2;
+  // Through a volatile: gcc 12 at -O3 would otherwise carry the constant 2 into the inlined checksum read that
+  // e2e_is_valid() keeps from running, and warn about it (-Warray-bounds, a false positive).
+  const volatile std::uint8_t beyond = 2;
+  outside.checksum_byte = beyond;
   EXPECT_FALSE(verify_e2e(outside, 0x100, p).usable);
   std::array<std::uint8_t, 1> too_short{0};
   EXPECT_FALSE(verify_e2e(kProfile, 0x100, too_short).usable);
