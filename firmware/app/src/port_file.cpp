@@ -209,8 +209,10 @@ class PortBuilder {
       }
       desc.cycle_time_ms = static_cast<std::uint32_t>(period);
       const std::uint8_t bus = bus_index(s, s.string_or("bus", port_.bus_names[0].data()));
+      const bool own_timeout = s.has("timeout_periods");
       const std::int64_t timeout = s.integer_or("timeout_periods", 0);
-      if (timeout < 0 || timeout > 1000) s.fail_value("timeout_periods", "must be 1..1000 (absent: the [rx] timeout)");
+      if (own_timeout && (timeout < 1 || timeout > 1000))
+        s.fail_value("timeout_periods", "must be 1..1000 (absent: the [rx] timeout)");
       s.finish();
       if (port_.message_count >= kMaxRxMessages)
         fail(where, "more than " + std::to_string(kMaxRxMessages) + " messages");
