@@ -227,6 +227,7 @@ TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
       {"missing_dbc",
        replace(base_port(), dbc, "nowhere.dbc"),
        {"[port] dbc = \"nowhere.dbc\"", "not found", "LATCTL_DBC_PATH"}},
+      {"timeout_zero", base_port("timeout_periods = 0\n"), {"rx.VEHICLE_DYNAMICS.timeout_periods", "1..1000"}},
       {"lane_clash",
        replace(base_port() + "[rx.LKA_LEFT_LANE_A]\n", "dbc = ", "lanes = \"can\"\ndbc = "),
        {"[port] lanes", "LKA_LEFT_LANE_A", "clashes"}},
@@ -514,6 +515,70 @@ TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
   std::size_t rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 3001U);
+}
+
+// A firmware configuration for the RAV4 port with absolute paths, so that it may live in a test folder.
+fs::path write_rav4_config(const fs::path& dir, const std::string& interfaces) {
+  const fs::path cfg = dir / "rav4.toml";
+  write(cfg, "[firmware]\nvehicle = \"" + (config_dir() / "vehicles/toyota_rav4_2018.toml").string() +
+                 "\"\ngain_table = \"" +
+                 (latctl::test::bin_dir() / "../share/latctl/toyota_rav4_2018.gains.bin").lexically_normal().string() +
+                 "\"\nport = \"" + (config_dir() / "ports/toyota_rav4_tssp.toml").string() + "\"\n" + interfaces);
+  return cfg;
+}
+
+TEST_F(Rav4Port, EveryBusOfThePortNeedsItsInterface) {
+  const fs::path dir = temp_dir("rav4ifs");
+  // One of the two buses named: refused at load, naming the bus left without an interface.
+  const fs::path one = write_rav4_config(dir, "interfaces = { pt = \"can0\" }\n");
+  try {
+    (void)app::load_fw_config(one.string());
+    ADD_FAILURE() << "loaded";
+  } catch (const latctl::config::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(one.string() + ": firmware.interfaces"), std::string::npos) << what;
+    EXPECT_NE(what.find("no interface for the port's bus 'camera'"), std::string::npos) << what;
+  }
+  // None named: the configuration loads (latctl-fw refuses a two-bus port anyway), a replay refuses it.
+  const fs::path none = write_rav4_config(dir, "");
+  const app::FwConfig cfg = app::load_fw_config(none.string());
+  const app::Port& port = *cfg.port;
+  EXPECT_THROW((void)app::replay_bus_interfaces(cfg, port, ""), latctl::config::ConfigError);
+  // Both named, and an interface filter besides: one or the other.
+  const app::FwConfig both = app::load_fw_config(write_rav4_config(dir,
+                                                                   "interfaces = { pt = \"can0\", camera = "
+                                                                   "\"can2\" }\n")
+                                                     .string());
+  EXPECT_EQ(app::replay_bus_interfaces(both, *both.port, ""), (std::vector<std::string>{"can0", "can2"}));
+  try {
+    (void)app::replay_bus_interfaces(both, *both.port, "can0");
+    ADD_FAILURE() << "a filter beside the interfaces was taken";
+  } catch (const latctl::config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("interface filter ('can0')"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Rav4Port, AManifestReplayFeedsEachInterfaceToItsBus) {
+  // The corpus replay takes the interfaces from the configuration exactly as the single replay does: the same
+  // 10,656 accepted frames, can1 skipped as not one of the port's buses; a manifest interface beside them fails
+  // that trace with the reason.
+  const fs::path dir = temp_dir("rav4fleet");
+  const fs::path cfg = write_rav4_config(dir, "interfaces = { pt = \"can0\", camera = \"can2\" }\n");
+  write(dir / "m.csv", "id,trace,config,interface\nbuses," + trace_.string() + "," + cfg.string() + ",\nfiltered," +
+                           trace_.string() + "," + cfg.string() + ",can0\n");
+  fs::remove_all(dir / "out");
+  const auto r = latctl::test::run_command("LATCTL_DBC_PATH=" + (*data_ / "opendbc").string() + " " +
+                                           latctl::test::program("latctl") + " replay --manifest " +
+                                           (dir / "m.csv").string() + " --out-dir " + (dir / "out").string() + " 2>&1");
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // one of the two traces failed
+  const std::string ok = slurp(dir / "out/buses.summary.json");
+  for (const char* key : {"\"status\": \"ok\"", "\"frames_accepted\": 10656", "\"frames_rejected\": 0",
+                          "\"frames_other_interface\": 22500"}) {
+    EXPECT_NE(ok.find(key), std::string::npos) << key << "\n" << ok;
+  }
+  const std::string failed = slurp(dir / "out/filtered.summary.json");
+  EXPECT_NE(failed.find("\"status\": \"failed\""), std::string::npos) << failed;
+  EXPECT_NE(failed.find("interface filter ('can0')"), std::string::npos) << failed;
 }
 
 TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {

@@ -65,18 +65,7 @@ int run_replay_command(ReplayCliOptions o) {
     cfg.gain_table_path = o.gain_table;
   }
   app::ConfiguredCycle cc = app::build_cycle(cfg);
-  if (!cfg.interfaces.empty()) {
-    for (std::size_t b = 0; b < cfg.interfaces.size(); ++b) {
-      if (cfg.interfaces[b].empty()) {
-        throw config::ConfigError(cfg.path + ": [firmware] interfaces: no interface for the port's bus '" +
-                                  std::string(cc.cycle->port().bus_names[b].data()) + "'");
-      }
-    }
-    o.replay.bus_interfaces = cfg.interfaces;
-  } else if (cc.cycle->port().bus_count > 1) {
-    throw config::ConfigError(cfg.path + ": the port " + std::string(cc.cycle->port().port_name()) +
-                              " has several buses: [firmware] interfaces must name the log interface of each");
-  }
+  o.replay.bus_interfaces = app::replay_bus_interfaces(cfg, cc.cycle->port(), o.replay.interface_filter);
   // Every output is staged and renamed only when the whole trace has replayed: a bad line, a gap or a write error
   // part-way leaves each output path as it was.
   config::StagedFiles staged;

@@ -158,6 +158,11 @@ FwConfig load_fw_config(const std::string& path) {
       if (text == nullptr || text->get().empty()) fw.fail_value("interfaces", "expected an interface name per bus");
       cfg.interfaces[b] = text->get();
     }
+    for (std::size_t b = 0; b < port.bus_count; ++b) {
+      if (cfg.interfaces[b].empty()) {
+        fw.fail_value("interfaces", "no interface for the port's bus '" + std::string(port.bus_names[b].data()) + "'");
+      }
+    }
   }
   fw.finish();
 

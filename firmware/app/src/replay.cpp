@@ -10,6 +10,7 @@
 #include "latctl/app/fw_report.hpp"
 #include "latctl/app/latctl_rx.hpp"
 #include "latctl/app/queue_bus.hpp"
+#include "latctl/config/toml_section.hpp"
 #include "latctl/hal/candump.hpp"
 
 namespace latctl::app {
@@ -30,6 +31,24 @@ bool is_own_command(const hal::CanFrame& f, const Port& port) noexcept {
 }
 
 }  // namespace
+
+std::vector<std::string> replay_bus_interfaces(const FwConfig& cfg, const Port& port,
+                                               const std::string& interface_filter) {
+  const std::string name(port.port_name());
+  if (cfg.interfaces.empty()) {
+    if (port.bus_count > 1) {
+      throw config::ConfigError(cfg.path + ": the port " + name +
+                                " has several buses: [firmware] interfaces must name the log interface of each");
+    }
+    return {};
+  }
+  if (!interface_filter.empty()) {
+    throw config::ConfigError(cfg.path + ": [firmware] interfaces names the log interface of each bus of the port " +
+                              name + "; an interface filter ('" + interface_filter +
+                              "') would drop the others: give one or the other");
+  }
+  return cfg.interfaces;
+}
 
 ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   const std::int64_t period_ns = fw.period_ns();

@@ -77,6 +77,7 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
     ro.in = e.trace_path;
     ro.out = log_tmp;
     ro.interface_filter = e.interface;
+    ro.bus_interfaces = app::replay_bus_interfaces(cfg, cc.cycle->port(), e.interface);
     ro.tx_interface = o.tx_interface;
     ro.max_gap_s = o.max_gap_s;
     ro.on_cycle = [&inputs](std::int64_t tick_ns, const app::FwCycle& fw) { inputs->row(tick_ns, fw.inputs()); };

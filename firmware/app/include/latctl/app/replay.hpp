@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "latctl/app/fw_config.hpp"
 #include "latctl/app/fw_cycle.hpp"
 
 namespace latctl::app {
@@ -44,6 +45,13 @@ struct ReplaySummary {
   std::int64_t first_ns = 0;
   std::int64_t last_ns = 0;
 };
+
+// ReplayOptions::bus_interfaces for a firmware configuration: its [firmware] interfaces (the log interface of each
+// of the port's buses, all present: load_fw_config checks), or empty for a single-bus port without them. Throws
+// config::ConfigError for a port on several buses without interfaces, and when `interface_filter` (--interface, a
+// manifest's interface column) is given as well: a filter of one interface would drop the port's other buses.
+[[nodiscard]] std::vector<std::string> replay_bus_interfaces(const FwConfig& cfg, const Port& port,
+                                                             const std::string& interface_filter);
 
 // Runs the replay on an already configured cycle. Throws candump::CandumpError for a bad input line (with its
 // line number) or a write error, and std::runtime_error for a gap longer than max_gap_s.
