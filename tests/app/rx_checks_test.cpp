@@ -679,4 +679,55 @@ TEST(RxBuses, TheSameIdOnTwoBusesIsTwoMessagesAndOwnIdsCountOnBusZeroOnly) {
   EXPECT_EQ(rx.configure(bad_bus), app::RxTableStatus::kBadBus);
 }
 
+// The lookups of a two-bus table at their edges: an own id may be a message of the camera bus (the command goes out
+// on bus 0 only); a 29-bit id is known only on its own bus; a bus index beyond the table's is nobody's.
+TEST(RxBuses, LookupsKeepToTheirBusAndOwnIdsMayBeCameraMessages) {
+  static constexpr std::array<latctl::dbc::SignalDesc, 1> kSig{
+      {{{0, 8, latctl::dbc::ByteOrder::kIntel, false, latctl::dbc::ValueType::kInteger}}}};
+  static constexpr latctl::dbc::MessageDesc kCamStd{0x2E4, false, 1, 10, kSig, {}};
+  static constexpr latctl::dbc::MessageDesc kCamExt{0x18DAF110, true, 1, 10, kSig, {}};
+  app::RxChecker rx;
+  const std::array<app::RxSpec, 2> table{{{&kCamStd, 5, 1}, {&kCamExt, 5, 1}}};
+  const std::array<std::uint32_t, 1> own{0x2E4};
+  ASSERT_EQ(rx.configure(table, {}, own), app::RxTableStatus::kOk);
+  EXPECT_EQ(rx.index_of(0x2E4, false, 1), 0U);
+  EXPECT_EQ(rx.index_of(0x18DAF110, true, 1), 1U);
+  EXPECT_EQ(rx.index_of(0x18DAF110, true, 0), app::RxChecker::kNoMessage);
+  EXPECT_EQ(rx.index_of(0x2E4, false, app::kMaxBuses), app::RxChecker::kNoMessage);
+  CanFrame f;
+  f.id = 0x18DAF110;
+  f.extended = true;
+  f.len = 1;
+  f.bus = 1;
+  EXPECT_EQ(rx.check(f, 0).result, RxResult::kAccepted);
+  f.bus = 0;
+  EXPECT_EQ(rx.check(f, 0).result, RxResult::kUnknownId);
+  f.bus = app::kMaxBuses;  // a frame from a bus the node does not have
+  EXPECT_EQ(rx.check(f, 0).result, RxResult::kUnknownId);
+}
+
+// A Toyota-summed message without a counter (EPS_STATUS on the TNGA-K matrix): the sum alone decides; a corrupt
+// frame is rejected and the good one after it accepted, with no sequence to follow.
+TEST(RxBuses, AToyotaSumWithoutACounterChecksTheSumOnly) {
+  static constexpr std::array<latctl::dbc::SignalDesc, 1> kSig{
+      {{{24, 8, latctl::dbc::ByteOrder::kIntel, false, latctl::dbc::ValueType::kInteger}}}};
+  static constexpr latctl::dbc::MessageDesc kEps{0x262, false, 5,
+                                                 20,    kSig,  {latctl::dbc::E2EProfile::kToyotaSum, 4, {}}};
+  app::RxChecker rx;
+  const std::array<app::RxSpec, 1> table{{{&kEps, 5, 0}}};
+  ASSERT_EQ(rx.configure(table), app::RxTableStatus::kOk);
+  CanFrame f;
+  f.id = 0x262;
+  f.len = 5;
+  f.data = {0x00, 0x00, 0x00, 0x02, 0x6B};  // a frame of the RAV4 recording
+  std::int64_t t = 0;
+  EXPECT_EQ(rx.check(f, t += 20 * kMs).result, RxResult::kAccepted);
+  EXPECT_EQ(rx.check(f, t += 20 * kMs).result, RxResult::kAccepted);  // the same bytes again: no counter to repeat
+  CanFrame bad = f;
+  bad.data[4] = 0x6C;
+  EXPECT_EQ(rx.check(bad, t += 20 * kMs).result, RxResult::kBadChecksum);
+  EXPECT_EQ(rx.check(f, t += 20 * kMs).result, RxResult::kAccepted);
+  EXPECT_EQ(rx.e2e_score(0), 2U);  // +3 for the bad one, -1 for the good one after it
+}
+
 }  // namespace

@@ -177,6 +177,30 @@ TEST(ToyotaChecksum, ACounterOfSixBitsStepsModulo64AndTheChecksumIsTheLastByte) 
   const E2EDesc on_checksum{E2EProfile::kToyotaSum, 4,
                             SignalLayout{39, 4, ByteOrder::kMotorola, false, ValueType::kInteger}};
   EXPECT_FALSE(e2e_is_valid(on_checksum, 5));
+  // A counter wider than a byte is refused, and its modulus stays defined (1, no counter to follow), not 2^9.
+  EXPECT_TRUE(has_counter(too_wide));
+  EXPECT_EQ(counter_modulus(too_wide), 1U);
+}
+
+// Filling a Toyota message without a counter (EPS_STATUS) writes the sum into the last byte and nothing else: the
+// counter argument has nowhere to go. The result is the recording's frame.
+TEST(ToyotaChecksum, FillingWithoutACounterWritesOnlyTheSum) {
+  const E2EDesc eps_status{E2EProfile::kToyotaSum, 4, SignalLayout{}};
+  std::array<std::uint8_t, 5> p{0x00, 0x00, 0x00, 0x02, 0x00};
+  ASSERT_TRUE(fill_e2e(eps_status, 0x262, 9, p));
+  EXPECT_EQ(p, (std::array<std::uint8_t, 5>{0x00, 0x00, 0x00, 0x02, 0x6B}));
+}
+
+// Which descriptors carry a counter, and its modulus: none without a profile, 16 for latctl's, 2^bits for a
+// Toyota counter, none for a Toyota message without one.
+TEST(E2EProfiles, OnlyTheLatctlProfileAndAToyotaCounterAreCounted) {
+  EXPECT_FALSE(has_counter(E2EDesc{}));
+  EXPECT_EQ(counter_modulus(E2EDesc{}), 1U);
+  EXPECT_TRUE(has_counter(kProfile));
+  EXPECT_EQ(counter_modulus(kProfile), 16U);
+  const E2EDesc two_bits{E2EProfile::kToyotaSum, 7, SignalLayout{0, 2, ByteOrder::kIntel, false, ValueType::kInteger}};
+  EXPECT_TRUE(has_counter(two_bits));
+  EXPECT_EQ(counter_modulus(two_bits), 4U);
 }
 
 }  // namespace
