@@ -136,6 +136,54 @@ TEST_F(Guard, TheRateLimitHoldsOnTheWireValues) {
   EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::rate)], 2u);
 }
 
+// Limits that are whole wire quanta (19.5 deg, 30 deg/s = 0.3 deg per 10 ms; below 0.1 m/s only the actuator's
+// caps apply): a command exactly at either limit passes, though its decoded value may be an ulp above it; the
+// rate's slack (1e-6 relative) takes a frame stamped 5 ns early (5e-7) but not one 100 ns early (1e-5).
+class GuardAtTheLimit : public Guard {
+ protected:
+  void SetUp() override {
+    Guard::SetUp();
+    app::TxGuardLimits l = app::guard_limits(mkz_file().vehicle, {});
+    l.max_swa_deg = 19.5;
+    l.max_swa_rate_deg_s = 30.0;
+    ASSERT_EQ(guard.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::ok);
+    in.speed_mps = 0.05;
+    in.swa_meas_deg = 0.0;
+  }
+};
+
+TEST_F(GuardAtTheLimit, ACommandExactlyAtTheAngleLimitPasses) {
+  in.swa_meas_deg = 19.5;
+  EXPECT_EQ(send(true, 19.5), TxGuardReason::none);
+  EXPECT_EQ(send(true, -19.5), TxGuardReason::rate);  // 39 deg in a cycle; the angle itself is allowed
+  in.swa_meas_deg = -19.5;
+  EXPECT_EQ(send(true, -19.5), TxGuardReason::none);
+  in.swa_meas_deg = 19.6;
+  EXPECT_EQ(send(true, 19.6), TxGuardReason::angle);
+}
+
+TEST_F(GuardAtTheLimit, AStepExactlyAtTheRateLimitPassesWithinTheStampSlack) {
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::none);
+  EXPECT_EQ(send(true, 0.3), TxGuardReason::none);  // 0.3 deg in exactly 10 ms
+  t_ns -= 5;                                        // the next frame 5 ns early: 5e-7 over the rate
+  EXPECT_EQ(send(true, 0.6), TxGuardReason::none);
+  t_ns -= 100;  // 100 ns early: 1e-5 over the rate, beyond the slack
+  EXPECT_EQ(send(true, 0.9), TxGuardReason::rate);
+}
+
+// Below one quantum per cycle (a 5 deg/s cap: 0.05 deg per 10 ms), one quantum once the angle has stood exactly
+// long enough for the rate to cover it: 20 ms, when rate x time equals the 0.1 deg step.
+TEST_F(GuardAtTheLimit, OneQuantumPassesOnceTheAngleHasStoodExactlyLongEnough) {
+  app::TxGuardLimits l = app::guard_limits(mkz_file().vehicle, {});
+  l.max_swa_deg = 19.5;
+  l.max_swa_rate_deg_s = 5.0;
+  ASSERT_EQ(guard.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::ok);
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::none);
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::none);
+  EXPECT_EQ(send(true, 0.1), TxGuardReason::none);  // stood 20 ms: 5 deg/s x 0.02 s = 0.1 deg
+  EXPECT_EQ(send(true, 0.2), TxGuardReason::rate);  // stood 10 ms: 0.05 deg is not a quantum
+}
+
 TEST_F(Guard, BelowOneStepPerCycleOneStepWaitsUntilTheRateCoversIt) {
   in.speed_mps = 40.0;    // 8.1497 deg/s: 0.0815 deg per cycle
   in.swa_meas_deg = 2.0;  // (the angle limit at 40 m/s is 4.89 deg)
