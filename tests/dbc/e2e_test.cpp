@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -73,7 +74,10 @@ TEST(LatctlE2E, UnusableDescriptorsAreRefusedNotApplied) {
   EXPECT_EQ(p, (std::array<std::uint8_t, 2>{0x12, 0x34}));
   E2EDesc outside = kProfile;
   outside.checksum_byte = 2;
-  EXPECT_FALSE(verify_e2e(outside, 0x100, p).usable);
+  // A 2-byte payload inside a larger buffer: GCC 12 at -O3 otherwise reports the (unreachable) checksum read past
+  // a 2-byte object as -Warray-bounds. The payload verify_e2e sees is still the 2 bytes.
+  const std::array<std::uint8_t, 8> buffer{0x12, 0x34};
+  EXPECT_FALSE(verify_e2e(outside, 0x100, std::span<const std::uint8_t>(buffer.data(), 2)).usable);
   std::array<std::uint8_t, 1> too_short{0};
   EXPECT_FALSE(verify_e2e(kProfile, 0x100, too_short).usable);
 }
