@@ -1,3 +1,4 @@
+add_subdirectory(hash)
 add_subdirectory(params)
 add_subdirectory(core)
 add_subdirectory(config)

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -283,15 +284,6 @@ void emit_message(std::ostringstream& o, const Message& m) {
 }
 
 }  // namespace
-
-std::uint64_t fnv1a64(std::string_view bytes) noexcept {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : bytes) {
-    h ^= static_cast<std::uint8_t>(c);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
 
 std::string generate_cpp_header(const Database& db, const CodegenOptions& options) {
   std::ostringstream o;

@@ -14,4 +14,4 @@ add_library(latctl_config STATIC
 )
 add_library(latctl::config ALIAS latctl_config)
 target_include_directories(latctl_config PUBLIC include)
-target_link_libraries(latctl_config PUBLIC latctl::core tomlplusplus::tomlplusplus PRIVATE latctl::warnings)
+target_link_libraries(latctl_config PUBLIC latctl::core tomlplusplus::tomlplusplus PRIVATE latctl::hash latctl::warnings)

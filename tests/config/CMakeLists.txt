@@ -21,3 +21,8 @@ add_dependencies(latctl_param_decl_tests latctl_params_json)
 latctl_add_gtest(latctl_staged_files_tests LABEL config
   SOURCES staged_files_test.cpp
   LIBS latctl::config)
+
+# FNV-1a 64 (firmware/hash), the hash the gain tables and the generated codec header store.
+latctl_add_gtest(latctl_hash_tests LABEL config
+  SOURCES fnv1a64_test.cpp
+  LIBS latctl::hash)

@@ -11,7 +11,7 @@ latctl_add_gtest(dbc_parser_test LABEL dbc
 # Own binary: the allocation counter replaces malloc and operator new.
 latctl_add_gtest(dbc_latctl_messages_test LABEL dbc
   SOURCES latctl_messages_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
-  LIBS latctl::dbc_latctl latctl::dbc)
+  LIBS latctl::dbc_latctl latctl::dbc latctl::hash)
 
 # Runs the real `latctl` binary.
 latctl_add_gtest(dbc_cli_test LABEL dbc

@@ -15,6 +15,7 @@
 #include "latctl/dbc/lane_convention.hpp"
 #include "latctl/dbc/latctl_messages.hpp"
 #include "latctl/dbc/parser.hpp"
+#include "latctl/hash/fnv1a64.hpp"
 #include "reference_bits.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/test_paths.hpp"
@@ -31,7 +32,7 @@ std::string read_dbc() {
   return s.str();
 }
 
-TEST(LatctlInterface, GeneratedFromTheCurrentDbcBytes) { EXPECT_EQ(li::kSourceHash, fnv1a64(read_dbc())); }
+TEST(LatctlInterface, GeneratedFromTheCurrentDbcBytes) { EXPECT_EQ(li::kSourceHash, hash::fnv1a64(read_dbc())); }
 
 TEST(LatctlInterface, MessageTableOfTheInterfaceSpecification) {
   struct Row {

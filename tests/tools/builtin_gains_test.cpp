@@ -82,9 +82,6 @@ TEST(InputHash, ChangesWithEveryVehicleAndLqrInput) {
   s = f.lqr;
   s.r_speed_exponent = 0.0;
   EXPECT_NE(input_hash(f.vehicle, s), base);
-  // FNV-1a 64 reference values (offset basis; "a" from the FNV specification's test vectors).
-  EXPECT_EQ(config::fnv1a64(""), 0xcbf29ce484222325ull);
-  EXPECT_EQ(config::fnv1a64("a"), 0xaf63dc4c8601ec8cull);
 }
 
 }  // namespace

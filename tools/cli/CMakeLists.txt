@@ -11,7 +11,7 @@ set(LATCTL_CLI_FULL_LIBS)
 # dbc: info and codegen in the bootstrap (CMake generates the latctl.dbc tables with it); decode
 # needs the candump reader, so only the full `latctl` links the HAL.
 list(APPEND LATCTL_CLI_BOOTSTRAP_SOURCES cmd_dbc.cpp)
-list(APPEND LATCTL_CLI_BOOTSTRAP_LIBS latctl::dbc)
+list(APPEND LATCTL_CLI_BOOTSTRAP_LIBS latctl::dbc latctl::hash)
 list(APPEND LATCTL_CLI_FULL_LIBS latctl::hal)
 # params: params.json and the docs tables from the parameter declarations (firmware/params); the build writes
 # share/latctl/params.json with it (below).

@@ -29,6 +29,7 @@
 #include "latctl/dbc/frame_decoder.hpp"
 #include "latctl/dbc/parser.hpp"
 #include "latctl/dbc/text.hpp"
+#include "latctl/hash/fnv1a64.hpp"
 #ifndef LATCTL_BOOTSTRAP
 #include "latctl/hal/candump.hpp"
 #endif
@@ -150,7 +151,7 @@ int run_codegen(const CodegenCliOptions& o) {
   opt.cpp_namespace = o.cpp_namespace;
   opt.node = o.node;
   opt.source_name = std::filesystem::path(o.dbc).filename().string();
-  opt.source_hash = dbc::fnv1a64(bytes);
+  opt.source_hash = hash::fnv1a64(bytes);
   const std::string header = dbc::generate_cpp_header(db, opt);
   // Rewritten only on change, so an unchanged DBC does not rebuild everything that includes the header.
   const std::filesystem::path out(o.out);

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "latctl/core/gain_table_blob.hpp"
+#include "latctl/hash/fnv1a64.hpp"
 
 namespace latctl::config {
 
@@ -50,17 +51,8 @@ std::string gain_table_inputs(const core::VehicleParams& v, const LqrSettings& s
   return t;
 }
 
-std::uint64_t fnv1a64(std::string_view text) noexcept {
-  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a 64 offset basis
-  for (char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ull;  // FNV 64 prime
-  }
-  return h;
-}
-
 std::uint64_t gain_input_hash(const core::VehicleParams& v, const LqrSettings& s) {
-  return fnv1a64(gain_table_inputs(v, s));
+  return hash::fnv1a64(gain_table_inputs(v, s));
 }
 
 std::uint64_t gain_input_hash(const VehicleFile& f) { return gain_input_hash(f.vehicle, f.lqr); }

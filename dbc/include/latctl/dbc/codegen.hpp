@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
-#include <string_view>
 
 #include "latctl/dbc/database.hpp"
 
@@ -22,11 +21,8 @@ struct CodegenOptions {
   std::string cpp_namespace = "latctl::dbc::generated";
   std::string node;               // the ECU the code is for: its TX set = messages it transmits, RX = the rest
   std::string source_name;        // shown in the header comment
-  std::uint64_t source_hash = 0;  // FNV-1a 64 of the DBC bytes, embedded as kSourceHash
+  std::uint64_t source_hash = 0;  // hash::fnv1a64 of the DBC bytes, embedded as kSourceHash
 };
-
-// FNV-1a 64-bit, used to tie a generated header to the exact DBC bytes it came from.
-[[nodiscard]] std::uint64_t fnv1a64(std::string_view bytes) noexcept;
 
 // Throws CodegenError for what the generator does not support (multiplexed messages, more than 32 signals in a
 // message, a unit without a name suffix, labels that are not identifiers, clashing names).

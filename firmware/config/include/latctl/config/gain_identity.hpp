@@ -6,7 +6,6 @@
 
 #include <cstdint>
 #include <string>
-#include <string_view>
 
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/vehicle.hpp"
@@ -20,12 +19,9 @@ namespace latctl::config {
 // belongs to numbers, never to a label.
 [[nodiscard]] std::string gain_table_inputs(const core::VehicleParams& v, const LqrSettings& s);
 
-// FNV-1a 64 of gain_table_inputs(v, s).
+// FNV-1a 64 (latctl/hash/fnv1a64.hpp) of gain_table_inputs(v, s).
 [[nodiscard]] std::uint64_t gain_input_hash(const core::VehicleParams& v, const LqrSettings& s);
 [[nodiscard]] std::uint64_t gain_input_hash(const VehicleFile& f);
-
-// FNV-1a 64 (offset basis 0xcbf29ce484222325, prime 0x100000001b3) of the bytes of `text`.
-[[nodiscard]] std::uint64_t fnv1a64(std::string_view text) noexcept;
 
 // "0x" and 16 lower-case hex digits.
 [[nodiscard]] std::string hash_text(std::uint64_t h);
