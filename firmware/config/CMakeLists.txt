@@ -11,6 +11,7 @@ add_library(latctl_config STATIC
   src/file_checks.cpp
   src/staged_files.cpp
   src/printable.cpp
+  src/json_writer.cpp
 )
 add_library(latctl::config ALIAS latctl_config)
 target_include_directories(latctl_config PUBLIC include)

@@ -26,3 +26,8 @@ latctl_add_gtest(latctl_staged_files_tests LABEL config
 latctl_add_gtest(latctl_hash_tests LABEL config
   SOURCES fnv1a64_test.cpp
   LIBS latctl::hash)
+
+# The one JSON writer of every machine-readable report.
+latctl_add_gtest(latctl_json_writer_tests LABEL config
+  SOURCES json_writer_test.cpp
+  LIBS latctl::config)

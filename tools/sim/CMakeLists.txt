@@ -9,7 +9,6 @@ add_library(latctl_sim STATIC
   src/control_laws.cpp
   src/ecu.cpp
   src/sim_run.cpp
-  src/json_writer.cpp
   src/report.cpp
   src/suite.cpp
   src/campaign.cpp

@@ -120,45 +120,56 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   return s;
 }
 
-std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw) {
+void write_replay_summary(config::JsonWriter& w, const ReplaySummary& s, const FwCycle& fw) {
   const std::int64_t period_ns = fw.period_ns();
   const CycleCounters& c = fw.counters();
-  JsonObject o;
-  o.add("input", s.input);
-  o.add("cycles", c.cycles);
-  o.add("frames_in", s.frames_in);
-  o.add("frames_ignored", s.frames_ignored);
-  o.add("frames_rejected", s.frames_rejected);
-  o.add("frames_accepted", s.frames_accepted);
-  o.add("frames_out", s.frames_out);
-  o.add("frames_other_interface", s.frames_other_interface);
-  o.add("frames_own_command", s.frames_own_command);
-  o.add("frames_out_of_order", s.frames_out_of_order);
-  o.add("frames_dropped_backlog", c.frames_dropped_backlog);
-  o.add("cycles_with_backlog", c.cycles_with_backlog);
-  o.add("trace_duration_s", static_cast<double>(s.last_ns - s.first_ns) / 1e9);
-  o.add("rejected_by_class", rejections_json(fw.rx()));
-  o.add("time_in_mode_s", time_in_mode_json(c, period_ns));
-  o.add("mode_transitions", c.mode_transitions);
-  o.add("final_mode", core::to_string(fw.outputs().mode));
-  o.add("faults_seen_cycles", faults_seen_json(c));
-  o.add("port", std::string(fw.port().port_name()));
-  o.add("transmits", fw.transmits());
-  o.add("rx_messages", per_message_json(fw.rx(), fw.port()));
-  JsonObject lanes;
-  lanes.add("left_pairs", fw.store().lane_stats(true).pairs);
-  lanes.add("left_unpaired", fw.store().lane_stats(true).unpaired);
-  lanes.add("right_pairs", fw.store().lane_stats(false).pairs);
-  lanes.add("right_unpaired", fw.store().lane_stats(false).unpaired);
-  o.add("lane_assembly", lanes);
+  w.begin_object();
+  w.key("input").value(s.input);
+  w.key("cycles").value(c.cycles);
+  w.key("frames_in").value(s.frames_in);
+  w.key("frames_ignored").value(s.frames_ignored);
+  w.key("frames_rejected").value(s.frames_rejected);
+  w.key("frames_accepted").value(s.frames_accepted);
+  w.key("frames_out").value(s.frames_out);
+  w.key("frames_other_interface").value(s.frames_other_interface);
+  w.key("frames_own_command").value(s.frames_own_command);
+  w.key("frames_out_of_order").value(s.frames_out_of_order);
+  w.key("frames_dropped_backlog").value(c.frames_dropped_backlog);
+  w.key("cycles_with_backlog").value(c.cycles_with_backlog);
+  w.key("trace_duration_s").value(static_cast<double>(s.last_ns - s.first_ns) / 1e9);
+  w.key("rejected_by_class");
+  write_rejections(w, fw.rx());
+  w.key("time_in_mode_s");
+  write_time_in_mode(w, c, period_ns);
+  w.key("mode_transitions").value(c.mode_transitions);
+  w.key("final_mode").value(core::to_string(fw.outputs().mode));
+  w.key("faults_seen_cycles");
+  write_faults_seen(w, c);
+  w.key("port").value(fw.port().port_name());
+  w.key("transmits").value(fw.transmits());
+  w.key("rx_messages");
+  write_per_message(w, fw.rx(), fw.port());
+  w.key("lane_assembly").begin_object();
+  w.key("left_pairs").value(fw.store().lane_stats(true).pairs);
+  w.key("left_unpaired").value(fw.store().lane_stats(true).unpaired);
+  w.key("right_pairs").value(fw.store().lane_stats(false).pairs);
+  w.key("right_unpaired").value(fw.store().lane_stats(false).unpaired);
+  w.end_object();
   const TxEncodeStats& tx = fw.tx_encoder().stats();
-  JsonObject txo;
-  txo.add("command_encode_failures", tx.command_encode_failures);
-  txo.add("command_saturations", tx.command_saturations);
-  txo.add("status_saturations", tx.status_saturations);
-  o.add("tx", txo);
-  o.add("tx_guard", tx_guard_json(fw.tx_guard().stats()));
-  return o.str();
+  w.key("tx").begin_object();
+  w.key("command_encode_failures").value(tx.command_encode_failures);
+  w.key("command_saturations").value(tx.command_saturations);
+  w.key("status_saturations").value(tx.status_saturations);
+  w.end_object();
+  w.key("tx_guard");
+  write_tx_guard(w, fw.tx_guard().stats());
+  w.end_object();
+}
+
+std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw) {
+  config::JsonWriter w = report_writer();
+  write_replay_summary(w, s, fw);
+  return w.str();
 }
 
 }  // namespace latctl::app

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <set>
 
+#include "latctl/config/json_writer.hpp"
 #include "latctl/config/param_reader.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/params/controller.hpp"
@@ -34,25 +35,6 @@ std::string escape_cell(const std::string& s) {
   return out;
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (u < 0x20) {
-      static const char* hex = "0123456789abcdef";
-      out += "\\u00";
-      out += hex[u >> 4];
-      out += hex[u & 0xf];
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
 const char* kind_name(Kind k) {
   switch (k) {
     case Kind::real: return "real";
@@ -78,7 +60,7 @@ std::string json_bound(const params::Bound& b, bool integer) {
   std::string out = "{\"op\": \"" + std::string(cmp_name(b.cmp)) + "\", \"value\": ";
   out += number_text(b.constant, integer);
   if (b.ref != nullptr) {
-    out += ", \"key\": " + json_string(b.ref) + ", \"coef\": " + (b.coef > 0.0 ? std::string("1") : "-1");
+    out += ", \"key\": " + JsonWriter::escape(b.ref) + ", \"coef\": " + (b.coef > 0.0 ? std::string("1") : "-1");
   }
   return out + "}";
 }
@@ -103,18 +85,18 @@ std::string params_json() {
   for (const NamedSection& s : kSections) {
     out += first_section ? "\n" : ",\n";
     first_section = false;
-    out += "    " + json_string(s.name) + ": {";
+    out += "    " + JsonWriter::escape(s.name) + ": {";
     for (std::size_t i = 0; i < s.keys.size(); ++i) {
       const ParamInfo& p = s.keys[i];
       const bool integer = p.kind == Kind::integer;
       out += i == 0 ? "\n" : ",\n";
-      out += "      " + json_string(p.key) + ": {\"type\": \"" + kind_name(p.kind) +
-             "\", \"unit\": " + json_string(p.unit) + ", \"to_si\": " + number_text(p.to_si, false) +
+      out += "      " + JsonWriter::escape(p.key) + ": {\"type\": \"" + kind_name(p.kind) +
+             "\", \"unit\": " + JsonWriter::escape(p.unit) + ", \"to_si\": " + number_text(p.to_si, false) +
              ", \"default\": " + (p.is_required() ? std::string("null") : value_text(p, p.default_value)) +
              ", \"required\": " + (p.is_required() ? "true" : "false") + ", \"min\": " + json_bound(p.lo, integer) +
              ", \"max\": " + json_bound(p.hi, integer) +
-             ", \"rule\": " + json_string(rule_text(s.keys, i, {}, RuleStyle::markdown)) +
-             ", \"doc\": " + json_string(p.doc) + "}";
+             ", \"rule\": " + JsonWriter::escape(rule_text(s.keys, i, {}, RuleStyle::markdown)) +
+             ", \"doc\": " + JsonWriter::escape(p.doc) + "}";
     }
     out += "\n    }";
   }

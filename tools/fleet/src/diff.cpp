@@ -114,13 +114,10 @@ std::string joined(const std::vector<std::string>& v, std::size_t max) {
   return s;
 }
 
-std::string json_list(const std::vector<std::string>& v) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i > 0) s += ", ";
-    s.append(app::json_string(v[i]));
-  }
-  return s + "]";
+void write_list(config::JsonWriter& w, const std::vector<std::string>& v) {
+  w.begin_array();
+  for (const std::string& x : v) w.value(x);
+  w.end_array();
 }
 
 struct TraceDiff {
@@ -258,10 +255,9 @@ TraceDiff diff_trace(const std::string& id, const TraceFiles* base, const TraceF
 std::string u(std::uint64_t v) { return std::to_string(v); }
 
 std::string shortest(double v) {
-  app::JsonObject o;
-  o.add("v", v);
-  const std::string s = o.str();  // {"v": X}
-  return s.substr(6, s.size() - 7);
+  config::JsonWriter w = app::report_writer();
+  w.value(v);
+  return w.str();
 }
 
 std::string cell(std::string s) {
@@ -283,7 +279,8 @@ DiffResult diff_runs(const std::string& base_dir, const std::string& new_dir, co
   for (const auto& [id, t] : base) ids.insert(id);
   for (const auto& [id, t] : next) ids.insert(id);
   DiffResult r;
-  std::string rows = "[";
+  config::JsonWriter rows = app::report_writer();
+  rows.begin_array();
   std::string md_rows;
   std::string md_details;
   for (const std::string& id : ids) {
@@ -296,31 +293,34 @@ DiffResult diff_runs(const std::string& base_dir, const std::string& new_dir, co
     if (d.state != "same") ++r.differing;
     if (d.regression) ++r.regressions;
     if (d.state == "same") continue;
-    app::JsonObject j;
-    j.add("id", d.id);
-    j.add("state", d.state);
-    j.add("regression", d.regression);
-    if (!d.detail.empty()) j.add("detail", d.detail);
+    rows.begin_object();
+    rows.key("id").value(d.id);
+    rows.key("state").value(d.state);
+    rows.key("regression").value(d.regression);
+    if (!d.detail.empty()) rows.key("detail").value(d.detail);
     if (d.state == "differs") {
-      j.add("base_frames", d.base_frames);
-      j.add("new_frames", d.new_frames);
-      j.add("differing_frames", d.differing_frames);
+      rows.key("base_frames").value(d.base_frames);
+      rows.key("new_frames").value(d.new_frames);
+      rows.key("differing_frames").value(d.differing_frames);
       if (d.first_frame) {
-        j.add("first_difference_frame", static_cast<std::uint64_t>(*d.first_frame));
-        j.add("first_difference_cycle", static_cast<std::uint64_t>(d.first_cycle));
-        j.add("first_difference_t_s", d.first_t);
+        rows.key("first_difference_frame").value(static_cast<std::uint64_t>(*d.first_frame));
+        rows.key("first_difference_cycle").value(static_cast<std::uint64_t>(d.first_cycle));
+        rows.key("first_difference_t_s").value(d.first_t);
       }
-      j.add("mode_differing_cycles", d.mode_differing_cycles);
-      j.add_raw("base_mode_sequence", json_list(d.base_modes));
-      j.add_raw("new_mode_sequence", json_list(d.new_modes));
-      j.add("max_angle_diff_deg", d.max_angle_diff_deg);
-      j.add("max_angle_diff_t_s", d.max_angle_t);
-      j.add("request_differing_frames", d.request_differing);
-      j.add("fault_bits_differing_frames", d.fault_bits_differing);
-      j.add("other_differing_frames", d.other_frames_differing + d.id_differing);
-      j.add_raw("summary_keys_differing", json_list(d.summary_keys));
+      rows.key("mode_differing_cycles").value(d.mode_differing_cycles);
+      rows.key("base_mode_sequence");
+      write_list(rows, d.base_modes);
+      rows.key("new_mode_sequence");
+      write_list(rows, d.new_modes);
+      rows.key("max_angle_diff_deg").value(d.max_angle_diff_deg);
+      rows.key("max_angle_diff_t_s").value(d.max_angle_t);
+      rows.key("request_differing_frames").value(d.request_differing);
+      rows.key("fault_bits_differing_frames").value(d.fault_bits_differing);
+      rows.key("other_differing_frames").value(d.other_frames_differing + d.id_differing);
+      rows.key("summary_keys_differing");
+      write_list(rows, d.summary_keys);
     }
-    rows += (rows.size() > 1 ? ", " : "") + j.str();
+    rows.end_object();
     char angle[32];
     std::snprintf(angle, sizeof angle, "%.1f", d.max_angle_diff_deg);
     md_rows += "| " + cell(d.id) + " | " + d.state + (d.regression ? " (**regression**)" : " (within tolerance)") +
@@ -334,19 +334,17 @@ DiffResult diff_runs(const std::string& base_dir, const std::string& new_dir, co
                     cell(joined(d.new_modes, 12)) + "\n";
     }
   }
-  rows += "]";
-  app::JsonObject root;
-  root.add("base", base_dir);
-  root.add("new", new_dir);
-  if (o.angle_tolerance_deg) {
-    root.add("angle_tolerance_deg", *o.angle_tolerance_deg);
-  } else {
-    root.add_raw("angle_tolerance_deg", "null");
-  }
-  root.add("traces", static_cast<std::uint64_t>(r.traces));
-  root.add("differing", static_cast<std::uint64_t>(r.differing));
-  root.add("regressions", static_cast<std::uint64_t>(r.regressions));
-  root.add_raw("per_trace", rows);
+  rows.end_array();
+  config::JsonWriter root = app::report_writer();
+  root.begin_object();
+  root.key("base").value(base_dir);
+  root.key("new").value(new_dir);
+  root.key("angle_tolerance_deg").value(o.angle_tolerance_deg);  // null without a tolerance
+  root.key("traces").value(static_cast<std::uint64_t>(r.traces));
+  root.key("differing").value(static_cast<std::uint64_t>(r.differing));
+  root.key("regressions").value(static_cast<std::uint64_t>(r.regressions));
+  root.key("per_trace").raw(rows.str());
+  root.end_object();
   r.json = root.str() + "\n";
   std::string md = "# Corpus replay diff\n\n`" + cell(base_dir) + "` against `" + cell(new_dir) + "`, " +
                    (o.angle_tolerance_deg ? "angle tolerance " + shortest(*o.angle_tolerance_deg) + " deg"

@@ -24,13 +24,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string tags_json(const std::vector<std::string>& tags) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < tags.size(); ++i) {
-    if (i > 0) s += ", ";
-    s.append(app::json_string(tags[i]));
-  }
-  return s + "]";
+// Opens the trace's summary object with what the manifest says of the trace: id, trace, config, interface, tags.
+void write_head(config::JsonWriter& w, const ManifestEntry& e) {
+  w.begin_object();
+  w.key("id").value(e.id);
+  w.key("trace").value(e.trace);
+  w.key("config").value(e.config);
+  w.key("interface").value(e.interface);
+  w.key("tags").begin_array();
+  for (const std::string& tag : e.tags) w.value(tag);
+  w.end_array();
 }
 
 struct TraceOutcome {
@@ -46,12 +49,6 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
   const std::string log = (dir / log_name(e.id)).string();
   const std::string csv = (dir / inputs_csv_name(e.id)).string();
   const std::string summary = (dir / summary_name(e.id)).string();
-  app::JsonObject head;
-  head.add("id", e.id);
-  head.add("trace", e.trace);
-  head.add("config", e.config);
-  head.add("interface", e.interface);
-  head.add_raw("tags", tags_json(e.tags));
   TraceOutcome out;
   bool output_is_input = false;  // then the "stale output" is the trace itself: keep it
   try {
@@ -83,8 +80,12 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
     const app::ReplaySummary s = app::run_replay(*cc.cycle, ro);
     inputs->close();
     if (s.frames_in == 0) throw std::runtime_error(e.trace_path + ": holds no frame");
-    head.add("status", "ok");
-    head.add_raw("replay", app::replay_summary_json(s, *cc.cycle));
+    config::JsonWriter head = app::report_writer();
+    write_head(head, e);
+    head.key("status").value("ok");
+    head.key("replay");
+    app::write_replay_summary(head, s, *cc.cycle);
+    head.end_object();
     out.frames_in = s.frames_in;
     out.cycles = cc.cycle->counters().cycles;
     out.duration_s = static_cast<double>(s.last_ns - s.first_ns) * 1e-9;
@@ -100,14 +101,11 @@ TraceOutcome replay_one(const ManifestEntry& e, const FleetOptions& o) {
   if (!output_is_input) {
     for (const std::string& f : {log, csv}) fs::remove(f, ec);
   }
-  app::JsonObject failed;
-  failed.add("id", e.id);
-  failed.add("trace", e.trace);
-  failed.add("config", e.config);
-  failed.add("interface", e.interface);
-  failed.add_raw("tags", tags_json(e.tags));
-  failed.add("status", "failed");
-  failed.add("error", out.error);
+  config::JsonWriter failed = app::report_writer();
+  write_head(failed, e);
+  failed.key("status").value("failed");
+  failed.key("error").value(out.error);
+  failed.end_object();
   try {
     config::write_file_atomically(summary, failed.str() + "\n");
   } catch (const std::exception& ex) {

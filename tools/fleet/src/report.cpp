@@ -112,52 +112,64 @@ std::vector<std::string> modes_in(const std::map<std::string, double>& m) {
 }
 
 template <typename V>
-app::JsonObject map_json(const std::map<std::string, V>& m) {
-  app::JsonObject o;
-  for (const auto& [k, v] : m) o.add(k, v);
-  return o;
+void write_map(config::JsonWriter& w, const std::map<std::string, V>& m) {
+  w.begin_object();
+  for (const auto& [k, v] : m) w.key(k).value(v);
+  w.end_object();
 }
 
-app::JsonObject modes_json(const std::map<std::string, double>& m) {
-  app::JsonObject o;
+void write_modes(config::JsonWriter& w, const std::map<std::string, double>& m) {
+  w.begin_object();
   for (const std::string& k : modes_in(m)) {
     const auto it = m.find(k);
-    o.add(k, it == m.end() ? 0.0 : it->second);
+    w.key(k).value(it == m.end() ? 0.0 : it->second);
   }
-  return o;
+  w.end_object();
 }
 
-app::JsonObject sums_json(const Sums& s) {
-  app::JsonObject o;
-  o.add("traces", static_cast<std::uint64_t>(s.traces));
-  o.add("ok", static_cast<std::uint64_t>(s.ok));
-  o.add("failed", static_cast<std::uint64_t>(s.failed));
-  o.add("trace_duration_s", s.duration_s);
-  o.add("driving_hours", s.duration_s / 3600.0);
-  o.add("cycles", s.cycles);
-  o.add("frames_in", s.frames_in);
-  o.add("frames_accepted", s.frames_accepted);
-  o.add("frames_rejected", s.frames_rejected);
-  o.add("frames_ignored", s.frames_ignored);
-  o.add("frames_out", s.frames_out);
-  o.add("frames_out_of_order", s.frames_out_of_order);
-  o.add("rejected_by_class", map_json(s.rejected_by_class));
-  o.add("time_in_mode_s", modes_json(s.time_in_mode_s));
-  o.add("mode_transitions", s.mode_transitions);
-  o.add("final_mode", map_json(s.final_mode));
-  o.add("faults_seen_cycles", map_json(s.fault_cycles));
-  o.add("faults_seen_traces", map_json(s.fault_traces));
-  app::JsonObject guard;
-  guard.add("command_saturations", s.command_saturations);
-  guard.add("command_encode_failures", s.command_encode_failures);
-  if (s.guard_interventions) {
-    guard.add("tx_guard_interventions", *s.guard_interventions);
+// An optional count: null while no summary carried it.
+void write_count(config::JsonWriter& w, const std::optional<std::uint64_t>& n) {
+  if (n) {
+    w.value(*n);
   } else {
-    guard.add_raw("tx_guard_interventions", "null");
+    w.null();
   }
-  guard.add("tx_guard_by_reason", map_json(s.guard_by_reason));
-  o.add("limit_guard", guard);
-  return o;
+}
+
+void write_sums(config::JsonWriter& w, const Sums& s) {
+  w.begin_object();
+  w.key("traces").value(static_cast<std::uint64_t>(s.traces));
+  w.key("ok").value(static_cast<std::uint64_t>(s.ok));
+  w.key("failed").value(static_cast<std::uint64_t>(s.failed));
+  w.key("trace_duration_s").value(s.duration_s);
+  w.key("driving_hours").value(s.duration_s / 3600.0);
+  w.key("cycles").value(s.cycles);
+  w.key("frames_in").value(s.frames_in);
+  w.key("frames_accepted").value(s.frames_accepted);
+  w.key("frames_rejected").value(s.frames_rejected);
+  w.key("frames_ignored").value(s.frames_ignored);
+  w.key("frames_out").value(s.frames_out);
+  w.key("frames_out_of_order").value(s.frames_out_of_order);
+  w.key("rejected_by_class");
+  write_map(w, s.rejected_by_class);
+  w.key("time_in_mode_s");
+  write_modes(w, s.time_in_mode_s);
+  w.key("mode_transitions").value(s.mode_transitions);
+  w.key("final_mode");
+  write_map(w, s.final_mode);
+  w.key("faults_seen_cycles");
+  write_map(w, s.fault_cycles);
+  w.key("faults_seen_traces");
+  write_map(w, s.fault_traces);
+  w.key("limit_guard").begin_object();
+  w.key("command_saturations").value(s.command_saturations);
+  w.key("command_encode_failures").value(s.command_encode_failures);
+  w.key("tx_guard_interventions");
+  write_count(w, s.guard_interventions);
+  w.key("tx_guard_by_reason");
+  write_map(w, s.guard_by_reason);
+  w.end_object();
+  w.end_object();
 }
 
 std::string tags_of(const TraceFiles& t) {
@@ -228,8 +240,10 @@ Report build_report(const std::vector<std::string>& dirs, const std::string& man
   if (!manifest.empty()) check_against_manifest(traces, manifest);
   Sums total;
   std::map<std::string, Sums> by_tag;
-  std::string per_trace = "[";
-  std::string failures = "[";
+  config::JsonWriter per_trace = app::report_writer();
+  per_trace.begin_array();
+  config::JsonWriter failures = app::report_writer();
+  failures.begin_array();
   std::string md_traces;
   std::string md_failures;
   for (const auto& [id, t] : traces) {  // id order
@@ -241,28 +255,29 @@ Report build_report(const std::vector<std::string>& dirs, const std::string& man
     }
     Sums one;
     add(one, t);
-    app::JsonObject row;
-    row.add("id", id);
-    row.add("trace", str_field(t, "trace"));
-    row.add("config", str_field(t, "config"));
-    row.add("tags", tags_of(t));
-    row.add("status", str_field(t, "status"));
+    config::JsonWriter& row = per_trace;  // each row is the next element of the per_trace array
+    row.begin_object();
+    row.key("id").value(id);
+    row.key("trace").value(str_field(t, "trace"));
+    row.key("config").value(str_field(t, "config"));
+    row.key("tags").value(tags_of(t));
+    row.key("status").value(str_field(t, "status"));
     if (detail::ok(t)) {
-      row.add("trace_duration_s", one.duration_s);
-      row.add("cycles", one.cycles);
-      row.add("frames_in", one.frames_in);
-      row.add("frames_rejected", one.frames_rejected);
-      row.add("rejected_by_class", map_json(one.rejected_by_class));
-      row.add("time_in_mode_s", modes_json(one.time_in_mode_s));
-      row.add("mode_transitions", one.mode_transitions);
-      row.add("final_mode", one.final_mode.empty() ? std::string() : one.final_mode.begin()->first);
-      row.add("faults_seen_cycles", map_json(one.fault_cycles));
-      row.add("command_saturations", one.command_saturations);
-      if (one.guard_interventions) {
-        row.add("tx_guard_interventions", *one.guard_interventions);
-      } else {
-        row.add_raw("tx_guard_interventions", "null");
-      }
+      row.key("trace_duration_s").value(one.duration_s);
+      row.key("cycles").value(one.cycles);
+      row.key("frames_in").value(one.frames_in);
+      row.key("frames_rejected").value(one.frames_rejected);
+      row.key("rejected_by_class");
+      write_map(row, one.rejected_by_class);
+      row.key("time_in_mode_s");
+      write_modes(row, one.time_in_mode_s);
+      row.key("mode_transitions").value(one.mode_transitions);
+      row.key("final_mode").value(one.final_mode.empty() ? std::string() : one.final_mode.begin()->first);
+      row.key("faults_seen_cycles");
+      write_map(row, one.fault_cycles);
+      row.key("command_saturations").value(one.command_saturations);
+      row.key("tx_guard_interventions");
+      write_count(row, one.guard_interventions);
       const double active = one.time_in_mode_s.count("ACTIVE") ? one.time_in_mode_s.at("ACTIVE") : 0.0;
       std::string faults;
       for (const auto& [k, v] : one.fault_cycles) faults += (faults.empty() ? "" : ", ") + k + " " + u(v);
@@ -273,27 +288,33 @@ Report build_report(const std::vector<std::string>& dirs, const std::string& man
                    (one.guard_interventions ? u(*one.guard_interventions) : "n/a") + " | " + cell(faults) + " |\n";
     } else {
       const std::string error = str_field(t, "error");
-      row.add("error", error);
-      app::JsonObject f;
-      f.add("id", id);
-      f.add("trace", str_field(t, "trace"));
-      f.add("error", error);
-      failures += (failures.size() > 1 ? ", " : "") + f.str();
+      row.key("error").value(error);
+      failures.begin_object();
+      failures.key("id").value(id);
+      failures.key("trace").value(str_field(t, "trace"));
+      failures.key("error").value(error);
+      failures.end_object();
       md_failures += "- `" + cell(id) + "` (" + cell(str_field(t, "trace")) + "): " + cell(error) + "\n";
       md_traces += "| " + cell(id) + " | **failed** | | | | | | | | | |\n";
     }
-    per_trace += (per_trace.size() > 1 ? ", " : "") + row.str();
+    row.end_object();
   }
-  per_trace += "]";
-  failures += "]";
-  app::JsonObject tags;
-  for (const auto& [tag, s] : by_tag) tags.add(tag, sums_json(s));
-  app::JsonObject root;
-  root.add("report", "latctl corpus replay");
-  root.add("totals", sums_json(total));
-  root.add_raw("failures", failures);
-  root.add("by_tag", tags);
-  root.add_raw("per_trace", per_trace);
+  per_trace.end_array();
+  failures.end_array();
+  config::JsonWriter root = app::report_writer();
+  root.begin_object();
+  root.key("report").value("latctl corpus replay");
+  root.key("totals");
+  write_sums(root, total);
+  root.key("failures").raw(failures.str());
+  root.key("by_tag").begin_object();
+  for (const auto& [tag, s] : by_tag) {
+    root.key(tag);
+    write_sums(root, s);
+  }
+  root.end_object();
+  root.key("per_trace").raw(per_trace.str());
+  root.end_object();
 
   Report r;
   r.traces = total.traces;

@@ -1,14 +1,13 @@
 // summary.json of a HIL run: `latctl sim`'s layout (same top-level keys, the shared "metrics" writer) plus what only
 // a real-time run has: the plant's own timing and what it saw of the controller on the bus.
 #include "latctl/hil/realtime_plant.hpp"
-#include "latctl/sim/json_writer.hpp"
 #include "latctl/sim/report.hpp"
 
 namespace latctl::hil {
 
 namespace {
 
-void write_distribution(sim::JsonWriter& w, const char* name, const TimeDistribution& d) {
+void write_distribution(config::JsonWriter& w, const char* name, const TimeDistribution& d) {
   w.key(name).begin_object();
   w.key("count").value(d.count);
   w.key("p50_us").value(d.p50_us);
@@ -22,7 +21,7 @@ void write_distribution(sim::JsonWriter& w, const char* name, const TimeDistribu
 std::string hil_summary_json(const RealtimePlantResult& r, const std::string& vehicle_name) {
   const sim::RunResult& run = r.run;
   const RealtimePlantStats& st = r.stats;
-  sim::JsonWriter w;
+  config::JsonWriter w = sim::summary_writer();
   w.begin_object();
   w.key("scenario").value(run.scenario);
   w.key("controller").value(sim::to_string(run.controller));

@@ -14,7 +14,7 @@
 
 #include "latctl/core/types.hpp"
 #include "latctl/plant/road.hpp"
-#include "latctl/sim/json_writer.hpp"
+#include "latctl/sim/report.hpp"
 
 namespace latctl::sim {
 
@@ -495,7 +495,7 @@ std::vector<CampaignTarget> campaign_targets(const CampaignResult& r) {
 
 std::string campaign_json(const CampaignResult& r, const SimSetup& nominal) {
   const CampaignRanges& g = campaign_ranges();
-  JsonWriter w;
+  config::JsonWriter w = summary_writer();
   w.begin_object();
   w.key("vehicle").value(nominal.vehicle_name);
   w.key("vehicle_file").value(nominal.vehicle_path);

@@ -6,7 +6,11 @@
 
 namespace latctl::sim {
 
-void write_metrics(JsonWriter& w, const Summary& s) {
+config::JsonWriter summary_writer() {
+  return config::JsonWriter(config::JsonWriter::Layout::indented, config::JsonWriter::Numbers::ten_digits);
+}
+
+void write_metrics(config::JsonWriter& w, const Summary& s) {
   w.begin_object();
   w.key("max_abs_lateral_error_m").value(s.max_abs_lateral_error_m);
   w.key("rms_lateral_error_m").value(s.rms_lateral_error_m);
@@ -37,7 +41,7 @@ void write_metrics(JsonWriter& w, const Summary& s) {
 }
 
 std::string summary_json(const RunResult& r, const std::string& vehicle_name) {
-  JsonWriter w;
+  config::JsonWriter w = summary_writer();
   w.begin_object();
   w.key("scenario").value(r.scenario);
   w.key("controller").value(to_string(r.controller));

@@ -11,7 +11,6 @@
 #include <mutex>
 #include <thread>
 
-#include "latctl/sim/json_writer.hpp"
 #include "latctl/sim/report.hpp"
 
 namespace latctl::sim {
@@ -180,7 +179,7 @@ std::vector<TargetCheck> evaluate_targets(const SuiteResult& suite, ControllerKi
 }
 
 std::string suite_json(const SuiteResult& suite, const std::vector<TargetCheck>& targets, const SimSetup& setup) {
-  JsonWriter w;
+  config::JsonWriter w = summary_writer();
   w.begin_object();
   w.key("vehicle").value(setup.vehicle_name);
   w.key("vehicle_file").value(setup.vehicle_path);

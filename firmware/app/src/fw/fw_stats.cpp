@@ -10,25 +10,25 @@ namespace latctl::app::fw {
 
 namespace {
 
-JsonObject distribution(const LatencyHistogram& h) {
-  JsonObject o;
-  o.add("count", h.count());
-  o.add("min", h.min());
-  o.add("p50", h.quantile(0.5));
-  o.add("p99", h.quantile(0.99));
-  o.add("p99_9", h.quantile(0.999));
-  o.add("max", h.max());
-  o.add("mean", h.mean());
-  return o;
+void write_distribution(config::JsonWriter& w, const LatencyHistogram& h) {
+  w.begin_object();
+  w.key("count").value(h.count());
+  w.key("min").value(h.min());
+  w.key("p50").value(h.quantile(0.5));
+  w.key("p99").value(h.quantile(0.99));
+  w.key("p99_9").value(h.quantile(0.999));
+  w.key("max").value(h.max());
+  w.key("mean").value(h.mean());
+  w.end_object();
 }
 
-JsonObject rt_json(const RtReport& r) {
-  JsonObject o;
-  o.add("requested", r.requested);
-  o.add("ok", r.requested && r.status.ok);
-  o.add("errno", r.status.err);
-  o.add("message", r.status.message);
-  return o;
+void write_rt(config::JsonWriter& w, const RtReport& r) {
+  w.begin_object();
+  w.key("requested").value(r.requested);
+  w.key("ok").value(r.requested && r.status.ok);
+  w.key("errno").value(r.status.err);
+  w.key("message").value(r.status.message);
+  w.end_object();
 }
 
 std::string us(std::int64_t ns) {
@@ -54,76 +54,88 @@ void print_human(std::ostream& out, const RunStats& s, const FwCycle& fw) {
 
 std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& bus, const std::string& bus_spec,
                        const TxLog& txlog) {
-  JsonObject o;
-  o.add("latctl_fw_stats", 1);
-  o.add("stop_reason", s.stop_reason);
-  if (!s.stop_signal.empty()) o.add("stop_signal", s.stop_signal);
-  o.add("cycles", s.cycles);
-  o.add("overruns", s.overruns);
-  o.add("missed_deadlines", s.missed_deadlines);
-  o.add("duration_s", s.duration_s);
-  o.add("period_ns", fw.period_ns());
-  o.add("wakeup_latency_ns", distribution(s.wakeup));
-  o.add("compute_ns", distribution(s.compute));
-  JsonObject rt;
-  rt.add("priority", rt_json(s.priority));
-  rt.add("cpu", rt_json(s.cpu));
-  rt.add("mlockall", rt_json(s.mlock));
-  rt.add("timer_slack", rt_json(s.slack));
-  o.add("rt", rt);
-  JsonObject sv;
-  sv.add("notify", s.service.notify);
-  sv.add("watchdog_timeout_ns", s.service.watchdog_timeout_ns);
-  sv.add("ping_interval_ns", s.service.ping_interval_ns);
-  sv.add("watchdog_pings", s.service.watchdog_pings);
-  sv.add("status_updates", s.service.status_updates);
-  sv.add("notify_failures", s.service.notify_failures);
-  sv.add("unhealthy_cycles", s.unhealthy_cycles);
-  sv.add("unhealthy_episodes", s.unhealthy_episodes);
-  o.add("service", sv);
+  config::JsonWriter w = report_writer();
+  w.begin_object();
+  w.key("latctl_fw_stats").value(1);
+  w.key("stop_reason").value(s.stop_reason);
+  if (!s.stop_signal.empty()) w.key("stop_signal").value(s.stop_signal);
+  w.key("cycles").value(s.cycles);
+  w.key("overruns").value(s.overruns);
+  w.key("missed_deadlines").value(s.missed_deadlines);
+  w.key("duration_s").value(s.duration_s);
+  w.key("period_ns").value(fw.period_ns());
+  w.key("wakeup_latency_ns");
+  write_distribution(w, s.wakeup);
+  w.key("compute_ns");
+  write_distribution(w, s.compute);
+  w.key("rt").begin_object();
+  w.key("priority");
+  write_rt(w, s.priority);
+  w.key("cpu");
+  write_rt(w, s.cpu);
+  w.key("mlockall");
+  write_rt(w, s.mlock);
+  w.key("timer_slack");
+  write_rt(w, s.slack);
+  w.end_object();
+  w.key("service").begin_object();
+  w.key("notify").value(s.service.notify);
+  w.key("watchdog_timeout_ns").value(s.service.watchdog_timeout_ns);
+  w.key("ping_interval_ns").value(s.service.ping_interval_ns);
+  w.key("watchdog_pings").value(s.service.watchdog_pings);
+  w.key("status_updates").value(s.service.status_updates);
+  w.key("notify_failures").value(s.service.notify_failures);
+  w.key("unhealthy_cycles").value(s.unhealthy_cycles);
+  w.key("unhealthy_episodes").value(s.unhealthy_episodes);
+  w.end_object();
 
   const RxChecker& rx = fw.rx();
-  JsonObject rxo;
-  rxo.add("frames", rx.frames_checked());
-  rxo.add("accepted", rx.total(RxResult::kAccepted));
-  rxo.add("ignored", rx.frames_ignored());
-  rxo.add("rejected", rx.frames_rejected());
-  rxo.add("rejected_by_class", rejections_json(rx));
-  rxo.add("cycles_with_backlog", fw.counters().cycles_with_backlog);
-  rxo.add("frames_dropped_backlog", fw.counters().frames_dropped_backlog);
-  rxo.add("frames_future_stamped", fw.counters().frames_future_stamped);
-  o.add("rx", rxo);
+  w.key("rx").begin_object();
+  w.key("frames").value(rx.frames_checked());
+  w.key("accepted").value(rx.total(RxResult::kAccepted));
+  w.key("ignored").value(rx.frames_ignored());
+  w.key("rejected").value(rx.frames_rejected());
+  w.key("rejected_by_class");
+  write_rejections(w, rx);
+  w.key("cycles_with_backlog").value(fw.counters().cycles_with_backlog);
+  w.key("frames_dropped_backlog").value(fw.counters().frames_dropped_backlog);
+  w.key("frames_future_stamped").value(fw.counters().frames_future_stamped);
+  w.end_object();
 
   const TxSendStats& ts = fw.tx_send_stats();
-  JsonObject txo;
-  txo.add("sent", ts.sent);
-  txo.add("dropped", ts.dropped);
-  txo.add("not_active", ts.not_active);
-  txo.add("bus_fault", ts.bus_fault);
-  txo.add("invalid", ts.invalid);
-  txo.add("log_lines", txlog.lines());
-  txo.add("log_write_errors", txlog.write_errors());
-  o.add("tx", txo);
-  o.add("tx_guard", tx_guard_json(fw.tx_guard().stats()));
+  w.key("tx").begin_object();
+  w.key("sent").value(ts.sent);
+  w.key("dropped").value(ts.dropped);
+  w.key("not_active").value(ts.not_active);
+  w.key("bus_fault").value(ts.bus_fault);
+  w.key("invalid").value(ts.invalid);
+  w.key("log_lines").value(txlog.lines());
+  w.key("log_write_errors").value(txlog.write_errors());
+  w.end_object();
+  w.key("tx_guard");
+  write_tx_guard(w, fw.tx_guard().stats());
 
   const hal::BusHealth& h = bus.health();
-  JsonObject b;
-  b.add("spec", bus_spec);
-  b.add("state", hal::to_string(h.state));
-  b.add("rx_frames", h.counters.rx_frames);
-  b.add("rx_dropped", h.counters.rx_dropped);
-  b.add("tx_frames", h.counters.tx_frames);
-  b.add("tx_dropped", h.counters.tx_dropped);
-  b.add("tx_errors", h.counters.tx_errors);
-  b.add("error_frames", h.counters.error_frames);
-  b.add("reopens", h.counters.reopens);
-  o.add("bus", b);
+  w.key("bus").begin_object();
+  w.key("spec").value(bus_spec);
+  w.key("state").value(hal::to_string(h.state));
+  w.key("rx_frames").value(h.counters.rx_frames);
+  w.key("rx_dropped").value(h.counters.rx_dropped);
+  w.key("tx_frames").value(h.counters.tx_frames);
+  w.key("tx_dropped").value(h.counters.tx_dropped);
+  w.key("tx_errors").value(h.counters.tx_errors);
+  w.key("error_frames").value(h.counters.error_frames);
+  w.key("reopens").value(h.counters.reopens);
+  w.end_object();
 
-  o.add("time_in_mode_s", time_in_mode_json(fw.counters(), 10'000'000));
-  o.add("mode_transitions", fw.counters().mode_transitions);
-  o.add("final_mode", core::to_string(fw.outputs().mode));
-  o.add("faults_seen_cycles", faults_seen_json(fw.counters()));
-  return o.str();
+  w.key("time_in_mode_s");
+  write_time_in_mode(w, fw.counters(), 10'000'000);
+  w.key("mode_transitions").value(fw.counters().mode_transitions);
+  w.key("final_mode").value(core::to_string(fw.outputs().mode));
+  w.key("faults_seen_cycles");
+  write_faults_seen(w, fw.counters());
+  w.end_object();
+  return w.str();
 }
 
 }  // namespace latctl::app::fw

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "latctl/app/fw_cycle.hpp"
+#include "latctl/config/json_writer.hpp"
 
 namespace latctl::app {
 
@@ -51,6 +52,9 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& options);
 
 // The summary as one JSON object: cycles, frames_in, frames_ignored, frames_rejected (with a breakdown by class),
 // frames_out, time in each mode, mode transitions, the fault bits seen (cycles each), per-message RX counts.
+// write_replay_summary writes it as the next value of `w`; replay_summary_json is it alone, in report_writer()'s
+// layout (fw_report.hpp).
+void write_replay_summary(config::JsonWriter& w, const ReplaySummary& s, const FwCycle& fw);
 [[nodiscard]] std::string replay_summary_json(const ReplaySummary& s, const FwCycle& fw);
 
 }  // namespace latctl::app

@@ -3,14 +3,18 @@
 
 #include <string>
 
+#include "latctl/config/json_writer.hpp"
 #include "latctl/config/staged_files.hpp"
-#include "latctl/sim/json_writer.hpp"
 #include "latctl/sim/sim_run.hpp"
 
 namespace latctl::sim {
 
+// A writer in the layout of every simulator file (summary.json, suite.json, campaign.json, the HIL summary):
+// indented, numbers in %.10g (ten significant digits: the metrics are compared by people and plotted).
+[[nodiscard]] config::JsonWriter summary_writer();
+
 // The "metrics" object: every metric of Summary under its documented name.
-void write_metrics(JsonWriter& w, const Summary& s);
+void write_metrics(config::JsonWriter& w, const Summary& s);
 
 // summary.json: scenario, controller, seed, vehicle, metrics, stats.
 [[nodiscard]] std::string summary_json(const RunResult& r, const std::string& vehicle_name);

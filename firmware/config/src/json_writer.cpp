@@ -1,12 +1,14 @@
 // JSON output.
-#include "latctl/sim/json_writer.hpp"
+#include "latctl/config/json_writer.hpp"
 
+#include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
-namespace latctl::sim {
+namespace latctl::config {
 
-std::string JsonWriter::escape(const std::string& s) {
+std::string JsonWriter::escape(std::string_view s) {
   std::string o;
   o.reserve(s.size() + 2);
   o += '"';
@@ -20,9 +22,9 @@ std::string JsonWriter::escape(const std::string& s) {
       case '\t': o += "\\t"; break;
       default:
         if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-          o += buf;
+          std::array<char, 8> buf{};
+          (void)std::snprintf(buf.data(), buf.size(), "\\u%04x", static_cast<unsigned>(c));
+          o += buf.data();
         } else {
           o += ch;
         }
@@ -43,24 +45,15 @@ void JsonWriter::separate() {
     return;
   }
   if (has_element_.empty()) return;
-  if (has_element_.back()) out_ += ',';
+  if (has_element_.back()) out_ += layout_ == Layout::indented ? "," : ", ";
   has_element_.back() = true;
-  newline();
+  if (layout_ == Layout::indented) newline();
 }
 
 JsonWriter& JsonWriter::begin_object() {
   separate();
   out_ += '{';
   has_element_.push_back(false);
-  return *this;
-}
-
-JsonWriter& JsonWriter::end_object() {
-  const bool any = has_element_.back();
-  has_element_.pop_back();
-  if (any) newline();
-  out_ += '}';
-  if (has_element_.empty()) out_ += '\n';
   return *this;
 }
 
@@ -71,16 +64,20 @@ JsonWriter& JsonWriter::begin_array() {
   return *this;
 }
 
-JsonWriter& JsonWriter::end_array() {
+JsonWriter& JsonWriter::close(char bracket) {
   const bool any = has_element_.back();
   has_element_.pop_back();
-  if (any) newline();
-  out_ += ']';
-  if (has_element_.empty()) out_ += '\n';
+  if (layout_ == Layout::indented && any) newline();
+  out_ += bracket;
+  if (layout_ == Layout::indented && has_element_.empty()) out_ += '\n';
   return *this;
 }
 
-JsonWriter& JsonWriter::key(const std::string& k) {
+JsonWriter& JsonWriter::end_object() { return close('}'); }
+
+JsonWriter& JsonWriter::end_array() { return close(']'); }
+
+JsonWriter& JsonWriter::key(std::string_view k) {
   separate();
   out_ += escape(k);
   out_ += ": ";
@@ -94,9 +91,14 @@ JsonWriter& JsonWriter::value(double v) {
     out_ += "null";
     return *this;
   }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  out_ += buf;
+  std::array<char, 32> buf{};
+  if (numbers_ == Numbers::shortest) {
+    const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);  // 32 bytes hold any shortest double
+    out_.append(buf.data(), r.ptr);
+  } else {
+    (void)std::snprintf(buf.data(), buf.size(), "%.10g", v);  // at most 17 characters
+    out_ += buf.data();
+  }
   return *this;
 }
 
@@ -108,11 +110,13 @@ JsonWriter& JsonWriter::value(std::uint64_t v) {
   return *this;
 }
 
-JsonWriter& JsonWriter::value(int v) {
+JsonWriter& JsonWriter::value(std::int64_t v) {
   separate();
   out_ += std::to_string(v);
   return *this;
 }
+
+JsonWriter& JsonWriter::value(int v) { return value(static_cast<std::int64_t>(v)); }
 
 JsonWriter& JsonWriter::value(bool v) {
   separate();
@@ -120,7 +124,7 @@ JsonWriter& JsonWriter::value(bool v) {
   return *this;
 }
 
-JsonWriter& JsonWriter::value(const std::string& v) {
+JsonWriter& JsonWriter::value(std::string_view v) {
   separate();
   out_ += escape(v);
   return *this;
@@ -132,4 +136,10 @@ JsonWriter& JsonWriter::null() {
   return *this;
 }
 
-}  // namespace latctl::sim
+JsonWriter& JsonWriter::raw(std::string_view json) {
+  separate();
+  out_ += json;
+  return *this;
+}
+
+}  // namespace latctl::config
