@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "hand_trace.hpp"
+#include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 extern char** environ;
@@ -32,23 +33,12 @@ using latctl::test::run_command;
 namespace {
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("latctl_app_fw_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = latctl::test::process_scratch_dir("latctl_app_fw");
   return d;
 }
 
 std::string fw_bin() { return latctl::test::program("latctl-fw"); }
 std::string vehicle(const char* name) { return latctl::test::vehicle_config(name).string(); }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // A firmware file in the temp folder; `body` follows a [firmware] header naming the vehicle.
 fs::path config(const std::string& name, const std::string& firmware_keys, const std::string& rest = "") {
@@ -73,7 +63,7 @@ struct Line {
 // candump -l lines "(s.us) iface ID#HEX", parsed by hand.
 std::vector<Line> tx_lines(const fs::path& p) {
   std::vector<Line> out;
-  std::istringstream in(slurp(p));
+  std::istringstream in(latctl::test::read_text(p));
   std::string ts, iface, frame;
   while (in >> ts >> iface >> frame) {
     const auto hash = frame.find('#');
@@ -126,8 +116,8 @@ TEST(FwStartup, ProblemsExitTwoNamingThem) {
 }
 
 TEST(FwStartup, ControllerSectionInBothFilesIsAmbiguous) {
-  const fs::path veh = dir() / "vehicle_with_controller.toml";
-  std::ofstream(veh) << slurp(vehicle("lincoln_mkz")) << "\n[controller]\npreview_time_s = 0.2\n";
+  const fs::path veh = latctl::test::vehicle_copy(dir() / "vehicle_with_controller.toml", "lincoln_mkz", {},
+                                                  "\n[controller]\npreview_time_s = 0.2\n");
   expect_startup_error(
       fw(config("both", "vehicle = \"" + veh.string() + "\"", "[controller]\npreview_time_s = 0.1\n"), "--bus null"),
       {"[controller]", "vehicle_with_controller.toml"});
@@ -149,11 +139,8 @@ TEST(FwStartup, AGainTableThatIsNotTheVehiclesStopsStartUp) {
   expect_startup_error(wrong, {"rajamani.bin", mkz, "input hash 0x", "does not match",
                                "latctl gaingen --vehicle " + mkz + " --table " + rajamani_table.string()});
   // Named like the built-in table's vehicle, but heavier and with another steering ratio.
-  std::string heavy_text = slurp(vehicle("lincoln_mkz"));
-  heavy_text.replace(heavy_text.find("mass_kg = 2080.0"), 16, "mass_kg = 3500.0");
-  heavy_text.replace(heavy_text.find("steering_ratio = 16.0"), 21, "steering_ratio = 9.0");
-  const fs::path heavy = dir() / "heavy_mkz.toml";
-  std::ofstream(heavy) << heavy_text;
+  const fs::path heavy = latctl::test::vehicle_copy(dir() / "heavy_mkz.toml", "lincoln_mkz",
+                                                    {{"mass_kg", "3500.0"}, {"steering_ratio", "9.0"}});
   expect_startup_error(
       fw(config("heavy", "vehicle = \"" + heavy.string() + "\""), "--bus null --duration 0.05"),
       {"built-in gain table", "lincoln_mkz.toml", heavy.string(), "input hash 0x",
@@ -191,7 +178,7 @@ std::uint32_t crc32_by_hand(const std::string& bytes) {
 // so only the check of the contents can refuse it.
 fs::path crafted(const fs::path& table, const std::string& name, double speed_shift,
                  const std::function<void(std::size_t, double*)>& row_edit) {
-  std::string b = slurp(table);
+  std::string b = latctl::test::read_text(table);
   std::uint32_t n = 0;
   std::memcpy(&n, b.data() + 12, 4);
   for (std::size_t i = 0; i < n; ++i) {
@@ -240,7 +227,7 @@ TEST(FwStartup, GainsWithARightChecksumAndHashButWrongContentsStopEveryFrontEnd)
   ASSERT_EQ(run_command(latctl + " gaingen --vehicle " + mkz + " --table " + good.string()).exit_code, 0);
   // The unchanged copy runs (the crafting itself keeps a table valid).
   const fs::path same = crafted(good, "same", 0.0, nullptr);
-  EXPECT_EQ(slurp(same), slurp(good));
+  EXPECT_EQ(latctl::test::read_text(same), latctl::test::read_text(good));
   // The shipped grid is 1..40 m/s in steps of 0.1; entry 200 is 21 m/s.
   expect_every_front_end_refuses(mkz,
                                  crafted(good, "zero", 0.0,
@@ -272,7 +259,7 @@ TEST(FwStartup, GainsWithARightChecksumAndHashButWrongContentsStopEveryFrontEnd)
 
 TEST(FwStartup, VehicleFilesTheGeneratorCannotSolveStopEveryFrontEnd) {
   const std::string latctl = latctl::test::program("latctl");
-  const std::string base = slurp(vehicle("lincoln_mkz"));
+  const std::string base = latctl::test::read_text(vehicle("lincoln_mkz"));
   const struct {
     const char* name;
     std::string from, to, mention;
@@ -320,7 +307,7 @@ TEST(FwRun, ShortRunOnTheNullBusReportsAndReleases) {
   const auto r =
       fw(cfg, "--bus null --duration 0.2 --no-mlock --tx-log " + txlog.string() + " --stats-json " + stats.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string json = slurp(stats);
+  const std::string json = latctl::test::read_text(stats);
   for (const char* key : {"\"cycles\": ", "\"overruns\": ", "\"wakeup_latency_ns\": {", "\"compute_ns\": {",
                           "\"p50\": ", "\"p99\": ", "\"max\": ", "\"stop_reason\": \"duration\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
@@ -406,10 +393,12 @@ TEST(FwRun, SigtermWhileSteeringSendsOneReleaseAndExitsZero) {
     }
     ::kill(pid, sig);
     const int code = wait_exit(pid, std::chrono::seconds(30));
-    ASSERT_TRUE(steering) << slurp(output);
-    EXPECT_EQ(code, 0) << slurp(output);
-    EXPECT_NE(slurp(output).find("\"stop_reason\": \"signal\""), std::string::npos) << slurp(output);
-    EXPECT_NE(slurp(output).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos);
+    ASSERT_TRUE(steering) << latctl::test::read_text(output);
+    EXPECT_EQ(code, 0) << latctl::test::read_text(output);
+    EXPECT_NE(latctl::test::read_text(output).find("\"stop_reason\": \"signal\""), std::string::npos)
+        << latctl::test::read_text(output);
+    EXPECT_NE(latctl::test::read_text(output).find(std::string("\"stop_signal\": \"") + name + "\""),
+              std::string::npos);
 
     std::vector<hf::Command> commands;
     for (const Line& l : tx_lines(txlog)) {
@@ -446,8 +435,9 @@ TEST(FwRun, EveryTerminatingSignalDuringStartUpEndsInTheReleaseAndTheStatistics)
     ASSERT_GT(pid, 0);
     ASSERT_EQ(::kill(pid, sig), 0);
     const int code = wait_exit(pid, std::chrono::seconds(30));
-    EXPECT_EQ(code, 0) << slurp(output);
-    EXPECT_NE(slurp(stats).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos) << slurp(output);
+    EXPECT_EQ(code, 0) << latctl::test::read_text(output);
+    EXPECT_NE(latctl::test::read_text(stats).find(std::string("\"stop_signal\": \"") + name + "\""), std::string::npos)
+        << latctl::test::read_text(output);
     const auto lines = tx_lines(txlog);
     ASSERT_FALSE(lines.empty());
     EXPECT_EQ(lines.back().id, 0x200U);

@@ -15,11 +15,11 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 extern char** environ;
@@ -30,19 +30,8 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("latctl_app_service_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = latctl::test::process_scratch_dir("latctl_app_service");
   return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 fs::path config(const std::string& name, const std::string& rest = "") {
@@ -165,10 +154,10 @@ TEST(FwService, ReadyThenWatchdogThenStoppingInThatOrder) {
   args.insert(args.end(), {"--duration", "0.6"});
   const pid_t pid = spawn(args, {"NOTIFY_SOCKET=" + manager.path(), "WATCHDOG_USEC=200000"}, out);
   ASSERT_GT(pid, 0);
-  ASSERT_EQ(wait_exit(pid, std::chrono::seconds(30), &manager), 0) << slurp(out);
+  ASSERT_EQ(wait_exit(pid, std::chrono::seconds(30), &manager), 0) << latctl::test::read_text(out);
   manager.poll();
   const auto& m = manager.messages();
-  ASSERT_GE(m.size(), 3u) << slurp(out);
+  ASSERT_GE(m.size(), 3u) << latctl::test::read_text(out);
   EXPECT_EQ(m.front(), "READY=1\nSTATUS=mode OFF, bus ok");
   EXPECT_EQ(m.back(), "STOPPING=1\nSTATUS=stopping after --duration; release frame sent");
   std::uint64_t pings = 0;
@@ -177,12 +166,12 @@ TEST(FwService, ReadyThenWatchdogThenStoppingInThatOrder) {
     pings += has(m[i], "WATCHDOG=1") ? 1 : 0;
   }
   EXPECT_GE(pings, 1u);
-  const std::string json = slurp(stats);
+  const std::string json = latctl::test::read_text(stats);
   EXPECT_EQ(json_uint(json, "watchdog_pings"), pings) << json;
   EXPECT_EQ(json_uint(json, "watchdog_timeout_ns"), 200'000'000u) << json;
   EXPECT_EQ(json_uint(json, "ping_interval_ns"), 50'000'000u) << json;  // a quarter of WatchdogSec
   EXPECT_EQ(json_uint(json, "notify_failures"), 0u) << json;
-  EXPECT_NE(slurp(out).find("watchdog 200 ms"), std::string::npos) << slurp(out);
+  EXPECT_NE(latctl::test::read_text(out).find("watchdog 200 ms"), std::string::npos) << latctl::test::read_text(out);
 }
 
 TEST(FwService, AStalledLoopStopsFeedingTheWatchdogUntilItIsHealthyAgain) {
@@ -193,7 +182,7 @@ TEST(FwService, AStalledLoopStopsFeedingTheWatchdogUntilItIsHealthyAgain) {
   const pid_t pid =
       spawn(fw_args(cfg, stats.string()), {"NOTIFY_SOCKET=" + manager.path(), "WATCHDOG_USEC=100000"}, out);
   ASSERT_GT(pid, 0);
-  ASSERT_TRUE(manager.wait_for("WATCHDOG=1", std::chrono::seconds(20))) << slurp(out);
+  ASSERT_TRUE(manager.wait_for("WATCHDOG=1", std::chrono::seconds(20))) << latctl::test::read_text(out);
   // A stall of 150 ms: at least 10 deadlines pass while the process is stopped.
   ::kill(pid, SIGSTOP);
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
@@ -213,11 +202,11 @@ TEST(FwService, AStalledLoopStopsFeedingTheWatchdogUntilItIsHealthyAgain) {
     }
   }
   ::kill(pid, SIGTERM);
-  ASSERT_EQ(wait_exit(pid, std::chrono::seconds(30), &manager), 0) << slurp(out);
+  ASSERT_EQ(wait_exit(pid, std::chrono::seconds(30), &manager), 0) << latctl::test::read_text(out);
   manager.poll();
   const auto& m = manager.messages();
-  ASSERT_TRUE(unhealthy) << slurp(out);
-  ASSERT_TRUE(recovered) << slurp(out);
+  ASSERT_TRUE(unhealthy) << latctl::test::read_text(out);
+  ASSERT_TRUE(recovered) << latctl::test::read_text(out);
   std::size_t i = unhealthy_at;
   EXPECT_EQ(m[i].find("STATUS=mode OFF, bus ok; UNHEALTHY: more than 3 deadlines missed in 300 ms, watchdog not fed"),
             m[i].rfind("STATUS=", 0) == 0 ? 0u : m[i].find("STATUS="))
@@ -230,7 +219,7 @@ TEST(FwService, AStalledLoopStopsFeedingTheWatchdogUntilItIsHealthyAgain) {
   for (; i < m.size(); ++i) ping_after = ping_after || has(m[i], "WATCHDOG=1");
   EXPECT_TRUE(ping_after);
   EXPECT_EQ(m.back(), "STOPPING=1\nSTATUS=stopping on a signal; release frame sent");
-  const std::string json = slurp(stats);
+  const std::string json = latctl::test::read_text(stats);
   EXPECT_EQ(json_uint(json, "unhealthy_episodes"), 1u) << json;
   EXPECT_GE(json_uint(json, "missed_deadlines"), 4u) << json;
 }
@@ -246,13 +235,15 @@ TEST(FwService, AManagerThatDoesNotReadCannotStallTheLoopOrTheShutdown) {
   args.insert(args.end(), {"--duration", "1.5", "--tx-log", txlog.string()});
   const pid_t pid = spawn(args, {"NOTIFY_SOCKET=" + manager.path(), "WATCHDOG_USEC=100000"}, out);
   ASSERT_GT(pid, 0);
-  ASSERT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0) << slurp(out);  // no manager->poll(): it stays deaf
-  EXPECT_NE(slurp(out).find("exiting without STOPPING=1"), std::string::npos) << slurp(out);
+  ASSERT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0)
+      << latctl::test::read_text(out);  // no manager->poll(): it stays deaf
+  EXPECT_NE(latctl::test::read_text(out).find("exiting without STOPPING=1"), std::string::npos)
+      << latctl::test::read_text(out);
   // The loop ran its whole duration (a loop blocked on the socket would have stopped after about 25 cycles),
   // and the last frame it sent is the release.
-  const std::string json = slurp(stats);
+  const std::string json = latctl::test::read_text(stats);
   EXPECT_GT(json_uint(json, "cycles") + json_uint(json, "missed_deadlines"), 100u) << json;
-  const std::string tx = slurp(txlog);
+  const std::string tx = latctl::test::read_text(txlog);
   ASSERT_FALSE(tx.empty());
   const std::string last = tx.substr(tx.rfind('\n', tx.size() - 2) + 1);
   EXPECT_NE(last.find(" 200#"), std::string::npos) << last;  // STEERING_COMMAND
@@ -267,8 +258,9 @@ TEST(FwService, NoReadyWhenStartUpFails) {
   EXPECT_EQ(wait_exit(pid, std::chrono::seconds(30)), 2);
   manager.poll();
   EXPECT_TRUE(manager.messages().empty()) << manager.messages().front();
-  EXPECT_NE(slurp(out).find("watchdog.max_missed_deadlines"), std::string::npos) << slurp(out);
-  EXPECT_NE(slurp(out).find("5000"), std::string::npos) << slurp(out);
+  EXPECT_NE(latctl::test::read_text(out).find("watchdog.max_missed_deadlines"), std::string::npos)
+      << latctl::test::read_text(out);
+  EXPECT_NE(latctl::test::read_text(out).find("5000"), std::string::npos) << latctl::test::read_text(out);
 }
 
 TEST(FwService, WatchdogKeysAreCheckedLikeEveryOtherKey) {
@@ -294,14 +286,14 @@ std::size_t threads_while_running(const std::vector<std::string>& env, const std
   const pid_t pid = spawn(fw_args(config(name), (dir() / (name + ".json")).string()), env, out);
   EXPECT_GT(pid, 0);
   const auto until = Clock::now() + std::chrono::seconds(20);
-  while (slurp(out).find("latctl-fw: rt:") == std::string::npos && Clock::now() < until) {
+  while (latctl::test::read_text(out).find("latctl-fw: rt:") == std::string::npos && Clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::size_t threads = 0;
   for ([[maybe_unused]] const auto& t : fs::directory_iterator("/proc/" + std::to_string(pid) + "/task")) ++threads;
   ::kill(pid, SIGTERM);
-  EXPECT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0) << slurp(out);
+  EXPECT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0) << latctl::test::read_text(out);
   return threads;
 }
 
@@ -311,9 +303,10 @@ TEST(FwService, WithoutNotifySocketNoThreadAndNothingSent) {
   const std::size_t with_manager = threads_while_running({"NOTIFY_SOCKET=" + manager.path()}, "threads_notify");
   const std::size_t plain = threads_while_running({"WATCHDOG_USEC=200000"}, "plain");
   EXPECT_EQ(with_manager, plain + 1) << "the notification thread, and only with NOTIFY_SOCKET";
-  const std::string json = slurp(dir() / "plain.json");
+  const std::string json = latctl::test::read_text(dir() / "plain.json");
   EXPECT_NE(json.find("\"notify\": false"), std::string::npos) << json;
   EXPECT_EQ(json_uint(json, "watchdog_pings"), 0u) << json;
   EXPECT_EQ(json_uint(json, "status_updates"), 0u) << json;
-  EXPECT_EQ(slurp(dir() / "plain.txt").find("service manager"), std::string::npos) << slurp(dir() / "plain.txt");
+  EXPECT_EQ(latctl::test::read_text(dir() / "plain.txt").find("service manager"), std::string::npos)
+      << latctl::test::read_text(dir() / "plain.txt");
 }

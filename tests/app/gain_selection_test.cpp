@@ -10,8 +10,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +17,7 @@
 #include "latctl/builtin_gains/builtin_gains.hpp"
 #include "latctl/config/gain_identity.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 namespace app = latctl::app;
@@ -28,33 +27,14 @@ using latctl::config::ConfigError;
 namespace {
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("latctl_app_gains_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = latctl::test::process_scratch_dir("latctl_app_gains");
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// A copy of a shipped vehicle file with some keys' values replaced.
+// A copy of a shipped vehicle file with some keys' values replaced, in this binary's folder.
 fs::path vehicle_copy(const std::string& name, const char* shipped,
                       const std::vector<std::pair<std::string, std::string>>& values, const std::string& extra = "") {
-  std::string text = slurp(latctl::test::vehicle_config(shipped));
-  for (const auto& [key, value] : values) {
-    const std::regex line("(^|\n)" + key + " = [^\n]*");
-    EXPECT_TRUE(std::regex_search(text, line)) << key;
-    text = std::regex_replace(text, line, "$1" + key + " = " + value);
-  }
-  const fs::path p = dir() / (name + ".toml");
-  std::ofstream(p) << text << extra;
-  return p;
+  return latctl::test::vehicle_copy(dir() / (name + ".toml"), shipped, values, extra);
 }
 
 fs::path firmware_file(const std::string& name, const fs::path& vehicle, const std::string& more_keys = "") {
@@ -73,7 +53,7 @@ fs::path gaingen(const fs::path& vehicle, const std::string& table_name) {
 
 // The input hash a table file carries, read from its header by hand: "0x" + 16 hex digits.
 std::string hash_of_file(const fs::path& table) {
-  const std::string b = slurp(table);
+  const std::string b = latctl::test::read_text(table);
   EXPECT_GE(b.size(), 24u);
   std::uint64_t h = 0;
   for (int i = 7; i >= 0; --i) h = (h << 8) | static_cast<unsigned char>(b[16 + static_cast<std::size_t>(i)]);
@@ -146,7 +126,7 @@ TEST(GainSelection, AConfiguredTableThatIsMissingOrBadStopsStartUp) {
   expect_mentions(refusal(firmware_file("garbage", mkz, "gain_table = \"" + garbage.string() + "\"")),
                   {garbage.string(), "rejected", "bad magic"});
   // A table cut short, and one with a flipped bit.
-  std::string good = slurp(gaingen(mkz, "mkz_good.bin"));
+  std::string good = latctl::test::read_text(gaingen(mkz, "mkz_good.bin"));
   std::ofstream(dir() / "cut.bin", std::ios::binary) << good.substr(0, good.size() / 2);
   expect_mentions(refusal(firmware_file("cut", mkz, "gain_table = \"" + (dir() / "cut.bin").string() + "\"")),
                   {"cut.bin", "truncated"});
@@ -165,7 +145,7 @@ TEST(GainSelection, AnOldFormatTableNamesTheCommandThatRemakesIt) {
   // Version 1 (24-byte header, no period) as the previous format wrote it, valid CRC included: patch a current
   // file's header down to version 1 and drop its period field; the reader refuses it for the version.
   const fs::path mkz = latctl::test::vehicle_config("lincoln_mkz");
-  const std::string v2 = slurp(gaingen(mkz, "mkz_v2.bin"));
+  const std::string v2 = latctl::test::read_text(gaingen(mkz, "mkz_v2.bin"));
   std::string v1 = v2.substr(0, 24) + v2.substr(32, v2.size() - 32 - 4);
   v1[8] = 1;
   std::uint32_t crc = 0xFFFFFFFFu;  // zlib's CRC-32, written out here

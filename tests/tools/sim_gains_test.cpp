@@ -6,12 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
+#include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 namespace fs = std::filesystem;
@@ -19,23 +17,12 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("latctl_sim_gains_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
+  static const fs::path d = latctl::test::process_scratch_dir("latctl_sim_gains");
   return d;
 }
 
 std::string latctl() { return (latctl::test::bin_dir() / "latctl").string(); }
 std::string mkz() { return fs::path(latctl::test::vehicle_config("lincoln_mkz")).lexically_normal().string(); }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 fs::path gaingen(const std::string& vehicle, const std::string& name) {
   const fs::path t = dir() / name;
@@ -71,7 +58,8 @@ TEST(SimGainTable, TheVehiclesOwnTableRunsExactlyLikeTheSolvedGains) {
   const auto from_file = latctl::test::run_command(run + (dir() / "file").string() + " --gain-table " + table.string());
   ASSERT_EQ(from_file.exit_code, 0) << from_file.output;
   EXPECT_NE(from_file.output.find("gain table " + table.string()), std::string::npos) << from_file.output;
-  EXPECT_EQ(slurp(dir() / "solved" / "trace.csv"), slurp(dir() / "file" / "trace.csv"));
+  EXPECT_EQ(latctl::test::read_text(dir() / "solved" / "trace.csv"),
+            latctl::test::read_text(dir() / "file" / "trace.csv"));
   // The plant accepts it (it runs no controller: 50 ms on the null bus, not waiting for one).
   const auto plant = latctl::test::run_command(
       latctl() + " plant --vehicle " + mkz() + " --scenario clothoid_r250_25mps --gain-table " + table.string() +
@@ -85,7 +73,7 @@ TEST(SimGainTable, AMissingOrOldTableIsRefused) {
   expect_refused(latctl::test::run_command(latctl() + " sim --scenario offset_left_20mps --gain-table " +
                                            none.string() + " --out " + (dir() / "y").string()),
                  {"none.bin", "cannot open"});
-  std::string old = slurp(gaingen(mkz(), "for_old.bin"));
+  std::string old = latctl::test::read_text(gaingen(mkz(), "for_old.bin"));
   old[8] = 1;  // the version field; the CRC does not matter, the version is checked first
   std::ofstream(dir() / "old.bin", std::ios::binary) << old;
   expect_refused(latctl::test::run_command(latctl() + " plant --vehicle " + mkz() + " --scenario offset_left_20mps" +
@@ -96,8 +84,8 @@ TEST(SimGainTable, AMissingOrOldTableIsRefused) {
 
 TEST(SimGainTable, ALoopPeriodThatIsNotTheTablesIsRefused) {
   // [lqr] period_s 0.01 (the table's), [controller] nominal_period_s 0.02 (the loop's).
-  const fs::path slow = dir() / "slow.toml";
-  std::ofstream(slow) << slurp(mkz()) << "\n[controller]\nnominal_period_s = 0.02\n";
+  const fs::path slow =
+      latctl::test::vehicle_copy(dir() / "slow.toml", "lincoln_mkz", {}, "\n[controller]\nnominal_period_s = 0.02\n");
   expect_refused(latctl::test::run_command(latctl() + " sim --vehicle " + slow.string() +
                                            " --scenario offset_left_20mps --out " + (dir() / "z").string()),
                  {"slow.toml", "0.01", "0.02", "nominal_period_s", "latctl gaingen --vehicle " + slow.string()});
