@@ -11,7 +11,8 @@ add_library(latctl_config STATIC
   src/file_checks.cpp
   src/staged_files.cpp
   src/printable.cpp
+  src/json_writer.cpp
 )
 add_library(latctl::config ALIAS latctl_config)
 target_include_directories(latctl_config PUBLIC include)
-target_link_libraries(latctl_config PUBLIC latctl::core tomlplusplus::tomlplusplus PRIVATE latctl::warnings)
+target_link_libraries(latctl_config PUBLIC latctl::core tomlplusplus::tomlplusplus PRIVATE latctl::hash latctl::warnings)
