@@ -9,6 +9,7 @@
 #include <span>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "hand_frames.hpp"
 #include "latctl/app/latctl_rx.hpp"
@@ -229,8 +230,8 @@ TEST_F(RxTest, PersistentChecksumFailuresRaiseTheE2eFlagAndDrainWithGoodFrames) 
 TEST_F(RxTest, OneLostFrameIsNotAPersistentFailureButAStuckCounterIs) {
   std::uint8_t c = 0;
   for (int i = 0; i < 5; ++i) ASSERT_EQ(feed(hf::eps_status(c++, 1, 0.0, 0.0, 0.0), 0), RxResult::kAccepted);
-  ++c;  // frame lost on the bus
-  EXPECT_EQ(feed(hf::eps_status(c++, 1, 0.0, 0.0, 0.0), 0), RxResult::kCounterJump);
+  ++c;  // frame lost on the bus: the next one is accepted (e2e_max_lost_frames 1), the loss scored once
+  EXPECT_EQ(feed(hf::eps_status(c++, 1, 0.0, 0.0, 0.0), 0), RxResult::kAccepted);
   for (int i = 0; i < 5; ++i) ASSERT_EQ(feed(hf::eps_status(c++, 1, 0.0, 0.0, 0.0), 0), RxResult::kAccepted);
   EXPECT_FALSE(inputs(0).e2e.eps_status);
   // A sender stuck on its last counter value.
@@ -403,6 +404,92 @@ TEST_F(RxTest, AFrameStampedBeforeThePreviousOneIsRejectedAndTheGenuineOneAccept
   EXPECT_EQ(rx.total(RxResult::kOutOfOrder), 1U);
   EXPECT_EQ(rx.stats(kVd).by_result[static_cast<std::size_t>(RxResult::kOutOfOrder)], 1U);
   EXPECT_EQ(rx.e2e_score(kVd), 0U);  // not an E2E failure
+}
+
+// Frames lost on the bus (never received; their counter values used up by the sender): up to
+// e2e_max_lost_frames (1) of them, the frame after is accepted, its values reach the store, the loss is counted
+// and scored as one failure (+3), and good frames drain it again.
+TEST_F(RxTest, AFrameAfterOneLostFrameIsAcceptedCountedAndScoredOnce) {
+  std::int64_t t = 0;
+  std::uint8_t c = 0;
+  for (int i = 0; i < 5; ++i, t += 10 * kMs)
+    ASSERT_EQ(feed(hf::vehicle_dynamics(c++, 10.0, 0.0), t), RxResult::kAccepted);
+  ++c;
+  t += 10 * kMs;
+  EXPECT_EQ(feed(hf::vehicle_dynamics(c++, 12.5, 0.0), t), RxResult::kAccepted);
+  EXPECT_NEAR(inputs(t).speed_mps, 12.5, 1e-9);
+  EXPECT_EQ(rx.stats(kVd).frames_lost, 1U);
+  EXPECT_EQ(rx.frames_lost(), 1U);
+  EXPECT_EQ(rx.e2e_score(kVd), 3U);
+  EXPECT_EQ(rx.frames_rejected(), 0U);
+  for (int i = 0; i < 3; ++i) {
+    t += 10 * kMs;
+    ASSERT_EQ(feed(hf::vehicle_dynamics(c++, 10.0, 0.0), t), RxResult::kAccepted);
+  }
+  EXPECT_EQ(rx.e2e_score(kVd), 0U);
+  EXPECT_EQ(rx.frames_lost(), 1U);
+  // Two lost in a row: more than the tolerance, a jump (rejected, +3, and the sequence resynchronises).
+  c = static_cast<std::uint8_t>((c + 2) % 16);
+  t += 10 * kMs;
+  EXPECT_EQ(feed(hf::vehicle_dynamics(c++, 20.0, 0.0), t), RxResult::kCounterJump);
+  EXPECT_NEAR(inputs(t).speed_mps, 10.0, 1e-9);
+  EXPECT_EQ(rx.frames_lost(), 1U);  // a jump is not counted as lost frames
+  t += 10 * kMs;
+  EXPECT_EQ(feed(hf::vehicle_dynamics(c++, 21.0, 0.0), t), RxResult::kAccepted);
+}
+
+// A bus that loses every other frame of a message: each frame that arrives is accepted but scores +3, so the
+// failure is persistent with the fourth (3, 6, 9, 12 >= 10), as four rejected jumps were.
+TEST_F(RxTest, LosingEveryOtherFrameIsAPersistentFailure) {
+  std::int64_t t = 0;
+  ASSERT_EQ(feed(hf::vehicle_dynamics(0, 10.0, 0.0), t), RxResult::kAccepted);
+  for (int i = 1; i <= 4; ++i) {
+    t += 20 * kMs;
+    EXPECT_EQ(feed(hf::vehicle_dynamics(static_cast<std::uint8_t>((2 * i) % 16), 10.0, 0.0), t), RxResult::kAccepted);
+    EXPECT_EQ(rx.e2e_failed(kVd), i == 4) << i;
+  }
+  EXPECT_EQ(rx.e2e_score(kVd), 12U);
+  EXPECT_EQ(rx.stats(kVd).frames_lost, 4U);
+  EXPECT_EQ(rx.stats(kVd).e2e_failure_onsets, 1U);
+  EXPECT_TRUE(inputs(t).e2e.vehicle_dynamics);
+}
+
+// The tolerance is a parameter: 0 is the strict sequence (one lost frame makes the next a jump), 2 takes two lost
+// frames; corrupt frames in between widen the window by one each, as before, and are not counted as lost.
+TEST(RxLostFrames, TheToleranceIsAParameterAndCorruptFramesAddToIt) {
+  const auto table = app::latctl_rx_table();
+  constexpr std::uint8_t kVd = app::index_of(app::LatctlRx::kVehicleDynamics);
+  const auto run = [&](std::uint32_t max_lost, const std::vector<std::pair<std::uint8_t, bool>>& frames) {
+    app::RxChecker rx;
+    app::RxCheckParams p;
+    p.e2e_max_lost_frames = max_lost;
+    EXPECT_EQ(rx.configure(table, p), app::RxTableStatus::kOk);
+    std::vector<RxResult> out;
+    std::int64_t t = 0;
+    for (const auto& [counter, corrupt] : frames) {
+      CanFrame f = hf::vehicle_dynamics(counter, 10.0, 0.0);
+      if (corrupt) f.data[0] ^= 0x5A;
+      out.push_back(rx.check(f, t += 10 * kMs).result);
+    }
+    return std::make_pair(out, rx.stats(kVd).frames_lost);
+  };
+  using V = std::vector<RxResult>;
+  constexpr RxResult kA = RxResult::kAccepted;
+  constexpr RxResult kJ = RxResult::kCounterJump;
+  constexpr RxResult kC = RxResult::kBadChecksum;
+  EXPECT_EQ(run(0, {{0, false}, {2, false}, {3, false}}), std::make_pair(V{kA, kJ, kA}, std::uint64_t{0}));
+  EXPECT_EQ(run(2, {{0, false}, {3, false}, {7, false}}), std::make_pair(V{kA, kA, kJ}, std::uint64_t{2}));
+  // One corrupt frame (counter 1), then 3: one step for the corrupt frame, one lost (2).
+  EXPECT_EQ(run(1, {{0, false}, {1, true}, {3, false}}), std::make_pair(V{kA, kC, kA}, std::uint64_t{1}));
+  // One corrupt frame, then 2: nothing lost.
+  EXPECT_EQ(run(1, {{0, false}, {1, true}, {2, false}}), std::make_pair(V{kA, kC, kA}, std::uint64_t{0}));
+  // One corrupt frame, then 4: two lost, beyond the tolerance.
+  EXPECT_EQ(run(1, {{0, false}, {1, true}, {4, false}}), std::make_pair(V{kA, kC, kJ}, std::uint64_t{0}));
+  // The first frame starts the sequence whatever its counter: nothing lost.
+  EXPECT_EQ(run(1, {{9, false}, {10, false}}), std::make_pair(V{kA, kA}, std::uint64_t{0}));
+  // A tolerance as wide as the counter (14 of 16 values): every counter but a repeat follows.
+  EXPECT_EQ(run(14, {{0, false}, {15, false}, {15, false}}),
+            std::make_pair(V{kA, kA, RxResult::kCounterRepeated}, std::uint64_t{14}));
 }
 
 // One corrupt frame in eight: only the corrupt ones are lost (12.5 %), not also the good frame after each (the
@@ -653,8 +740,10 @@ TEST(RxBuses, TheSameIdOnTwoBusesIsTwoMessagesAndOwnIdsCountOnBusZeroOnly) {
     EXPECT_EQ(rx.check(pt_frame(static_cast<std::uint8_t>(c % 64)), t).result, RxResult::kAccepted) << c;
   }
   t += 10 * kMs;
-  EXPECT_EQ(rx.check(pt_frame(7), t).result, RxResult::kCounterJump);  // 5 -> 7: one lost
-  CanFrame bad = pt_frame(8);
+  EXPECT_EQ(rx.check(pt_frame(7), t).result, RxResult::kAccepted);  // 5 -> 7: one lost, within the tolerance
+  t += 10 * kMs;
+  EXPECT_EQ(rx.check(pt_frame(10), t).result, RxResult::kCounterJump);  // 7 -> 10: two lost
+  CanFrame bad = pt_frame(11);
   bad.data[4] ^= 1U;
   EXPECT_EQ(rx.check(bad, t + kMs).result, RxResult::kBadChecksum);
 

@@ -177,6 +177,7 @@ JsonObject per_message_json(const RxChecker& rx, const Port& port) {
     m.add("rejected", rejected);
     m.add("timeouts", s.timeouts);
     m.add("e2e_failure_onsets", s.e2e_failure_onsets);
+    m.add("frames_lost", s.frames_lost);
     JsonObject by_class;
     for (std::size_t r = 0; r < kRxResultCount; ++r) {
       if (is_rejected(static_cast<RxResult>(r)) && s.by_result[r] != 0) {

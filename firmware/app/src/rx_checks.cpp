@@ -148,6 +148,7 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
     s.have_counter = false;
   }
 
+  unsigned lost = 0;  // counter values this frame skips beyond the corrupt frames: frames lost on the bus
   if (d.e2e.profile != dbc::E2EProfile::kNone) {
     const unsigned modulus = dbc::counter_modulus(d.e2e);
     const dbc::E2ECheck e = dbc::verify_e2e(d.e2e, d.id, payload);
@@ -164,12 +165,16 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
       s.bad_crc_run = 0;
     } else {
       const auto ahead = static_cast<unsigned>((e.counter + modulus - s.last_counter) % modulus);
-      const bool follows = ahead >= 1U && ahead <= 1U + s.bad_crc_run;
+      // Next in sequence: one step per corrupt frame since the last good one, plus up to e2e_max_lost_frames
+      // frames lost on the bus; never a whole turn of the counter (ahead 0 is a repeat).
+      const std::uint64_t window = std::uint64_t{1} + s.bad_crc_run + params_.e2e_max_lost_frames;
+      const bool follows = ahead >= 1U && ahead <= window;
+      if (s.have_counter && follows && ahead > 1U + s.bad_crc_run) lost = ahead - 1U - s.bad_crc_run;
       s.bad_crc_run = 0;
       if (s.have_counter && !follows) {
         const bool repeated = e.counter == s.last_counter;
-        // Resynchronise on the frame (its CRC is good, so the counter is what the sender sent): after one lost
-        // frame the next one is accepted again.
+        // Resynchronise on the frame (its CRC is good, so the counter is what the sender sent): the frame after
+        // a jump is accepted again.
         s.last_counter = e.counter;
         score_e2e(s, true);
         return repeated ? RxResult::kCounterRepeated : RxResult::kCounterJump;
@@ -192,8 +197,10 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
       return RxResult::kTruncated;
     }
   }
-  // The frame itself was intact (E2E passed): it counts as good for the E2E score even when a value is absurd.
-  if (d.e2e.profile != dbc::E2EProfile::kNone) score_e2e(s, false);
+  // The frame itself was intact (E2E passed): it counts as good for the E2E score even when a value is absurd;
+  // frames lost before it count as one failure instead.
+  if (d.e2e.profile != dbc::E2EProfile::kNone) score_e2e(s, lost != 0);
+  s.stats.frames_lost += lost;
   if (not_finite) return RxResult::kNotFinite;
   if (out_of_range) return RxResult::kOutOfRange;
 
@@ -257,6 +264,12 @@ std::uint64_t RxChecker::frames_rejected() const noexcept {
   for (std::size_t i = 0; i < kRxResultCount; ++i) {
     if (is_rejected(static_cast<RxResult>(i))) n += totals_[i];
   }
+  return n;
+}
+
+std::uint64_t RxChecker::frames_lost() const noexcept {
+  std::uint64_t n = 0;
+  for (std::size_t i = 0; i < size_; ++i) n += states_[i].stats.frames_lost;
   return n;
 }
 

@@ -29,6 +29,7 @@ namespace {
 enum class Fault : std::uint8_t {
   drop_vehicle_dynamics,
   intermittent_vehicle_dynamics,
+  lost_frame_single,
   drop_eps_status,
   drop_lka_request,
   drop_left_lane_a,
@@ -67,6 +68,7 @@ struct FaultName {
 constexpr FaultName kFaults[] = {
     {Fault::drop_vehicle_dynamics, "drop_vehicle_dynamics"},
     {Fault::intermittent_vehicle_dynamics, "intermittent_vehicle_dynamics"},
+    {Fault::lost_frame_single, "lost_frame_single"},
     {Fault::drop_eps_status, "drop_eps_status"},
     {Fault::drop_lka_request, "drop_lka_request"},
     {Fault::drop_left_lane_a, "drop_left_lane_a"},
@@ -162,6 +164,9 @@ class Car {
       } else if (on && fault_ == Fault::intermittent_vehicle_dynamics && (k - fault_start_) % kIntermittentEvery != 0) {
         mark();
         vd_counter_ = dbc::next_counter(vd_counter_);  // a lost frame still used up its counter value
+      } else if (on && fault_ == Fault::lost_frame_single && k == fault_start_) {
+        mark();
+        vd_counter_ = dbc::next_counter(vd_counter_);  // the one frame lost on the bus
       } else {
         dynamics(k, t, on);
       }
@@ -489,6 +494,7 @@ FaultRow run_fault(app::FwCycle& fw, const app::FwConfig& cfg, const std::string
   std::array<std::uint64_t, app::kRxResultCount> rx_before{};
   for (std::size_t r = 0; r < app::kRxResultCount; ++r) rx_before[r] = fw.rx().total(static_cast<app::RxResult>(r));
   const std::uint64_t backlog_before = fw.counters().frames_dropped_backlog;
+  const std::uint64_t lost_before = fw.rx().frames_lost();
   std::uint16_t fault_bits_seen = 0;
   int mode_change_cycle = -1;
   int request_off_cycle = -1;
@@ -563,6 +569,7 @@ FaultRow run_fault(app::FwCycle& fw, const app::FwConfig& cfg, const std::string
       how.emplace_back(std::string("rx:") + app::to_string(rr));
   }
   if (fw.counters().frames_dropped_backlog > backlog_before) how.emplace_back("rx:backlog_dropped");
+  if (fw.rx().frames_lost() > lost_before) how.emplace_back("rx:frames_lost");
   if (mode_change_cycle >= 0) how.emplace_back("mode");
   row.detected = !how.empty();
   row.detected_by = how.empty() ? "-" : join(how);

@@ -5,7 +5,8 @@
 //
 //   [firmware]  vehicle (path, relative to this file), gain_table (a `latctl gaingen --table` file), bus,
 //               port (a port file; absent: latctl's own matrix), interfaces = { BUS = "can0", ... }
-//   [rx]        *_timeout_periods, lane_pair_window_s, e2e_error_weight, e2e_threshold, max_frames_per_cycle
+//   [rx]        *_timeout_periods, lane_pair_window_s, e2e_error_weight, e2e_threshold, e2e_max_lost_frames,
+//               max_frames_per_cycle
 //   [rt]        priority, cpu, lock_memory, timer_slack_ns
 //   [watchdog]  window_s, max_missed_deadlines, bus_fault_s (when the loop feeds the service watchdog)
 //   [controller] optional here; otherwise the vehicle file's [controller] (not both)

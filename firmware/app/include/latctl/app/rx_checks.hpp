@@ -29,7 +29,7 @@ enum class RxResult : std::uint8_t {
   kOutOfOrder,       // stamped before the last accepted frame of its message
   kBadChecksum,      // CRC-8/SAE-J1850 mismatch
   kCounterRepeated,  // the same counter as the previous frame
-  kCounterJump,      // a counter that is not previous + 1 (mod 16)
+  kCounterJump,      // a counter more than 1 + e2e_max_lost_frames ahead of the previous (mod its modulus)
   kNotFinite,        // a signal decodes to NaN or infinity
   kOutOfRange,       // a signal decodes outside its DBC [min|max]
   kCount
@@ -66,6 +66,11 @@ struct RxCheckParams {
   // above 1 in 4, set it; a single lost frame (one counter jump) does not. Declared in latctl/params/rx.def.
   std::uint32_t e2e_error_weight = params::default_of<std::uint32_t>(params::kRx, "e2e_error_weight");
   std::uint32_t e2e_threshold = params::default_of<std::uint32_t>(params::kRx, "e2e_threshold");
+  // Frames that may be lost between two accepted ones: a counter up to 1 + this ahead (plus one per corrupt frame
+  // between them) still follows, within the counter's modulus. The frame is accepted and the loss scored as one
+  // failure (+e2e_error_weight): the score's arithmetic is that of the rejected frame it replaces, so a bus that
+  // loses frames persistently still faults, while the data of the frame after a single loss is used.
+  std::uint32_t e2e_max_lost_frames = params::default_of<std::uint32_t>(params::kRx, "e2e_max_lost_frames");
 };
 
 inline constexpr std::size_t kMaxRxMessages = 16;
@@ -74,6 +79,7 @@ struct RxMessageStats {
   std::array<std::uint64_t, kRxResultCount> by_result{};  // kAccepted and the rejection classes
   std::uint64_t timeouts = 0;            // transitions from fresh to stale (at a cycle, or a gap seen on arrival)
   std::uint64_t e2e_failure_onsets = 0;  // transitions into persistent E2E failure
+  std::uint64_t frames_lost = 0;  // counter values skipped by frames whose E2E was intact (frames lost on the bus)
 };
 
 enum class RxTableStatus : std::uint8_t {
@@ -147,6 +153,8 @@ class RxChecker {
   [[nodiscard]] std::uint64_t frames_checked() const noexcept { return frames_checked_; }
   [[nodiscard]] std::uint64_t frames_rejected() const noexcept;
   [[nodiscard]] std::uint64_t frames_ignored() const noexcept;
+  // Frames lost on the bus, over the table (RxMessageStats::frames_lost summed).
+  [[nodiscard]] std::uint64_t frames_lost() const noexcept;
 
  private:
   struct State {
