@@ -118,6 +118,7 @@ void write_per_message(config::JsonWriter& w, const RxChecker& rx, const Port& p
     w.key("rejected").value(rejected);
     w.key("timeouts").value(s.timeouts);
     w.key("e2e_failure_onsets").value(s.e2e_failure_onsets);
+    w.key("frames_lost").value(s.frames_lost);
     w.key("rejected_by_class").begin_object();
     for (std::size_t r = 0; r < kRxResultCount; ++r) {
       if (is_rejected(static_cast<RxResult>(r)) && s.by_result[r] != 0) {
