@@ -485,8 +485,13 @@ TEST(RxLostFrames, TheToleranceIsAParameterAndCorruptFramesAddToIt) {
   EXPECT_EQ(run(1, {{0, false}, {1, true}, {2, false}}), std::make_pair(V{kA, kC, kA}, std::uint64_t{0}));
   // One corrupt frame, then 4: two lost, beyond the tolerance.
   EXPECT_EQ(run(1, {{0, false}, {1, true}, {4, false}}), std::make_pair(V{kA, kC, kJ}, std::uint64_t{0}));
-  // The first frame starts the sequence whatever its counter: nothing lost.
-  EXPECT_EQ(run(1, {{9, false}, {10, false}}), std::make_pair(V{kA, kA}, std::uint64_t{0}));
+  // The first frame starts the sequence whatever its counter, also one that would be two steps after the
+  // sequence's initial value (0): nothing lost.
+  EXPECT_EQ(run(1, {{2, false}, {3, false}}), std::make_pair(V{kA, kA}, std::uint64_t{0}));
+  // Corrupt frames that were not what they claimed: the good frame right after the last good one still follows.
+  EXPECT_EQ(run(1, {{0, false}, {1, true}, {1, false}}), std::make_pair(V{kA, kC, kA}, std::uint64_t{0}));
+  EXPECT_EQ(run(1, {{0, false}, {1, true}, {2, true}, {1, false}}),
+            std::make_pair(V{kA, kC, kC, kA}, std::uint64_t{0}));
   // A tolerance as wide as the counter (14 of 16 values): every counter but a repeat follows.
   EXPECT_EQ(run(14, {{0, false}, {15, false}, {15, false}}),
             std::make_pair(V{kA, kA, RxResult::kCounterRepeated}, std::uint64_t{14}));
