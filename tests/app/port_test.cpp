@@ -18,30 +18,21 @@
 #include "latctl/app/port_file.hpp"
 #include "latctl/app/replay.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 namespace app = latctl::app;
 namespace hf = latctl::apptest;
 namespace fs = std::filesystem;
+using latctl::test::read_text;
+using latctl::test::write_text;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("latctl_app_port_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d = latctl::test::process_scratch_dir("latctl_app_port") / name;
   fs::create_directories(d);
   return d;
-}
-
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
 }
 
 fs::path config_dir() { return latctl::test::source_dir() / "firmware/config"; }
@@ -123,16 +114,16 @@ std::string replay_bytes(const fs::path& config, const fs::path& trace, const fs
   o.in = trace.string();
   o.out = out.string();
   (void)app::run_replay(*cc.cycle, o);
-  return slurp(out);
+  return read_text(out);
 }
 
 TEST(PortFile, ReplayWithTheLatctlPortFileIsByteIdenticalToTheBuiltIn) {
   const fs::path dir = temp_dir("latctl");
   hf::write_driving_trace((dir / "in.log").string());
   const std::string vehicle = (config_dir() / "vehicles/lincoln_mkz.toml").string();
-  write(dir / "builtin.toml", "[firmware]\nvehicle = \"" + vehicle + "\"\n");
-  write(dir / "file.toml", "[firmware]\nvehicle = \"" + vehicle + "\"\nport = \"" +
-                               (config_dir() / "ports/latctl.toml").string() + "\"\n");
+  write_text(dir / "builtin.toml", "[firmware]\nvehicle = \"" + vehicle + "\"\n");
+  write_text(dir / "file.toml", "[firmware]\nvehicle = \"" + vehicle + "\"\nport = \"" +
+                                    (config_dir() / "ports/latctl.toml").string() + "\"\n");
   const std::string a = replay_bytes(dir / "builtin.toml", dir / "in.log", dir / "a.log");
   const std::string b = replay_bytes(dir / "file.toml", dir / "in.log", dir / "b.log");
   ASSERT_FALSE(a.empty());
@@ -168,7 +159,7 @@ std::string base_port(const std::string& rx_extra = "", const std::string& speed
 
 TEST(PortFile, AGoodMinimalPortLoads) {
   const fs::path dir = temp_dir("good");
-  write(dir / "p.toml", base_port());
+  write_text(dir / "p.toml", base_port());
   const app::LoadedPort p = app::load_port_file((dir / "p.toml").string());
   EXPECT_EQ(p.port.message_count, 3U);  // no lanes named: no lane frames
   EXPECT_FALSE(p.port.has_lanes);
@@ -235,7 +226,7 @@ TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
   const fs::path dir = temp_dir("bad");
   for (const BadPort& c : cases) {
     const fs::path file = dir / (std::string(c.name) + ".toml");
-    write(file, c.text);
+    write_text(file, c.text);
     try {
       (void)app::load_port_file(file.string());
       ADD_FAILURE() << c.name << ": loaded";
@@ -260,7 +251,7 @@ TEST(PortFile, PortCheckPrintsTheResolvedMappingOrTheError) {
     EXPECT_NE(ok.output.find(line), std::string::npos) << line << "\n" << ok.output;
   }
   const fs::path dir = temp_dir("check");
-  write(dir / "bad.toml", base_port("bus = \"body\"\n"));
+  write_text(dir / "bad.toml", base_port("bus = \"body\"\n"));
   const auto bad = latctl::test::run_command(latctl::test::program("latctl") + " port check " +
                                              (dir / "bad.toml").string() + " 2>&1");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
@@ -498,13 +489,13 @@ TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
                           (dir / "s.json").string() + " --inputs-csv " + (dir / "in.csv").string();
   const auto r = latctl::test::run_command(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string json = slurp(dir / "s.json");
+  const std::string json = read_text(dir / "s.json");
   for (const char* key :
        {"\"port\": \"toyota_rav4_tssp\"", "\"transmits\": false", "\"frames_rejected\": 0",
         "\"frames_accepted\": 10656", "\"frames_out\": 0", "\"ACTIVE\": 0", "\"final_mode\": \"STANDBY\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   }
-  EXPECT_TRUE(slurp(dir / "out.log").empty());  // receive-only: nothing sent
+  EXPECT_TRUE(read_text(dir / "out.log").empty());  // receive-only: nothing sent
   // One header and one row per cycle (3001, see the Replay tests), the columns the inputs CSV documents.
   std::ifstream csv(dir / "in.csv");
   std::string line;
@@ -520,7 +511,8 @@ TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
 // A firmware configuration for the RAV4 port with absolute paths, so that it may live in a test folder.
 fs::path write_rav4_config(const fs::path& dir, const std::string& interfaces) {
   const fs::path cfg = dir / "rav4.toml";
-  write(cfg, "[firmware]\nvehicle = \"" + (config_dir() / "vehicles/toyota_rav4_2018.toml").string() +
+  write_text(cfg,
+             "[firmware]\nvehicle = \"" + (config_dir() / "vehicles/toyota_rav4_2018.toml").string() +
                  "\"\ngain_table = \"" +
                  (latctl::test::bin_dir() / "../share/latctl/toyota_rav4_2018.gains.bin").lexically_normal().string() +
                  "\"\nport = \"" + (config_dir() / "ports/toyota_rav4_tssp.toml").string() + "\"\n" + interfaces);
@@ -564,19 +556,19 @@ TEST_F(Rav4Port, AManifestReplayFeedsEachInterfaceToItsBus) {
   // that trace with the reason.
   const fs::path dir = temp_dir("rav4fleet");
   const fs::path cfg = write_rav4_config(dir, "interfaces = { pt = \"can0\", camera = \"can2\" }\n");
-  write(dir / "m.csv", "id,trace,config,interface\nbuses," + trace_.string() + "," + cfg.string() + ",\nfiltered," +
-                           trace_.string() + "," + cfg.string() + ",can0\n");
+  write_text(dir / "m.csv", "id,trace,config,interface\nbuses," + trace_.string() + "," + cfg.string() +
+                                ",\nfiltered," + trace_.string() + "," + cfg.string() + ",can0\n");
   fs::remove_all(dir / "out");
   const auto r = latctl::test::run_command("LATCTL_DBC_PATH=" + (*data_ / "opendbc").string() + " " +
                                            latctl::test::program("latctl") + " replay --manifest " +
                                            (dir / "m.csv").string() + " --out-dir " + (dir / "out").string() + " 2>&1");
   EXPECT_EQ(r.exit_code, 1) << r.output;  // one of the two traces failed
-  const std::string ok = slurp(dir / "out/buses.summary.json");
+  const std::string ok = read_text(dir / "out/buses.summary.json");
   for (const char* key : {"\"status\": \"ok\"", "\"frames_accepted\": 10656", "\"frames_rejected\": 0",
                           "\"frames_other_interface\": 22500"}) {
     EXPECT_NE(ok.find(key), std::string::npos) << key << "\n" << ok;
   }
-  const std::string failed = slurp(dir / "out/filtered.summary.json");
+  const std::string failed = read_text(dir / "out/filtered.summary.json");
   EXPECT_NE(failed.find("\"status\": \"failed\""), std::string::npos) << failed;
   EXPECT_NE(failed.find("interface filter ('can0')"), std::string::npos) << failed;
 }

@@ -12,24 +12,20 @@
 #include "latctl/app/fw_config.hpp"
 #include "latctl/app/replay.hpp"
 #include "latctl/hal/candump.hpp"
+#include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 namespace app = latctl::app;
 namespace hf = latctl::apptest;
 namespace fs = std::filesystem;
+using latctl::test::read_text;
 using latctl::test::run_command;
+using latctl::test::write_text;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("latctl_app_replay_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d = latctl::test::process_scratch_dir("latctl_app_replay") / name;
   fs::create_directories(d);
   return d;
 }
@@ -64,9 +60,9 @@ TEST(Replay, Rav4TraceRunsCleanStaysOffAndIsByteIdenticalTwice) {
   std::string json;
   const app::ReplaySummary a = replay(trace, dir / "a.log", &json);
   const app::ReplaySummary b = replay(trace, dir / "b.log");
-  const std::string out_a = slurp(dir / "a.log");
+  const std::string out_a = read_text(dir / "a.log");
   EXPECT_FALSE(out_a.empty());
-  EXPECT_EQ(out_a, slurp(dir / "b.log"));
+  EXPECT_EQ(out_a, read_text(dir / "b.log"));
 
   // SOURCES.md: 49,404 frames, none of them on the controller's receive ids.
   EXPECT_EQ(a.frames_in, 49404U);
@@ -117,8 +113,8 @@ TEST(Replay, CommandLineWritesTheSameBytesAndTheSummary) {
                           (dir / "s.json").string();
   const auto r = run_command(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(slurp(dir / "cli.log"), slurp(dir / "lib.log"));
-  const std::string json = slurp(dir / "s.json");
+  EXPECT_EQ(read_text(dir / "cli.log"), read_text(dir / "lib.log"));
+  const std::string json = read_text(dir / "s.json");
   EXPECT_NE(json.find("\"frames_out\": " + std::to_string(s.frames_out)), std::string::npos) << json;
   EXPECT_NE(json.find("\"cycles\": "), std::string::npos);
 }
@@ -200,7 +196,7 @@ TEST(Replay, AnOutputThatIsTheInputIsRefusedAndTheInputKept) {
     std::ofstream f(in);
     f << "(1.000000) can0 7F0#00\n(1.010000) can0 7F0#01\n";
   }
-  const std::string before = slurp(in);
+  const std::string before = read_text(in);
   const fs::path link = dir / "link.log";
   fs::create_symlink(in, link);
   const std::string base =
@@ -210,7 +206,7 @@ TEST(Replay, AnOutputThatIsTheInputIsRefusedAndTheInputKept) {
     const auto r = run_command(base + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
     EXPECT_NE(r.output.find("is the same file as --in " + in.string()), std::string::npos) << r.output;
-    EXPECT_EQ(slurp(in), before) << args;
+    EXPECT_EQ(read_text(in), before) << args;
   }
   const auto nan_gap = run_command(base + " --out " + (dir / "o.log").string() + " --max-gap nan");
   EXPECT_EQ(nan_gap.exit_code, 2) << nan_gap.output;
