@@ -10,7 +10,8 @@ Owns the alignment and the verdict:
   - Alignment: the replay ticks every 10 ms from its first frame; the live firmware wakes on its own 10 ms grid plus
     its wake-up latency (the --tx-log stamps each cycle's frames with the wake-up time it used). A foreign frame
     (0x7FF, not a controller input: the replay ignores and counts it) is put first, on the firmware's grid at its
-    smallest observed latency, so replay tick n and live cycle n see the same clock. Live cycle k is matched to
+    smallest observed latency and at the firmware's first cycle (so the replay has the live firmware's idle cycles
+    before the playback too), so replay tick n and live cycle n see the same clock. Live cycle k is matched to
     tick floor((wake_k - anchor) / 10 ms).
   - Verdict: the mode sequence (consecutive duplicates removed) must be identical; per matched cycle the
     commanded angle must agree within one quantisation step (0.1 deg: two computations a hair apart can round to
@@ -102,8 +103,13 @@ def main():
         return 2
     wakes = [c[0] for c in live]
     phase = grid_anchor(wakes)
-    first = vehicle[0].timestamp
-    anchor = phase + ((first - phase) // P) * P  # the grid point at or before the first played frame
+    # The replay starts where the live firmware did: at the grid point at or before its first wake-up (or the first
+    # played frame, if that came earlier). Started at the first played frame instead, the replay would lack the
+    # live firmware's idle cycles before the playback, so a lane frame whose camera time (arrival - camera
+    # latency) precedes the replay's first cycle would be refused there and taken live (seen: the first lane frame
+    # 58.7 ms after the first frame, with a 60 ms latency: the replay engaged 5 cycles later).
+    first = min(vehicle[0].timestamp, wakes[0])
+    anchor = phase + ((first - phase) // P) * P  # the grid point at or before it
     if anchor > first:
         anchor -= P
 
