@@ -2,6 +2,7 @@
 #include "latctl/config/staged_files.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -87,6 +88,32 @@ TEST(StagedFiles, AFolderOrAMissingFolderIsRefusedNamingTheOption) {
     EXPECT_EQ(std::string(e.what()), "--csv " + (s.dir / "d").string() + ": is a directory");
   }
   EXPECT_THROW((void)staged.stage((s.dir / "no/such/x.csv").string(), "--csv"), ConfigError);
+}
+
+// A target that is not a regular file (a device, a FIFO) is written directly: a rename onto it would replace the
+// node (`--out /dev/null` as root made /dev/null a regular file). Only the path is asked for /dev/null here; the FIFO
+// goes through a commit and is still a FIFO after it.
+TEST(StagedFiles, ADeviceOrAFifoIsWrittenDirectlyNeverReplaced) {
+  Scratch s;
+  StagedFiles staged;
+  EXPECT_EQ(staged.stage("/dev/null", "--out"), "/dev/null");
+  const fs::path fifo = s.dir / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(staged.stage(fifo.string(), "--out"), fifo.string());
+  staged.commit();
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
+  EXPECT_EQ(entries(s.dir), 1U);  // no temporary beside it
+}
+
+// A symbolic link as the target: the file it names gets the new bytes, and the link stays a link.
+TEST(StagedFiles, ALinkIsKeptAndTheFileItNamesReplaced) {
+  Scratch s;
+  write_file_atomically((s.dir / "real.txt").string(), "old");
+  fs::create_symlink(s.dir / "real.txt", s.dir / "link.txt");
+  write_file_atomically((s.dir / "link.txt").string(), "new");
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(s.dir / "link.txt")));
+  EXPECT_EQ(slurp(s.dir / "real.txt"), "new");
+  EXPECT_EQ(entries(s.dir), 2U);
 }
 
 TEST(StagedFiles, KeepUnchangedDoesNotRewriteAnIdenticalFile) {

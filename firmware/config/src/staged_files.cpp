@@ -49,13 +49,24 @@ std::string StagedFiles::stage(const std::string& target, std::string_view optio
   if (target.empty() || target == "-") return target;
   std::error_code ec;
   if (fs::is_directory(target, ec)) throw ConfigError(named(option, target) + ": is a directory");
-  const std::string dir = folder_of(target);
+  // A device, FIFO or socket (/dev/null, /dev/stdout, a pipe to a consumer) holds no bytes to keep, and a rename
+  // onto it would replace the node itself (run as root, `--out /dev/null` turned /dev/null into a regular file):
+  // it is written directly, never staged.
+  const fs::file_status status = fs::status(target, ec);
+  if (!ec && fs::exists(status) && !fs::is_regular_file(status)) return target;
+  // A symbolic link: staged beside the file it names, so that the rename replaces that file and keeps the link.
+  std::string real = target;
+  if (fs::is_symlink(fs::symlink_status(target, ec))) {
+    const fs::path resolved = fs::weakly_canonical(target, ec);
+    if (!ec) real = resolved.string();
+  }
+  const std::string dir = folder_of(real);
   if (!fs::is_directory(dir, ec)) {
     throw ConfigError(named(option, target) + ": folder '" + dir + "' does not exist");
   }
   static std::atomic<unsigned long> serial{0};
-  std::string temp = target + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial.fetch_add(1));
-  staged_.push_back({temp, target});
+  std::string temp = real + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(serial.fetch_add(1));
+  staged_.push_back({temp, real});
   return temp;
 }
 

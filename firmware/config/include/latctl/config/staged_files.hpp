@@ -22,8 +22,11 @@ class StagedFiles {
   ~StagedFiles();  // removes every temporary not committed
 
   // Registers `target` (named by `option` in errors, e.g. "--out") and returns the temporary path to write instead.
-  // "-" (stdout) and "" (no output) are returned unchanged and never staged. Throws ConfigError when the target is
-  // a directory ("--out D: is a directory") or its folder does not exist.
+  // "-" (stdout) and "" (no output) are returned unchanged and never staged, and so is a target that exists and is
+  // not a regular file (a device such as /dev/null, a FIFO, a socket: written directly, since a rename would
+  // replace the node). A symbolic link is staged beside the file it names, which the commit replaces (the link
+  // stays). Throws ConfigError when the target is a directory ("--out D: is a directory") or its folder does not
+  // exist.
   [[nodiscard]] std::string stage(const std::string& target, std::string_view option = {});
 
   // Writes `text` to a new staged temporary of `target`; returns the temporary's path.
