@@ -148,9 +148,8 @@ FwConfig load_fw_config(const std::string& path) {
     const Port& port = cfg.port ? *cfg.port : latctl_port();
     cfg.interfaces.assign(port.bus_count, "");
     for (const auto& [key, node] : *ifs->as_table()) {
-      std::size_t b = 0;
-      while (b < port.bus_count && key.str() != port.bus_names[b].data()) ++b;
-      if (b == port.bus_count) {
+      const std::uint8_t b = port.find_bus(key.str());
+      if (b == Port::kNoIndex) {
         fw.fail_value("interfaces",
                       "'" + std::string(key.str()) + "' is not a bus of the port " + std::string(port.port_name()));
       }

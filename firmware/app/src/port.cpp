@@ -57,43 +57,11 @@ void set_name(std::array<char, kMaxPortName>& field, std::string_view text) noex
   for (std::size_t i = 0; i < n; ++i) field[i] = text[i];
 }
 
-Port::Port(const Port& other) noexcept
-    : name(other.name),
-      bus_count(other.bus_count),
-      bus_names(other.bus_names),
-      messages(other.messages),
-      message_count(other.message_count),
-      inputs(other.inputs),
-      eps_ready(other.eps_ready),
-      eps_active(other.eps_active),
-      eps_fault(other.eps_fault),
-      engage_on(other.engage_on),
-      has_lanes(other.has_lanes),
-      tx(other.tx),
-      own_tx_ids(other.own_tx_ids),
-      own_tx_count(other.own_tx_count) {
-  bind();
-}
-
-Port& Port::operator=(const Port& other) noexcept {
-  if (this != &other) {
-    name = other.name;
-    bus_count = other.bus_count;
-    bus_names = other.bus_names;
-    messages = other.messages;
-    message_count = other.message_count;
-    inputs = other.inputs;
-    eps_ready = other.eps_ready;
-    eps_active = other.eps_active;
-    eps_fault = other.eps_fault;
-    engage_on = other.engage_on;
-    has_lanes = other.has_lanes;
-    tx = other.tx;
-    own_tx_ids = other.own_tx_ids;
-    own_tx_count = other.own_tx_count;
-    bind();
+std::uint8_t Port::find_bus(std::string_view bus_name) const noexcept {
+  for (std::size_t i = 0; i < bus_count; ++i) {
+    if (bus_name == bus_names[i].data()) return static_cast<std::uint8_t>(i);
   }
-  return *this;
+  return kNoIndex;
 }
 
 void Port::bind() noexcept {

@@ -140,9 +140,7 @@ class PortBuilder {
   }
 
   std::uint8_t bus_index(const TomlSection& s, const std::string& name, std::string_view key = "bus") const {
-    for (std::size_t i = 0; i < port_.bus_count; ++i) {
-      if (name == port_.bus_names[i].data()) return static_cast<std::uint8_t>(i);
-    }
+    if (const std::uint8_t b = port_.find_bus(name); b != Port::kNoIndex) return b;
     std::string buses;
     for (std::size_t i = 0; i < port_.bus_count; ++i) buses += std::string(i ? ", " : "") + port_.bus_names[i].data();
     s.fail_value(key, "'" + name + "' is not one of [port] buses (" + buses + ")");
@@ -168,7 +166,7 @@ class PortBuilder {
     }
     port_.bus_count = static_cast<std::uint8_t>(names.size());
     lanes_bus_ = p.optional_string("lanes");
-    if (lanes_bus_) (void)bus_index(p, *lanes_bus_, "lanes");
+    if (lanes_bus_) lanes_bus_index_ = bus_index(p, *lanes_bus_, "lanes");
     const std::string tx = p.choice_or("transmit", {"none", "latctl"}, "none");
     port_.tx = tx == "latctl" ? PortTxKind::kLatctlAngle : PortTxKind::kNone;
     p.finish();
@@ -400,10 +398,7 @@ class PortBuilder {
 
   void add_lanes() {
     if (!lanes_bus_) return;
-    std::uint8_t bus = 0;
-    for (std::size_t i = 0; i < port_.bus_count; ++i) {
-      if (*lanes_bus_ == port_.bus_names[i].data()) bus = static_cast<std::uint8_t>(i);
-    }
+    const std::uint8_t bus = lanes_bus_index_;
     const Port builtin = latctl_port();
     for (std::size_t i = 0; i < builtin.message_count; ++i) {
       const PortMessage& m = builtin.messages[i];
@@ -439,6 +434,7 @@ class PortBuilder {
   const dbc::Database& db_;
   Port port_;
   std::optional<std::string> lanes_bus_;
+  std::uint8_t lanes_bus_index_ = 0;  // of lanes_bus_, checked by read_port()
   std::map<std::string, std::uint8_t> rx_index_;
   std::map<std::string, const dbc::Message*> rx_db_;
   std::set<std::string> used_;

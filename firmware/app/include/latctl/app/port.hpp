@@ -61,7 +61,7 @@ struct PortTerm {
   std::uint8_t message = 0;
   dbc::SignalDesc signal{};
   double weight = 1.0;
-  std::array<char, 40> signal_name{};  // the DBC's name, for reports
+  std::array<char, kMaxPortName> signal_name{};  // the DBC's name, for reports
 };
 
 // input = scale * sum(weight_i * signal_i) + offset. A mean is a sum with weights 1/n.
@@ -84,12 +84,9 @@ enum class PortTxKind : std::uint8_t {
   kLatctlAngle,  // latctl.dbc's STEERING_COMMAND, LATCTL_STATUS and LATCTL_SAFETY
 };
 
-struct Port {
-  Port() = default;
-  Port(const Port& other) noexcept;
-  Port& operator=(const Port& other) noexcept;
-  ~Port() = default;
-
+// The port's data; Port adds the one thing a plain copy gets wrong (each message's descriptor views its own
+// signal storage, so a copy must be re-pointed at its own).
+struct PortData {
   std::array<char, kMaxPortName> name{};
   std::uint8_t bus_count = 1;
   std::array<std::array<char, kMaxPortName>, kMaxBuses> bus_names{};
@@ -103,8 +100,25 @@ struct Port {
   // The standard ids the port transmits on bus 0: received there, another node sends on them (relay malfunction).
   std::array<std::uint32_t, kMaxOwnTxIds> own_tx_ids{};
   std::uint8_t own_tx_count = 0;
+};
+
+struct Port : PortData {
+  Port() = default;
+  Port(const Port& other) noexcept : PortData(other) { bind(); }
+  Port& operator=(const Port& other) noexcept {
+    if (this != &other) {
+      PortData::operator=(other);
+      bind();
+    }
+    return *this;
+  }
+  ~Port() = default;
+
+  static constexpr std::uint8_t kNoIndex = 0xFF;
 
   [[nodiscard]] std::string_view port_name() const noexcept { return name.data(); }
+  // The index of the bus of that name, kNoIndex when the port has none.
+  [[nodiscard]] std::uint8_t find_bus(std::string_view bus_name) const noexcept;
   [[nodiscard]] std::string_view message_name(std::size_t i) const noexcept { return messages[i].name.data(); }
   [[nodiscard]] std::span<const std::uint32_t> own_ids() const noexcept { return {own_tx_ids.data(), own_tx_count}; }
   [[nodiscard]] const PortScalar& input(PortInput i) const noexcept { return inputs[static_cast<std::size_t>(i)]; }
@@ -114,7 +128,6 @@ struct Port {
 
   // Appends a message (copying the descriptor and its signals); returns its index, or kNoIndex when full or
   // the descriptor has more than kMaxPortSignals signals.
-  static constexpr std::uint8_t kNoIndex = 0xFF;
   std::uint8_t add_message(std::string_view message_name, const dbc::MessageDesc& desc, std::uint8_t bus_index,
                            LaneRole lane = LaneRole::kNone) noexcept;
 };
