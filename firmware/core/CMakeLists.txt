@@ -24,6 +24,7 @@ add_library(latctl_core STATIC
   src/steady_state.cpp
   src/steering_limits.cpp
   src/supervisor.cpp
+  src/torque_loop.cpp
 )
 add_library(latctl::core ALIAS latctl_core)
 target_include_directories(latctl_core PUBLIC include)
