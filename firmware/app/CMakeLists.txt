@@ -7,6 +7,8 @@ add_library(latctl_fwcycle STATIC
   src/signal_store.cpp
   src/tx_encoder.cpp
   src/tx_guard.cpp
+  src/port_tx.cpp
+  src/port_tx_guard.cpp
   src/fw_cycle.cpp
   src/latency_histogram.cpp
   src/loop_health.cpp

@@ -59,3 +59,7 @@ latctl_add_gtest(app_port_test LABEL app
   SOURCES port_test.cpp
   LIBS latctl::fwhost latctl::hal)
 add_dependencies(app_port_test latctl_shipped_gain_tables latctl)
+
+latctl_add_gtest(app_port_tx_test LABEL app
+  SOURCES port_tx_test.cpp
+  LIBS latctl::fwhost)

@@ -328,6 +328,68 @@ struct Rav4Run {
   std::uint64_t tx_sent = 0;
 };
 
+// Big-endian (Motorola) 16-bit signed value at bytes b, b+1: how STEER_TORQUE_CMD (15|16@0-) and STEER_TORQUE_EPS
+// (47|16@0-) sit in their frames.
+int be16(const std::vector<std::uint8_t>& d, std::size_t b) {
+  return static_cast<std::int16_t>(static_cast<std::uint16_t>((d[b] << 8) | d[b + 1]));
+}
+
+// STEERING_LKA frames judged by hand against Toyota's checksum and openpilot's / panda's torque limits (1500 max,
+// +15 / -25 per frame, within 350 of STEER_TORQUE_EPS x 0.73 unless coming down at the down rate), with the mode of
+// the cycle each was sent in.
+void check_steering_lka(const std::vector<LogFrame>& out, const std::vector<LogFrame>& recording, const Rav4Run& r) {
+  std::vector<std::int64_t> eps_t;
+  std::vector<double> eps_torque;
+  for (const LogFrame& f : recording) {
+    if (f.iface == "can0" && f.id == 0x260) {
+      eps_t.push_back(f.t_ns);
+      eps_torque.push_back(be16(f.data, 5) * 0.73);
+    }
+  }
+  ASSERT_EQ(out.size(), r.modes.size());
+  int last = 0;
+  std::size_t requesting = 0;
+  std::size_t at_limit = 0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const LogFrame& f = out[i];
+    ASSERT_EQ(f.id, 0x2E4U);
+    ASSERT_EQ(f.data.size(), 5U);
+    unsigned sum = 0x02 + 0xE4 + 5;
+    for (std::size_t b = 0; b < 4; ++b) sum += f.data[b];
+    EXPECT_EQ(f.data[4], sum & 0xFFU) << "checksum, frame " << i;
+    EXPECT_EQ((f.data[0] >> 1) & 0x3FU, i % 64) << "counter, frame " << i;
+    EXPECT_EQ(f.data[0] >> 7, 1U) << "SET_ME_1";
+    const bool request = (f.data[0] & 1U) != 0;
+    const int t = be16(f.data, 1);
+    const latctl::core::Mode mode = r.modes[i];
+    if (!request) {
+      EXPECT_EQ(t, 0) << "torque without the request, frame " << i;
+    } else {
+      ++requesting;
+      EXPECT_TRUE(mode == latctl::core::Mode::active || mode == latctl::core::Mode::ramp_out) << i;
+      EXPECT_LE(std::abs(t), 1500);
+      if (last >= 0) {
+        EXPECT_LE(t, last + 15) << i;
+        EXPECT_GE(t, std::max(last - 25, -15)) << i;
+      } else {
+        EXPECT_GE(t, last - 15) << i;
+        EXPECT_LE(t, std::min(last + 25, 15)) << i;
+      }
+      const long k = last_at_or_before(eps_t, f.t_ns);
+      ASSERT_GE(k, 0);
+      const double m = eps_torque[static_cast<std::size_t>(k)];
+      const bool inside = t <= std::max(m + 350, 350.0) && t >= std::min(m - 350, -350.0);
+      const bool coming_down = (t > 0 && t <= last - 25) || (t < 0 && t >= last + 25);
+      EXPECT_TRUE(inside || coming_down) << "frame " << i << ": " << t << " against a measured " << m;
+      if (std::abs(t) >= 340) ++at_limit;
+    }
+    last = t;
+  }
+  // Engaged for most of the drive; open loop (the recorded wheel does not answer), so the torque reaches the limits.
+  EXPECT_GT(requesting, 1000U);
+  EXPECT_GT(at_limit, 0U);
+}
+
 class Rav4Port : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -338,7 +400,7 @@ class Rav4Port : public ::testing::Test {
     trace_ = *data_ / "comma2k19_rav4/toyota_rav4_comma2k19.log";
   }
 
-  Rav4Run run(const fs::path& trace) const {
+  Rav4Run run(const fs::path& trace, const fs::path& out = {}) const {
     app::FwConfig cfg = app::load_fw_config((config_dir() / "toyota_rav4_tssp.toml").string());
     // The build's own table of the vehicle (the shipped configuration names it relative to a release build).
     cfg.gain_table_path = (latctl::test::bin_dir() / "../share/latctl/toyota_rav4_2018.gains.bin").string();
@@ -346,6 +408,7 @@ class Rav4Port : public ::testing::Test {
     Rav4Run r;
     app::ReplayOptions o;
     o.in = trace.string();
+    o.out = out.string();
     o.bus_interfaces = cfg.interfaces;
     o.on_cycle = [&r](std::int64_t tick, const app::FwCycle& fw) {
       r.inputs.emplace_back(tick, fw.inputs());
@@ -378,7 +441,19 @@ TEST_F(Rav4Port, TheTss2PortChecksAgainstTheNodsuMatrix) {
   EXPECT_EQ(state.terms[0].signal.layout.length, 5U);
   EXPECT_EQ(p.port.bus_count, 2U);
   EXPECT_TRUE(p.port.has_lanes);
-  EXPECT_EQ(p.port.tx, app::PortTxKind::kNone);
+  // STEERING_LTA 0x191 (opendbc): 8 bytes, Toyota's sum in byte 7, a 6-bit counter, STEER_ANGLE_CMD 0.0573 deg.
+  EXPECT_EQ(p.port.tx, app::PortTxKind::kAngle);
+  const app::PortTx& tx = p.port.tx_message;
+  EXPECT_EQ(tx.message.desc.id, 0x191U);
+  EXPECT_EQ(tx.message.desc.length, 8U);
+  EXPECT_EQ(tx.message.desc.e2e.checksum_byte, 7U);
+  EXPECT_EQ(tx.message.desc.e2e.counter.length, 6U);
+  EXPECT_EQ(tx.period_ms, 20U);
+  EXPECT_EQ(tx.request_count, 2U);
+  EXPECT_DOUBLE_EQ(tx.message.signals[tx.command].factor, 0.0573);
+  EXPECT_DOUBLE_EQ(tx.max_angle_deg, 94.9461);
+  ASSERT_EQ(p.port.own_ids().size(), 1U);
+  EXPECT_EQ(p.port.own_ids()[0], 0x191U);
   // km/h -> m/s and the mean of four: each wheel weighs 1/4, the scale is 1/3.6.
   const app::PortScalar& v = p.port.input(app::PortInput::kSpeed);
   ASSERT_EQ(v.count, 4U);
@@ -469,15 +544,15 @@ TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
   EXPECT_GT(checked_yaw, 2990U);
 
   // No lane source on the car's bus: OFF until the cruise control engages at 9.02 s, then STANDBY; never ACTIVE;
-  // a receive-only port sends nothing.
+  // STEERING_LKA goes out every cycle, released.
   std::size_t standby = 0;
   for (const latctl::core::Mode m : r.modes) {
     EXPECT_TRUE(m == latctl::core::Mode::off || m == latctl::core::Mode::standby) << latctl::core::to_string(m);
     standby += m == latctl::core::Mode::standby ? 1 : 0;
   }
   EXPECT_GT(standby, 2000U);  // 9.02 s .. 30 s
-  EXPECT_EQ(r.summary.frames_out, 0U);
-  EXPECT_EQ(r.tx_sent, 0U);
+  EXPECT_EQ(r.summary.frames_out, r.modes.size());
+  EXPECT_EQ(r.tx_sent, r.modes.size());
 }
 
 TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
@@ -491,11 +566,20 @@ TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string json = read_text(dir / "s.json");
   for (const char* key :
-       {"\"port\": \"toyota_rav4_tssp\"", "\"transmits\": false", "\"frames_rejected\": 0",
-        "\"frames_accepted\": 10656", "\"frames_out\": 0", "\"ACTIVE\": 0", "\"final_mode\": \"STANDBY\""}) {
+       {"\"port\": \"toyota_rav4_tssp\"", "\"transmits\": true", "\"frames_rejected\": 0", "\"frames_accepted\": 10656",
+        "\"frames_out\": 3001", "\"ACTIVE\": 0", "\"final_mode\": \"STANDBY\"", "\"message\": \"STEERING_LKA\"",
+        "\"requesting\": 0", "\"interventions\": 0"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   }
-  EXPECT_TRUE(read_text(dir / "out.log").empty());  // receive-only: nothing sent
+  // No lane source on the powertrain bus: STANDBY, one STEERING_LKA per cycle, none with the request bit or torque.
+  const std::vector<LogFrame> out = read_candump_by_hand(dir / "out.log");
+  ASSERT_EQ(out.size(), 3001U);
+  for (const LogFrame& f : out) {
+    ASSERT_EQ(f.id, 0x2E4U);
+    ASSERT_EQ(f.data.size(), 5U);
+    EXPECT_EQ(f.data[0] & 0x01U, 0U);      // STEER_REQUEST
+    EXPECT_EQ(f.data[1] | f.data[2], 0U);  // STEER_TORQUE_CMD
+  }
   // One header and one row per cycle (3001, see the Replay tests), the columns the inputs CSV documents.
   std::ifstream csv(dir / "in.csv");
   std::string line;
@@ -606,7 +690,7 @@ TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
     std::ofstream out(dir / "merged.log", std::ios::binary);
     for (const auto& [t, l] : lines) out << l;
   }
-  const Rav4Run r = run(dir / "merged.log");
+  const Rav4Run r = run(dir / "merged.log", dir / "out.log");
   EXPECT_EQ(r.summary.frames_rejected, 0U);
   std::size_t active = 0;
   for (const latctl::core::Mode m : r.modes) active += m == latctl::core::Mode::active ? 1 : 0;
@@ -617,7 +701,8 @@ TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
       EXPECT_NEAR(in.right_lane.c0_m, -1.5, 0.004);
     }
   }
-  EXPECT_EQ(r.summary.frames_out, 0U);  // still receive-only: computed, not sent
+  ASSERT_EQ(r.summary.frames_out, r.modes.size());  // STEERING_LKA at 100 Hz, one per cycle
+  check_steering_lka(read_candump_by_hand(dir / "out.log"), log, r);
 }
 
 }  // namespace

@@ -34,9 +34,33 @@ int run_check(const std::string& path) {
   const app::LoadedPort loaded = app::load_port_file(path);
   for (const std::string& w : loaded.warnings) std::cerr << "latctl port: warning: " << w << "\n";
   const app::Port& p = loaded.port;
-  std::printf("port %s (%s), DBC %s\n", std::string(p.port_name()).c_str(),
-              p.tx == app::PortTxKind::kNone ? "receive only" : "transmits latctl's STEERING_COMMAND",
-              loaded.dbc_path.c_str());
+  const app::PortTx& tx = p.tx_message;
+  const std::string sends = p.tx == app::PortTxKind::kNone ? "receive only"
+                            : p.tx == app::PortTxKind::kLatctlAngle
+                                ? "transmits latctl's STEERING_COMMAND"
+                                : std::string("transmits ") + tx.message.name.data() +
+                                      (p.tx == app::PortTxKind::kAngle ? " (angle)" : " (torque)");
+  std::printf("port %s (%s), DBC %s\n", std::string(p.port_name()).c_str(), sends.c_str(), loaded.dbc_path.c_str());
+  if (p.car_command()) {
+    const dbc::MessageDesc& d = tx.message.desc;
+    std::printf("tx %s,0x%03X,%u,%u ms,%s,%u,%u\n", tx.message.name.data(), static_cast<unsigned>(d.id),
+                static_cast<unsigned>(d.length), tx.period_ms, checksum_name(d.e2e.profile),
+                static_cast<unsigned>(d.e2e.checksum_byte),
+                dbc::has_counter(d.e2e) ? static_cast<unsigned>(d.e2e.counter.length) : 0U);
+    if (p.tx == app::PortTxKind::kAngle) {
+      std::printf("tx limits: |angle| <= %.17g deg; per frame at", tx.max_angle_deg);
+      for (std::size_t i = 0; i < tx.rate_points; ++i)
+        std::printf("%s %.17g m/s up %.17g down %.17g", i ? "," : "", tx.rate_speeds_mps[i], tx.rate_up_deg[i],
+                    tx.rate_down_deg[i]);
+      std::printf("\n");
+    } else {
+      const auto& t = tx.torque;
+      std::printf("tx limits: |torque| <= %.17g; per frame up %.17g down %.17g; within %.17g of the measured torque\n",
+                  t.max, t.rate_up_per_frame, t.rate_down_per_frame, t.max_error_to_measured);
+      std::printf("tx torque loop: kp %.17g /deg, ki %.17g /(deg s), kd %.17g s/deg, integral <= %.17g\n", t.kp_per_deg,
+                  t.ki_per_deg_s, t.kd_per_deg_s, t.integral_max);
+    }
+  }
   std::printf("message,bus,id,length,period_ms,checksum,checksum_byte,counter_bits,timeout_periods,lane\n");
   for (std::size_t i = 0; i < p.message_count; ++i) {
     const app::PortMessage& m = p.messages[i];

@@ -12,6 +12,7 @@ const char* describe(const FwConfigureResult& r) noexcept {
     case FwConfigureStatus::kRxTable: return to_string(r.rx);
     case FwConfigureStatus::kBadParams: return "max_rx_frames_per_cycle must be >= 1";
     case FwConfigureStatus::kTxGuard: return "the TX guard refused the command message or the limits";
+    case FwConfigureStatus::kPortTx: return to_string(r.port_tx);
   }
   return "?";
 }
@@ -57,6 +58,20 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
     r.status = FwConfigureStatus::kTxGuard;
     return r;
   }
+  if (port_.car_command()) {
+    r.port_tx = port_tx_.configure(port_, period_ns());
+    if (r.port_tx == PortTxConfigStatus::kOk && !port_guard_.configure(port_))
+      r.port_tx = PortTxConfigStatus::kBadLimits;
+    if (r.port_tx != PortTxConfigStatus::kOk) {
+      r.status = FwConfigureStatus::kPortTx;
+      return r;
+    }
+    // An angle port's wire quantum is its angle signal's; the controller's limiter rounds to it.
+    if (port_.tx == PortTxKind::kAngle && !controller_.set_command_quantum(port_tx_.quantum() * core::kRadPerDeg)) {
+      r.status = FwConfigureStatus::kTxGuard;
+      return r;
+    }
+  }
   store_.configure(params_.store, port_);
   ring_.assign(cycle.max_rx_frames_per_cycle, hal::CanFrame{});  // start-up: the only allocation of the cycle
   start(0);
@@ -72,6 +87,9 @@ void FwCycle::start(std::int64_t epoch_ns) noexcept {
   store_.reset();
   encoder_.reset();
   guard_.reset();
+  port_tx_.reset();
+  port_guard_.reset();
+  eps_torque_ = {};
   inputs_ = core::Inputs{};
   outputs_ = core::Outputs{};
   last_mode_ = core::Mode::off;
@@ -91,10 +109,14 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
   rx_.update(now_ns);
   store_.fill(rx_, now_ns, epoch_ns_, inputs_);
   controller_.step(inputs_, outputs_);
-  encoder_.steering_command(outputs_, true, now_ns, tx_.steering_command);
-  (void)guard_.check(tx_.steering_command, outputs_, inputs_);
-  encoder_.status(outputs_, loop, now_ns, tx_.status);
-  encoder_.safety(guard_.stats(), rx_.relay_malfunction(), rx_.e2e_score_max(), now_ns, tx_.safety);
+  if (port_.car_command()) {
+    car_command(now_ns);
+  } else {
+    encoder_.steering_command(outputs_, true, now_ns, tx_.steering_command);
+    (void)guard_.check(tx_.steering_command, outputs_, inputs_);
+    encoder_.status(outputs_, loop, now_ns, tx_.status);
+    encoder_.safety(guard_.stats(), rx_.relay_malfunction(), rx_.e2e_score_max(), now_ns, tx_.safety);
+  }
 
   ++counters_.cycles;
   const auto mode = static_cast<std::size_t>(outputs_.mode);
@@ -107,7 +129,22 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
   return tx_;
 }
 
+void FwCycle::car_command(std::int64_t now_ns) noexcept {
+  const PortScalar& torque = port_.tx_message.eps_torque;
+  eps_torque_.valid = store_.has_value(torque) && store_.health(torque, rx_, now_ns) == core::Health::fresh;
+  eps_torque_.value = eps_torque_.valid ? store_.value(torque) : 0.0;
+  tx_.car_command_due = port_tx_.step(outputs_, inputs_, eps_torque_, now_ns, tx_.car_command);
+  if (tx_.car_command_due) (void)port_guard_.check(tx_.car_command, outputs_, inputs_, eps_torque_);
+}
+
 const hal::CanFrame& FwCycle::release(std::int64_t now_ns) noexcept {
+  if (port_.car_command()) {
+    port_tx_.release(inputs_, now_ns, tx_.car_command);
+    core::Outputs released = outputs_;
+    released.steer_request = false;
+    (void)port_guard_.check(tx_.car_command, released, inputs_, eps_torque_);
+    return tx_.car_command;
+  }
   encoder_.steering_command(outputs_, false, now_ns, tx_.steering_command);
   (void)guard_.check(tx_.steering_command, outputs_, inputs_);
   return tx_.steering_command;
@@ -152,6 +189,10 @@ void FwCycle::run(hal::CanBus& bus, std::int64_t now_ns, const LoopReport& loop,
 
   const TxFrames& tx = step(now_ns, loop);
   if (!transmits()) return;
+  if (port_.car_command()) {
+    if (tx.car_command_due) send(bus, tx.car_command);
+    return;
+  }
   send(bus, tx.steering_command);
   send(bus, tx.status);
   send(bus, tx.safety);

@@ -66,6 +66,8 @@ std::uint8_t Port::find_bus(std::string_view bus_name) const noexcept {
 
 void Port::bind() noexcept {
   for (PortMessage& m : messages) m.desc.signals = std::span<const dbc::SignalDesc>(m.signals.data(), m.signal_count);
+  PortMessage& t = tx_message.message;
+  t.desc.signals = std::span<const dbc::SignalDesc>(t.signals.data(), t.signal_count);
 }
 
 std::uint8_t Port::add_message(std::string_view message_name, const dbc::MessageDesc& desc, std::uint8_t bus_index,

@@ -123,6 +123,7 @@ class PortBuilder {
     read_port();
     read_rx();
     read_inputs();
+    read_tx();
     add_lanes();
     finish_checks();
     port_.bind();
@@ -167,8 +168,11 @@ class PortBuilder {
     port_.bus_count = static_cast<std::uint8_t>(names.size());
     lanes_bus_ = p.optional_string("lanes");
     if (lanes_bus_) lanes_bus_index_ = bus_index(p, *lanes_bus_, "lanes");
-    const std::string tx = p.choice_or("transmit", {"none", "latctl"}, "none");
-    port_.tx = tx == "latctl" ? PortTxKind::kLatctlAngle : PortTxKind::kNone;
+    const std::string tx = p.choice_or("transmit", {"none", "latctl", "angle", "torque"}, "none");
+    port_.tx = tx == "latctl"   ? PortTxKind::kLatctlAngle
+               : tx == "angle"  ? PortTxKind::kAngle
+               : tx == "torque" ? PortTxKind::kTorque
+                                : PortTxKind::kNone;
     p.finish();
   }
 
@@ -396,6 +400,185 @@ class PortBuilder {
     }
   }
 
+  // The index of a signal of the command message, by name.
+  std::uint8_t tx_signal(const TomlSection& s, std::string_view key, const dbc::Message& m,
+                         const std::string& name) const {
+    for (std::size_t i = 0; i < m.signals.size(); ++i) {
+      if (m.signals[i].name == name) return static_cast<std::uint8_t>(i);
+    }
+    s.fail_value(key, "no signal " + name + " in message " + m.name + " of " + db_.file);
+  }
+
+  void tx_constants(const TomlSection& s, std::string_view key, const dbc::Message& m,
+                    std::array<PortTxConstant, kMaxTxConstants>& out, std::uint8_t& count) const {
+    const toml::node* n = s.node(key);
+    if (n == nullptr) return;
+    if (!n->is_table()) s.fail_value(key, "expected a table { SIGNAL = value }");
+    for (const auto& [k, v] : *n->as_table()) {
+      const std::string sig(k.str());
+      const std::optional<double> value = v.value<double>();
+      if (!value || !std::isfinite(*value)) s.fail_value(key, sig + ": expected a number");
+      if (count >= kMaxTxConstants) s.fail_value(key, "more than " + std::to_string(kMaxTxConstants) + " signals");
+      const std::uint8_t index = tx_signal(s, key, m, sig);
+      const dbc::SignalDesc& d = port_.tx_message.message.signals[index];
+      if (*value < d.minimum || *value > d.maximum)
+        s.fail_value(key, sig + " = " + std::to_string(*value) + " is outside its range in the DBC " + db_.file);
+      out[count++] = {index, *value};
+    }
+  }
+
+  std::vector<double> number_list(const TomlSection& s, std::string_view key) const {
+    const toml::node* n = s.node(key);
+    if (n == nullptr) s.fail_missing(key);
+    const toml::array* a = n->as_array();
+    if (a == nullptr || a->empty() || a->size() > kMaxRatePoints)
+      s.fail_value(key, "expected 1.." + std::to_string(kMaxRatePoints) + " numbers");
+    std::vector<double> out;
+    for (const toml::node& e : *a) {
+      const std::optional<double> v = e.value<double>();
+      if (!v || !std::isfinite(*v)) s.fail_value(key, "expected 1.." + std::to_string(kMaxRatePoints) + " numbers");
+      out.push_back(*v);
+    }
+    return out;
+  }
+
+  double positive(const TomlSection& s, std::string_view key) const {
+    const double v = s.number(key);
+    if (!(std::isfinite(v) && v > 0.0)) s.fail_value(key, "must be > 0");
+    return v;
+  }
+
+  double non_negative(const TomlSection& s, std::string_view key, double fallback) const {
+    const double v = s.number_or(key, fallback);
+    if (!(std::isfinite(v) && v >= 0.0)) s.fail_value(key, "must be >= 0");
+    return v;
+  }
+
+  void read_tx() {
+    const toml::node* node = root_.get("tx");
+    const bool car = port_.car_command();
+    if (!car) {
+      if (node != nullptr) fail("[tx]", "given, but [port] transmit is not \"angle\" or \"torque\"");
+      return;
+    }
+    const TomlSection s = section("tx", node);
+    if (!s.present()) fail("[tx]", "missing: [port] transmit names a car command message, [tx] describes it");
+    PortTx& tx = port_.tx_message;
+    const std::string name = s.string("message");
+    const dbc::Message* m = db_.find_message(name);
+    if (m == nullptr) s.fail_value("message", "no message " + name + " in the DBC " + db_.file);
+    if (m->is_multiplexed() || m->is_fd() || m->signals.size() > kMaxPortSignals)
+      s.fail_value("message", name + " of " + db_.file + " is multiplexed, CAN FD or has too many signals");
+    std::vector<dbc::SignalDesc> signals;
+    for (const dbc::Signal& sig : m->signals) signals.push_back(sig.desc);
+    apply_ranges(s, *m, signals);
+    PortMessage& pm = tx.message;
+    pm.desc.id = m->id;
+    pm.desc.extended = m->extended;
+    pm.desc.length = m->length;
+    pm.desc.e2e = read_e2e(s, *m);
+    if (pm.desc.e2e.profile == dbc::E2EProfile::kNone)
+      s.fail_value("checksum", "a command message needs its checksum (\"latctl_crc8\" or \"toyota\")");
+    for (std::size_t i = 0; i < signals.size(); ++i) pm.signals[i] = signals[i];
+    pm.signal_count = static_cast<std::uint8_t>(signals.size());
+    pm.bus = 0;
+    set_name(pm.name, name);
+    const std::string bus = s.string_or("bus", port_.bus_names[0].data());
+    if (bus_index(s, bus) != 0) s.fail_value("bus", "the command goes out on the first of [port] buses");
+    const std::int64_t period = s.integer_or("period_ms", m->cycle_time_ms ? *m->cycle_time_ms : 0);
+    if (period <= 0 || period > 1000) s.fail_value("period_ms", "must be 1..1000 ms (the DBC gives none: give it)");
+    tx.period_ms = static_cast<std::uint32_t>(period);
+
+    const std::vector<std::string> request = string_list(s, "request", true);
+    if (request.empty() || request.size() > kMaxTxRequestSignals)
+      s.fail_value("request", "1.." + std::to_string(kMaxTxRequestSignals) + " request signals");
+    for (const std::string& r : request) {
+      const std::uint8_t i = tx_signal(s, "request", *m, r);
+      const dbc::SignalLayout& l = pm.signals[i].layout;
+      if (l.length != 1 || l.is_signed) s.fail_value("request", r + " of " + name + " is not a 1-bit unsigned signal");
+      tx.request[tx.request_count++] = i;
+    }
+    const std::string command = s.string("command");
+    tx.command = tx_signal(s, "command", *m, command);
+    const dbc::SignalDesc& c = pm.signals[tx.command];
+    const std::string unit = m->signals[tx.command].unit;
+    if (port_.tx == PortTxKind::kAngle && !unit.empty() && unit != "deg")
+      s.fail_value("command", command + " of " + name + " is in '" + unit + "'; an angle command is in deg");
+    tx_constants(s, "set", *m, tx.constants, tx.constant_count);
+    tx_constants(s, "set_while_request", *m, tx.while_request, tx.while_request_count);
+
+    const TomlSection lim = s.subsection("limits");
+    if (!lim.present()) s.fail_missing("limits");
+    if (port_.tx == PortTxKind::kAngle) {
+      tx.max_angle_deg = positive(lim, "max_angle_deg");
+      if (tx.max_angle_deg > std::fmax(std::fabs(c.minimum), std::fabs(c.maximum)) || -tx.max_angle_deg < c.minimum ||
+          tx.max_angle_deg > c.maximum)
+        lim.fail_value("max_angle_deg", "beyond the range of " + command + " in the DBC " + db_.file);
+      const std::vector<double> v = number_list(lim, "rate_speeds_mps");
+      const std::vector<double> up = number_list(lim, "rate_up_deg_per_frame");
+      const std::vector<double> down = number_list(lim, "rate_down_deg_per_frame");
+      if (up.size() != v.size() || down.size() != v.size())
+        lim.fail_value("rate_up_deg_per_frame",
+                       "rate_speeds_mps, rate_up_deg_per_frame and rate_down_deg_per_frame "
+                       "need the same number of values");
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        if (i > 0 && !(v[i] > v[i - 1])) lim.fail_value("rate_speeds_mps", "must increase");
+        if (!(up[i] >= c.factor) || !(down[i] >= c.factor)) {
+          lim.fail_value(
+              up[i] >= c.factor ? "rate_down_deg_per_frame" : "rate_up_deg_per_frame",
+              "each rate must be at least one quantum of " + command + " (" + std::to_string(c.factor) + " deg)");
+        }
+        tx.rate_speeds_mps[i] = v[i];
+        tx.rate_up_deg[i] = up[i];
+        tx.rate_down_deg[i] = down[i];
+      }
+      tx.rate_points = static_cast<std::uint8_t>(v.size());
+    } else {
+      if (c.factor != 1.0 || c.offset != 0.0 || c.layout.value_type != dbc::ValueType::kInteger || !c.layout.is_signed)
+        s.fail_value("command", command + " of " + name + " is not a signed unscaled integer (torque command units)");
+      core::TorqueLoopParams& p = tx.torque;
+      p.max = positive(lim, "max");
+      p.rate_up_per_frame = positive(lim, "rate_up_per_frame");
+      p.rate_down_per_frame = positive(lim, "rate_down_per_frame");
+      p.max_error_to_measured = non_negative(lim, "max_error_to_measured", 0.0);
+      for (const char* k : {"max", "rate_up_per_frame", "rate_down_per_frame", "max_error_to_measured"}) {
+        const double v = lim.number_or(k, 0.0);
+        if (v != std::floor(v)) lim.fail_value(k, "must be a whole number of command units");
+      }
+      if (-p.max < c.minimum || p.max > c.maximum)
+        lim.fail_value("max", "beyond the range of " + command + " in the DBC " + db_.file +
+                                  " (give its physical range in [tx] ranges)");
+      if (p.rate_up_per_frame > p.max || p.rate_down_per_frame > p.max || p.max_error_to_measured > p.max)
+        lim.fail_value("max", "a rate or the error to the measured torque is larger than max");
+      if (p.max_error_to_measured > 0.0) {
+        const std::vector<std::string> refs = string_list(lim, "measured_torque", true);
+        if (refs.empty() || refs.size() > kMaxPortTerms)
+          lim.fail_value("measured_torque", "1.." + std::to_string(kMaxPortTerms) + " signals");
+        PortScalar& sc = tx.eps_torque;
+        for (const std::string& r : refs) {
+          // Read from [rx] like an input; the EPS group's timeout applies.
+          PortTerm t = term(lim, "measured_torque", r, PortInput::kDriverTorque);
+          sc.terms[sc.count++] = t;
+        }
+        sc.scale = lim.number_or("measured_scale", 1.0);
+        if (!(std::isfinite(sc.scale) && sc.scale != 0.0)) lim.fail_value("measured_scale", "must be non-zero");
+      } else if (lim.has("measured_torque") || lim.has("measured_scale")) {
+        lim.fail_value("measured_torque", "given, but max_error_to_measured is 0 (no rule uses it)");
+      }
+      const TomlSection g = s.subsection("torque_loop");
+      if (!g.present()) s.fail_missing("torque_loop");
+      p.kp_per_deg = non_negative(g, "kp_per_deg", 0.0);
+      p.ki_per_deg_s = non_negative(g, "ki_per_deg_s", 0.0);
+      p.kd_per_deg_s = non_negative(g, "kd_per_deg_s", 0.0);
+      p.integral_max = non_negative(g, "integral_max", 0.0);
+      if (!(p.kp_per_deg > 0.0)) g.fail_value("kp_per_deg", "must be > 0");
+      if (p.integral_max > p.max) g.fail_value("integral_max", "must be <= [tx.limits] max");
+      g.finish();
+    }
+    lim.finish();
+    s.finish();
+  }
+
   void add_lanes() {
     if (!lanes_bus_) return;
     const std::uint8_t bus = lanes_bus_index_;
@@ -418,7 +601,7 @@ class PortBuilder {
   }
 
   void finish_checks() {
-    config::check_top_level(path_, root_, {"port", "rx", "inputs"});
+    config::check_top_level(path_, root_, {"port", "rx", "inputs", "tx"});
     for (const auto& [name, index] : rx_index_) {
       if (used_.count(name) == 0) fail("rx." + name, "no input reads this message (remove it, or map a signal of it)");
     }
@@ -426,6 +609,19 @@ class PortBuilder {
       const Port builtin = latctl_port();
       port_.own_tx_ids = builtin.own_tx_ids;
       port_.own_tx_count = builtin.own_tx_count;
+    }
+    if (port_.car_command()) {
+      const PortMessage& m = port_.tx_message.message;
+      for (std::size_t j = 0; j < port_.message_count; ++j) {
+        if (port_.messages[j].bus == 0 && port_.messages[j].desc.id == m.desc.id && !m.desc.extended) {
+          fail("tx", "the command message " + std::string(m.name.data()) + " is also received ([rx." +
+                         port_.messages[j].name.data() + "])");
+        }
+      }
+      if (!m.desc.extended) {
+        port_.own_tx_ids[0] = m.desc.id;
+        port_.own_tx_count = 1;
+      }
     }
   }
 

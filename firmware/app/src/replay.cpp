@@ -71,6 +71,12 @@ ReplaySummary run_replay(FwCycle& fw, const ReplayOptions& o) {
   const auto emit = [&](std::int64_t tick_ns, const TxFrames& tx) {
     if (o.on_cycle) o.on_cycle(tick_ns, fw);
     if (!fw.transmits()) return;  // a receive-only port sends nothing
+    if (fw.port().car_command()) {
+      if (!tx.car_command_due) return;
+      if (writer) writer->write(tx.car_command, o.tx_interface);
+      ++s.frames_out;
+      return;
+    }
     if (writer) {
       writer->write(tx.steering_command, o.tx_interface);
       writer->write(tx.status, o.tx_interface);
@@ -181,7 +187,20 @@ void write_replay_summary(config::JsonWriter& w, const ReplaySummary& s, const F
   w.key("status_saturations").value(tx.status_saturations);
   w.end_object();
   w.key("tx_guard");
-  write_tx_guard(w, fw.tx_guard().stats());
+  write_tx_guard(w, fw.port().car_command() ? fw.port_tx_guard().stats() : fw.tx_guard().stats());
+  if (fw.port().car_command()) {
+    const PortTxStats& p = fw.port_tx().stats();
+    w.key("car_command").begin_object();
+    w.key("message").value(fw.port().tx_message.message.name.data());
+    w.key("kind").value(fw.port().tx == PortTxKind::kAngle ? "angle" : "torque");
+    w.key("frames").value(p.frames);
+    w.key("requesting").value(p.requesting);
+    w.key("limited").value(p.limited);
+    w.key("measured_limited").value(p.measured_limited);
+    w.key("encode_failures").value(p.encode_failures);
+    w.key("released_no_measured").value(p.release_no_measured);
+    w.end_object();
+  }
   w.end_object();
 }
 

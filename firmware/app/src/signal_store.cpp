@@ -135,16 +135,24 @@ const PortScalar* SignalStore::scalar(SignalId s) const noexcept {
 
 bool SignalStore::has_value(SignalId s) const noexcept {
   const PortScalar* sc = scalar(s);
-  if (sc == nullptr) return false;
-  for (std::size_t i = 0; i < sc->count; ++i) {
-    if (!slots_[sc->terms[i].message].valid) return false;
+  return sc != nullptr && has_value(*sc);
+}
+
+bool SignalStore::has_value(const PortScalar& sc) const noexcept {
+  if (sc.count == 0) return false;
+  for (std::size_t i = 0; i < sc.count; ++i) {
+    if (!slots_[sc.terms[i].message].valid) return false;
   }
   return true;
 }
 
 double SignalStore::value(SignalId s) const noexcept {
-  if (!has_value(s)) return 0.0;
-  const PortScalar& sc = *scalar(s);
+  const PortScalar* sc = scalar(s);
+  return sc != nullptr ? value(*sc) : 0.0;
+}
+
+double SignalStore::value(const PortScalar& sc) const noexcept {
+  if (!has_value(sc)) return 0.0;
   double sum = 0.0;
   for (std::size_t i = 0; i < sc.count; ++i) {
     const PortTerm& term = sc.terms[i];
@@ -242,10 +250,14 @@ core::Health SignalStore::health(SignalId s, const RxChecker& rx, std::int64_t n
     return now_ns - l.arrival_time_ns <= timeout ? core::Health::fresh : core::Health::stale;
   }
   const PortScalar* sc = scalar(s);
-  if (sc == nullptr) return core::Health::invalid;
+  return sc != nullptr ? health(*sc, rx, now_ns) : core::Health::invalid;
+}
+
+core::Health SignalStore::health(const PortScalar& sc, const RxChecker& rx, std::int64_t now_ns) const noexcept {
+  if (sc.count == 0) return core::Health::invalid;
   core::Health h = core::Health::fresh;
-  for (std::size_t i = 0; i < sc->count; ++i) {
-    const std::uint8_t m = sc->terms[i].message;
+  for (std::size_t i = 0; i < sc.count; ++i) {
+    const std::uint8_t m = sc.terms[i].message;
     h = worse(h, slots_[m].valid ? rx.health(m, now_ns) : core::Health::invalid);
   }
   return h;

@@ -76,6 +76,8 @@ const char* to_string(TxGuardReason r) noexcept {
     case TxGuardReason::request_fault: return "request_fault";
     case TxGuardReason::counter: return "counter";
     case TxGuardReason::checksum: return "checksum";
+    case TxGuardReason::torque: return "torque";
+    case TxGuardReason::measured: return "measured";
   }
   return "?";
 }

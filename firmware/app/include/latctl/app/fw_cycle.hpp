@@ -12,6 +12,8 @@
 
 #include "latctl/app/latctl_rx.hpp"
 #include "latctl/app/port.hpp"
+#include "latctl/app/port_tx.hpp"
+#include "latctl/app/port_tx_guard.hpp"
 #include "latctl/app/rx_checks.hpp"
 #include "latctl/app/signal_store.hpp"
 #include "latctl/app/tx_encoder.hpp"
@@ -37,12 +39,13 @@ struct FwCycleParams {
   std::size_t max_rx_frames_per_cycle = params::default_of<std::size_t>(params::kRx, "max_frames_per_cycle");
 };
 
-enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadParams, kTxGuard };
+enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadParams, kTxGuard, kPortTx };
 
 struct FwConfigureResult {
   FwConfigureStatus status = FwConfigureStatus::kOk;
   core::ConfigureStatus controller = core::ConfigureStatus::ok;
   RxTableStatus rx = RxTableStatus::kOk;
+  PortTxConfigStatus port_tx = PortTxConfigStatus::kOk;
   [[nodiscard]] bool ok() const noexcept { return status == FwConfigureStatus::kOk; }
 };
 
@@ -52,9 +55,14 @@ struct FwConfigureResult {
 inline constexpr std::size_t kRxDrainFactor = 4;
 
 struct TxFrames {
+  // The port latctl: STEERING_COMMAND, LATCTL_STATUS and LATCTL_SAFETY, every cycle.
   hal::CanFrame steering_command;  // as the TX guard let it out (or replaced it)
   hal::CanFrame status;
   hal::CanFrame safety;  // LATCTL_SAFETY: the guard's state after this cycle's command
+  // A car port: the car's command message, when one is due this cycle (its period may span several cycles), as the
+  // port's TX guard let it out. latctl's own frames are not sent on a car's bus.
+  hal::CanFrame car_command;
+  bool car_command_due = false;
 };
 
 struct TxSendStats {
@@ -116,6 +124,10 @@ class FwCycle {
   [[nodiscard]] const SignalStore& store() const noexcept { return store_; }
   [[nodiscard]] const TxEncoder& tx_encoder() const noexcept { return encoder_; }
   [[nodiscard]] const TxGuard& tx_guard() const noexcept { return guard_; }
+  [[nodiscard]] const PortTxStage& port_tx() const noexcept { return port_tx_; }
+  [[nodiscard]] const PortTxGuard& port_tx_guard() const noexcept { return port_guard_; }
+  // The measured EPS torque of a torque port this cycle (command units; invalid when not fresh or not mapped).
+  [[nodiscard]] const MeasuredTorque& eps_torque() const noexcept { return eps_torque_; }
   [[nodiscard]] const TxSendStats& tx_send_stats() const noexcept { return send_stats_; }
   [[nodiscard]] const CycleCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const core::Controller& controller() const noexcept { return controller_; }
@@ -129,12 +141,16 @@ class FwCycle {
  private:
   [[nodiscard]] FwConfigureResult configure_rest(core::ConfigureStatus controller, const FwCycleParams& cycle) noexcept;
   void send(hal::CanBus& bus, const hal::CanFrame& f) noexcept;
+  void car_command(std::int64_t now_ns) noexcept;  // a car port's command frame of this cycle, through its guard
 
   core::Controller controller_;
   RxChecker rx_;
   SignalStore store_;
   TxEncoder encoder_;
   TxGuard guard_;
+  PortTxStage port_tx_;
+  PortTxGuard port_guard_;
+  MeasuredTorque eps_torque_{};
   FwCycleParams params_{};
   Port port_ = latctl_port();
   std::array<hal::CanFrame, 64> batch_{};

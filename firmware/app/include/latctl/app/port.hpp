@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "latctl/app/rx_checks.hpp"
+#include "latctl/core/torque_loop.hpp"
 #include "latctl/dbc/signal_desc.hpp"
 
 namespace latctl::app {
@@ -82,6 +83,40 @@ struct PortValueSet {
 enum class PortTxKind : std::uint8_t {
   kNone,         // receive only: the firmware computes but transmits nothing (replay of a car's recording)
   kLatctlAngle,  // latctl.dbc's STEERING_COMMAND, LATCTL_STATUS and LATCTL_SAFETY
+  kAngle,        // the car's own angle command message ([tx] of the port file), with the car's limits
+  kTorque,       // the car's own torque command message, through the torque inner loop (core/torque_loop.hpp)
+};
+
+inline constexpr std::size_t kMaxTxConstants = 8;  // signals the command message sets to fixed values
+inline constexpr std::size_t kMaxTxRequestSignals = 2;
+inline constexpr std::size_t kMaxRatePoints = 4;  // speed breakpoints of an angle-rate table
+
+struct PortTxConstant {
+  std::uint8_t signal = 0;  // index in the command message
+  double value = 0.0;
+};
+
+// The car's command message and the car's limits for it (the port file's [tx]); see docs/ports.md.
+struct PortTx {
+  PortMessage message{};  // descriptor, signals (with the port's ranges), E2E; bus 0
+  std::uint32_t period_ms = 0;
+  std::array<std::uint8_t, kMaxTxRequestSignals> request{};  // the request bits (each 1 while steering)
+  std::uint8_t request_count = 0;
+  std::uint8_t command = 0;                                 // the angle (deg) or torque (command units) signal
+  std::array<PortTxConstant, kMaxTxConstants> constants{};  // always these values
+  std::uint8_t constant_count = 0;
+  std::array<PortTxConstant, kMaxTxConstants> while_request{};  // these values while requesting, 0 otherwise
+  std::uint8_t while_request_count = 0;
+  // Angle: |angle| <= max_angle_deg; per frame, a growing |angle| moves at most rate_up_deg(v), any other move at most
+  // rate_down_deg(v), both linear in the speed between the breakpoints and constant outside them.
+  double max_angle_deg = 0.0;
+  std::array<double, kMaxRatePoints> rate_speeds_mps{};
+  std::array<double, kMaxRatePoints> rate_up_deg{};
+  std::array<double, kMaxRatePoints> rate_down_deg{};
+  std::uint8_t rate_points = 0;
+  // Torque: the inner loop's gains and the car's limits (max, rates, error to the measured torque), command units.
+  core::TorqueLoopParams torque{};
+  PortScalar eps_torque{};  // the torque the EPS reports, in command units (count 0: none)
 };
 
 // The port's data; Port adds the one thing a plain copy gets wrong (each message's descriptor views its own
@@ -97,6 +132,7 @@ struct PortData {
   PortValueSet engage_on;                         // engage values that mean "on"
   bool has_lanes = false;                         // the four Mobileye-layout lane messages are in `messages`
   PortTxKind tx = PortTxKind::kNone;
+  PortTx tx_message{};  // kAngle and kTorque: the command message and its limits
   // The standard ids the port transmits on bus 0: received there, another node sends on them (relay malfunction).
   std::array<std::uint32_t, kMaxOwnTxIds> own_tx_ids{};
   std::uint8_t own_tx_count = 0;
@@ -121,6 +157,8 @@ struct Port : PortData {
   [[nodiscard]] std::uint8_t find_bus(std::string_view bus_name) const noexcept;
   [[nodiscard]] std::string_view message_name(std::size_t i) const noexcept { return messages[i].name.data(); }
   [[nodiscard]] std::span<const std::uint32_t> own_ids() const noexcept { return {own_tx_ids.data(), own_tx_count}; }
+  // The port sends the car's own command message (kAngle or kTorque), not latctl's.
+  [[nodiscard]] bool car_command() const noexcept { return tx == PortTxKind::kAngle || tx == PortTxKind::kTorque; }
   [[nodiscard]] const PortScalar& input(PortInput i) const noexcept { return inputs[static_cast<std::size_t>(i)]; }
   [[nodiscard]] PortScalar& input(PortInput i) noexcept { return inputs[static_cast<std::size_t>(i)]; }
   // Re-points every message's desc.signals at its own storage (after the messages were filled or copied).

@@ -64,6 +64,10 @@ class SignalStore {
   [[nodiscard]] std::int64_t time_ns(SignalId s) const noexcept;
   [[nodiscard]] double age_s(SignalId s, std::int64_t now_ns) const noexcept;
   [[nodiscard]] core::Health health(SignalId s, const RxChecker& rx, std::int64_t now_ns) const noexcept;
+  // The same for any formula over the port's messages (e.g. a car port's measured EPS torque).
+  [[nodiscard]] bool has_value(const PortScalar& sc) const noexcept;
+  [[nodiscard]] double value(const PortScalar& sc) const noexcept;
+  [[nodiscard]] core::Health health(const PortScalar& sc, const RxChecker& rx, std::int64_t now_ns) const noexcept;
 
   // The assembled lines (ISO 8855), with the time the frame arrived (its first half) in ns on the loop clock.
   struct Lane {

@@ -75,10 +75,13 @@ enum class TxGuardReason : std::uint8_t {
   request_fault = 4,  // request bit with a latched fault
   counter = 5,
   checksum = 6,
+  torque = 7,    // a car port's torque: beyond its maximum, or torque without the request
+  measured = 8,  // a car port's torque: too far from the torque the EPS reports
 };
-inline constexpr std::size_t kTxGuardReasons = 7;
+inline constexpr std::size_t kTxGuardReasons = 9;
 
-// Stable names ("angle", "rate", "request_mode", "request_fault", "counter", "checksum"; "none"), used as keys in
+// Stable names ("angle", "rate", "request_mode", "request_fault", "counter", "checksum", "torque", "measured";
+// "none"), used as keys in
 // the stats and the replay summary.
 [[nodiscard]] const char* to_string(TxGuardReason r) noexcept;
 
