@@ -13,7 +13,7 @@ add_dependencies(latctl_gaingen_cli_tests latctl)
 # Plant simulator: road, vehicle, EPS, sensors, scenarios.
 latctl_add_gtest(latctl_plant_tests LABEL tools
   SOURCES plant_road_test.cpp plant_iso3888_test.cpp plant_vehicle_test.cpp plant_eps_test.cpp
-          plant_sensor_test.cpp plant_scenario_test.cpp plant_plant_test.cpp
+          plant_torque_eps_test.cpp plant_sensor_test.cpp plant_scenario_test.cpp plant_plant_test.cpp
   LIBS latctl::plant)
 
 # Closed-loop simulation: vehicle-side frames, metrics and limit audit, baseline laws, the ECU (the firmware's

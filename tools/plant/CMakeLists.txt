@@ -7,6 +7,7 @@ add_library(latctl_plant STATIC
   src/tyre.cpp
   src/single_track.cpp
   src/eps.cpp
+  src/torque_eps.cpp
   src/noise.cpp
   src/camera.cpp
   src/motion_sensor.cpp
