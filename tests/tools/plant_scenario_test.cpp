@@ -321,5 +321,56 @@ TEST(PlantParams, BadValuesNameTheKey) {
   expect_plant_rejected("[plant]\ntyre = 3\n", {"plant.tyre", "table"});
 }
 
+TEST(PlantParams, SteeringIsInAngleModeByDefault) {
+  const PlantParams p = plant_params(config::load_vehicle_file(test::vehicle_config("lincoln_mkz").string()));
+  EXPECT_EQ(p.steering.mode, SteeringMode::angle);
+}
+
+TEST(PlantParams, ReadsTheTorqueEpsKeys) {
+  const PlantParams p = plant_from(
+      "[plant.steering]\nmode = \"torque\"\ntransport_delay_s = 0.03\nangle_sensor_offset_deg = 0.5\n"
+      "[plant.steering.torque]\ninertia_kgm2 = 0.04\ndamping_nm_s_per_rad = 0.6\n"
+      "hands_stiffness_nm_per_rad = 0\nhands_damping_nm_s_per_rad = 0\npneumatic_trail_m = 0.03\n"
+      "mechanical_trail_m = 0.02\nfull_command_torque_nm = 3\nmotor_bandwidth_hz = 20\n");
+  EXPECT_EQ(p.steering.mode, SteeringMode::torque);
+  const TorqueEpsParams& t = p.steering.torque;
+  EXPECT_EQ(t.inertia_kgm2, 0.04);
+  EXPECT_EQ(t.damping_nm_s_per_rad, 0.6);
+  EXPECT_EQ(t.hands_stiffness_nm_per_rad, 0.0);
+  EXPECT_EQ(t.hands_damping_nm_s_per_rad, 0.0);
+  EXPECT_EQ(t.pneumatic_trail_m, 0.03);
+  EXPECT_EQ(t.mechanical_trail_m, 0.02);
+  EXPECT_EQ(t.full_command_torque_nm, 3.0);
+  EXPECT_EQ(t.motor_bandwidth_hz, 20.0);
+  const auto vehicle = config::load_vehicle_file(test::vehicle_config("lincoln_mkz").string()).vehicle;
+  const TorqueEpsParams e = torque_eps_params(p, vehicle);
+  EXPECT_EQ(e.transport_delay_s, 0.03);
+  EXPECT_NEAR(e.angle_sensor_offset_rad, 0.5 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_EQ(e.steering_ratio, vehicle.steering_ratio);
+  EXPECT_EQ(e.max_swa_rad, vehicle.max_swa_rad);
+}
+
+TEST(PlantParams, BadTorqueEpsValuesNameTheKey) {
+  expect_plant_rejected("[plant.steering]\nmode = \"current\"\n", {"plant.steering.mode", "current"});
+  expect_plant_rejected("[plant.steering]\nmode = \"torque\"\n[plant.steering.torque]\ninertia_kgm2 = 0.001\n",
+                        {"plant.steering.torque.inertia_kgm2", "0.001", "[0.005, 1]"});
+  expect_plant_rejected("[plant.steering]\nmode = \"torque\"\n[plant.steering.torque]\nfriction_nm = 1\n",
+                        {"plant.steering.torque.friction_nm", "unknown key"});
+  expect_plant_rejected("[plant.steering]\nmode = \"torque\"\n[plant.steering.torque]\npneumatic_trail_m = \"x\"\n",
+                        {"plant.steering.torque.pneumatic_trail_m", "number"});
+  expect_plant_rejected("[plant.steering]\nmode = \"torque\"\n[plant.steering.torque]\nfull_command_torque_nm = 80\n",
+                        {"plant.steering.torque.full_command_torque_nm", "80", "[0.1, 50]"});
+  // Light and heavily damped: (20 + 0.2) / 0.005 = 4040 1/s, 4 per 1 ms step.
+  expect_plant_rejected(
+      "[plant.steering]\nmode = \"torque\"\n[plant.steering.torque]\ninertia_kgm2 = 0.005\n"
+      "damping_nm_s_per_rad = 20\n",
+      {"plant.steering.torque.inertia_kgm2", "0.005", "too small", "integration_rate_hz = 1000"});
+  // Keys of the other mode have no effect there, so they are refused.
+  expect_plant_rejected("[plant.steering.torque]\ninertia_kgm2 = 0.04\n",
+                        {"plant.steering.torque", "mode = \"torque\" only"});
+  expect_plant_rejected("[plant.steering]\nmode = \"torque\"\nnatural_frequency_hz = 8\n",
+                        {"plant.steering.natural_frequency_hz", "8", "mode = \"angle\" only"});
+}
+
 }  // namespace
 }  // namespace latctl::plant

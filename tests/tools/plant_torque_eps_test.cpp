@@ -1,14 +1,19 @@
 // Torque-mode EPS: the static balance against the hands, the free response of J, B, k against its closed form, the
-// transport delay and motor lag, the self-aligning torque's sign and size, the end stops, no assist without request
-// or in a fault, and command hygiene. Every expected value comes from the equations, not from a run.
+// transport delay and motor lag, the self-aligning torque's sign and size (alone and in a steady turn of the whole
+// plant), the end stops, no assist without request or in a fault, command hygiene, and a PID on angle closing the
+// loop through the plant. Every expected value comes from the equations, not from a run.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <variant>
 #include <vector>
 
+#include "latctl/config/vehicle_file.hpp"
+#include "latctl/plant/plant.hpp"
 #include "latctl/plant/torque_eps.hpp"
+#include "support/test_paths.hpp"
 
 namespace latctl::plant {
 namespace {
@@ -202,6 +207,126 @@ TEST(TorqueEps, RefusesImpossibleParameters) {
   p = params();
   p.max_swa_rad = 0.0;
   EXPECT_THROW(TorqueEps(p, 0.0), std::invalid_argument);
+}
+
+// --- in the plant ----------------------------------------------------------------------------------------------
+
+struct CarSetup {
+  core::VehicleParams vehicle;
+  PlantParams params;
+};
+
+CarSetup mkz_torque() {
+  const auto f = config::load_vehicle_file(test::vehicle_config("lincoln_mkz").string());
+  CarSetup s{f.vehicle, plant_params(f)};
+  s.params.steering.mode = SteeringMode::torque;
+  return s;
+}
+
+Scenario straight(double speed_mps, double duration_s) {
+  Scenario sc;
+  sc.name = "straight";
+  sc.duration_s = duration_s;
+  sc.segments = {{SegmentKind::straight, 3000.0, 0.0, 0.0}};
+  sc.speed = SpeedProfile({0.0}, {speed_mps});
+  return sc;
+}
+
+// Hands off, a constant command: the car settles in a steady left turn where the assist balances the aligning
+// torque alone, u * T_full = trail * F_yf / ratio, and the front force is what the steady turn needs:
+// F_yf cos(delta) = m v r lr / L. Released, the aligning torque brings the wheel back to the centre.
+TEST(PlantTorque, SteadyTurnAssistBalancesTheAligningTorqueAndReleaseReturnsTheWheel) {
+  CarSetup s = mkz_torque();
+  s.params.steering.torque.hands_stiffness_nm_per_rad = 0.0;
+  s.params.steering.torque.hands_damping_nm_s_per_rad = 0.0;
+  const core::VehicleParams& v = s.vehicle;
+  const TorqueEpsParams& tq = s.params.steering.torque;
+  Plant p(v, s.params, straight(20.0, 20.0), 1);
+  const double u = 0.2;
+  p.command_steering_torque(u, true);
+  p.advance_to(10.0);
+  const Truth held = p.truth();
+  EXPECT_TRUE(held.eps_following);
+  ASSERT_GT(held.swa_rad, 0.0);  // + command steers left
+  ASSERT_GT(held.state.r_rad_s, 0.0);
+  const double delta = held.front_wheel_angle_rad;
+  const double fyf = v.mass_kg * 20.0 * held.state.r_rad_s * v.lr_m / (v.wheelbase_m() * std::cos(delta));
+  const double trail = tq.pneumatic_trail_m + tq.mechanical_trail_m;
+  EXPECT_NEAR(trail * fyf / v.steering_ratio, u * tq.full_command_torque_nm, 1e-3 * u * tq.full_command_torque_nm);
+  EXPECT_NEAR(held.eps_motor_torque_nm, u * tq.full_command_torque_nm, 1e-9);
+  EXPECT_NEAR(held.eps_motor_torque_fraction, u, 1e-12);
+  RecordProperty("held_swa_deg", std::to_string(held.swa_rad / kDeg));
+  RecordProperty("held_ay_mps2", std::to_string(held.lateral_accel_mps2));
+  RecordProperty("aligning_balance_rel_err",
+                 std::to_string(trail * fyf / v.steering_ratio / (u * tq.full_command_torque_nm) - 1.0));
+
+  p.command_steering_torque(0.0, false);
+  p.advance_to(10.05);
+  EXPECT_LT(p.truth().swa_rad, held.swa_rad);  // moving back towards the centre
+  p.advance_to(14.0);
+  EXPECT_LT(std::abs(p.truth().swa_rad), 0.05 * held.swa_rad);
+  EXPECT_NEAR(p.truth().eps_motor_torque_nm, 0.0, 1e-12);  // decayed with the motor lag
+}
+
+// A PID on the measured angle (the rate from the status message as its D term), run at the controller's 100 Hz,
+// reads EPS_STATUS from the plant's messages and commands torque: a 5 deg steering-wheel step at 20 m/s.
+TEST(PlantTorque, AnAngleLoopOnTheTorqueCommandTracksAFiveDegreeStep) {
+  const CarSetup s = mkz_torque();
+  Plant p(s.vehicle, s.params, straight(20.0, 6.0), 1);
+  const double ref = 5.0 * kDeg;
+  const double kp = 2.0;   // per rad of error: 16 N*m/rad of stiffness, against ~25 of aligning torque and hands
+  const double ki = 15.0;  // per rad*s
+  const double kd = 0.05;  // per rad/s
+  double integral = 0.0;
+  double peak = 0.0;
+  double worst_after_settle = 0.0;
+  double max_reported_mismatch = 0.0;
+  double last_outside_band_s = 0.0;
+  for (int cycle = 1; cycle <= 500; ++cycle) {
+    p.advance_to(cycle * 0.01);
+    const EpsSample* last = nullptr;
+    std::vector<SensorMessage> msgs = p.take_messages();
+    for (const SensorMessage& m : msgs) {
+      if (const auto* e = std::get_if<EpsSample>(&m)) last = e;
+    }
+    ASSERT_NE(last, nullptr);
+    max_reported_mismatch =
+        std::max(max_reported_mismatch, std::abs(last->motor_torque_nm - p.truth().eps_motor_torque_nm));
+    const double err = ref - last->swa_rad;
+    integral += err * 0.01;
+    p.command_steering_torque(kp * err + ki * integral - kd * last->swa_rate_rad_s, true);
+    const double swa = p.truth().swa_rad;
+    peak = std::max(peak, swa);
+    if (cycle * 0.01 >= 2.5) worst_after_settle = std::max(worst_after_settle, std::abs(swa - ref));
+    if (std::abs(swa - ref) > 0.05 * ref) last_outside_band_s = cycle * 0.01;
+  }
+  EXPECT_LT(peak, 1.25 * ref) << "overshoot " << (peak / ref - 1.0);
+  EXPECT_LT(worst_after_settle, 0.05 * ref);
+  EXPECT_EQ(max_reported_mismatch, 0.0);  // the status message carries the motor torque of its sample time
+  RecordProperty("overshoot", std::to_string(peak / ref - 1.0));
+  RecordProperty("settle_5pct_s", std::to_string(last_outside_band_s));
+}
+
+TEST(PlantTorque, EachPlantRefusesTheOtherModesCommand) {
+  const CarSetup t = mkz_torque();
+  Plant torque(t.vehicle, t.params, straight(20.0, 1.0), 1);
+  EXPECT_THROW(torque.command_steering(0.1, true), std::logic_error);
+  EXPECT_NO_THROW((void)torque.torque_eps());
+  CarSetup a = mkz_torque();
+  a.params.steering.mode = SteeringMode::angle;
+  Plant angle(a.vehicle, a.params, straight(20.0, 1.0), 1);
+  EXPECT_THROW(angle.command_steering_torque(0.1, true), std::logic_error);
+  EXPECT_THROW((void)angle.torque_eps(), std::logic_error);
+  angle.command_steering(0.1, true);
+  angle.advance_to(0.5);
+  EXPECT_EQ(angle.truth().eps_motor_torque_nm, 0.0);
+}
+
+TEST(PlantTorque, RefusesAWheelTooLightForTheIntegrationStep) {
+  CarSetup s = mkz_torque();
+  s.params.steering.torque.inertia_kgm2 = 0.005;
+  s.params.steering.torque.damping_nm_s_per_rad = 20.0;  // 4000 1/s * 1 ms
+  EXPECT_THROW(Plant(s.vehicle, s.params, straight(20.0, 1.0), 1), std::invalid_argument);
 }
 
 }  // namespace

@@ -78,6 +78,15 @@ Plant::Plant(const core::VehicleParams& vehicle, const PlantParams& params, cons
   const SteadyState ss = linear_steady_state(vehicle_, state_.vx_mps, k);
   const double swa0 = std::clamp(ss.swa_rad, -vehicle_.max_swa_rad, vehicle_.max_swa_rad);
   eps_ = EpsActuator(eps_params(params_, vehicle_), swa0);
+  if (params_.steering.mode == SteeringMode::torque) {
+    const TorqueEpsParams tp = torque_eps_params(params_, vehicle_);
+    const double rate_step = torque_eps_fastest_rate_1ps(tp, vehicle_.cf_axle_n_per_rad) * dt_;
+    if (!(rate_step <= kTorqueEpsMaxRateStep)) {
+      throw std::invalid_argument("torque EPS too stiff or too lightly built for the integration step: rate * step = " +
+                                  std::to_string(rate_step) + " > 0.5 (raise the inertia or the integration rate)");
+    }
+    torque_eps_.emplace(tp, swa0);  // the hands hold the wheel where the car starts: its steady-state angle
+  }
   if (state_.vx_mps < params_.low_speed_mps) {
     state_ = dynamics_.kinematic_lateral(state_, swa0 / vehicle_.steering_ratio);
   } else {
@@ -94,15 +103,41 @@ EpsState Plant::eps_state_at(double t_s) const noexcept {
   return scenario_.events.eps_faulted(t_s) ? EpsState::fault : EpsState::ready;
 }
 
-void Plant::command_steering(double swa_cmd_rad, bool request) { eps_.command(time_s(), swa_cmd_rad, request); }
+void Plant::command_steering(double swa_cmd_rad, bool request) {
+  if (torque_eps_) throw std::logic_error("command_steering: this plant's EPS takes a torque command (mode torque)");
+  eps_.command(time_s(), swa_cmd_rad, request);
+}
+
+void Plant::command_steering_torque(double u, bool request) {
+  if (!torque_eps_)
+    throw std::logic_error("command_steering_torque: this plant's EPS takes an angle command (mode angle)");
+  torque_eps_->command(time_s(), u, request);
+}
+
+const TorqueEps& Plant::torque_eps() const {
+  if (!torque_eps_) throw std::logic_error("torque_eps: this plant's EPS is in angle mode");
+  return *torque_eps_;
+}
 
 void Plant::integrate_step() {
   const double t0 = time_s();
   const double t1 = static_cast<double>(step_ + 1) * dt_;
   const double torque = scenario_.events.driver_torque_nm(t0);
-  const double delta0 = eps_.swa_rad() / vehicle_.steering_ratio;
-  eps_.step(t0, dt_, torque, eps_state_at(t0));
-  const double delta1 = eps_.swa_rad() / vehicle_.steering_ratio;
+  double delta0 = 0.0;
+  double delta1 = 0.0;
+  if (torque_eps_) {
+    delta0 = torque_eps_->swa_rad() / vehicle_.steering_ratio;
+    // The tyres' lateral force at the start of the step, held over it. Below the low-speed threshold the tyres roll
+    // without slip (the kinematic mode), so there is no aligning torque; the scrub torque at standstill is not
+    // modelled.
+    const double fyf = state_.vx_mps < params_.low_speed_mps ? 0.0 : dynamics_.forces(state_, delta0).front_force_n;
+    torque_eps_->step(t0, dt_, torque, eps_state_at(t0), fyf);
+    delta1 = torque_eps_->swa_rad() / vehicle_.steering_ratio;
+  } else {
+    delta0 = eps_.swa_rad() / vehicle_.steering_ratio;
+    eps_.step(t0, dt_, torque, eps_state_at(t0));
+    delta1 = eps_.swa_rad() / vehicle_.steering_ratio;
+  }
   const VehicleState next = dynamics_.step(state_, dt_, delta0, delta1, scenario_.speed.at(t1));
   if (!finite(next)) {
     throw std::runtime_error("plant state became non-finite at t = " + std::to_string(t1) + " s in scenario " +
@@ -133,8 +168,15 @@ void Plant::sample_sensors() {
     EpsSample e;
     e.time_s = t;
     e.publish_time_s = t;
-    e.swa_rad = eps_.measured_swa_rad();
-    e.swa_rate_rad_s = eps_.swa_rate_rad_s();
+    if (torque_eps_) {
+      e.swa_rad = torque_eps_->measured_swa_rad();
+      e.swa_rate_rad_s = torque_eps_->swa_rate_rad_s();
+      e.motor_torque_nm = torque_eps_->motor_torque_nm();
+      e.motor_torque_fraction = torque_eps_->motor_torque_fraction();
+    } else {
+      e.swa_rad = eps_.measured_swa_rad();
+      e.swa_rate_rad_s = eps_.swa_rate_rad_s();
+    }
     e.driver_torque_nm = scenario_.events.driver_torque_nm(t);
     e.state = eps_state_at(t);
     queue(e);
@@ -184,15 +226,22 @@ Truth Plant::truth() const {
   t.road_curvature_1pm = p.curvature_1pm;
   t.lateral_accel_mps2 = ay_mps2_;
   t.lateral_jerk_mps3 = jerk_mps3_;
-  t.swa_rad = eps_.swa_rad();
-  t.swa_rate_rad_s = eps_.swa_rate_rad_s();
-  t.front_wheel_angle_rad = eps_.swa_rad() / vehicle_.steering_ratio;
+  if (torque_eps_) {
+    t.swa_rad = torque_eps_->swa_rad();
+    t.swa_rate_rad_s = torque_eps_->swa_rate_rad_s();
+    t.eps_motor_torque_nm = torque_eps_->motor_torque_nm();
+    t.eps_motor_torque_fraction = torque_eps_->motor_torque_fraction();
+  } else {
+    t.swa_rad = eps_.swa_rad();
+    t.swa_rate_rad_s = eps_.swa_rate_rad_s();
+  }
+  t.front_wheel_angle_rad = t.swa_rad / vehicle_.steering_ratio;
   const AxleForces f = dynamics_.forces(state_, t.front_wheel_angle_rad);
   t.front_slip_rad = f.front_slip_rad;
   t.rear_slip_rad = f.rear_slip_rad;
   t.driver_torque_nm = scenario_.events.driver_torque_nm(t.time_s);
   t.eps_state = eps_state_at(t.time_s);
-  t.eps_following = eps_.following();
+  t.eps_following = torque_eps_ ? torque_eps_->following() : eps_.following();
   t.lka_switch_on = scenario_.events.lka_on(t.time_s);
   return t;
 }

@@ -34,9 +34,36 @@ double rate(const TomlSection& s, const char* key, double fallback, double integ
   return r;
 }
 
+// [plant.steering.torque]. The ranges bound each value to what a car's steering can be; the stability rule bounds
+// their combination, so that RK4 at the integration step stays accurate (torque_eps_fastest_rate_1ps).
+void parse_torque_eps(const TomlSection& s, PlantParams& p, const core::VehicleParams* vehicle) {
+  TorqueEpsParams& t = p.steering.torque;
+  t.inertia_kgm2 = in_range(s, "inertia_kgm2", t.inertia_kgm2, 0.005, 1.0);
+  t.damping_nm_s_per_rad = in_range(s, "damping_nm_s_per_rad", t.damping_nm_s_per_rad, 0.0, 20.0);
+  t.hands_stiffness_nm_per_rad = in_range(s, "hands_stiffness_nm_per_rad", t.hands_stiffness_nm_per_rad, 0.0, 500.0);
+  t.hands_damping_nm_s_per_rad = in_range(s, "hands_damping_nm_s_per_rad", t.hands_damping_nm_s_per_rad, 0.0, 20.0);
+  t.pneumatic_trail_m = in_range(s, "pneumatic_trail_m", t.pneumatic_trail_m, 0.0, 0.1);
+  t.mechanical_trail_m = in_range(s, "mechanical_trail_m", t.mechanical_trail_m, 0.0, 0.1);
+  t.full_command_torque_nm = in_range(s, "full_command_torque_nm", t.full_command_torque_nm, 0.1, 50.0);
+  t.motor_bandwidth_hz = in_range(s, "motor_bandwidth_hz", t.motor_bandwidth_hz, 1.0, 200.0);
+  s.finish();
+  if (p.steering.mode != SteeringMode::torque) return;
+  TorqueEpsParams check = t;
+  if (vehicle) check.steering_ratio = vehicle->steering_ratio;
+  const double cf = vehicle ? vehicle->cf_axle_n_per_rad : 0.0;
+  const double rate_step = torque_eps_fastest_rate_1ps(check, cf) * p.step_s();
+  if (rate_step > kTorqueEpsMaxRateStep) {
+    s.fail_value("inertia_kgm2",
+                 "too small for the damping and stiffness at integration_rate_hz = " + num(p.integration_rate_hz) +
+                     " (needs ((B + c_hands)/J + sqrt((k_hands + trail*C_f/ratio^2)/J)) * step <= "
+                     "0.5, is " +
+                     num(rate_step) + ")");
+  }
+}
+
 }  // namespace
 
-PlantParams parse_plant_section(const TomlSection& plant) {
+PlantParams parse_plant_section(const TomlSection& plant, const core::VehicleParams* vehicle) {
   PlantParams p;
   p.integration_rate_hz = in_range(plant, "integration_rate_hz", p.integration_rate_hz, 1000.0, 100000.0);
   p.low_speed_mps = in_range(plant, "low_speed_mps", p.low_speed_mps, 0.0, 5.0);
@@ -50,6 +77,15 @@ PlantParams parse_plant_section(const TomlSection& plant) {
 
   const TomlSection steer = plant.subsection("steering");
   SteeringParams& st = p.steering;
+  st.mode =
+      steer.choice_or("mode", {"angle", "torque"}, "angle") == "torque" ? SteeringMode::torque : SteeringMode::angle;
+  if (st.mode == SteeringMode::torque) {
+    for (const char* key : {"natural_frequency_hz", "damping_ratio", "driver_compliance_deg_per_nm"}) {
+      if (steer.has(key)) steer.fail_value(key, "applies to mode = \"angle\" only (the torque EPS has no servo)");
+    }
+  } else if (steer.has("torque")) {
+    steer.fail_value("torque", "applies to mode = \"torque\" only (set [plant.steering] mode = \"torque\")");
+  }
   st.natural_frequency_hz = steer.positive_or("natural_frequency_hz", st.natural_frequency_hz);
   // RK4 on the servo needs wn * dt well inside its stability region; 0.5 keeps the step error negligible.
   const double wn_dt = 2.0 * core::kPi * st.natural_frequency_hz / p.integration_rate_hz;
@@ -66,6 +102,7 @@ PlantParams parse_plant_section(const TomlSection& plant) {
   st.angle_sensor_offset_rad =
       in_range(steer, "angle_sensor_offset_deg", st.angle_sensor_offset_rad * core::kDegPerRad, -10.0, 10.0) *
       core::kRadPerDeg;
+  parse_torque_eps(steer.subsection("torque"), p, vehicle);
   steer.finish();
 
   const TomlSection cam = plant.subsection("camera");
@@ -104,7 +141,7 @@ PlantParams parse_plant_section(const TomlSection& plant) {
 PlantParams plant_params(const config::VehicleFile& file) {
   const toml::node* node = file.root.get("plant");
   if (node && !node->is_table()) throw config::ConfigError(file.path + ": plant: expected a table [plant]");
-  return parse_plant_section(TomlSection(file.path, "plant", node ? node->as_table() : nullptr));
+  return parse_plant_section(TomlSection(file.path, "plant", node ? node->as_table() : nullptr), &file.vehicle);
 }
 
 EpsParams eps_params(const PlantParams& p, const core::VehicleParams& vehicle) noexcept {
@@ -117,6 +154,15 @@ EpsParams eps_params(const PlantParams& p, const core::VehicleParams& vehicle) n
   e.max_swa_rate_rad_s = vehicle.max_swa_rate_rad_s;
   e.angle_sensor_offset_rad = p.steering.angle_sensor_offset_rad;
   return e;
+}
+
+TorqueEpsParams torque_eps_params(const PlantParams& p, const core::VehicleParams& vehicle) noexcept {
+  TorqueEpsParams t = p.steering.torque;
+  t.transport_delay_s = p.steering.transport_delay_s;
+  t.angle_sensor_offset_rad = p.steering.angle_sensor_offset_rad;
+  t.steering_ratio = vehicle.steering_ratio;
+  t.max_swa_rad = vehicle.max_swa_rad;
+  return t;
 }
 
 }  // namespace latctl::plant

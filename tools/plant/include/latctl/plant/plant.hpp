@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "latctl/core/vehicle.hpp"
@@ -16,6 +17,7 @@
 #include "latctl/plant/road.hpp"
 #include "latctl/plant/scenario.hpp"
 #include "latctl/plant/single_track.hpp"
+#include "latctl/plant/torque_eps.hpp"
 
 namespace latctl::plant {
 
@@ -35,6 +37,8 @@ struct Truth {
   double front_slip_rad = 0.0;
   double rear_slip_rad = 0.0;
   double driver_torque_nm = 0.0;
+  double eps_motor_torque_nm = 0.0;        // torque mode: the measured assist torque at the wheel (else 0)
+  double eps_motor_torque_fraction = 0.0;  // the same as a fraction of the full command
   EpsState eps_state = EpsState::ready;
   bool eps_following = false;
   bool lka_switch_on = false;
@@ -53,8 +57,15 @@ class Plant {
   [[nodiscard]] double step_s() const noexcept { return dt_; }
   [[nodiscard]] bool finished() const noexcept { return time_s() >= scenario_.duration_s - 0.5 * dt_; }
 
-  // Steering command issued now (at time_s()); the EPS sees it after its transport delay.
+  [[nodiscard]] SteeringMode steering_mode() const noexcept { return params_.steering.mode; }
+
+  // Steering-wheel angle command issued now (at time_s()); the EPS sees it after its transport delay. Angle mode
+  // only: throws std::logic_error on a torque-mode plant.
   void command_steering(double swa_cmd_rad, bool request);
+
+  // Normalised torque command u in [-1, 1] (a fraction of the full command torque, + left) issued now; the motor
+  // sees it after the transport delay. Torque mode only: throws std::logic_error on an angle-mode plant.
+  void command_steering_torque(double u, bool request);
 
   // Integrates up to t_s (rounded to the integration grid; earlier times are a no-op), sampling every sensor on its
   // schedule. Throws std::runtime_error if the state ever becomes non-finite.
@@ -67,7 +78,10 @@ class Plant {
   [[nodiscard]] const Road& road() const noexcept { return road_; }
   [[nodiscard]] const Scenario& scenario() const noexcept { return scenario_; }
   [[nodiscard]] const SingleTrack& dynamics() const noexcept { return dynamics_; }
+  // The angle-mode actuator (idle in torque mode).
   [[nodiscard]] const EpsActuator& eps() const noexcept { return eps_; }
+  // The torque-mode actuator; throws std::logic_error on an angle-mode plant.
+  [[nodiscard]] const TorqueEps& torque_eps() const;
   [[nodiscard]] const PlantParams& params() const noexcept { return params_; }
 
  private:
@@ -83,6 +97,7 @@ class Plant {
   Road road_;
   SingleTrack dynamics_;
   EpsActuator eps_;
+  std::optional<TorqueEps> torque_eps_;  // set in torque mode, which then steers with it instead of eps_
   Camera camera_;
   MotionSensor motion_;
   double dt_;
