@@ -27,7 +27,8 @@ GATED=(
   firmware/app/src/rx_checks.cpp
   dbc/include/latctl/dbc/e2e.hpp
 )
-REPORTED=(firmware/app/src/tx_guard.cpp)
+REPORTED=(firmware/app/src/tx_guard.cpp firmware/app/src/port_tx.cpp firmware/app/src/port_tx_guard.cpp
+  firmware/core/src/torque_loop.cpp)
 # The test programs of those files, built alone: the gcov build and run of every core, dbc and app suite took 2.5
 # times as long.
 TESTS=(
@@ -35,6 +36,7 @@ TESTS=(
   latctl_limits_golden_core_tests # steering limits against the golden table
   app_rx_checks_test              # RX checks and their E2E use
   app_tx_guard_test               # TX guard
+  app_port_tx_test                # a car port's command stage, its guard, the torque loop (reads the shared data)
   dbc_codec_test                  # E2E profile, codec
 )
 LINE_BAR=100.0
