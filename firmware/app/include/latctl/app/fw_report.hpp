@@ -28,8 +28,8 @@ void write_rejections(config::JsonWriter& w, const RxChecker& rx);
 // {"0x100": {"accepted": n, "rejected": n, "timeouts": n, "e2e_failure_onsets": n}, ...} keyed by CAN id
 void write_per_message(config::JsonWriter& w, const RxChecker& rx, const Port& port);
 // {"frames": n, "interventions": n, "by_reason": {"angle": n, "rate": n, "request_mode": n, "request_fault": n,
-// "counter": n, "checksum": n, "torque": n, "measured": n}, "last_reason": "none"}: the TX guard's counts, every reason always present (the
-// names are stable: fleet tools count them).
+// "counter": n, "checksum": n, "torque": n, "measured": n}, "last_reason": "none"}: the TX guard's counts, every reason
+// always present (the names are stable: fleet tools count them).
 void write_tx_guard(config::JsonWriter& w, const TxGuardStats& g);
 
 }  // namespace latctl::app
