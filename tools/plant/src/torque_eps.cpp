@@ -57,7 +57,11 @@ void TorqueEps::step(double t_s, double dt_s, double driver_torque_nm, EpsState 
     request_ = pending_.front().request;
     pending_.pop_front();
   }
-  following_ = request_ && state == EpsState::ready;
+  const bool follow = request_ && state == EpsState::ready;
+  // The driver's hands take over where the wheel is when the EPS stops steering (as the angle EPS's hold does):
+  // they hold it there, rather than pull it back to where they held it before.
+  if (following_ && !follow) hands_swa_ = angle_;
+  following_ = follow;
   const double target = following_ ? u_ * params_.full_command_torque_nm : 0.0;
   // A fault opens the motor's power stage: its torque is gone at once. A dropped request only sets the target to
   // zero, and the current loop lets the torque fall with its own lag.
