@@ -25,6 +25,11 @@ latctl_add_gtest(latctl_sim_tests LABEL tools
   LIBS latctl::sim latctl::lqr latctl::fwcycle)
 add_dependencies(latctl_sim_tests latctl)
 
+# SIL on the Toyota ports (latctl sim --port), against Toyota's limits on the bus; reads the shared CAN data.
+latctl_add_gtest(latctl_sim_port_tests LABEL tools
+  SOURCES sim_port_test.cpp
+  LIBS latctl::sim latctl::plant latctl::fwhost)
+
 # The simulator's limit audit and the HIL command audit against the golden table of the steering limits, and the
 # table against the script that writes it (both scripts read the build's share/latctl/params.json).
 latctl_add_gtest(latctl_limits_golden_tools_tests LABEL tools

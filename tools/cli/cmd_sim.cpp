@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "latctl/app/port_file.hpp"
 #include "latctl/config/file_checks.hpp"
 #include "latctl/config/printable.hpp"
 #include "latctl/config/staged_files.hpp"
@@ -57,13 +58,14 @@ struct SimOptions {
   std::string scenarios;    // suite subset, comma-separated
   std::string controllers;  // suite subset, comma-separated
   std::string gain_table;   // lqr runs on this `latctl gaingen --table` file instead of solving [lqr]
+  std::string port;         // a car port: the firmware and the vehicle side speak that car's matrix
   // Baseline parameters (defaults and the sweep behind them: docs/sim.md).
   sim::BaselineSettings baselines{};
 };
 
 // Every file `latctl sim` reads, for the same-file refusal.
 std::vector<config::NamedPath> sim_inputs(const SimOptions& o) {
-  std::vector<config::NamedPath> in{{"--vehicle", o.vehicle}, {"--gain-table", o.gain_table}};
+  std::vector<config::NamedPath> in{{"--vehicle", o.vehicle}, {"--gain-table", o.gain_table}, {"--port", o.port}};
   if (!o.scenario.empty()) in.push_back({"--scenario", plant::resolve_scenario(o.scenario)});
   return in;
 }
@@ -85,6 +87,21 @@ sim::SimSetup setup_for(const SimOptions& o) {
   if (!o.gain_table.empty()) so.gain_table = o.gain_table;
   sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
   std::fprintf(stderr, "latctl sim: lqr runs on %s\n", setup.table_description.c_str());
+  if (!o.port.empty()) {
+    config::refuse_directory("--port", o.port);
+    app::LoadedPort loaded = app::load_port_file(o.port);
+    for (const std::string& w : loaded.warnings) std::fprintf(stderr, "latctl sim: warning: %s\n", w.c_str());
+    if (!loaded.port.car_command()) {
+      throw config::ConfigError(o.port + ": the port " + std::string(loaded.port.port_name()) +
+                                " sends no car command message ([port] transmit = \"angle\" or \"torque\"): "
+                                "there is nothing for the simulated EPS to follow");
+    }
+    setup.port = std::make_shared<const app::Port>(loaded.port);
+    setup.port_path = o.port;
+    std::fprintf(stderr, "latctl sim: on the port %s (%s, %s)\n", std::string(loaded.port.port_name()).c_str(),
+                 loaded.port.tx_message.message.name.data(),
+                 loaded.port.tx == app::PortTxKind::kTorque ? "torque EPS" : "angle EPS");
+  }
   sim::ApolloParams apollo = o.baselines.apollo;  // Apollo's own Q, R, schedule and look-ahead; T from [lqr]
   apollo.lqr = setup.baselines.apollo.lqr;
   apollo.enable_look_ahead = apollo.lookahead_station_m > 0.0;
@@ -353,6 +370,9 @@ void add_sim_command(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--jobs", o->jobs, "Suite / campaign worker threads")->default_val(2);
   cmd->add_option("--scenarios", o->scenarios, "Suite: only these scenarios (comma-separated)");
   cmd->add_option("--controllers", o->controllers, "Suite: only these controllers (comma-separated)");
+  cmd->add_option("--port", o->port,
+                  "A car port file (firmware/config/ports/*.toml, transmit angle or torque): the firmware and the "
+                  "simulated car speak its matrix; a torque port steers the plant's torque EPS");
   cmd->add_option("--gain-table", o->gain_table,
                   "lqr runs on this binary gain table (latctl gaingen --table) instead of solving [lqr]; refused "
                   "unless made from --vehicle");

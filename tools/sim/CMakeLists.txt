@@ -3,6 +3,7 @@
 # run loop, metrics, the scenario suite and the robustness campaign. Host-only: it allocates, throws and uses threads.
 add_library(latctl_sim STATIC
   src/vehicle_frames.cpp
+  src/port_vehicle.cpp
   src/trace.cpp
   src/trace_row.cpp
   src/metrics.cpp
@@ -16,5 +17,5 @@ add_library(latctl_sim STATIC
 add_library(latctl::sim ALIAS latctl_sim)
 target_include_directories(latctl_sim PUBLIC include)
 target_link_libraries(latctl_sim
-  PUBLIC latctl::plant latctl::core latctl::config latctl::hal latctl::lqr
-  PRIVATE latctl::fwhost latctl::dbc_latctl latctl::dbc_codec latctl::warnings)
+  PUBLIC latctl::plant latctl::core latctl::config latctl::hal latctl::lqr latctl::fwhost
+  PRIVATE latctl::dbc_latctl latctl::dbc_codec latctl::warnings)

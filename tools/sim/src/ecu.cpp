@@ -18,16 +18,21 @@ void require(const app::FwConfigureResult& r, const char* what) {
 
 }  // namespace
 
-Ecu::Ecu(const core::VehicleParams& v, const core::ControllerParams& p, const core::GainTable& t)
+Ecu::Ecu(const core::VehicleParams& v, const core::ControllerParams& p, const core::GainTable& t, const app::Port* port)
     : fw_(std::make_unique<app::FwCycle>()) {
-  require(fw_->configure(v, p, t), "lqr");
+  app::FwCycleParams cycle;
+  cycle.port = port;
+  require(fw_->configure(v, p, t, cycle), "lqr");
   fw_->start(0);
 }
 
-Ecu::Ecu(const core::VehicleParams& v, const core::ControllerParams& p, std::unique_ptr<BaselineLaw> law)
+Ecu::Ecu(const core::VehicleParams& v, const core::ControllerParams& p, std::unique_ptr<BaselineLaw> law,
+         const app::Port* port)
     : law_(std::move(law)), fw_(std::make_unique<app::FwCycle>()) {
   if (!law_) throw std::invalid_argument("Ecu: no law");
-  require(fw_->configure(v, p, *law_), law_->name());
+  app::FwCycleParams cycle;
+  cycle.port = port;
+  require(fw_->configure(v, p, *law_, cycle), law_->name());
   fw_->start(0);
 }
 

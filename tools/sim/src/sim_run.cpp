@@ -14,6 +14,7 @@
 #include "latctl/hal/memory_bus.hpp"
 #include "latctl/lqr/lqr.hpp"
 #include "latctl/plant/plant.hpp"
+#include "latctl/sim/port_vehicle.hpp"
 #include "latctl/sim/trace_row.hpp"
 
 namespace latctl::sim {
@@ -106,16 +107,17 @@ MetricsSpec metrics_spec_for(const SimSetup& setup, const plant::Scenario& scena
 std::unique_ptr<Ecu> make_ecu(const SimSetup& setup, const plant::Scenario& scenario, ControllerKind k) {
   const core::ControllerParams p = controller_params_for(setup, scenario);
   const core::VehicleParams& v = setup.vehicle;
+  const app::Port* port = setup.port.get();
   switch (k) {
     case ControllerKind::lqr:
       if (!setup.table) throw std::logic_error("lqr needs a gain table (SimSetupOptions::solve_gains)");
-      return std::make_unique<Ecu>(v, p, *setup.table);
+      return std::make_unique<Ecu>(v, p, *setup.table, port);
     case ControllerKind::apollo:
-      return std::make_unique<Ecu>(v, p, std::make_unique<ApolloLaw>(v, setup.baselines.apollo));
+      return std::make_unique<Ecu>(v, p, std::make_unique<ApolloLaw>(v, setup.baselines.apollo), port);
     case ControllerKind::stanley:
-      return std::make_unique<Ecu>(v, p, std::make_unique<StanleyLaw>(v, setup.baselines.stanley));
+      return std::make_unique<Ecu>(v, p, std::make_unique<StanleyLaw>(v, setup.baselines.stanley), port);
     case ControllerKind::pure_pursuit:
-      return std::make_unique<Ecu>(v, p, std::make_unique<PurePursuitLaw>(v, setup.baselines.pure_pursuit));
+      return std::make_unique<Ecu>(v, p, std::make_unique<PurePursuitLaw>(v, setup.baselines.pure_pursuit), port);
   }
   throw std::logic_error("unknown controller kind");
 }
@@ -142,10 +144,27 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     }
   }
 
-  plant::Plant plant(setup.plant_vehicle.value_or(setup.vehicle), setup.plant, scenario, res.seed);
+  // A torque port steers the plant's torque EPS; latctl's matrix and an angle port its angle servo.
+  plant::PlantParams plant_params = setup.plant;
+  const bool torque_port = setup.port && setup.port->tx == app::PortTxKind::kTorque;
+  if (plant_params.steering.mode == plant::SteeringMode::torque && !torque_port) {
+    throw config::ConfigError(setup.vehicle_path +
+                              ": [plant.steering] mode = \"torque\": a torque EPS takes a torque port's command "
+                              "(latctl sim --port, e.g. ports/toyota_rav4_tssp.toml)");
+  }
+  if (torque_port) plant_params.steering.mode = plant::SteeringMode::torque;
+  plant::Plant plant(setup.plant_vehicle.value_or(setup.vehicle), plant_params, scenario, res.seed);
   const std::unique_ptr<Ecu> ecu = make_ecu(setup, scenario, k);
   VehicleFrameEncoder encoder;
   EcuFrameDecoder decoder;
+  std::optional<PortVehicle> car;
+  if (setup.port) car.emplace(*setup.port);
+  const auto send_all = [&](const std::vector<hal::CanFrame>& fs) {
+    for (const hal::CanFrame& f : fs) {
+      clock.set_ns(f.timestamp_ns);
+      (void)vehicle_node->send(f);
+    }
+  };
   std::vector<hal::CanFrame> frames;
   std::array<hal::CanFrame, 64> rx{};
 
@@ -157,14 +176,22 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     const double t = static_cast<double>(now_ns) * 1e-9;
     plant.advance_to(t);
 
-    // Vehicle side: every message published since the last cycle, on the bus at its publish time.
+    // Vehicle side: every message published since the last cycle, on the bus at its publish time. A car port's
+    // messages go out at their own periods, each from the values published before it was due.
     for (const plant::SensorMessage& m : plant.take_messages()) {
       frames.clear();
-      encoder.encode(m, frames);
-      for (const hal::CanFrame& f : frames) {
-        clock.set_ns(f.timestamp_ns);
-        (void)vehicle_node->send(f);
+      if (car) {
+        car->publish_due(std::llround(plant::publish_time_s(m) * 1e9) - 1, frames);
+        car->take(m, frames);
+      } else {
+        encoder.encode(m, frames);
       }
+      send_all(frames);
+    }
+    if (car) {
+      frames.clear();
+      car->publish_due(now_ns, frames);
+      send_all(frames);
     }
     clock.set_ns(now_ns);
     ecu->cycle(*ecu_node, now_ns);
@@ -172,11 +199,28 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     // The EPS and the vehicle read the controller's frames; the EPS acts on the newest accepted command.
     for (;;) {
       const std::size_t n = vehicle_node->receive(std::span<hal::CanFrame>(rx.data(), rx.size()));
-      for (std::size_t j = 0; j < n; ++j) (void)decoder.decode(rx[j]);
+      for (std::size_t j = 0; j < n; ++j) {
+        if (car) {
+          car->read(rx[j]);
+        } else {
+          (void)decoder.decode(rx[j]);
+        }
+      }
       if (n < rx.size()) break;
     }
-    const SteeringCommandRx& cmd = decoder.command();
-    if (cmd.valid && cmd.time_ns == now_ns) plant.command_steering(cmd.swa_cmd_deg * core::kRadPerDeg, cmd.request);
+    if (car) {
+      const PortCommandRx& c = car->command();
+      if (c.valid && c.time_ns == now_ns) {
+        if (torque_port) {
+          plant.command_steering_torque(c.fraction, c.request);
+        } else {
+          plant.command_steering(c.value * core::kRadPerDeg, c.request);
+        }
+      }
+    } else {
+      const SteeringCommandRx& cmd = decoder.command();
+      if (cmd.valid && cmd.time_ns == now_ns) plant.command_steering(cmd.swa_cmd_deg * core::kRadPerDeg, cmd.request);
+    }
 
     if (log_node) {
       for (;;) {
@@ -188,6 +232,18 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
 
     TraceRow row = make_trace_row(t, plant.truth(), decoder, encoder);
     row.swa_cmd_ctrl_deg = ecu->outputs().swa_cmd_deg;
+    if (car) {
+      // A car's bus carries no LATCTL_STATUS: mode, fault bits and the controller's error come from the firmware.
+      // A torque port's wire value is a torque: the angle command column is the controller's.
+      const core::Outputs& o = ecu->outputs();
+      row.swa_cmd_deg = torque_port ? o.swa_cmd_deg : car->command().value;
+      row.steer_request = car->command().request;
+      row.mode = o.mode;
+      row.fault_bits = o.fault_bits;
+      row.e_lat_ctrl_m = o.diag.e_d_m;
+      row.speed_bus_mps = car->sent_speed_mps();
+      row.swa_meas_bus_deg = car->sent_swa_deg();
+    }
     fill_jerk(res.trace.empty() ? nullptr : &res.trace.back(), row);
     res.trace.push_back(row);
   }
@@ -199,6 +255,14 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
   res.summary = summarize(res.trace, metrics_spec_for(setup, scenario), limit_model_for(setup, scenario));
   res.stats.vehicle_tx = encoder.stats();
   res.stats.ecu_frames = decoder.stats();
+  if (car) {
+    res.stats.vehicle_tx = car->lane_stats();
+    res.stats.vehicle_tx.frames = car->stats().frames;
+    res.stats.ecu_frames.commands = car->stats().commands;
+    res.stats.ecu_frames.bad_checksum = car->stats().bad_commands;
+    res.stats.ecu_frames.counter_errors = car->stats().counter_errors;
+    res.stats.ecu_frames.ignored = car->stats().ignored;
+  }
   res.stats.ecu_rx = ecu->rx_counters();
   res.stats.bus_frames = bus.frames_carried();
   res.stats.cycles = static_cast<std::uint64_t>(cycles);

@@ -17,7 +17,8 @@
 
 namespace latctl::app {
 class FwCycle;
-}
+struct Port;
+}  // namespace latctl::app
 
 namespace latctl::sim {
 
@@ -31,9 +32,12 @@ struct EcuRxCounters {
 
 class Ecu {
  public:
-  // Throw std::runtime_error naming the reason when the firmware refuses the configuration.
-  Ecu(const core::VehicleParams& vehicle, const core::ControllerParams& params, const core::GainTable& table);
-  Ecu(const core::VehicleParams& vehicle, const core::ControllerParams& params, std::unique_ptr<BaselineLaw> law);
+  // Throw std::runtime_error naming the reason when the firmware refuses the configuration. `port`: a car's matrix
+  // (null: latctl's own); copied.
+  Ecu(const core::VehicleParams& vehicle, const core::ControllerParams& params, const core::GainTable& table,
+      const app::Port* port = nullptr);
+  Ecu(const core::VehicleParams& vehicle, const core::ControllerParams& params, std::unique_ptr<BaselineLaw> law,
+      const app::Port* port = nullptr);
   ~Ecu();
   Ecu(const Ecu&) = delete;
   Ecu& operator=(const Ecu&) = delete;

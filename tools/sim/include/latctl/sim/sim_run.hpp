@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "latctl/app/port.hpp"
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/controller_params.hpp"
 #include "latctl/core/gain_table.hpp"
@@ -53,6 +54,10 @@ struct SimSetup {
   std::shared_ptr<const core::GainTable> table;
   std::string table_description;  // what the table is, with its hash (printed by the front ends)
   BaselineSettings baselines{};
+  // A car port (`latctl sim --port`): the firmware runs on that car's matrix and the vehicle side speaks it
+  // (port_vehicle.hpp); a torque port steers the plant's torque EPS. Empty: latctl's own matrix.
+  std::shared_ptr<const app::Port> port;
+  std::string port_path;
 };
 
 struct SimSetupOptions {
