@@ -11,6 +11,7 @@ add_library(latctl_hal STATIC
   src/clock.cpp
   src/helper_thread.cpp
   src/memory_bus.cpp
+  src/multi_bus.cpp
   src/periodic_timer.cpp
   src/rt_setup.cpp
   src/service_notify.cpp

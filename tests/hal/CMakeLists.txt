@@ -9,7 +9,7 @@ latctl_add_gtest(hal_socketcan_test LABEL hal
   LIBS latctl::hal)
 
 latctl_add_gtest(hal_bus_test LABEL hal
-  SOURCES buses_test.cpp timer_rt_test.cpp
+  SOURCES buses_test.cpp multi_bus_test.cpp timer_rt_test.cpp
   LIBS latctl::hal)
 
 # Own binary: the allocation counter replaces malloc and operator new.
