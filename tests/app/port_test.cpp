@@ -657,13 +657,14 @@ TEST_F(Rav4Port, AManifestReplayFeedsEachInterfaceToItsBus) {
   EXPECT_NE(failed.find("interface filter ('can0')"), std::string::npos) << failed;
 }
 
-TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
-  // The recording plus a camera bus (can2) with Mobileye-layout lane frames at 20 Hz: a straight lane, the car
-  // 0.2 m right of its centre (lines at +1.9 / -1.5 m, ISO; the camera's convention is y right).
-  const std::vector<LogFrame> log = read_candump_by_hand(trace_);
-  const fs::path dir = temp_dir("rav4cam");
+// The recording's frames stamped in [from_ns, to_ns) plus a camera bus (can2) with Mobileye-layout lane frames at
+// 20 Hz from from_ns: a straight lane, the car 0.2 m right of its centre (lines at +1.9 / -1.5 m, ISO; the
+// camera's convention is y right), all in time order.
+void write_with_camera_bus(const std::vector<LogFrame>& log, const fs::path& path, std::int64_t from_ns,
+                           std::int64_t to_ns) {
   std::vector<std::pair<std::int64_t, std::string>> lines;
   for (const LogFrame& f : log) {
+    if (f.t_ns < from_ns || f.t_ns >= to_ns) continue;
     std::string l;
     char head[64];
     std::snprintf(head, sizeof head, "(%lld.%06lld) %s %03X#", static_cast<long long>(f.t_ns / 1'000'000'000),
@@ -676,9 +677,7 @@ TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
     }
     lines.emplace_back(f.t_ns, l + "\n");
   }
-  const std::int64_t t0 = log.front().t_ns;
-  const std::int64_t t1 = log.back().t_ns;
-  for (std::int64_t t = t0 + 1'000'000; t < t1; t += 50'000'000) {
+  for (std::int64_t t = from_ns; t < to_ns; t += 50'000'000) {
     std::string l = hf::candump_line(t, "can2", hf::lane_a(0x766, 3, -1.9, 0.0, 0.0));
     l += hf::candump_line(t, "can2", hf::lane_b(0x767, 0.0, 60.0, true));
     l += hf::candump_line(t, "can2", hf::lane_a(0x768, 3, 1.5, 0.0, 0.0));
@@ -686,10 +685,15 @@ TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
     lines.emplace_back(t, l);
   }
   std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  {
-    std::ofstream out(dir / "merged.log", std::ios::binary);
-    for (const auto& [t, l] : lines) out << l;
-  }
+  std::ofstream out(path, std::ios::binary);
+  for (const auto& [t, l] : lines) out << l;
+}
+
+TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
+  // The recording plus a camera bus (write_with_camera_bus).
+  const std::vector<LogFrame> log = read_candump_by_hand(trace_);
+  const fs::path dir = temp_dir("rav4cam");
+  write_with_camera_bus(log, dir / "merged.log", log.front().t_ns + 1'000'000, log.back().t_ns);
   const Rav4Run r = run(dir / "merged.log", dir / "out.log");
   EXPECT_EQ(r.summary.frames_rejected, 0U);
   std::size_t active = 0;
@@ -703,6 +707,82 @@ TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
   }
   ASSERT_EQ(r.summary.frames_out, r.modes.size());  // STEERING_LKA at 100 Hz, one per cycle
   check_steering_lka(read_candump_by_hand(dir / "out.log"), log, r);
+}
+
+// latctl-fw itself on the port's two buses: 3 s of the recording after the cruise control came on, with the camera
+// bus, played back in real time as two candump buses (the powertrain's can0 and the camera's can2). It engages and
+// sends STEERING_LKA on the powertrain bus, each frame Toyota's sum, counter and torque rules by hand.
+TEST_F(Rav4Port, LatctlFwDrivesBothBusesOfThePort) {
+  const std::vector<LogFrame> log = read_candump_by_hand(trace_);
+  const fs::path dir = temp_dir("rav4fw");
+  const std::int64_t from = log.front().t_ns + 10'000'000'000;
+  // Both playbacks start at their own first frame: let the camera's coincide with the powertrain's.
+  std::int64_t first_pt = 0;
+  for (const LogFrame& f : log) {
+    if (f.iface == "can0" && f.t_ns >= from) {
+      first_pt = f.t_ns;
+      break;
+    }
+  }
+  write_with_camera_bus(log, dir / "seg.log", first_pt, first_pt + 3'000'000'000);
+  const fs::path cfg = write_rav4_config(dir, "");
+  const std::string seg = (dir / "seg.log").string();
+  const std::string fw = "LATCTL_DBC_PATH=" + (*data_ / "opendbc").string() + " " + latctl::test::program("latctl-fw") +
+                         " --config " + cfg.string() + " --no-mlock --duration 2.5";
+  // A two-bus port needs a spec per bus, by name.
+  auto r = latctl::test::run_command(fw + " --bus null");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("NAME=SPEC"), std::string::npos) << r.output;
+  r = latctl::test::run_command(fw + " --bus pt=null --bus radar=null");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("'radar' is not a bus"), std::string::npos) << r.output;
+  r = latctl::test::run_command(fw + " --bus pt=null");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no bus spec for the port's bus 'camera'"), std::string::npos) << r.output;
+
+  // The same in the configuration: [firmware] buses, one spec per bus of the port, not beside bus.
+  const fs::path one = write_rav4_config(temp_dir("rav4fw_one"), "buses = { pt = \"null\" }\n");
+  r = latctl::test::run_command(latctl::test::program("latctl-fw") + " --config " + one.string() + " --duration 0.1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no spec for the port's bus 'camera'"), std::string::npos) << r.output;
+  const fs::path both =
+      write_rav4_config(temp_dir("rav4fw_both"), "bus = \"null\"\nbuses = { pt = \"null\", camera = \"null\" }\n");
+  r = latctl::test::run_command(latctl::test::program("latctl-fw") + " --config " + both.string() + " --duration 0.1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not both"), std::string::npos) << r.output;
+
+  r = latctl::test::run_command(fw + " --bus 'pt=candump:" + seg + ",interface=can0' --bus 'camera=candump:" + seg +
+                                ",interface=can2' --tx-log " + (dir / "tx.log").string() + " --stats-json " +
+                                (dir / "stats.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = read_text(dir / "stats.json");
+  for (const char* key : {"\"rejected\": 0", "\"final_mode\": \"ACTIVE\"", "\"interventions\": 0"})
+    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
+  const std::vector<LogFrame> tx = read_candump_by_hand(dir / "tx.log");
+  ASSERT_GT(tx.size(), 200U);  // 100 Hz for 2.5 s, and the release
+  int last = 0;
+  std::size_t requesting = 0;
+  for (std::size_t i = 0; i < tx.size(); ++i) {
+    const LogFrame& f = tx[i];
+    ASSERT_EQ(f.id, 0x2E4U);
+    ASSERT_EQ(f.data.size(), 5U);
+    unsigned sum = 0x02 + 0xE4 + 5;
+    for (std::size_t b = 0; b < 4; ++b) sum += f.data[b];
+    EXPECT_EQ(f.data[4], sum & 0xFFU) << i;
+    EXPECT_EQ((f.data[0] >> 1) & 0x3FU, i % 64) << i;
+    const int t = be16(f.data, 1);
+    if ((f.data[0] & 1U) == 0) {
+      EXPECT_EQ(t, 0) << i;
+    } else {
+      ++requesting;
+      EXPECT_LE(std::abs(t), 1500);
+      EXPECT_LE(std::abs(t) - std::abs(last), 15) << i;  // growth at most 15 per frame
+      EXPECT_LE(std::abs(t - last), 25) << i;
+    }
+    last = t;
+  }
+  EXPECT_GT(requesting, 150U);
+  EXPECT_EQ(tx.back().data[0] & 1U, 0U);  // the release
 }
 
 }  // namespace

@@ -143,6 +143,26 @@ FwConfig load_fw_config(const std::string& path) {
     cfg.port_warnings = std::move(loaded.warnings);
     cfg.port_dbc_path = loaded.dbc_path;
   }
+  if (const toml::node* specs = fw.node("buses")) {
+    if (!specs->is_table()) fw.fail_value("buses", "expected a table { BUS = \"SPEC\" }");
+    if (!cfg.bus.empty())
+      fw.fail_value("buses", "give bus (one bus) or buses (one spec per bus of the port), not both");
+    const Port& port = cfg.port ? *cfg.port : latctl_port();
+    cfg.buses.assign(port.bus_count, "");
+    for (const auto& [key, node] : *specs->as_table()) {
+      const std::uint8_t b = port.find_bus(key.str());
+      if (b == Port::kNoIndex)
+        fw.fail_value("buses",
+                      "'" + std::string(key.str()) + "' is not a bus of the port " + std::string(port.port_name()));
+      const auto* text = node.as_string();
+      if (text == nullptr || text->get().empty()) fw.fail_value("buses", "expected a bus spec per bus");
+      cfg.buses[b] = text->get();
+    }
+    for (std::size_t b = 0; b < port.bus_count; ++b) {
+      if (cfg.buses[b].empty())
+        fw.fail_value("buses", "no spec for the port's bus '" + std::string(port.bus_names[b].data()) + "'");
+    }
+  }
   if (const toml::node* ifs = fw.node("interfaces")) {
     if (!ifs->is_table()) fw.fail_value("interfaces", "expected a table { BUS = \"INTERFACE\" }");
     const Port& port = cfg.port ? *cfg.port : latctl_port();

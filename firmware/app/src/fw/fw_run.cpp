@@ -18,6 +18,7 @@
 #include "latctl/config/staged_files.hpp"
 #include "latctl/hal/bus_factory.hpp"
 #include "latctl/hal/clock.hpp"
+#include "latctl/hal/multi_bus.hpp"
 #include "latctl/hal/periodic_timer.hpp"
 #include "latctl/hal/service_notify.hpp"
 #include "latctl/version.hpp"
@@ -66,12 +67,66 @@ std::int64_t realtime_minus_monotonic() noexcept {
   return r - (m1 + (m2 - m1) / 2);
 }
 
-std::vector<hal::socketcan::RxId> rx_ids(const Port& port) {
+// The receive filter of one of the port's buses: the ids of its messages there.
+std::vector<hal::socketcan::RxId> rx_ids(const Port& port, std::uint8_t bus) {
   std::vector<hal::socketcan::RxId> ids;
   for (std::size_t i = 0; i < port.message_count; ++i) {
-    ids.push_back({port.messages[i].desc.id, port.messages[i].desc.extended});
+    if (port.messages[i].bus == bus) ids.push_back({port.messages[i].desc.id, port.messages[i].desc.extended});
   }
   return ids;
+}
+
+// "NAME=SPEC" when the text before the first '=' is a bus name (a spec's own '=' follows a ':' or ',').
+bool named_spec(const std::string& text, std::string& name, std::string& spec) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) return false;
+  const std::string head = text.substr(0, eq);
+  if (head.find_first_of(":,") != std::string::npos) return false;
+  name = head;
+  spec = text.substr(eq + 1);
+  return true;
+}
+
+// The spec of each of the port's buses: --bus (one SPEC, or NAME=SPEC per bus) over [firmware] bus / buses.
+std::vector<std::string> bus_specs(const std::vector<std::string>& cli, const FwConfig& cfg, const Port& port) {
+  const std::string name(port.port_name());
+  std::vector<std::string> out(port.bus_count);
+  if (!cli.empty()) {
+    for (const std::string& t : cli) {
+      std::string bus_name;
+      std::string spec;
+      if (!named_spec(t, bus_name, spec)) {
+        if (cli.size() != 1 || port.bus_count != 1) {
+          throw std::runtime_error("--bus '" + t + "': the port '" + name + "' has " + std::to_string(port.bus_count) +
+                                   " buses: give --bus NAME=SPEC for each");
+        }
+        return {t};
+      }
+      const std::uint8_t b = port.find_bus(bus_name);
+      if (b == Port::kNoIndex)
+        throw std::runtime_error("--bus '" + t + "': '" + bus_name + "' is not a bus of the port '" + name + "'");
+      if (!out[b].empty()) throw std::runtime_error("--bus '" + t + "': the bus '" + bus_name + "' is given twice");
+      if (spec.empty()) throw std::runtime_error("--bus '" + t + "': no spec after '='");
+      out[b] = spec;
+    }
+  } else if (!cfg.buses.empty()) {
+    out = cfg.buses;
+  } else if (!cfg.bus.empty() && port.bus_count == 1) {
+    out[0] = cfg.bus;
+  } else if (!cfg.bus.empty()) {
+    throw std::runtime_error(cfg.path + ": [firmware] bus names one bus, but the port '" + name + "' has " +
+                             std::to_string(port.bus_count) + ": give [firmware] buses = { BUS = \"SPEC\", ... }");
+  }
+  for (std::size_t b = 0; b < out.size(); ++b) {
+    if (out[b].empty()) {
+      throw std::runtime_error(port.bus_count == 1
+                                   ? "no bus: give --bus SPEC or [firmware] bus = \"SPEC\" in " + cfg.path
+                                   : "no bus spec for the port's bus '" + std::string(port.bus_names[b].data()) +
+                                         "': give --bus " + port.bus_names[b].data() + "=SPEC or [firmware] buses in " +
+                                         cfg.path);
+    }
+  }
+  return out;
 }
 
 void report_rt(std::ostream& err, const char* what, const RtReport& r) {
@@ -156,26 +211,34 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
                                  std::to_string(period) + " ns, at most the loop period");
       }
     }
-    const std::string bus_text = o.bus.empty() ? cfg.bus : o.bus;
-    if (bus_text.empty())
-      throw std::runtime_error("no bus: give --bus SPEC or [firmware] bus = \"SPEC\" in " + cfg.path);
-    spec = hal::parse_bus_spec(bus_text);
     cc = build_cycle(cfg);  // refuses a gain table that is not this vehicle's, or not for this period
     const Port& port = cc.cycle->port();
-    if (port.bus_count != 1) {
-      throw std::runtime_error(cfg.path + ": port '" + std::string(port.port_name()) + "' uses " +
-                               std::to_string(port.bus_count) +
-                               " buses; latctl-fw drives one bus (several buses run in latctl replay)");
-    }
     if (!cc.cycle->transmits()) {
       throw std::runtime_error(cfg.path + ": port '" + std::string(port.port_name()) +
                                "' is receive-only (it maps no steering command): latctl replay runs it, latctl-fw "
                                "cannot steer with it");
     }
-    hal::BusContext context;
-    context.rx_ids = rx_ids(port);
-    context.memory = &memory;
-    bus = hal::make_bus(spec, context);
+    const std::vector<std::string> texts = bus_specs(o.bus, cfg, port);
+    std::vector<std::unique_ptr<hal::CanBus>> members;
+    for (std::size_t b = 0; b < texts.size(); ++b) {
+      const hal::BusSpec s = hal::parse_bus_spec(texts[b]);
+      if (b == 0) spec = s;
+      hal::BusContext context;
+      context.rx_ids = rx_ids(port, static_cast<std::uint8_t>(b));
+      context.memory = &memory;
+      members.push_back(hal::make_bus(s, context));
+    }
+    if (members.size() == 1) {
+      bus = std::move(members.front());
+    } else {
+      std::string joined;
+      for (std::size_t b = 0; b < texts.size(); ++b) {
+        if (b > 0) joined.push_back(' ');
+        joined.append(port.bus_names[b].data()).append("=").append(texts[b]);
+      }
+      spec.text = joined;
+      bus = std::make_unique<hal::MultiBus>(joined, std::move(members));
+    }
     if (!bus->open()) {
       throw std::runtime_error("bus '" + spec.text + "' cannot be opened: " + bus->status_message() + " (" +
                                hal::to_string(bus->health().state) + ")");
@@ -249,9 +312,14 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
     health->update(w.wake_ns, w.missed, bus->health().can_transmit());
     service->publish(service_state());
     if (txlog.is_open()) {
-      txlog.record(fwc.tx_frames().steering_command, fwc.tx_frames().steering_command.timestamp_ns + rt_offset);
-      txlog.record(fwc.tx_frames().status, fwc.tx_frames().status.timestamp_ns + rt_offset);
-      txlog.record(fwc.tx_frames().safety, fwc.tx_frames().safety.timestamp_ns + rt_offset);
+      const TxFrames& tx = fwc.tx_frames();
+      if (fwc.port().car_command()) {
+        if (tx.car_command_due) txlog.record(tx.car_command, tx.car_command.timestamp_ns + rt_offset);
+      } else {
+        txlog.record(tx.steering_command, tx.steering_command.timestamp_ns + rt_offset);
+        txlog.record(tx.status, tx.status.timestamp_ns + rt_offset);
+        txlog.record(tx.safety, tx.safety.timestamp_ns + rt_offset);
+      }
       txlog.flush();
     }
     stats->wakeup.record(w.latency_ns);
@@ -267,7 +335,8 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   const std::int64_t now = hal::monotonic_now_ns();
   fwc.send_release(*bus, now);
   if (txlog.is_open()) {
-    txlog.record(fwc.tx_frames().steering_command, now + realtime_minus_monotonic());
+    txlog.record(fwc.port().car_command() ? fwc.tx_frames().car_command : fwc.tx_frames().steering_command,
+                 now + realtime_minus_monotonic());
     txlog.close();
   }
   service->stopping(stats->stop_reason == "signal" ? "stopping on a signal; release frame sent"

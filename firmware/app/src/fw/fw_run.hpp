@@ -6,6 +6,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "latctl/app/fw_config.hpp"
 #include "latctl/app/latency_histogram.hpp"
@@ -16,7 +17,8 @@ namespace latctl::app::fw {
 
 struct RunOptions {
   std::string config_path;
-  std::string bus;                              // overrides [firmware] bus
+  // --bus: one SPEC (overrides [firmware] bus), or NAME=SPEC once per bus of the port (overrides [firmware] buses).
+  std::vector<std::string> bus;
   bool duration_given = false;                  // --duration given: run duration_s (> 0) seconds
   double duration_s = 0.0;                      // not given: until SIGINT/SIGTERM
   std::optional<int> rt_priority;               // override [rt] priority

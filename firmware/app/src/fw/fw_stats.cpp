@@ -113,7 +113,7 @@ std::string stats_json(const RunStats& s, const FwCycle& fw, const hal::CanBus& 
   w.key("log_write_errors").value(txlog.write_errors());
   w.end_object();
   w.key("tx_guard");
-  write_tx_guard(w, fw.tx_guard().stats());
+  write_tx_guard(w, fw.port().car_command() ? fw.port_tx_guard().stats() : fw.tx_guard().stats());
 
   const hal::BusHealth& h = bus.health();
   w.key("bus").begin_object();

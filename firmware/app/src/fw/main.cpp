@@ -24,7 +24,8 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_option("--config", o.config_path, "firmware configuration TOML (e.g. firmware/config/latctl-fw.toml)")
       ->required();
   app.add_option("--bus", o.bus,
-                 "bus spec, overrides [firmware] bus: socketcan:IFACE, candump:FILE, memory:NAME, null");
+                 "bus spec, overrides [firmware] bus: socketcan:IFACE, candump:FILE, memory:NAME, null; for a port on "
+                 "several buses NAME=SPEC once per bus (overrides [firmware] buses)");
   auto* duration = app.add_option("--duration", o.duration_s,
                                   "run for S > 0 seconds, then release and exit (default: until SIGINT/SIGTERM)");
   auto* prio = app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority 1..99 (overrides [rt] priority)");

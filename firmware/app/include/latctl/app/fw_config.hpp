@@ -46,6 +46,9 @@ struct FwConfig {
   std::string controller_source;               // where [controller] came from (for the start-up report)
   std::optional<std::string> gain_table_path;  // resolved; empty: the built-in table (if it is this vehicle's)
   std::string bus;                             // bus spec; empty: must come from --bus
+  // [firmware] buses = { BUS = "SPEC", ... }: the spec of each of the port's buses (index = bus), for a port on
+  // several buses; empty when not given. Not together with `bus`.
+  std::vector<std::string> buses;
   std::optional<std::string> port_path;        // resolved; empty: the port `latctl` (dbc/latctl.dbc)
   std::shared_ptr<const Port> port;            // loaded from port_path (cycle.port points at it)
   std::string port_dbc_path;
