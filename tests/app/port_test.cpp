@@ -157,6 +157,43 @@ std::string base_port(const std::string& rx_extra = "", const std::string& speed
          "[inputs.engage]\nsignal = \"LKA_REQUEST.LKA_SWITCH\"\non = [1]\n";
 }
 
+// base_port() sending latctl.dbc's STEERING_COMMAND as a car port's angle command (transmit = "angle"), with
+// `tx_extra` in [tx] and `limits` as [tx.limits].
+const char* const kAngleLimits =
+    "max_angle_deg = 500.0\nrate_speeds_mps = [0.0, 30.0]\nrate_up_deg_per_frame = [0.5, 0.2]\n"
+    "rate_down_deg_per_frame = [0.5, 0.3]\n";
+std::string angle_port(const std::string& tx_extra = "", const std::string& limits = kAngleLimits,
+                       const std::string& kind = "angle") {
+  std::string s = base_port();
+  s.insert(s.find("dbc = "), "transmit = \"" + kind + "\"\n");
+  return s +
+         "[tx]\nmessage = \"STEERING_COMMAND\"\nchecksum = \"latctl_crc8\"\nchecksum_signal = \"CHECKSUM\"\n"
+         "counter = \"COUNTER\"\nrequest = [\"STEER_REQUEST\"]\ncommand = \"STEER_ANGLE_CMD\"\n" +
+         tx_extra + "[tx.limits]\n" + limits;
+}
+
+TEST(PortFile, AnAnglePortOnLatctlsCommandLoads) {
+  const fs::path dir = temp_dir("angle");
+  write_text(dir / "p.toml", angle_port());
+  const app::LoadedPort p = app::load_port_file((dir / "p.toml").string());
+  ASSERT_EQ(p.port.tx, app::PortTxKind::kAngle);
+  const app::PortTx& tx = p.port.tx_message;
+  EXPECT_EQ(tx.message.desc.id, 0x200U);
+  EXPECT_EQ(tx.period_ms, 10U);  // the DBC's GenMsgCycleTime
+  EXPECT_EQ(tx.rate_points, 2U);
+  EXPECT_DOUBLE_EQ(tx.rate_down_deg[1], 0.3);
+  ASSERT_EQ(p.port.own_ids().size(), 1U);
+  EXPECT_EQ(p.port.own_ids()[0], 0x200U);
+  const auto r =
+      latctl::test::run_command(latctl::test::program("latctl") + " port check " + (dir / "p.toml").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* line :
+       {"port t (transmits STEERING_COMMAND (angle))", "tx STEERING_COMMAND,0x200,4,10 ms,latctl_crc8,0,4",
+        "tx limits: |angle| <= 500 deg; per frame at 0 m/s up 0.5 down 0.5, 30 m/s up 0.2 down 0.3"}) {
+    EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
+  }
+}
+
 TEST(PortFile, AGoodMinimalPortLoads) {
   const fs::path dir = temp_dir("good");
   write_text(dir / "p.toml", base_port());
@@ -219,6 +256,54 @@ TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
        replace(base_port(), dbc, "nowhere.dbc"),
        {"[port] dbc = \"nowhere.dbc\"", "not found", "LATCTL_DBC_PATH"}},
       {"timeout_zero", base_port("timeout_periods = 0\n"), {"rx.VEHICLE_DYNAMICS.timeout_periods", "1..1000"}},
+      {"tx_missing", replace(base_port(), "dbc = ", "transmit = \"torque\"\ndbc = "), {"[tx]", "missing"}},
+      {"tx_not_sent", base_port() + "[tx]\nmessage = \"STEERING_COMMAND\"\n", {"[tx]", "transmit is not"}},
+      {"tx_no_message",
+       replace(angle_port(), "message = \"STEERING_COMMAND\"", "message = \"STEERING\""),
+       {"tx.message", "no message STEERING", "latctl.dbc"}},
+      {"tx_request_not_a_bit",
+       replace(angle_port(), "request = [\"STEER_REQUEST\"]", "request = [\"STEER_ANGLE_CMD\"]"),
+       {"tx.request", "STEER_ANGLE_CMD of STEERING_COMMAND is not a 1-bit"}},
+      {"tx_no_signal",
+       replace(angle_port(), "command = \"STEER_ANGLE_CMD\"", "command = \"ANGLE\""),
+       {"tx.command", "no signal ANGLE in message STEERING_COMMAND"}},
+      {"tx_torque_scaled",
+       angle_port("", "max = 100\nrate_up_per_frame = 5\nrate_down_per_frame = 5\n", "torque"),
+       {"tx.command", "not a signed unscaled integer"}},
+      {"tx_rate_below_quantum",
+       angle_port("",
+                  "max_angle_deg = 500.0\nrate_speeds_mps = [0.0]\nrate_up_deg_per_frame = [0.05]\n"
+                  "rate_down_deg_per_frame = [0.5]\n"),
+       {"tx.limits.rate_up_deg_per_frame", "at least one quantum of STEER_ANGLE_CMD"}},
+      {"tx_rate_lengths",
+       angle_port("",
+                  "max_angle_deg = 500.0\nrate_speeds_mps = [0.0, 10.0]\nrate_up_deg_per_frame = [0.5]\n"
+                  "rate_down_deg_per_frame = [0.5]\n"),
+       {"tx.limits.rate_up_deg_per_frame", "same number of values"}},
+      {"tx_speeds_fall",
+       angle_port("",
+                  "max_angle_deg = 500.0\nrate_speeds_mps = [10.0, 0.0]\nrate_up_deg_per_frame = [0.5, 0.5]\n"
+                  "rate_down_deg_per_frame = [0.5, 0.5]\n"),
+       {"tx.limits.rate_speeds_mps", "must increase"}},
+      {"tx_angle_beyond_dbc",
+       angle_port("",
+                  "max_angle_deg = 900.0\nrate_speeds_mps = [0.0]\nrate_up_deg_per_frame = [0.5]\n"
+                  "rate_down_deg_per_frame = [0.5]\n"),
+       {"tx.limits.max_angle_deg", "beyond the range of STEER_ANGLE_CMD"}},
+      {"tx_no_limit", angle_port("", "rate_speeds_mps = [0.0]\n"), {"tx.limits", "max_angle_deg"}},
+      {"tx_period", angle_port("period_ms = 0\n"), {"tx.period_ms", "1..1000"}},
+      {"tx_constant_range", angle_port("set = { COUNTER = 99 }\n"), {"tx.set", "COUNTER = 99", "outside its range"}},
+      {"tx_constant_signal", angle_port("set = { NOPE = 1 }\n"), {"tx.set", "no signal NOPE"}},
+      {"tx_no_checksum",
+       replace(angle_port(),
+               "[tx]\nmessage = \"STEERING_COMMAND\"\nchecksum = \"latctl_crc8\"\nchecksum_signal = "
+               "\"CHECKSUM\"\ncounter = \"COUNTER\"\n",
+               "[tx]\nmessage = \"STEERING_COMMAND\"\nchecksum = \"none\"\n"),
+       {"tx.checksum", "declares E2E protection for STEERING_COMMAND"}},
+      {"tx_unknown_key", angle_port("colour = \"red\"\n"), {"tx", "colour"}},
+      {"tx_bus_not_first",
+       replace(angle_port("bus = \"camera\"\n"), "dbc = ", "buses = [\"can\", \"camera\"]\ndbc = "),
+       {"tx.bus", "first of [port] buses"}},
       {"lane_clash",
        replace(base_port() + "[rx.LKA_LEFT_LANE_A]\n", "dbc = ", "lanes = \"can\"\ndbc = "),
        {"[port] lanes", "LKA_LEFT_LANE_A", "clashes"}},

@@ -48,16 +48,16 @@ int run_check(const std::string& path) {
                 static_cast<unsigned>(d.e2e.checksum_byte),
                 dbc::has_counter(d.e2e) ? static_cast<unsigned>(d.e2e.counter.length) : 0U);
     if (p.tx == app::PortTxKind::kAngle) {
-      std::printf("tx limits: |angle| <= %.17g deg; per frame at", tx.max_angle_deg);
+      std::printf("tx limits: |angle| <= %.10g deg; per frame at", tx.max_angle_deg);
       for (std::size_t i = 0; i < tx.rate_points; ++i)
-        std::printf("%s %.17g m/s up %.17g down %.17g", i ? "," : "", tx.rate_speeds_mps[i], tx.rate_up_deg[i],
+        std::printf("%s %.10g m/s up %.10g down %.10g", i ? "," : "", tx.rate_speeds_mps[i], tx.rate_up_deg[i],
                     tx.rate_down_deg[i]);
       std::printf("\n");
     } else {
       const auto& t = tx.torque;
-      std::printf("tx limits: |torque| <= %.17g; per frame up %.17g down %.17g; within %.17g of the measured torque\n",
+      std::printf("tx limits: |torque| <= %.10g; per frame up %.10g down %.10g; within %.10g of the measured torque\n",
                   t.max, t.rate_up_per_frame, t.rate_down_per_frame, t.max_error_to_measured);
-      std::printf("tx torque loop: kp %.17g /deg, ki %.17g /(deg s), kd %.17g s/deg, integral <= %.17g\n", t.kp_per_deg,
+      std::printf("tx torque loop: kp %.10g /deg, ki %.10g /(deg s), kd %.10g s/deg, integral <= %.10g\n", t.kp_per_deg,
                   t.ki_per_deg_s, t.kd_per_deg_s, t.integral_max);
     }
   }

@@ -49,8 +49,8 @@ struct FwConfig {
   // [firmware] buses = { BUS = "SPEC", ... }: the spec of each of the port's buses (index = bus), for a port on
   // several buses; empty when not given. Not together with `bus`.
   std::vector<std::string> buses;
-  std::optional<std::string> port_path;        // resolved; empty: the port `latctl` (dbc/latctl.dbc)
-  std::shared_ptr<const Port> port;            // loaded from port_path (cycle.port points at it)
+  std::optional<std::string> port_path;  // resolved; empty: the port `latctl` (dbc/latctl.dbc)
+  std::shared_ptr<const Port> port;      // loaded from port_path (cycle.port points at it)
   std::string port_dbc_path;
   std::vector<std::string> port_warnings;  // the port DBC parser's warnings
   // The interface each of the port's buses is logged or received on (index = bus); empty: a single-bus port takes
