@@ -20,7 +20,7 @@ class StepInputs {
     in_.time_s = t;
     in_.speed_mps = 20.0;
     in_.speed_health = core::Health::fresh;
-    in_.yaw_rate_rps = 20.0 * kappa;
+    in_.yaw_rate_rad_s = 20.0 * kappa;
     in_.yaw_rate_health = core::Health::fresh;
     if (k_ % 5 == 0) {  // a new camera frame arrives (taken camera_latency_s = 60 ms ago)
       for (int side = 0; side < 2; ++side) {

@@ -48,12 +48,12 @@ inline hal::CanFrame base(std::uint32_t id, std::uint8_t len, std::int64_t t_ns)
 }
 
 // 0x100: CHECKSUM 0|8, COUNTER 8|4, VEHICLE_SPEED 16|16 signed x0.01 m/s, YAW_RATE 32|16 signed x0.0001 rad/s.
-inline hal::CanFrame vehicle_dynamics(std::uint8_t counter, double speed_mps, double yaw_rate_rps,
+inline hal::CanFrame vehicle_dynamics(std::uint8_t counter, double speed_mps, double yaw_rate_rad_s,
                                       std::int64_t t_ns = 0) {
   hal::CanFrame f = base(0x100, 8, t_ns);
   f.data[1] = counter & 0x0F;
   put16(f, 2, raw16(speed_mps, 0.01));
-  put16(f, 4, raw16(yaw_rate_rps, 0.0001));
+  put16(f, 4, raw16(yaw_rate_rad_s, 0.0001));
   seal(f);
   return f;
 }

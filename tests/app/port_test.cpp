@@ -151,7 +151,7 @@ std::string base_port(const std::string& rx_extra = "", const std::string& speed
          "[rx.LKA_REQUEST]\nchecksum = \"latctl_crc8\"\nchecksum_signal = \"CHECKSUM\"\ncounter = \"COUNTER\"\n"
          "[inputs.speed_mps]\nsignals = [\"VEHICLE_DYNAMICS.VEHICLE_SPEED\"]\n" +
          speed_extra +
-         "[inputs.yaw_rate_rps]\nsignals = [\"VEHICLE_DYNAMICS.YAW_RATE\"]\nunit = \"rad/s\"\n"
+         "[inputs.yaw_rate_rad_s]\nsignals = [\"VEHICLE_DYNAMICS.YAW_RATE\"]\nunit = \"rad/s\"\n"
          "[inputs.swa_deg]\nsignals = [\"EPS_STATUS.STEER_ANGLE\"]\nunit = \"deg\"\n"
          "[inputs.eps_state]\nsignal = \"EPS_STATUS.EPS_STATE\"\nready = [1]\n"
          "[inputs.engage]\nsignal = \"LKA_REQUEST.LKA_SWITCH\"\non = [1]\n";
@@ -217,7 +217,7 @@ TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
        {"rx.LKA_REQUESTS", "no message LKA_REQUESTS", "latctl.dbc"}},
       {"no_signal",
        replace(base_port(), "VEHICLE_DYNAMICS.YAW_RATE", "VEHICLE_DYNAMICS.YAWRATE"),
-       {"inputs.yaw_rate_rps.signals", "no signal YAWRATE in message VEHICLE_DYNAMICS"}},
+       {"inputs.yaw_rate_rad_s.signals", "no signal YAWRATE in message VEHICLE_DYNAMICS"}},
       {"unit_clash",
        base_port("", "unit = \"km/h\"\n"),
        {"inputs.speed_mps.unit", "'km/h'", "VEHICLE_DYNAMICS.VEHICLE_SPEED in 'm/s'"}},
@@ -256,6 +256,9 @@ TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
        replace(base_port(), dbc, "nowhere.dbc"),
        {"[port] dbc = \"nowhere.dbc\"", "not found", "LATCTL_DBC_PATH"}},
       {"timeout_zero", base_port("timeout_periods = 0\n"), {"rx.VEHICLE_DYNAMICS.timeout_periods", "1..1000"}},
+      {"renamed_yaw_key",
+       replace(base_port(), "[inputs.yaw_rate_rad_s]", "[inputs.yaw_rate_rps]"),
+       {"inputs.yaw_rate_rps", "renamed yaw_rate_rad_s"}},
       {"tx_missing", replace(base_port(), "dbc = ", "transmit = \"torque\"\ndbc = "), {"[tx]", "missing"}},
       {"tx_not_sent", base_port() + "[tx]\nmessage = \"STEERING_COMMAND\"\n", {"[tx]", "transmit is not"}},
       {"tx_no_message",
@@ -619,7 +622,7 @@ TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
       const std::vector<std::uint8_t>& d = kin[static_cast<std::size_t>(k)]->data;
       const unsigned raw = ((d[0] & 0x03U) << 8U) | d[1];
       const double yaw_deg_s = raw * 0.244 - 125.0;
-      EXPECT_NEAR(in.yaw_rate_rps, yaw_deg_s * kPi / 180.0, 1e-12) << "tick " << tick;
+      EXPECT_NEAR(in.yaw_rate_rad_s, yaw_deg_s * kPi / 180.0, 1e-12) << "tick " << tick;
       ++checked_yaw;
     }
   }
@@ -670,7 +673,7 @@ TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
   std::string line;
   std::getline(csv, line);
   EXPECT_EQ(
-      line.rfind("t_s,speed_mps,yaw_rate_rps,swa_rad,swa_rate_rad_s,driver_torque_nm,eps_state,engage_request,", 0),
+      line.rfind("t_s,speed_mps,yaw_rate_rad_s,swa_rad,swa_rate_rad_s,driver_torque_nm,eps_state,engage_request,", 0),
       0U);
   std::size_t rows = 0;
   while (std::getline(csv, line)) ++rows;

@@ -54,7 +54,7 @@ TEST_F(RxTest, AcceptsAWellFormedFrameAndStoresItsValues) {
   EXPECT_EQ(feed(hf::vehicle_dynamics(0, 12.34, -0.0567), 0), RxResult::kAccepted);
   const auto in = inputs(1 * kMs);
   EXPECT_NEAR(in.speed_mps, 12.34, 1e-9);
-  EXPECT_NEAR(in.yaw_rate_rps, -0.0567, 1e-9);
+  EXPECT_NEAR(in.yaw_rate_rad_s, -0.0567, 1e-9);
   EXPECT_EQ(in.speed_health, Health::fresh);
   EXPECT_EQ(in.yaw_rate_health, Health::fresh);
   EXPECT_NEAR(store.age_s(app::SignalId::kSpeed, 1 * kMs), 0.001, 1e-12);

@@ -14,7 +14,7 @@ namespace latctl::apptest {
 
 struct CarState {
   double speed_mps = 20.0;
-  double yaw_rate_rps = 0.0;
+  double yaw_rate_rad_s = 0.0;
   std::uint8_t eps_state = 1;  // ready
   double driver_torque_nm = 0.0;
   bool lka_switch = true;
@@ -37,7 +37,7 @@ class ScriptedCar {
   // The frames of one 10 ms tick (tick counts from 0; 20 Hz messages go out on every 5th tick).
   void send_tick(std::uint64_t tick) {
     if (state.send_dynamics) {
-      hal::CanFrame vd = vehicle_dynamics(next(c_vd_), state.speed_mps, state.yaw_rate_rps);
+      hal::CanFrame vd = vehicle_dynamics(next(c_vd_), state.speed_mps, state.yaw_rate_rad_s);
       if (state.corrupt_dynamics_crc) vd.data[0] = static_cast<std::uint8_t>(vd.data[0] ^ 0x01);
       (void)endpoint_->send(vd);
     }

@@ -99,7 +99,7 @@ TEST_F(ControllerSection, AbsentSectionGivesTheDocumentedDefaults) {
   EXPECT_EQ(p.lane_filter_gain, 0.3);
   EXPECT_EQ(p.lane_filter_reset_m, 0.5);
   EXPECT_EQ(p.max_plausible_speed_mps, 100.0);
-  EXPECT_EQ(p.max_plausible_yaw_rate_rps, 2.0);
+  EXPECT_EQ(p.max_plausible_yaw_rate_rad_s, 2.0);
   EXPECT_NEAR(p.max_plausible_swa_rate_rad_s, 2000.0 * kDeg, 1e-12);
   EXPECT_EQ(p.max_plausible_driver_torque_nm, 50.0);
   EXPECT_NEAR(p.swa_meas_margin_rad, 20.0 * kDeg, 1e-15);
@@ -150,7 +150,7 @@ camera_latency_s = 0.08
 lane_filter_gain = 0.5
 lane_filter_reset_m = 0.4
 max_plausible_speed_mps = 70.0
-max_plausible_yaw_rate_rps = 1.5
+max_plausible_yaw_rate_rad_s = 1.5
 max_plausible_swa_rate_deg_s = 1000.0
 max_plausible_driver_torque_nm = 30.0
 swa_meas_margin_deg = 0.0
@@ -197,7 +197,7 @@ swa_meas_margin_deg = 0.0
   EXPECT_EQ(p.lane_filter_gain, 0.5);
   EXPECT_EQ(p.lane_filter_reset_m, 0.4);
   EXPECT_EQ(p.max_plausible_speed_mps, 70.0);
-  EXPECT_EQ(p.max_plausible_yaw_rate_rps, 1.5);
+  EXPECT_EQ(p.max_plausible_yaw_rate_rad_s, 1.5);
   EXPECT_NEAR(p.max_plausible_swa_rate_rad_s, 1000.0 * kDeg, 1e-12);
   EXPECT_EQ(p.max_plausible_driver_torque_nm, 30.0);
   EXPECT_EQ(p.swa_meas_margin_rad, 0.0);
@@ -228,7 +228,7 @@ const std::vector<std::string> kPositive{"nominal_period_s",
                                          "lane_max_abs_c3_per_m2",
                                          "dead_reckoning_max_heading_change_rad",
                                          "max_plausible_speed_mps",
-                                         "max_plausible_yaw_rate_rps",
+                                         "max_plausible_yaw_rate_rad_s",
                                          "max_plausible_swa_rate_deg_s",
                                          "max_plausible_driver_torque_nm",
                                          "integral_band_m",
@@ -238,6 +238,10 @@ const std::vector<std::string> kNonNegative{
     "preview_time_s",         "angle_loop_kp",      "angle_loop_ki_per_s",   "angle_loop_integrator_limit_deg",
     "driver_override_time_s", "lane_hold_time_s",   "lane_min_view_range_m", "swa_meas_margin_deg",
     "integral_time_s",        "integral_limit_deg", "camera_latency_s",      "engage_max_driver_torque_nm"};
+
+TEST_F(ControllerSection, TheRenamedYawRateKeyNamesItsNewName) {
+  expect_error("max_plausible_yaw_rate_rps = 2.0", "max_plausible_yaw_rate_rps", "max_plausible_yaw_rate_rad_s");
+}
 
 TEST_F(ControllerSection, NonFiniteWrongTypeAndNegativeValuesAreRejected) {
   for (const auto& keys : {kPositive, kNonNegative}) {

@@ -37,7 +37,7 @@ TEST(ControllerAllocations, TheCounterSeesAllocations) {
 Inputs scenario(int k, double swa_meas_deg) {
   const double t = 50.0 + 0.01 * k;
   Inputs in = testing::straight_inputs(t, 15.0 + 10.0 * std::sin(0.001 * k), 0.4 * std::cos(0.002 * k), swa_meas_deg);
-  in.yaw_rate_rps = 0.01 * std::sin(0.01 * k);
+  in.yaw_rate_rad_s = 0.01 * std::sin(0.01 * k);
   // 20 Hz camera, 60 ms late, on a gentle curve.
   const int frame = (k / 5) * 5 - 6;
   in.left_lane.arrival_time_s = 50.0 + 0.01 * frame;

@@ -52,7 +52,7 @@ inline Inputs straight_inputs(double t, double speed_mps, double offset_m, doubl
   in.time_s = t;
   in.speed_mps = speed_mps;
   in.speed_health = Health::fresh;
-  in.yaw_rate_rps = 0.0;
+  in.yaw_rate_rad_s = 0.0;
   in.yaw_rate_health = Health::fresh;
   in.left_lane = line(1.8 - offset_m, t);
   in.right_lane = line(-1.8 - offset_m, t);

@@ -46,7 +46,7 @@ Inputs good() {
   in.time_s = 10.0;
   in.speed_mps = 20.0;
   in.speed_health = Health::fresh;
-  in.yaw_rate_rps = 0.01;
+  in.yaw_rate_rad_s = 0.01;
   in.yaw_rate_health = Health::fresh;
   in.left_lane = good_line(1.8);
   in.right_lane = good_line(-1.8);
@@ -74,7 +74,7 @@ TEST(InputValidation, GoodInputsPassUnchanged) {
   EXPECT_TRUE(c.speed_ok);
   EXPECT_EQ(c.speed_mps, 20.0);
   EXPECT_TRUE(c.yaw_rate_ok);
-  EXPECT_EQ(c.yaw_rate_rps, 0.01);
+  EXPECT_EQ(c.yaw_rate_rad_s, 0.01);
   EXPECT_TRUE(c.eps_ok);
   EXPECT_DOUBLE_EQ(c.swa_meas_rad, 12.0 * kRadPerDeg);
   EXPECT_DOUBLE_EQ(c.swa_rate_rad_s, -3.0 * kRadPerDeg);
@@ -111,7 +111,7 @@ TEST(InputValidation, SpeedRejections) {
 TEST(InputValidation, YawRateRejections) {
   for (double r : {kNan, kInf, 2.5, -2.5}) {
     Inputs in = good();
-    in.yaw_rate_rps = r;
+    in.yaw_rate_rad_s = r;
     const CheckedInputs c = check_inputs(in, vehicle(), kParams);
     EXPECT_FALSE(c.yaw_rate_ok) << r;
     EXPECT_EQ(c.fault_bits, fault_bit::yaw_rate_invalid);

@@ -36,7 +36,7 @@ class LinearLanePlant {
   double steer_bias_rad = 0.0;
 
   // Yaw rate psi_dot = e2_dot + psi_dot_des.
-  [[nodiscard]] double yaw_rate_rps() const { return e(3) + speed_ * curvature_; }
+  [[nodiscard]] double yaw_rate_rad_s() const { return e(3) + speed_ * curvature_; }
 
   // Lane lines for error state `state`: the centre line passes at distance e1 with relative heading e2 and curvature
   // kappa; its cubic is the circle's third-order Taylor expansion at x = 0 (y' = -tan e2, y'' = kappa g^(3/2),
@@ -63,7 +63,7 @@ class LinearLanePlant {
     in.time_s = t;
     in.speed_mps = speed_;
     in.speed_health = Health::fresh;
-    in.yaw_rate_rps = yaw_rate_rps();
+    in.yaw_rate_rad_s = yaw_rate_rad_s();
     in.yaw_rate_health = Health::fresh;
     in.left_lane = line(e, 1.8, t);
     in.right_lane = line(e, -1.8, t);

@@ -28,7 +28,7 @@ LawInput input(const LanePolynomial* centre, double speed, double yaw_rate, doub
   LawInput in;
   in.dt_s = kDt;
   in.speed_mps = speed;
-  in.yaw_rate_rps = yaw_rate;
+  in.yaw_rate_rad_s = yaw_rate;
   in.swa_meas_rad = swa_meas;
   in.centre = centre;
   in.previous_mode = previous;

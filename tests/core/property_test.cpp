@@ -121,7 +121,7 @@ struct Checker {
                              d.e_d_m,
                              d.e_d_dot_mps,
                              d.e_phi_rad,
-                             d.e_phi_dot_rps,
+                             d.e_phi_dot_rad_s,
                              d.curvature_per_m,
                              d.delta_fb_rad,
                              d.delta_ff_rad,
@@ -220,7 +220,7 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
       in.time_s = g.maybe(t, p_garbage * 0.2);
       in.speed_mps = g.maybe(speed, p_garbage);
       in.speed_health = g.health(p_garbage + 0.005);
-      in.yaw_rate_rps = g.maybe(speed * curvature + g.uniform(-0.02, 0.02), p_garbage);
+      in.yaw_rate_rad_s = g.maybe(speed * curvature + g.uniform(-0.02, 0.02), p_garbage);
       in.yaw_rate_health = g.health(p_garbage + 0.005);
       for (int side = 0; side < 2; ++side) {
         LaneLineInput& l = side == 0 ? in.left_lane : in.right_lane;

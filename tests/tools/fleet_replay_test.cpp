@@ -134,7 +134,7 @@ TEST(FleetReplay, InputsCsvHoldsTheValuesTheTraceEncodes) {
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line,
-            "t_s,speed_mps,yaw_rate_rps,swa_rad,swa_rate_rad_s,driver_torque_nm,eps_state,engage_request,"
+            "t_s,speed_mps,yaw_rate_rad_s,swa_rad,swa_rate_rad_s,driver_torque_nm,eps_state,engage_request,"
             "speed_health,yaw_rate_health,eps_health,request_health,left_c0_m,left_c1_rad,left_health,right_c0_m,"
             "right_c1_rad,right_health");
   std::vector<std::vector<std::string>> rows;

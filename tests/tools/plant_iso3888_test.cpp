@@ -63,7 +63,7 @@ TEST(Iso3888, CurvatureIsContinuousAndPathEndsStraightInTheExitLane) {
   const Road road(c.start, c.segments);
   double max_rate = 0.0;
   for (const SegmentSpec& s : c.segments) {
-    max_rate = std::max(max_rate, std::abs(s.end_curvature_1pm - s.start_curvature_1pm) / s.length_m);
+    max_rate = std::max(max_rate, std::abs(s.end_curvature_per_m - s.start_curvature_per_m) / s.length_m);
   }
   const double ds = 1e-3;
   for (double s = ds; s <= road.length_m(); s += ds) {
@@ -86,9 +86,9 @@ TEST(Iso3888, CurvatureIsContinuousAndPathEndsStraightInTheExitLane) {
 TEST(Iso3888, LongerTransitionsNeedLessCurvature) {
   Iso3888Params p;
   p.transition_overlap_m = 0.0;
-  const double k0 = iso3888_double_lane_change(p).peak_curvature_1pm;
+  const double k0 = iso3888_double_lane_change(p).peak_curvature_per_m;
   p.transition_overlap_m = 8.0;
-  const double k8 = iso3888_double_lane_change(p).peak_curvature_1pm;
+  const double k8 = iso3888_double_lane_change(p).peak_curvature_per_m;
   EXPECT_LT(k8, 0.6 * k0);
   // Bang-bang lower bound for the 25 m return: 4 d / L^2 with the lateral move d it makes at least.
   EXPECT_GT(k0, 4.0 * 2.5 / (25.0 * 25.0));

@@ -198,7 +198,7 @@ std::vector<double> drive(std::uint64_t seed) {
             if constexpr (std::is_same_v<T, CameraFrame>) {
               c0 = 0.5 * (v.left.c0_m + v.right.c0_m);
               for (const auto* l : {&v.left, &v.right}) {
-                out.insert(out.end(), {l->c0_m, l->c1_rad, l->c2_1pm, l->c3_1pm2, l->view_range_m,
+                out.insert(out.end(), {l->c0_m, l->c1_rad, l->c2_per_m, l->c3_per_m2, l->view_range_m,
                                        static_cast<double>(l->quality)});
               }
             } else if constexpr (std::is_same_v<T, MotionSample>) {

@@ -20,7 +20,7 @@ TEST(Road, StraightFollowsItsHeading) {
     EXPECT_NEAR(p.x_m, 3.0 + s * std::cos(0.5), 1e-12);
     EXPECT_NEAR(p.y_m, -2.0 + s * std::sin(0.5), 1e-12);
     EXPECT_DOUBLE_EQ(p.heading_rad, 0.5);
-    EXPECT_EQ(p.curvature_1pm, 0.0);
+    EXPECT_EQ(p.curvature_per_m, 0.0);
   }
 }
 
@@ -33,7 +33,7 @@ TEST(Road, ArcIsACircle) {
     EXPECT_NEAR(p.x_m, r * std::sin(s / r), 1e-11);
     EXPECT_NEAR(p.y_m, r * (1.0 - std::cos(s / r)), 1e-11);
     EXPECT_NEAR(p.heading_rad, s / r, 1e-14);
-    EXPECT_DOUBLE_EQ(p.curvature_1pm, 1.0 / r);
+    EXPECT_DOUBLE_EQ(p.curvature_per_m, 1.0 / r);
   }
 }
 
@@ -83,7 +83,7 @@ TEST(Road, ClothoidPointsAgreeWhicheverSegmentTheyAreReachedFrom) {
   for (double s = 0.0; s <= l; s += 7.5) {
     EXPECT_NEAR(one.at(s).x_m, two.at(s).x_m, 1e-11);
     EXPECT_NEAR(one.at(s).y_m, two.at(s).y_m, 1e-11);
-    EXPECT_NEAR(one.at(s).curvature_1pm, two.at(s).curvature_1pm, 1e-15);
+    EXPECT_NEAR(one.at(s).curvature_per_m, two.at(s).curvature_per_m, 1e-15);
   }
 }
 
@@ -110,7 +110,7 @@ TEST(Road, ExtendsStraightBeyondBothEnds) {
   const RoadPoint past = road.at(130.0);
   EXPECT_NEAR(past.x_m, end.x_m + 30.0 * std::cos(end.heading_rad), 1e-12);
   EXPECT_NEAR(past.y_m, end.y_m + 30.0 * std::sin(end.heading_rad), 1e-12);
-  EXPECT_EQ(past.curvature_1pm, 0.0);
+  EXPECT_EQ(past.curvature_per_m, 0.0);
   const RoadPoint before = road.at(-5.0);
   EXPECT_NEAR(before.x_m, -5.0, 1e-12);
   EXPECT_NEAR(before.y_m, 0.0, 1e-12);
@@ -125,8 +125,8 @@ TEST(Road, LaneLinesAreHalfALaneWidthEitherSide) {
     // Centre of the circle is (0, r): the left line is the inner circle.
     EXPECT_NEAR(std::hypot(left.x_m, left.y_m - r), r - 1.75, 1e-10);
     EXPECT_NEAR(std::hypot(right.x_m, right.y_m - r), r + 1.75, 1e-10);
-    EXPECT_NEAR(left.curvature_1pm, 1.0 / (r - 1.75), 1e-14);
-    EXPECT_NEAR(right.curvature_1pm, 1.0 / (r + 1.75), 1e-14);
+    EXPECT_NEAR(left.curvature_per_m, 1.0 / (r - 1.75), 1e-14);
+    EXPECT_NEAR(right.curvature_per_m, 1.0 / (r + 1.75), 1e-14);
   }
 }
 

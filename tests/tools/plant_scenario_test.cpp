@@ -86,8 +86,8 @@ TEST(Scenarios, CurvesHaveTheNamedRadiiAndLengths) {
   int right = 0;
   for (const SegmentSpec& seg : s.segments) {
     if (seg.kind != SegmentKind::arc) continue;
-    EXPECT_NEAR(std::abs(seg.start_curvature_1pm), 1.0 / 400.0, 1e-15);
-    (seg.start_curvature_1pm > 0.0 ? left : right)++;
+    EXPECT_NEAR(std::abs(seg.start_curvature_per_m), 1.0 / 400.0, 1e-15);
+    (seg.start_curvature_per_m > 0.0 ? left : right)++;
   }
   EXPECT_GE(left, 1);
   EXPECT_GE(right, 1);
@@ -133,12 +133,12 @@ TEST(Scenarios, DoubleLaneChangeIsAStressCaseWithItsLimitsAsData) {
   const double v = sc.speed.at(0.0);
   EXPECT_EQ(v, 20.0);
   // The relaxed limits cover what the path itself needs, and exceed the ISO 11270 defaults (else no stress case).
-  const double path_ay = v * v * sc.iso3888->peak_curvature_1pm;
+  const double path_ay = v * v * sc.iso3888->peak_curvature_per_m;
   EXPECT_GT(path_ay, 3.0);
   EXPECT_GT(sc.relaxed_limits->max_lateral_accel_mps2, path_ay);
   double path_jerk = 0.0;
   for (const SegmentSpec& s : sc.segments) {
-    path_jerk = std::max(path_jerk, v * v * v * std::abs(s.end_curvature_1pm - s.start_curvature_1pm) / s.length_m);
+    path_jerk = std::max(path_jerk, v * v * v * std::abs(s.end_curvature_per_m - s.start_curvature_per_m) / s.length_m);
   }
   EXPECT_GT(path_jerk, 5.0);
   EXPECT_GT(sc.relaxed_limits->max_lateral_jerk_mps3, path_jerk);

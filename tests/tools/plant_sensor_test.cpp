@@ -65,8 +65,8 @@ TEST(Camera, StraightLaneLineFromAYawedOffsetCarIsAnExactLine) {
   EXPECT_NEAR(right.c0_m, (-1.8 - off) / std::cos(psi_rel), 1e-10);
   EXPECT_NEAR(left.c1_rad, -std::tan(psi_rel), 1e-11);
   EXPECT_NEAR(right.c1_rad, -std::tan(psi_rel), 1e-11);
-  EXPECT_NEAR(left.c2_1pm, 0.0, 1e-12);
-  EXPECT_NEAR(left.c3_1pm2, 0.0, 1e-14);
+  EXPECT_NEAR(left.c2_per_m, 0.0, 1e-12);
+  EXPECT_NEAR(left.c3_per_m2, 0.0, 1e-14);
   EXPECT_EQ(left.quality, 3);
   EXPECT_GT(left.view_range_m, 59.0);
   EXPECT_LE(left.view_range_m, 60.0);
@@ -81,8 +81,8 @@ TEST(Camera, FitOnACircleRecoversHalfTheLineCurvature) {
   const LaneLineMeasurement left = cam.measure(road, car, 100.0, LaneSide::left);
   const LaneLineMeasurement right = cam.measure(road, car, 100.0, LaneSide::right);
   // y = R - sqrt(R^2 - x^2) = x^2 / (2 R) + O(x^4 / R^3): over 60 m the cubic fit is within 1 % of 1 / (2 R).
-  EXPECT_NEAR(left.c2_1pm, 0.5 / (r - 1.8), 0.01 * 0.5 / r);
-  EXPECT_NEAR(right.c2_1pm, 0.5 / (r + 1.8), 0.01 * 0.5 / r);
+  EXPECT_NEAR(left.c2_per_m, 0.5 / (r - 1.8), 0.01 * 0.5 / r);
+  EXPECT_NEAR(right.c2_per_m, 0.5 / (r + 1.8), 0.01 * 0.5 / r);
   EXPECT_NEAR(left.c0_m, 1.8, 2e-3);
   EXPECT_NEAR(left.c1_rad, 0.0, 1e-4);
 }
@@ -136,7 +136,7 @@ TEST(Camera, NoiseOnC0AndC1HasTheConfiguredSpreadAndTheRestIsExact) {
     sq0 += e0 * e0;
     sum1 += e1;
     sq1 += e1 * e1;
-    ASSERT_NEAR(f.left.c2_1pm, 0.0, 1e-12);
+    ASSERT_NEAR(f.left.c2_per_m, 0.0, 1e-12);
   }
   EXPECT_NEAR(sum0 / n, 0.0, 4.0 * 0.05 / std::sqrt(n));
   EXPECT_NEAR(std::sqrt(sq0 / n), 0.05, 0.05 * 0.05);  // relative spread of a std estimate ~ 1/sqrt(2n) = 1.1 %
@@ -159,15 +159,15 @@ TEST(Camera, C2AndC3NoiseHasItsSpreadAndLeavesTheC0C1NoiseOfTheSameFrameAlone) {
   const CameraFrame fb = b.capture(0.0, road, Pose2{10.0, 0.0, 0.0}, 10.0, -1, -1);
   EXPECT_EQ(fa.left.c0_m, fb.left.c0_m);
   EXPECT_EQ(fa.right.c1_rad, fb.right.c1_rad);
-  EXPECT_NEAR(fa.left.c2_1pm, 0.0, 1e-12);
-  EXPECT_GT(std::fabs(fb.left.c2_1pm), 1e-9);
+  EXPECT_NEAR(fa.left.c2_per_m, 0.0, 1e-12);
+  EXPECT_GT(std::fabs(fb.left.c2_per_m), 1e-9);
   const int n = 4000;
   double sq2 = 0.0;
   double sq3 = 0.0;
   for (int i = 1; i <= n; ++i) {
     const CameraFrame f = b.capture(0.05 * i, road, Pose2{10.0, 0.0, 0.0}, 10.0, -1, -1);
-    sq2 += f.left.c2_1pm * f.left.c2_1pm;
-    sq3 += f.right.c3_1pm2 * f.right.c3_1pm2;
+    sq2 += f.left.c2_per_m * f.left.c2_per_m;
+    sq3 += f.right.c3_per_m2 * f.right.c3_per_m2;
   }
   EXPECT_NEAR(std::sqrt(sq2 / n), 4e-5, 4e-5 * 0.05);
   EXPECT_NEAR(std::sqrt(sq3 / n), 2e-7, 2e-7 * 0.05);

@@ -79,7 +79,7 @@ TEST(Stanley, YawRateAndSteeringDelayDampingAsPublished) {
   const core::LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};
   core::LawInput in;
   in.speed_mps = 20.0;
-  in.yaw_rate_rps = 0.05;
+  in.yaw_rate_rad_s = 0.05;
   in.swa_meas_rad = 0.16;  // 0.01 rad at the front wheel (ratio 16)
   in.centre = &centre;
   const double delta = std::atan(0.5 * -0.4 / 21.0) + 0.2 * (0.0 - 0.05);
@@ -112,7 +112,7 @@ TEST(Stanley, TheCurvatureFeedforwardHoldsTheBicycleModelsSteadyTurn) {
   const core::LanePolynomial centre{-lf * t + 0.5 * kappa * lf * lf, t - kappa * lf, 0.5 * kappa, 0.0};
   core::LawInput in;
   in.speed_mps = v;
-  in.yaw_rate_rps = v * centre.curvature(lf);
+  in.yaw_rate_rad_s = v * centre.curvature(lf);
   in.centre = &centre;
   const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
@@ -255,7 +255,7 @@ TEST(Apollo, TheLookAheadExtrapolatesTheLateralError) {
   core::LawInput in;
   in.centre = &centre;
   in.speed_mps = 20.0;
-  in.yaw_rate_rps = 0.01;
+  in.yaw_rate_rad_s = 0.01;
   const LawOutput out = law.steer(in);
   ASSERT_TRUE(out.valid);
   const double e2 = std::atan(0.03);

@@ -42,7 +42,7 @@ void add_time(std::string& s, std::int64_t ns) {
 }  // namespace
 
 const char* InputsCsvWriter::header() noexcept {
-  return "t_s,speed_mps,yaw_rate_rps,swa_rad,swa_rate_rad_s,driver_torque_nm,eps_state,engage_request,"
+  return "t_s,speed_mps,yaw_rate_rad_s,swa_rad,swa_rate_rad_s,driver_torque_nm,eps_state,engage_request,"
          "speed_health,yaw_rate_health,eps_health,request_health,left_c0_m,left_c1_rad,left_health,right_c0_m,"
          "right_c1_rad,right_health";
 }
@@ -57,7 +57,7 @@ void InputsCsvWriter::row(std::int64_t tick_ns, const core::Inputs& in) {
   line_.clear();
   add_time(line_, tick_ns);
   add_double(line_, in.speed_mps);
-  add_double(line_, in.yaw_rate_rps);
+  add_double(line_, in.yaw_rate_rad_s);
   add_double(line_, in.swa_meas_deg * kRadPerDeg);
   add_double(line_, in.swa_rate_meas_deg_s * kRadPerDeg);
   add_double(line_, in.driver_torque_nm);

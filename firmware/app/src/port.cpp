@@ -13,7 +13,7 @@ namespace msg = dbc::latctl_if;
 const char* to_string(PortInput input) noexcept {
   switch (input) {
     case PortInput::kSpeed: return "speed_mps";
-    case PortInput::kYawRate: return "yaw_rate_rps";
+    case PortInput::kYawRate: return "yaw_rate_rad_s";
     case PortInput::kSwa: return "swa_deg";
     case PortInput::kSwaRate: return "swa_rate_deg_s";
     case PortInput::kDriverTorque: return "driver_torque_nm";

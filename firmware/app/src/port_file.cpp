@@ -340,6 +340,8 @@ class PortBuilder {
   void read_inputs() {
     const TomlSection in = section("inputs", root_.get("inputs"));
     if (!in.present()) fail("[inputs]", "missing section");
+    if (in.has("yaw_rate_rps"))
+      in.fail_value("yaw_rate_rps", "renamed yaw_rate_rad_s (every rate in rad/s ends in _rad_s)");
     for (std::size_t k = 0; k < kPortInputCount; ++k) {
       const auto input = static_cast<PortInput>(k);
       const std::string key = to_string(input);

@@ -288,7 +288,7 @@ void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t ep
 
   in.speed_mps = value(SignalId::kSpeed);
   in.speed_health = health(SignalId::kSpeed, rx, now_ns);
-  in.yaw_rate_rps = value(SignalId::kYawRate);
+  in.yaw_rate_rad_s = value(SignalId::kYawRate);
   in.yaw_rate_health = health(SignalId::kYawRate, rx, now_ns);
 
   in.swa_meas_deg = value(SignalId::kSwaMeas);

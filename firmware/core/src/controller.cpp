@@ -170,7 +170,7 @@ CheckedInputs Controller::validate(const Inputs& in, Cycle& c) noexcept {
   const CheckedInputs checked = check_inputs(in, vehicle_, params_);
   c.bits |= checked.fault_bits;
   if (checked.speed_ok) speed_mps_ = checked.speed_mps;
-  if (checked.yaw_rate_ok) yaw_rate_rps_ = checked.yaw_rate_rps;
+  if (checked.yaw_rate_ok) yaw_rate_rps_ = checked.yaw_rate_rad_s;
   if (checked.eps_ok) swa_meas_rad_ = checked.swa_meas_rad;
   return checked;
 }
@@ -220,7 +220,7 @@ LawReference Controller::run_law(const Cycle& c) noexcept {
   LawInput li;
   li.dt_s = c.dt_s;
   li.speed_mps = speed_mps_;
-  li.yaw_rate_rps = yaw_rate_rps_;
+  li.yaw_rate_rad_s = yaw_rate_rps_;
   li.swa_meas_rad = swa_meas_rad_;
   li.centre = c.have_centre ? &c.centre : nullptr;
   li.previous_mode = supervisor_.mode();

@@ -38,9 +38,9 @@ CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const Contr
   else
     c.fault_bits |= fault_bit::speed_invalid;
 
-  c.yaw_rate_ok = fresh(in.yaw_rate_health) && within(in.yaw_rate_rps, p.max_plausible_yaw_rate_rps);
+  c.yaw_rate_ok = fresh(in.yaw_rate_health) && within(in.yaw_rate_rad_s, p.max_plausible_yaw_rate_rad_s);
   if (c.yaw_rate_ok)
-    c.yaw_rate_rps = in.yaw_rate_rps;
+    c.yaw_rate_rad_s = in.yaw_rate_rad_s;
   else
     c.fault_bits |= fault_bit::yaw_rate_invalid;
 

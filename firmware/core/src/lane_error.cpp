@@ -14,7 +14,7 @@ constexpr double kMinDistanceFactor = 0.1;
 
 }  // namespace
 
-bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_mps, double yaw_rate_rps,
+bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_mps, double yaw_rate_rad_s,
                         double preview_time_s, LaneError& out) noexcept {
   const double dx = vx_mps * preview_time_s;
   const double dy = centre.y(dx);
@@ -43,7 +43,7 @@ bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_m
   r.e(0) = e_d;
   r.e(1) = vx_mps * se + vy_mps * ce;
   r.e(2) = e_phi;
-  r.e(3) = yaw_rate_rps - kappa * s_dot;
+  r.e(3) = yaw_rate_rad_s - kappa * s_dot;
   r.curvature_per_m = kappa;
   r.ref_x_m = dx;
   r.ref_y_m = dy;

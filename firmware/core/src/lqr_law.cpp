@@ -55,7 +55,7 @@ bool LqrLaw::preview_error(const LawInput& in, LaneError& err) const noexcept {
   const double kappa_followed =
       in.centre->curvature(in.speed_mps * params_.preview_time_s) + return_path_.accel_mps2() / (v_ref * v_ref);
   const double vy = steady_state_lateral_velocity_mps(vehicle_, kappa_followed, in.speed_mps);
-  return compute_lane_error(*in.centre, in.speed_mps, vy, in.yaw_rate_rps, params_.preview_time_s, err);
+  return compute_lane_error(*in.centre, in.speed_mps, vy, in.yaw_rate_rad_s, params_.preview_time_s, err);
 }
 
 // The LQR tracks the return path, not the centre itself: outside ACTIVE (so also on the engage cycle) and after a
@@ -123,7 +123,7 @@ void LqrLaw::after_limit(const LawFeedback& fb, Diagnostics& d) noexcept {
     d.e_d_m = err_.e(0);
     d.e_d_dot_mps = err_.e(1);
     d.e_phi_rad = err_.e(2);
-    d.e_phi_dot_rps = err_.e(3);
+    d.e_phi_dot_rad_s = err_.e(3);
     d.curvature_per_m = err_.curvature_per_m;
   }
   d.delta_fb_rad = finite_ ? delta_fb_rad_ : 0.0;

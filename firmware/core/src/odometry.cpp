@@ -31,13 +31,13 @@ void Odometry::clear_history() noexcept {
   count_ = 0;
 }
 
-void Odometry::advance(double t_s, double dt_s, double speed_mps, double yaw_rate_rps,
+void Odometry::advance(double t_s, double dt_s, double speed_mps, double yaw_rate_rad_s,
                        double lateral_velocity_mps) noexcept {
   if (dt_s > 0.0) {
     // A constant body velocity (vx, vy) and yaw rate r over dt is a circular arc: chord |v| dt sinc(r dt / 2)
     // along the mean heading turned by the sideslip atan2(vy, vx). |v| as sqrt(vx^2 + vy^2), not std::hypot: glibc's
     // amd64 and aarch64 builds round hypot differently (docs/build.md), and a speed cannot overflow the squares.
-    const double half = 0.5 * yaw_rate_rps * dt_s;
+    const double half = 0.5 * yaw_rate_rad_s * dt_s;
     const double chord =
         std::sqrt(speed_mps * speed_mps + lateral_velocity_mps * lateral_velocity_mps) * dt_s * sinc(half);
     const double heading = pose_.yaw_rad + half + std::atan2(lateral_velocity_mps, speed_mps);

@@ -75,8 +75,8 @@ LaneLineMeasurement Camera::measure(const Road& road, const Pose2& vehicle, doub
   if (!fit_cubic(xs, ys, xs.back(), &k)) return m;
   m.c0_m = k[0];
   m.c1_rad = k[1];
-  m.c2_1pm = k[2];
-  m.c3_1pm2 = k[3];
+  m.c2_per_m = k[2];
+  m.c3_per_m2 = k[3];
   m.quality = kNominalQuality;
   m.view_range_m = xs.back();
   return m;
@@ -100,14 +100,14 @@ CameraFrame Camera::capture(double exposure_time_s, const Road& road, const Pose
   if (f.left.quality > 0) {
     f.left.c0_m += n_left_c0;
     f.left.c1_rad += n_left_c1;
-    f.left.c2_1pm += n_left_c2;
-    f.left.c3_1pm2 += n_left_c3;
+    f.left.c2_per_m += n_left_c2;
+    f.left.c3_per_m2 += n_left_c3;
   }
   if (f.right.quality > 0) {
     f.right.c0_m += n_right_c0;
     f.right.c1_rad += n_right_c1;
-    f.right.c2_1pm += n_right_c2;
-    f.right.c3_1pm2 += n_right_c3;
+    f.right.c2_per_m += n_right_c2;
+    f.right.c3_per_m2 += n_right_c3;
   }
   apply_quality(&f.left, left_quality_override);
   apply_quality(&f.right, right_quality_override);

@@ -25,7 +25,7 @@ std::vector<SegmentSpec> s_curve(double length, double kappa, double ramp_fracti
 
 Pose2 run(const std::vector<SegmentSpec>& pieces, Pose2 p) {
   for (const SegmentSpec& s : pieces) {
-    p = integrate_curve(p, s.start_curvature_1pm, (s.end_curvature_1pm - s.start_curvature_1pm) / s.length_m,
+    p = integrate_curve(p, s.start_curvature_per_m, (s.end_curvature_per_m - s.start_curvature_per_m) / s.length_m,
                         s.length_m);
   }
   return p;
@@ -72,8 +72,8 @@ SolvedS solve_s(double dx, double dy, double ramp_fraction) {
 
 std::vector<SegmentSpec> mirrored(std::vector<SegmentSpec> v) {
   for (SegmentSpec& s : v) {
-    s.start_curvature_1pm = -s.start_curvature_1pm;
-    s.end_curvature_1pm = -s.end_curvature_1pm;
+    s.start_curvature_per_m = -s.start_curvature_per_m;
+    s.end_curvature_per_m = -s.end_curvature_per_m;
   }
   return v;
 }
@@ -147,7 +147,7 @@ Iso3888Course iso3888_double_lane_change(const Iso3888Params& p) {
   course.path_level_m[0] = y1;
   course.path_level_m[1] = y3;
   course.path_level_m[2] = y5;
-  course.peak_curvature_1pm = std::max(s1.kappa, s2.kappa);
+  course.peak_curvature_per_m = std::max(s1.kappa, s2.kappa);
 
   std::vector<SegmentSpec>& seg = course.segments;
   seg.push_back({SegmentKind::straight, p.approach_m + len[0] - o, 0.0, 0.0});

@@ -80,7 +80,7 @@ Plant::Plant(const core::VehicleParams& vehicle, const PlantParams& params, cons
   eps_ = EpsActuator(eps_params(params_, vehicle_), swa0);
   if (params_.steering.mode == SteeringMode::torque) {
     const TorqueEpsParams tp = torque_eps_params(params_, vehicle_);
-    const double rate_step = torque_eps_fastest_rate_1ps(tp, vehicle_.cf_axle_n_per_rad) * dt_;
+    const double rate_step = torque_eps_fastest_rate_per_s(tp, vehicle_.cf_axle_n_per_rad) * dt_;
     if (!(rate_step <= kTorqueEpsMaxRateStep)) {
       throw std::invalid_argument("torque EPS too stiff or too lightly built for the integration step: rate * step = " +
                                   std::to_string(rate_step) + " > 0.5 (raise the inertia or the integration rate)");
@@ -223,7 +223,7 @@ Truth Plant::truth() const {
   t.s_m = p.s_m;
   t.lateral_error_m = p.lateral_m;
   t.heading_error_rad = wrap_angle(state_.psi_rad - p.heading_rad);
-  t.road_curvature_1pm = p.curvature_1pm;
+  t.road_curvature_per_m = p.curvature_per_m;
   t.lateral_accel_mps2 = ay_mps2_;
   t.lateral_jerk_mps3 = jerk_mps3_;
   if (torque_eps_) {

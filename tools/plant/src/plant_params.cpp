@@ -35,7 +35,7 @@ double rate(const TomlSection& s, const char* key, double fallback, double integ
 }
 
 // [plant.steering.torque]. The ranges bound each value to what a car's steering can be; the stability rule bounds
-// their combination, so that RK4 at the integration step stays accurate (torque_eps_fastest_rate_1ps).
+// their combination, so that RK4 at the integration step stays accurate (torque_eps_fastest_rate_per_s).
 void parse_torque_eps(const TomlSection& s, PlantParams& p, const core::VehicleParams* vehicle) {
   TorqueEpsParams& t = p.steering.torque;
   t.inertia_kgm2 = in_range(s, "inertia_kgm2", t.inertia_kgm2, 0.005, 1.0);
@@ -51,7 +51,7 @@ void parse_torque_eps(const TomlSection& s, PlantParams& p, const core::VehicleP
   TorqueEpsParams check = t;
   if (vehicle) check.steering_ratio = vehicle->steering_ratio;
   const double cf = vehicle ? vehicle->cf_axle_n_per_rad : 0.0;
-  const double rate_step = torque_eps_fastest_rate_1ps(check, cf) * p.step_s();
+  const double rate_step = torque_eps_fastest_rate_per_s(check, cf) * p.step_s();
   if (rate_step > kTorqueEpsMaxRateStep) {
     s.fail_value("inertia_kgm2",
                  "too small for the damping and stiffness at integration_rate_hz = " + num(p.integration_rate_hz) +

@@ -17,7 +17,7 @@ constexpr std::array<double, 4> kGlWeight{0.36268378337836177, 0.313706645877887
 // Heading change allowed per quadrature panel. The integrand cos/sin(theta(t)) with theta quadratic is then
 // approximated by the degree-15 rule to far below double rounding.
 constexpr double kPanelPhase_rad = 0.25;
-constexpr double kContinuityTol_1pm = 1e-9;
+constexpr double kContinuityTol_per_m = 1e-9;
 
 double sinc(double z) noexcept {
   if (std::abs(z) < 1e-4) return 1.0 - z * z / 6.0;
@@ -28,20 +28,20 @@ std::string describe(std::size_t i) { return "road segment " + std::to_string(i)
 
 }  // namespace
 
-Pose2 integrate_curve(const Pose2& start, double k0_1pm, double dk_1pm2, double length_m) noexcept {
+Pose2 integrate_curve(const Pose2& start, double k0_per_m, double dk_per_m2, double length_m) noexcept {
   const double u = length_m;
   Pose2 out;
-  out.heading_rad = start.heading_rad + k0_1pm * u + 0.5 * dk_1pm2 * u * u;
-  if (dk_1pm2 == 0.0) {
+  out.heading_rad = start.heading_rad + k0_per_m * u + 0.5 * dk_per_m2 * u * u;
+  if (dk_per_m2 == 0.0) {
     // Chord of an arc: length u*sinc(dtheta/2), direction at the mid heading. Exact, and no cancellation as k -> 0.
-    const double dtheta = k0_1pm * u;
+    const double dtheta = k0_per_m * u;
     const double chord = u * sinc(0.5 * dtheta);
     const double mid = start.heading_rad + 0.5 * dtheta;
     out.x_m = start.x_m + chord * std::cos(mid);
     out.y_m = start.y_m + chord * std::sin(mid);
     return out;
   }
-  const double variation = std::abs(k0_1pm) * std::abs(u) + 0.5 * std::abs(dk_1pm2) * u * u;
+  const double variation = std::abs(k0_per_m) * std::abs(u) + 0.5 * std::abs(dk_per_m2) * u * u;
   const auto panels = static_cast<int>(std::clamp(std::ceil(variation / kPanelPhase_rad), 1.0, 1e6));
   const double h = u / panels;
   double sx = 0.0;
@@ -51,7 +51,7 @@ Pose2 integrate_curve(const Pose2& start, double k0_1pm, double dk_1pm2, double 
     for (std::size_t i = 0; i < kGlNode.size(); ++i) {
       for (const double sign : {-1.0, 1.0}) {
         const double t = mid + sign * kGlNode[i] * 0.5 * h;
-        const double theta = start.heading_rad + k0_1pm * t + 0.5 * dk_1pm2 * t * t;
+        const double theta = start.heading_rad + k0_per_m * t + 0.5 * dk_per_m2 * t * t;
         sx += kGlWeight[i] * std::cos(theta);
         sy += kGlWeight[i] * std::sin(theta);
       }
@@ -79,25 +79,25 @@ Road::Road(Pose2 start, std::vector<SegmentSpec> segments, double lane_width_m)
     if (!(std::isfinite(seg.length_m) && seg.length_m > 0.0)) {
       throw RoadError(describe(i) + ": length " + std::to_string(seg.length_m) + " m must be finite and > 0");
     }
-    if (!(std::isfinite(seg.start_curvature_1pm) && std::isfinite(seg.end_curvature_1pm))) {
+    if (!(std::isfinite(seg.start_curvature_per_m) && std::isfinite(seg.end_curvature_per_m))) {
       throw RoadError(describe(i) + ": curvature must be finite");
     }
-    if (seg.kind == SegmentKind::straight && (seg.start_curvature_1pm != 0.0 || seg.end_curvature_1pm != 0.0)) {
+    if (seg.kind == SegmentKind::straight && (seg.start_curvature_per_m != 0.0 || seg.end_curvature_per_m != 0.0)) {
       throw RoadError(describe(i) + ": a straight has zero curvature");
     }
-    if (seg.kind == SegmentKind::arc && seg.start_curvature_1pm != seg.end_curvature_1pm) {
+    if (seg.kind == SegmentKind::arc && seg.start_curvature_per_m != seg.end_curvature_per_m) {
       throw RoadError(describe(i) + ": an arc has constant curvature");
     }
-    if (i > 0 && std::abs(seg.start_curvature_1pm - previous_end) > kContinuityTol_1pm) {
-      throw RoadError(describe(i) + ": starts at curvature " + std::to_string(seg.start_curvature_1pm) +
+    if (i > 0 && std::abs(seg.start_curvature_per_m - previous_end) > kContinuityTol_per_m) {
+      throw RoadError(describe(i) + ": starts at curvature " + std::to_string(seg.start_curvature_per_m) +
                       " 1/m but the previous segment ends at " + std::to_string(previous_end) +
                       " 1/m (curvature must be continuous: insert a clothoid)");
     }
     starts_.push_back({s, pose});
-    const double dk = (seg.end_curvature_1pm - seg.start_curvature_1pm) / seg.length_m;
-    pose = integrate_curve(pose, seg.start_curvature_1pm, dk, seg.length_m);
+    const double dk = (seg.end_curvature_per_m - seg.start_curvature_per_m) / seg.length_m;
+    pose = integrate_curve(pose, seg.start_curvature_per_m, dk, seg.length_m);
     s += seg.length_m;
-    previous_end = seg.end_curvature_1pm;
+    previous_end = seg.end_curvature_per_m;
   }
   end_pose_ = pose;
   length_m_ = s;
@@ -118,20 +118,20 @@ RoadPoint Road::at(double s_m) const noexcept {
     rp.x_m = base.x_m + d * std::cos(base.heading_rad);
     rp.y_m = base.y_m + d * std::sin(base.heading_rad);
     rp.heading_rad = base.heading_rad;
-    rp.curvature_1pm = (s_m == 0.0)         ? segments_.front().start_curvature_1pm
-                       : (s_m == length_m_) ? segments_.back().end_curvature_1pm
-                                            : 0.0;
+    rp.curvature_per_m = (s_m == 0.0)         ? segments_.front().start_curvature_per_m
+                         : (s_m == length_m_) ? segments_.back().end_curvature_per_m
+                                              : 0.0;
     return rp;
   }
   const std::size_t i = segment_index(s_m);
   const SegmentSpec& seg = segments_[i];
   const double u = s_m - starts_[i].s_m;
-  const double dk = (seg.end_curvature_1pm - seg.start_curvature_1pm) / seg.length_m;
-  const Pose2 p = integrate_curve(starts_[i].pose, seg.start_curvature_1pm, dk, u);
+  const double dk = (seg.end_curvature_per_m - seg.start_curvature_per_m) / seg.length_m;
+  const Pose2 p = integrate_curve(starts_[i].pose, seg.start_curvature_per_m, dk, u);
   rp.x_m = p.x_m;
   rp.y_m = p.y_m;
   rp.heading_rad = p.heading_rad;
-  rp.curvature_1pm = seg.start_curvature_1pm + dk * u;
+  rp.curvature_per_m = seg.start_curvature_per_m + dk * u;
   return rp;
 }
 
@@ -140,7 +140,7 @@ double Road::curvature_at(double s_m) const noexcept {
   const std::size_t i = segment_index(s_m);
   const SegmentSpec& seg = segments_[i];
   const double u = s_m - starts_[i].s_m;
-  return seg.start_curvature_1pm + (seg.end_curvature_1pm - seg.start_curvature_1pm) * u / seg.length_m;
+  return seg.start_curvature_per_m + (seg.end_curvature_per_m - seg.start_curvature_per_m) * u / seg.length_m;
 }
 
 RoadPoint Road::offset_point(double s_m, double offset_m) const noexcept {
@@ -148,8 +148,8 @@ RoadPoint Road::offset_point(double s_m, double offset_m) const noexcept {
   rp.x_m -= offset_m * std::sin(rp.heading_rad);
   rp.y_m += offset_m * std::cos(rp.heading_rad);
   // A parallel curve at offset d has curvature k / (1 - k d).
-  const double denom = 1.0 - rp.curvature_1pm * offset_m;
-  rp.curvature_1pm = denom != 0.0 ? rp.curvature_1pm / denom : 0.0;
+  const double denom = 1.0 - rp.curvature_per_m * offset_m;
+  rp.curvature_per_m = denom != 0.0 ? rp.curvature_per_m / denom : 0.0;
   return rp;
 }
 
@@ -167,9 +167,9 @@ RoadBuilder& RoadBuilder::straight(double length_m) {
   return *this;
 }
 
-RoadBuilder& RoadBuilder::clothoid_to(double length_m, double end_curvature_1pm) {
-  segments_.push_back({SegmentKind::clothoid, length_m, curvature_1pm_, end_curvature_1pm});
-  curvature_1pm_ = end_curvature_1pm;
+RoadBuilder& RoadBuilder::clothoid_to(double length_m, double end_curvature_per_m) {
+  segments_.push_back({SegmentKind::clothoid, length_m, curvature_1pm_, end_curvature_per_m});
+  curvature_1pm_ = end_curvature_per_m;
   return *this;
 }
 

@@ -31,7 +31,7 @@ Projection Road::refine(double x_m, double y_m, double s_lo, double s_hi, double
     const double dx = x_m - rp->x_m;
     const double dy = y_m - rp->y_m;
     const double e = -dx * sn + dy * c;
-    *slope = -(1.0 - rp->curvature_1pm * e);
+    *slope = -(1.0 - rp->curvature_per_m * e);
     return dx * c + dy * sn;
   };
   double lo = s_lo;
@@ -64,7 +64,7 @@ Projection Road::refine(double x_m, double y_m, double s_lo, double s_hi, double
   Projection p;
   p.s_m = s;
   p.heading_rad = rp.heading_rad;
-  p.curvature_1pm = rp.curvature_1pm;
+  p.curvature_per_m = rp.curvature_per_m;
   p.lateral_m = -(x_m - rp.x_m) * std::sin(rp.heading_rad) + (y_m - rp.y_m) * std::cos(rp.heading_rad);
   return p;
 }
@@ -86,7 +86,7 @@ Projection Road::project_near(double x_m, double y_m, double s_hint_m, double wi
       const double dx = x_m - rp.x_m;
       const double dy = y_m - rp.y_m;
       const double e = -dx * sn + dy * c;
-      const double stiffness = 1.0 - rp.curvature_1pm * e;
+      const double stiffness = 1.0 - rp.curvature_per_m * e;
       if (!(stiffness > 0.1)) break;
       const double next = s + (dx * c + dy * sn) / stiffness;
       if (!(std::abs(next - s_hint_m) < half)) break;

@@ -33,7 +33,7 @@ void parse_segments(const std::string& file, const toml::table& root, Scenario* 
     const std::string type = s.choice("type", {"straight", "clothoid", "arc"});
     SegmentSpec seg;
     seg.length_m = s.positive("length_m");
-    seg.start_curvature_1pm = kappa;
+    seg.start_curvature_per_m = kappa;
     if (type == "straight") {
       if (kappa != 0.0) {
         s.fail_value("type", "a straight cannot follow curvature " + std::to_string(kappa) +
@@ -48,7 +48,7 @@ void parse_segments(const std::string& file, const toml::table& root, Scenario* 
                                      " 1/m does not continue the previous end curvature " + std::to_string(kappa) +
                                      " 1/m: lead into the arc with a clothoid");
       }
-      seg.start_curvature_1pm = k;
+      seg.start_curvature_per_m = k;
       kappa = k;
     } else {
       seg.kind = SegmentKind::clothoid;
@@ -57,13 +57,13 @@ void parse_segments(const std::string& file, const toml::table& root, Scenario* 
       } else {
         kappa = 0.0;  // ends straight
       }
-      if (kappa == seg.start_curvature_1pm) {
+      if (kappa == seg.start_curvature_per_m) {
         s.fail_value("length_m", "a clothoid must change the curvature (it starts and ends at " +
                                      std::to_string(kappa) + " 1/m): use an arc or a straight");
       }
     }
-    seg.end_curvature_1pm = kappa;
-    if (i == 0 && seg.start_curvature_1pm != 0.0) {
+    seg.end_curvature_per_m = kappa;
+    if (i == 0 && seg.start_curvature_per_m != 0.0) {
       s.fail_value("type", "the road must start straight (curvature 0): begin with a straight or a clothoid");
     }
     s.finish();

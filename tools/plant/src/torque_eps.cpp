@@ -10,7 +10,7 @@
 
 namespace latctl::plant {
 
-double torque_eps_fastest_rate_1ps(const TorqueEpsParams& p, double front_cornering_stiffness_n_per_rad) noexcept {
+double torque_eps_fastest_rate_per_s(const TorqueEpsParams& p, double front_cornering_stiffness_n_per_rad) noexcept {
   const double trail = p.pneumatic_trail_m + p.mechanical_trail_m;
   const double k_align = trail * front_cornering_stiffness_n_per_rad / (p.steering_ratio * p.steering_ratio);
   const double c = p.damping_nm_s_per_rad + p.hands_damping_nm_s_per_rad;

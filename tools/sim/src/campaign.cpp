@@ -55,7 +55,7 @@ std::string fmt(double v, int decimals) {
   return buf;
 }
 
-plant::Scenario constant_road(const std::string& name, const std::string& description, double curvature_1pm,
+plant::Scenario constant_road(const std::string& name, const std::string& description, double curvature_per_m,
                               double speed_mps, std::uint64_t seed) {
   plant::Scenario sc;
   sc.name = name;
@@ -64,10 +64,10 @@ plant::Scenario constant_road(const std::string& name, const std::string& descri
   sc.duration_s = kConstantRoadDuration_s;
   sc.seed = seed;
   const double length = kStartS_m + speed_mps * kConstantRoadDuration_s + kRoadMargin_m;
-  if (curvature_1pm == 0.0) {
+  if (curvature_per_m == 0.0) {
     sc.segments = {{plant::SegmentKind::straight, length, 0.0, 0.0}};
   } else {
-    sc.segments = {{plant::SegmentKind::arc, length, curvature_1pm, curvature_1pm}};
+    sc.segments = {{plant::SegmentKind::arc, length, curvature_per_m, curvature_per_m}};
   }
   sc.speed = plant::SpeedProfile({0.0}, {speed_mps});
   sc.initial.s_m = kStartS_m;

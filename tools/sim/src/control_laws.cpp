@@ -141,7 +141,7 @@ LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
   e(0) = e_d;
   e(1) = v * std::sin(heading_error);
   e(2) = e_phi;
-  e(3) = in.yaw_rate_rps - kappa * v;
+  e(3) = in.yaw_rate_rad_s - kappa * v;
 
   const double v_model = std::max(v, params_.minimum_speed_protection_mps);
   lqr::DiscreteModel dm;
@@ -186,7 +186,7 @@ LawOutput StanleyLaw::steer(const core::LawInput& in) noexcept {
                         ? vehicle_.mass_kg * v * v * kappa * vehicle_.lr_m / (vehicle_.cf_axle_n_per_rad * l)
                         : 0.0;
   const double delta = psi + std::atan(params_.gain_k * e_front / (params_.soft_speed_mps + v)) +
-                       params_.yaw_damping_s * (v * kappa - in.yaw_rate_rps) + ff;
+                       params_.yaw_damping_s * (v * kappa - in.yaw_rate_rad_s) + ff;
   const double delta_meas = in.swa_meas_rad / vehicle_.steering_ratio;
   out.delta_rad = (delta + params_.steer_damping * delta_meas) / (1.0 + params_.steer_damping);
   out.valid = std::isfinite(out.delta_rad);

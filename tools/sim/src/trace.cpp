@@ -24,7 +24,7 @@ const std::vector<std::string>& trace_columns() {
                                              "steer_request",
                                              "fault_bits",
                                              "s_m",
-                                             "road_curvature_1pm",
+                                             "road_curvature_per_m",
                                              "swa_rate_deg_s",
                                              "speed_bus_mps",
                                              "swa_meas_bus_deg",
@@ -53,7 +53,7 @@ void write_trace_csv(std::ostream& os, const std::vector<TraceRow>& rows) {
         "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%d,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.t_s,
         r.x_m, r.y_m, r.psi_rad, r.e_lat_true_m, r.e_heading_true_rad, r.swa_cmd_deg, r.swa_meas_deg, r.speed_mps,
         r.a_y_mps2, r.jerk_y_mps3, core::to_string(r.mode), r.steer_request ? 1 : 0,
-        static_cast<unsigned>(r.fault_bits), r.s_m, r.road_curvature_1pm, r.swa_rate_deg_s, r.speed_bus_mps,
+        static_cast<unsigned>(r.fault_bits), r.s_m, r.road_curvature_per_m, r.swa_rate_deg_s, r.speed_bus_mps,
         r.swa_meas_bus_deg, r.e_lat_ctrl_m, r.swa_cmd_ctrl_deg);
     if (n < 0 || static_cast<std::size_t>(n) >= sizeof buf) throw std::runtime_error("trace row does not fit");
     os << buf;

@@ -23,7 +23,7 @@ TraceRow make_trace_row(double t_s, const plant::Truth& truth, const EcuFrameDec
   row.steer_request = cmd.request;
   row.fault_bits = decoder.status().fault_bits;
   row.s_m = truth.s_m;
-  row.road_curvature_1pm = truth.road_curvature_1pm;
+  row.road_curvature_per_m = truth.road_curvature_per_m;
   row.swa_rate_deg_s = truth.swa_rate_rad_s * core::kDegPerRad;
   row.speed_bus_mps = encoder.sent().speed_mps;
   row.swa_meas_bus_deg = encoder.sent().swa_deg;

@@ -45,7 +45,8 @@ template <typename A, typename B>
 void encode_line(const plant::LaneLineMeasurement& line, const LaneFrameDefaults& d, double t_s,
                  std::vector<hal::CanFrame>& out, VehicleTxStats& stats) {
   // The one conversion of the lane sign convention lives in dbc/lane_convention.hpp.
-  const dbc::LaneCoefficients me = dbc::iso8855_lane_to_mobileye({line.c0_m, line.c1_rad, line.c2_1pm, line.c3_1pm2});
+  const dbc::LaneCoefficients me =
+      dbc::iso8855_lane_to_mobileye({line.c0_m, line.c1_rad, line.c2_per_m, line.c3_per_m2});
   A a;
   a.lane_type = line.quality > 0 ? A::LaneType::kSolid : A::LaneType::kInvalid;
   a.quality = static_cast<std::uint8_t>(line.quality < 0 ? 0 : (line.quality > 3 ? 3 : line.quality));

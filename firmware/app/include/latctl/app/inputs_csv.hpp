@@ -2,7 +2,7 @@
 // firmware built from the frames it accepted, in SI units and ISO 8855 signs, so a replay can be checked against a
 // recording's ground truth signal by signal. Host side: allocates and throws.
 //
-// Columns: t_s (the cycle's tick on the trace's clock, exact to the nanosecond), speed_mps, yaw_rate_rps, swa_rad,
+// Columns: t_s (the cycle's tick on the trace's clock, exact to the nanosecond), speed_mps, yaw_rate_rad_s, swa_rad,
 // swa_rate_rad_s, driver_torque_nm, eps_state (0 not ready, 1 ready, 2 fault), engage_request (0/1), the health of
 // each message (0 fresh, 1 stale, 2 invalid: speed_health, yaw_rate_health, eps_health, request_health), and
 // per lane line c0_m, c1_rad and health (left_*, right_*). Numbers are the shortest text that reads back as the

@@ -5,7 +5,7 @@
 //   [port]        name, dbc, buses, lanes, transmit
 //   [rx.MESSAGE]  bus, checksum (none | latctl_crc8 | toyota), checksum_signal, counter, period_ms,
 //                 timeout_periods, ranges = { SIGNAL = [min, max] }
-//   [inputs.X]    X in speed_mps, yaw_rate_rps, swa_deg, swa_rate_deg_s, driver_torque_nm:
+//   [inputs.X]    X in speed_mps, yaw_rate_rad_s, swa_deg, swa_rate_deg_s, driver_torque_nm:
 //                   signals = ["MESSAGE.SIGNAL", ...], combine (sum | mean), unit, scale, offset
 //                 eps_state: signal, ready, active, fault;  engage: signal, on
 //

@@ -21,7 +21,7 @@ struct CheckedInputs {
   bool speed_ok = false;
   double speed_mps = 0.0;
   bool yaw_rate_ok = false;
-  double yaw_rate_rps = 0.0;
+  double yaw_rate_rad_s = 0.0;
   bool eps_ok = false;  // angle, rate, torque and state all usable
   double swa_meas_rad = 0.0;
   double swa_rate_rad_s = 0.0;

@@ -49,7 +49,7 @@ struct Inputs {
 
   double speed_mps = 0.0;  // longitudinal speed, >= 0
   Health speed_health = Health::invalid;
-  double yaw_rate_rps = 0.0;  // counter-clockwise positive
+  double yaw_rate_rad_s = 0.0;  // counter-clockwise positive
   Health yaw_rate_health = Health::invalid;
 
   LaneLineInput left_lane;

@@ -22,7 +22,7 @@ struct LaneError {
 // without biasing e_d or e_phi on a curve. On a straight road this is exactly the error of docs/theory.md, section 6.
 // vy: lateral body velocity (see steady_state_lateral_velocity_mps). False when the geometry is degenerate (vehicle
 // near or beyond the centre of curvature) or non-finite.
-[[nodiscard]] bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_mps, double yaw_rate_rps,
+[[nodiscard]] bool compute_lane_error(const LanePolynomial& centre, double vx_mps, double vy_mps, double yaw_rate_rad_s,
                                       double preview_time_s, LaneError& out) noexcept;
 
 }  // namespace latctl::core

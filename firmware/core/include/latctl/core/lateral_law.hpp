@@ -34,10 +34,10 @@ enum class ConfigureStatus : std::uint8_t {
 [[nodiscard]] const char* to_string(ConfigureStatus s) noexcept;
 
 struct LawInput {
-  double dt_s = 0.0;          // this cycle's time step (0 on the first cycle and after a time fault)
-  double speed_mps = 0.0;     // last valid speed (the limits are taken at the same speed)
-  double yaw_rate_rps = 0.0;  // last valid yaw rate
-  double swa_meas_rad = 0.0;  // last valid measured steering-wheel angle
+  double dt_s = 0.0;            // this cycle's time step (0 on the first cycle and after a time fault)
+  double speed_mps = 0.0;       // last valid speed (the limits are taken at the same speed)
+  double yaw_rate_rad_s = 0.0;  // last valid yaw rate
+  double swa_meas_rad = 0.0;    // last valid measured steering-wheel angle
   // The lane centre in the current vehicle frame: measured this cycle or dead-reckoned during the hold. Null when
   // there is none (no usable line and the hold expired or never had a centre).
   const LanePolynomial* centre = nullptr;

@@ -31,7 +31,7 @@ class Odometry {
 
   // Moves the pose over dt_s at constant body velocity (speed along x, lateral velocity along y) and yaw rate
   // along the exact circular arc, then records (t_s, pose). dt_s = 0 only records (used on the first cycle).
-  void advance(double t_s, double dt_s, double speed_mps, double yaw_rate_rps,
+  void advance(double t_s, double dt_s, double speed_mps, double yaw_rate_rad_s,
                double lateral_velocity_mps = 0.0) noexcept;
 
   [[nodiscard]] const Pose2& pose() const noexcept { return pose_; }

@@ -49,7 +49,7 @@ struct Diagnostics {
   double e_d_m = 0.0;
   double e_d_dot_mps = 0.0;
   double e_phi_rad = 0.0;
-  double e_phi_dot_rps = 0.0;
+  double e_phi_dot_rad_s = 0.0;
   double curvature_per_m = 0.0;       // of the centre line at the preview point
   double delta_fb_rad = 0.0;          // -K e, front-wheel angle
   double delta_ff_rad = 0.0;          // curvature feedforward, front-wheel angle

@@ -41,7 +41,7 @@ struct Iso3888Course {
   Pose2 start{};                       // road start (x = -approach_m)
   std::vector<SegmentSpec> segments;
   double path_level_m[3] = {0.0, 0.0, 0.0};  // y of the path's straight parts in the three lanes
-  double peak_curvature_1pm = 0.0;
+  double peak_curvature_per_m = 0.0;
 };
 
 // Section lengths of ISO 3888-1 (m): lane 1, gap, lane 3, gap, exit lane (sections 5 and 6 together).

@@ -11,9 +11,9 @@ namespace latctl::plant {
 // One lane line in the vehicle frame at the centre of gravity: y = c0 + c1 x + c2 x^2 + c3 x^3.
 struct LaneLineMeasurement {
   double c0_m = 0.0;
-  double c1_rad = 0.0;  // slope (tan of the relative heading)
-  double c2_1pm = 0.0;  // half the curvature at x = 0
-  double c3_1pm2 = 0.0;
+  double c1_rad = 0.0;    // slope (tan of the relative heading)
+  double c2_per_m = 0.0;  // half the curvature at x = 0
+  double c3_per_m2 = 0.0;
   int quality = 0;  // 0 = not seen, 3 = best (Mobileye convention)
   double view_range_m = 0.0;
 };

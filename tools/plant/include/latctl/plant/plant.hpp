@@ -28,7 +28,7 @@ struct Truth {
   double s_m = 0.0;
   double lateral_error_m = 0.0;    // + left of the centre line
   double heading_error_rad = 0.0;  // psi - road heading, wrapped to (-pi, pi]
-  double road_curvature_1pm = 0.0;
+  double road_curvature_per_m = 0.0;
   double lateral_accel_mps2 = 0.0;
   double lateral_jerk_mps3 = 0.0;  // difference quotient of a_y over the last integration step
   double swa_rad = 0.0;

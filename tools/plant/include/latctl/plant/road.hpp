@@ -20,7 +20,7 @@ struct RoadPoint {
   double x_m = 0.0;
   double y_m = 0.0;
   double heading_rad = 0.0;
-  double curvature_1pm = 0.0;  // + turns left
+  double curvature_per_m = 0.0;  // + turns left
 };
 
 enum class SegmentKind { straight, clothoid, arc };
@@ -29,8 +29,8 @@ enum class SegmentKind { straight, clothoid, arc };
 struct SegmentSpec {
   SegmentKind kind = SegmentKind::straight;
   double length_m = 0.0;
-  double start_curvature_1pm = 0.0;
-  double end_curvature_1pm = 0.0;
+  double start_curvature_per_m = 0.0;
+  double end_curvature_per_m = 0.0;
 };
 
 // A road that cannot be built (bad length, curvature jump, kind/curvature mismatch). Message names the segment.
@@ -43,7 +43,7 @@ struct Projection {
   double s_m = 0.0;          // arc length of the foot point (outside [0, length] on the straight extensions)
   double lateral_m = 0.0;    // signed distance from the centre line, + left
   double heading_rad = 0.0;  // road heading at s
-  double curvature_1pm = 0.0;
+  double curvature_per_m = 0.0;
 };
 
 enum class LaneSide { left, right };
@@ -51,7 +51,7 @@ enum class LaneSide { left, right };
 // Pose after running `length_m` from `start` along a path whose curvature starts at k0 and changes at dk per metre.
 // Arcs and straights in closed form; clothoids by composite 8-point Gauss-Legendre quadrature of the Fresnel-type
 // integrals, with panels short enough that the result is exact to rounding.
-[[nodiscard]] Pose2 integrate_curve(const Pose2& start, double k0_1pm, double dk_1pm2, double length_m) noexcept;
+[[nodiscard]] Pose2 integrate_curve(const Pose2& start, double k0_per_m, double dk_per_m2, double length_m) noexcept;
 
 class Road {
  public:
@@ -100,9 +100,9 @@ class Road {
 class RoadBuilder {
  public:
   RoadBuilder& straight(double length_m);
-  RoadBuilder& clothoid_to(double length_m, double end_curvature_1pm);
+  RoadBuilder& clothoid_to(double length_m, double end_curvature_per_m);
   RoadBuilder& arc(double length_m);  // at the current curvature (after a clothoid_to)
-  [[nodiscard]] double curvature_1pm() const noexcept { return curvature_1pm_; }
+  [[nodiscard]] double curvature_per_m() const noexcept { return curvature_1pm_; }
   [[nodiscard]] const std::vector<SegmentSpec>& segments() const noexcept { return segments_; }
   [[nodiscard]] Road build(Pose2 start, double lane_width_m = 3.6) const;
 

@@ -34,15 +34,15 @@ struct TorqueEpsParams {
 // k_align = (trails) C_f / ratio^2 is the aligning torque's stiffness at the wheel for a front axle of cornering
 // stiffness C_f (the tyre's steepest slope). RK4 with this rate times the step <= kTorqueEpsMaxRateStep stays far
 // inside its stability region (|lambda h| < 2.78) with a negligible step error.
-[[nodiscard]] double torque_eps_fastest_rate_1ps(const TorqueEpsParams& p,
-                                                 double front_cornering_stiffness_n_per_rad) noexcept;
+[[nodiscard]] double torque_eps_fastest_rate_per_s(const TorqueEpsParams& p,
+                                                   double front_cornering_stiffness_n_per_rad) noexcept;
 inline constexpr double kTorqueEpsMaxRateStep = 0.5;
 
 class TorqueEps {
  public:
   // The wheel starts at rest at initial_swa_rad, where the hands also hold. Throws std::invalid_argument for a
   // non-positive inertia, steering ratio, bandwidth, full torque or end stop, or a negative damping, stiffness,
-  // trail or delay (the step size is the caller's: check torque_eps_fastest_rate_1ps against it).
+  // trail or delay (the step size is the caller's: check torque_eps_fastest_rate_per_s against it).
   TorqueEps(const TorqueEpsParams& params, double initial_swa_rad);
 
   // Normalised torque command u (a fraction of full_command_torque_nm, + steers left) issued at t_s; the motor sees

@@ -31,7 +31,7 @@ struct TraceRow {
   bool steer_request = false;
   std::uint16_t fault_bits = 0;
   double s_m = 0.0;  // arc length of the foot point on the road
-  double road_curvature_1pm = 0.0;
+  double road_curvature_per_m = 0.0;
   double swa_rate_deg_s = 0.0;    // the steering wheel's rate (plant truth)
   double speed_bus_mps = 0.0;     // the last VEHICLE_DYNAMICS speed the vehicle put on the bus
   double swa_meas_bus_deg = 0.0;  // the last EPS_STATUS angle the vehicle put on the bus
