@@ -57,7 +57,7 @@ class Rig {
     clock_.advance_ns(9'000'000);
     ++tick_;
   }
-  [[nodiscard]] bool active() const { return cc_.cycle->outputs().mode == latctl::core::Mode::active; }
+  [[nodiscard]] bool active() const { return cc_.cycle->outputs().mode == latctl::core::Mode::kActive; }
 
  private:
   int foreign_;

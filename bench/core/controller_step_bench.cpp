@@ -55,7 +55,7 @@ const GainTable& table() {
 
 void run_steps(benchmark::State& state, bool request, bool lanes) {
   static Controller ctl;
-  if (ctl.configure(mkz(), ControllerParams{}, table()) != latctl::core::ConfigureStatus::ok) {
+  if (ctl.configure(mkz(), ControllerParams{}, table()) != latctl::core::ConfigureStatus::kOk) {
     state.SkipWithError("configure() refused the set-up");
     return;
   }
@@ -89,7 +89,7 @@ BENCHMARK(BM_StepPassive);
 void BM_ApolloOnlineSolve20mps(benchmark::State& state) {
   const auto file = latctl::config::load_vehicle_file(LATCTL_BENCH_VEHICLE);
   const auto dm = latctl::lqr::discretize(latctl::core::error_model(file.vehicle, 20.0), file.lqr.period_s,
-                                          latctl::config::Discretization::tustin);
+                                          latctl::config::Discretization::kTustin);
   for (auto _ : state) {
     auto r = latctl::lqr::apollo_style_solve(dm, file.lqr.q, file.lqr.r);
     benchmark::DoNotOptimize(r.k);

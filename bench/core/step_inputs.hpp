@@ -19,9 +19,9 @@ class StepInputs {
     const double kappa = 0.002 * std::sin(0.05 * t);
     in_.time_s = t;
     in_.speed_mps = 20.0;
-    in_.speed_health = core::Health::fresh;
+    in_.speed_health = core::Health::kFresh;
     in_.yaw_rate_rad_s = 20.0 * kappa;
-    in_.yaw_rate_health = core::Health::fresh;
+    in_.yaw_rate_health = core::Health::kFresh;
     if (k_ % 5 == 0) {  // a new camera frame arrives (taken camera_latency_s = 60 ms ago)
       for (int side = 0; side < 2; ++side) {
         core::LaneLineInput& l = side == 0 ? in_.left_lane : in_.right_lane;
@@ -32,14 +32,14 @@ class StepInputs {
         l.quality = 3;
         l.view_range_m = 60.0;
         l.arrival_time_s = t;
-        l.health = (lanes_ || k_ % 100 < 20) ? core::Health::fresh : core::Health::invalid;
+        l.health = (lanes_ || k_ % 100 < 20) ? core::Health::kFresh : core::Health::kInvalid;
       }
     }
     in_.swa_meas_deg = swa_meas_deg;
-    in_.eps_state = core::EpsState::ready;
-    in_.eps_health = core::Health::fresh;
+    in_.eps_state = core::EpsState::kReady;
+    in_.eps_health = core::Health::kFresh;
     in_.lka_request = true;
-    in_.request_health = core::Health::fresh;
+    in_.request_health = core::Health::kFresh;
     ++k_;
     return in_;
   }

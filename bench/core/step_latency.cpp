@@ -57,10 +57,10 @@ int main(int argc, char** argv) {
     speeds[i] = 1.0 + 0.1 * i;
     rows[i] = {0.3 / (1.0 + 0.01 * i), 0.05, 1.0 + 0.002 * i, 0.05};
   }
-  if (table.assign(speeds, rows) != latctl::core::GainTable::Status::ok) return 2;
+  if (table.assign(speeds, rows) != latctl::core::GainTable::Status::kOk) return 2;
   table.set_identity({0, latctl::core::ControllerParams{}.nominal_period_s});
   static latctl::core::Controller ctl;
-  if (ctl.configure(p, latctl::core::ControllerParams{}, table) != latctl::core::ConfigureStatus::ok) return 2;
+  if (ctl.configure(p, latctl::core::ControllerParams{}, table) != latctl::core::ConfigureStatus::kOk) return 2;
 
   latctl::bench::StepInputs inputs;
   latctl::core::Outputs out;
@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
     const long t1 = now_ns();
     step_ns[static_cast<std::size_t>(i)] = t1 - t0;
     if (out.steer_request) swa = out.swa_cmd_deg;
-    active += out.mode == latctl::core::Mode::active;
+    active += out.mode == latctl::core::Mode::kActive;
   }
   for (long i = 0; i < n; ++i) {
     const long t0 = now_ns();

@@ -43,7 +43,7 @@ const config::VehicleFile& vehicle() {
 
 config::LqrSettings tustin() {
   config::LqrSettings s = vehicle().lqr;
-  s.discretization = config::Discretization::tustin;
+  s.discretization = config::Discretization::kTustin;
   return s;
 }
 

@@ -35,7 +35,7 @@ TEST(CycleAllocations, CounterSeesBothKinds) {
 TEST(CycleAllocations, TenThousandCyclesAllocateNothing) {
   const auto file = latctl::config::load_vehicle_file(latctl::test::vehicle_config("lincoln_mkz").string());
   auto table = std::make_unique<latctl::core::GainTable>();
-  ASSERT_EQ(latctl::builtin_gains::load(*table), latctl::core::GainTable::Status::ok);
+  ASSERT_EQ(latctl::builtin_gains::load(*table), latctl::core::GainTable::Status::kOk);
   auto fw = std::make_unique<app::FwCycle>();
   ASSERT_TRUE(fw->configure(file.vehicle, latctl::core::ControllerParams{}, *table).ok());
   latctl::hal::ManualClock clock{5'000'000'000};
@@ -62,7 +62,7 @@ TEST(CycleAllocations, TenThousandCyclesAllocateNothing) {
     (void)car.endpoint().send(foreign);
     clock.advance_ns(1'000'000);
     fw->run(*endpoint, clock.now_ns(), {tick / 1000, 12'345}, 0);
-    if (fw->outputs().mode == latctl::core::Mode::active) ++active_cycles;
+    if (fw->outputs().mode == latctl::core::Mode::kActive) ++active_cycles;
     car.collect();
     if (car.received().size() > 3000) car.clear_received();
     clock.advance_ns(9'000'000);

@@ -25,7 +25,7 @@ class CycleTest : public ::testing::Test {
   void SetUp() override {
     const auto file = latctl::config::load_vehicle_file(latctl::test::vehicle_config("lincoln_mkz").string());
     auto table = std::make_unique<latctl::core::GainTable>();
-    ASSERT_EQ(latctl::builtin_gains::load(*table), latctl::core::GainTable::Status::ok);
+    ASSERT_EQ(latctl::builtin_gains::load(*table), latctl::core::GainTable::Status::kOk);
     fw = std::make_unique<app::FwCycle>();
     const auto r = fw->configure(file.vehicle, latctl::core::ControllerParams{}, *table);
     ASSERT_TRUE(r.ok()) << app::describe(r);
@@ -82,7 +82,7 @@ TEST_F(CycleTest, EngagesAndItsCommandsDecodeToTheControllersOutputs) {
     EXPECT_NEAR(cmd.angle_deg, out.swa_cmd_deg, 0.05 + 1e-9);  // 0.1 deg resolution, rounded
     EXPECT_EQ(st.mode, static_cast<unsigned>(out.mode));
     EXPECT_EQ(st.fault_bits, out.fault_bits);
-    if (out.mode == Mode::active) {
+    if (out.mode == Mode::kActive) {
       active = true;
       ++active_cycles;
       last_active_cmd = cmd.angle_deg;
@@ -114,18 +114,18 @@ TEST_F(CycleTest, EngagesAndItsCommandsDecodeToTheControllersOutputs) {
 
 TEST_F(CycleTest, LosingVehicleDynamicsLeavesActive) {
   for (int i = 0; i < 100; ++i) tick();
-  ASSERT_EQ(fw->outputs().mode, Mode::active);
+  ASSERT_EQ(fw->outputs().mode, Mode::kActive);
   car->state.send_dynamics = false;
   // 50 ms timeout: a few cycles later the input is stale and the supervisor ramps out.
   for (int i = 0; i < 10; ++i) tick();
-  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::stale);
-  EXPECT_NE(fw->outputs().mode, Mode::active);
+  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::kStale);
+  EXPECT_NE(fw->outputs().mode, Mode::kActive);
   EXPECT_EQ(fw->rx().stats(app::index_of(app::LatctlRx::kVehicleDynamics)).timeouts, 1U);
 }
 
 TEST_F(CycleTest, PersistentChecksumFailuresLatchFault) {
   for (int i = 0; i < 100; ++i) tick();
-  ASSERT_EQ(fw->outputs().mode, Mode::active);
+  ASSERT_EQ(fw->outputs().mode, Mode::kActive);
   car->state.corrupt_dynamics_crc = true;
   // Weight 3, threshold 10: the fourth bad frame in a row makes the failure persistent.
   for (int i = 0; i < 3; ++i) {
@@ -134,14 +134,14 @@ TEST_F(CycleTest, PersistentChecksumFailuresLatchFault) {
   }
   tick();
   EXPECT_TRUE(fw->inputs().e2e.vehicle_dynamics);
-  EXPECT_EQ(fw->outputs().mode, Mode::fault);
+  EXPECT_EQ(fw->outputs().mode, Mode::kFault);
   EXPECT_NE(fw->outputs().fault_bits & latctl::core::fault_bit::e2e_failure, 0U);
   EXPECT_FALSE(fw->outputs().steer_request);
   // Good frames again: the score drains and the flag clears, but FAULT stays latched (switch off and on).
   car->state.corrupt_dynamics_crc = false;
   for (int i = 0; i < 30; ++i) tick();
   EXPECT_FALSE(fw->inputs().e2e.vehicle_dynamics);
-  EXPECT_EQ(fw->outputs().mode, Mode::fault);
+  EXPECT_EQ(fw->outputs().mode, Mode::kFault);
   EXPECT_EQ(fw->rx().total(app::RxResult::kBadChecksum), 4U);
 }
 
@@ -151,7 +151,7 @@ TEST_F(CycleTest, SwitchOffMeansNoRequest) {
     tick();
     EXPECT_FALSE(fw->outputs().steer_request);
   }
-  EXPECT_TRUE(fw->outputs().mode == Mode::off || fw->outputs().mode == Mode::standby);
+  EXPECT_TRUE(fw->outputs().mode == Mode::kOff || fw->outputs().mode == Mode::kStandby);
 }
 
 TEST_F(CycleTest, AFloodIsReadWithinBoundsAndOnlyTheNewestFramesAreChecked) {
@@ -186,8 +186,8 @@ TEST_F(CycleTest, TheLoopRecoversWithinACycleAfterAFlood) {
   EXPECT_LE(fw->counters().frames_drained - drained, 10U);
   EXPECT_EQ(fw->counters().cycles_with_backlog, 100U);
   tick();
-  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::fresh);
-  EXPECT_EQ(fw->inputs().eps_health, latctl::core::Health::fresh);
+  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::kFresh);
+  EXPECT_EQ(fw->inputs().eps_health, latctl::core::Health::kFresh);
 }
 
 TEST_F(CycleTest, FramesStampedInTheFutureAreTakenAsReceivedNow) {
@@ -196,7 +196,7 @@ TEST_F(CycleTest, FramesStampedInTheFutureAreTakenAsReceivedNow) {
   // An offset that puts the bus clock 10 ms behind the loop clock: every frame, 1 ms old, looks 9 ms early.
   fw->run(*endpoint, clock.now_ns(), {}, -10'000'000);
   EXPECT_GT(fw->counters().frames_future_stamped, 0U);
-  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::fresh);
+  EXPECT_EQ(fw->inputs().speed_health, latctl::core::Health::kFresh);
 }
 
 TEST_F(CycleTest, StatusCarriesLoopOverrunsAndWorstWakeUpLatency) {
@@ -214,14 +214,14 @@ TEST_F(CycleTest, StatusCarriesLoopOverrunsAndWorstWakeUpLatency) {
 TEST_F(CycleTest, OurOwnCommandIdFromTheBusLatchesFault) {
   car->state.left_c0_m = 1.5;
   car->state.right_c0_m = -2.1;
-  for (int i = 0; i < 100 && fw->outputs().mode != Mode::active; ++i) tick();
-  ASSERT_EQ(fw->outputs().mode, Mode::active);
+  for (int i = 0; i < 100 && fw->outputs().mode != Mode::kActive; ++i) tick();
+  ASSERT_EQ(fw->outputs().mode, Mode::kActive);
   latctl::hal::CanFrame foreign = hf::base(0x200, 4, clock.now_ns());
   foreign.data = {0x00, 0x10, 0xE8, 0x03};
   ASSERT_EQ(car->endpoint().send(foreign), latctl::hal::SendResult::kSent);
   car->clear_received();
   tick();
-  EXPECT_EQ(fw->outputs().mode, Mode::fault);
+  EXPECT_EQ(fw->outputs().mode, Mode::kFault);
   ASSERT_EQ(car->received().size(), 3U);
   EXPECT_FALSE(hf::read_command(car->received()[0]).request);
   EXPECT_TRUE(fw->rx().relay_malfunction());
@@ -232,7 +232,7 @@ TEST_F(CycleTest, OurOwnCommandIdFromTheBusLatchesFault) {
   car->state.lka_switch = true;
   for (int i = 0; i < 100; ++i) {
     tick();
-    ASSERT_EQ(fw->outputs().mode, Mode::fault) << i;
+    ASSERT_EQ(fw->outputs().mode, Mode::kFault) << i;
   }
 }
 

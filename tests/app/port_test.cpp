@@ -454,7 +454,7 @@ void check_steering_lka(const std::vector<LogFrame>& out, const std::vector<LogF
       EXPECT_EQ(t, 0) << "torque without the request, frame " << i;
     } else {
       ++requesting;
-      EXPECT_TRUE(mode == latctl::core::Mode::active || mode == latctl::core::Mode::ramp_out) << i;
+      EXPECT_TRUE(mode == latctl::core::Mode::kActive || mode == latctl::core::Mode::kRampOut) << i;
       EXPECT_LE(std::abs(t), 1500);
       if (last >= 0) {
         EXPECT_LE(t, last + 15) << i;
@@ -600,21 +600,21 @@ TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
   std::size_t checked_swa = 0, checked_speed = 0, checked_yaw = 0;
   constexpr double kPi = 3.14159265358979323846;
   for (const auto& [tick, in] : r.inputs) {
-    if (in.eps_health == latctl::core::Health::fresh) {
+    if (in.eps_health == latctl::core::Health::kFresh) {
       const auto it = swa_by_frame.find(last_at_or_before(t25, tick));
       if (it != swa_by_frame.end()) {
         EXPECT_EQ(in.swa_meas_deg, it->second) << "tick " << tick;  // exactly
         ++checked_swa;
       }
     }
-    if (in.speed_health == latctl::core::Health::fresh) {
+    if (in.speed_health == latctl::core::Health::kFresh) {
       const auto it = speed_by_frame.find(last_at_or_before(taa, tick));
       if (it != speed_by_frame.end()) {
         EXPECT_NEAR(in.speed_mps, it->second, 1e-9) << "tick " << tick;
         ++checked_speed;
       }
     }
-    if (in.yaw_rate_health == latctl::core::Health::fresh) {
+    if (in.yaw_rate_health == latctl::core::Health::kFresh) {
       // KINEMATICS.YAW_RATE 1|10@0+ (0.244, -125) deg/s: Motorola, MSB at bit 1 of byte 0, so bits 1..0 of byte 0
       // then byte 1.
       const long k = last_at_or_before(t24, tick);
@@ -635,8 +635,8 @@ TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
   // STEERING_LKA goes out every cycle, released.
   std::size_t standby = 0;
   for (const latctl::core::Mode m : r.modes) {
-    EXPECT_TRUE(m == latctl::core::Mode::off || m == latctl::core::Mode::standby) << latctl::core::to_string(m);
-    standby += m == latctl::core::Mode::standby ? 1 : 0;
+    EXPECT_TRUE(m == latctl::core::Mode::kOff || m == latctl::core::Mode::kStandby) << latctl::core::to_string(m);
+    standby += m == latctl::core::Mode::kStandby ? 1 : 0;
   }
   EXPECT_GT(standby, 2000U);  // 9.02 s .. 30 s
   EXPECT_EQ(r.summary.frames_out, r.modes.size());
@@ -785,10 +785,10 @@ TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
   const Rav4Run r = run(dir / "merged.log", dir / "out.log");
   EXPECT_EQ(r.summary.frames_rejected, 0U);
   std::size_t active = 0;
-  for (const latctl::core::Mode m : r.modes) active += m == latctl::core::Mode::active ? 1 : 0;
+  for (const latctl::core::Mode m : r.modes) active += m == latctl::core::Mode::kActive ? 1 : 0;
   EXPECT_GT(active, 1000U) << r.json;  // engaged for most of the 21 s after the cruise control came on
   for (const auto& [tick, in] : r.inputs) {
-    if (in.left_lane.health == latctl::core::Health::fresh) {
+    if (in.left_lane.health == latctl::core::Health::kFresh) {
       EXPECT_NEAR(in.left_lane.c0_m, 1.9, 0.004);  // ISO 8855: left positive (0.0039 m resolution)
       EXPECT_NEAR(in.right_lane.c0_m, -1.5, 0.004);
     }

@@ -191,15 +191,15 @@ Lta decode_lta(const latctl::hal::CanFrame& f) {
 core::Inputs at_speed(double v, double swa_deg) {
   core::Inputs in;
   in.speed_mps = v;
-  in.speed_health = core::Health::fresh;
+  in.speed_health = core::Health::kFresh;
   in.swa_meas_deg = swa_deg;
-  in.eps_health = core::Health::fresh;
+  in.eps_health = core::Health::kFresh;
   return in;
 }
 
 core::Outputs steering(double swa_deg) {
   core::Outputs o;
-  o.mode = core::Mode::active;
+  o.mode = core::Mode::kActive;
   o.steer_request = true;
   o.swa_cmd_deg = swa_deg;
   return o;
@@ -224,7 +224,7 @@ TEST_F(ToyotaTx, TheLtaStageKeepsToyotasAngleRatesFrameByFrame) {
     const bool due = stage.step(steering(target), in, {}, cycle * 10'000'000LL, f);
     ASSERT_EQ(due, cycle % 2 == 0) << cycle;
     if (!due) continue;
-    ASSERT_EQ(guard.check(f, steering(target), in, {}), TxGuardReason::none) << cycle;
+    ASSERT_EQ(guard.check(f, steering(target), in, {}), TxGuardReason::kNone) << cycle;
     ASSERT_EQ(f.id, 0x191U);
     ASSERT_EQ(f.len, 8U);
     EXPECT_EQ(f.data[7], toyota_sum(f));
@@ -283,12 +283,12 @@ TEST_F(ToyotaTx, ThePortGuardReplacesFramesThatBreakTheCarsRules) {
   const core::Inputs in = at_speed(25.0, 0.0);
   latctl::hal::CanFrame f;
   ASSERT_TRUE(stage.step(steering(0.0), in, {}, 0, f));
-  ASSERT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::none);
+  ASSERT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::kNone);
   // A step of 1 deg at 25 m/s (0.15 allowed): replaced by a release at the last angle, next counter, right sum.
   ASSERT_TRUE(stage.step(steering(0.0), in, {}, 20'000'000, f));
   f.data[2] = static_cast<std::uint8_t>(f.data[2] + 17);  // +17 quanta = 0.974 deg
   f.data[7] = static_cast<std::uint8_t>(toyota_sum(f));
-  EXPECT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::rate);
+  EXPECT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::kRate);
   Lta l = decode_lta(f);
   EXPECT_FALSE(l.request || l.request2);
   EXPECT_EQ(l.angle_deg, 0.0);
@@ -298,16 +298,16 @@ TEST_F(ToyotaTx, ThePortGuardReplacesFramesThatBreakTheCarsRules) {
   // A wrong checksum, then a request outside ACTIVE / RAMP_OUT.
   ASSERT_TRUE(stage.step(steering(0.0), in, {}, 40'000'000, f));
   f.data[7] ^= 1U;
-  EXPECT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::checksum);
+  EXPECT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::kChecksum);
   ASSERT_TRUE(stage.step(steering(0.0), in, {}, 60'000'000, f));
   core::Outputs standby = steering(0.0);
-  standby.mode = core::Mode::standby;
-  EXPECT_EQ(guard.check(f, standby, in, {}), TxGuardReason::request_mode);
+  standby.mode = core::Mode::kStandby;
+  EXPECT_EQ(guard.check(f, standby, in, {}), TxGuardReason::kRequestMode);
   // A counter that skips one.
   ASSERT_TRUE(stage.step(steering(0.0), in, {}, 80'000'000, f));
   f.data[0] = static_cast<std::uint8_t>((f.data[0] & 0x81U) | (6U << 1));  // 6, where 5 is due
   f.data[7] = static_cast<std::uint8_t>(toyota_sum(f));
-  EXPECT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::counter);
+  EXPECT_EQ(guard.check(f, steering(0.0), in, {}), TxGuardReason::kCounter);
   EXPECT_EQ(decode_lta(f).counter, 4U);
   EXPECT_EQ(guard.stats().interventions, 4U);
 }
@@ -326,7 +326,7 @@ TEST_F(ToyotaTx, TheLkaStageAndGuardHoldToyotasTorqueLimits) {
   int last = 0;
   for (int cycle = 0; cycle < 100; ++cycle) {
     ASSERT_TRUE(stage.step(steering(30.0), in, motor, cycle * 10'000'000LL, f));
-    ASSERT_EQ(guard.check(f, steering(30.0), in, motor), TxGuardReason::none) << cycle;
+    ASSERT_EQ(guard.check(f, steering(30.0), in, motor), TxGuardReason::kNone) << cycle;
     ASSERT_EQ(f.id, 0x2E4U);
     ASSERT_EQ(f.len, 5U);
     EXPECT_EQ(f.data[4], toyota_sum(f));
@@ -340,7 +340,7 @@ TEST_F(ToyotaTx, TheLkaStageAndGuardHoldToyotasTorqueLimits) {
   ASSERT_TRUE(stage.step(steering(30.0), in, motor, 1'000'000'000, f));
   f.data[0] &= 0xFEU;
   f.data[4] = static_cast<std::uint8_t>(toyota_sum(f));
-  EXPECT_EQ(guard.check(f, steering(30.0), in, motor), TxGuardReason::torque);
+  EXPECT_EQ(guard.check(f, steering(30.0), in, motor), TxGuardReason::kTorque);
   EXPECT_EQ(f.data[1] | f.data[2], 0);
   EXPECT_EQ(f.data[4], toyota_sum(f));
   // From 0 again the stage is out of step with what went out; the motor now reports 0: 15 is fine, 400 is not.
@@ -349,8 +349,8 @@ TEST_F(ToyotaTx, TheLkaStageAndGuardHoldToyotasTorqueLimits) {
   f.data[1] = 0x01;
   f.data[2] = 0x90;  // 400
   f.data[4] = static_cast<std::uint8_t>(toyota_sum(f));
-  EXPECT_EQ(guard.check(f, steering(30.0), in, idle), TxGuardReason::rate);
-  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::torque)], 1U);
+  EXPECT_EQ(guard.check(f, steering(30.0), in, idle), TxGuardReason::kRate);
+  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::kTorque)], 1U);
 }
 
 }  // namespace

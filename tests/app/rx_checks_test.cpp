@@ -55,13 +55,13 @@ TEST_F(RxTest, AcceptsAWellFormedFrameAndStoresItsValues) {
   const auto in = inputs(1 * kMs);
   EXPECT_NEAR(in.speed_mps, 12.34, 1e-9);
   EXPECT_NEAR(in.yaw_rate_rad_s, -0.0567, 1e-9);
-  EXPECT_EQ(in.speed_health, Health::fresh);
-  EXPECT_EQ(in.yaw_rate_health, Health::fresh);
+  EXPECT_EQ(in.speed_health, Health::kFresh);
+  EXPECT_EQ(in.yaw_rate_health, Health::kFresh);
   EXPECT_NEAR(store.age_s(app::SignalId::kSpeed, 1 * kMs), 0.001, 1e-12);
   // Never received: invalid, not merely stale.
-  EXPECT_EQ(in.eps_health, Health::invalid);
-  EXPECT_EQ(in.request_health, Health::invalid);
-  EXPECT_EQ(in.left_lane.health, Health::invalid);
+  EXPECT_EQ(in.eps_health, Health::kInvalid);
+  EXPECT_EQ(in.request_health, Health::kInvalid);
+  EXPECT_EQ(in.left_lane.health, Health::kInvalid);
 }
 
 TEST_F(RxTest, UnknownIdsAndErrorFramesAreIgnoredNotRejected) {
@@ -79,7 +79,7 @@ TEST_F(RxTest, UnknownIdsAndErrorFramesAreIgnoredNotRejected) {
   EXPECT_EQ(feed(hf::base(0x210, 8, 0), 0), RxResult::kUnknownId);
   EXPECT_EQ(rx.frames_ignored(), 5U);
   EXPECT_EQ(rx.frames_rejected(), 0U);
-  EXPECT_EQ(inputs(0).speed_health, Health::invalid);
+  EXPECT_EQ(inputs(0).speed_health, Health::kInvalid);
 }
 
 TEST_F(RxTest, LengthAndFormatViolationsAreRejected) {
@@ -103,7 +103,7 @@ TEST_F(RxTest, LengthAndFormatViolationsAreRejected) {
   EXPECT_EQ(feed(fd, 0), RxResult::kWrongFormat);
   EXPECT_EQ(rx.frames_rejected(), 6U);
   EXPECT_EQ(rx.stats(kVd).by_result[static_cast<std::size_t>(RxResult::kTruncated)], 2U);
-  EXPECT_EQ(inputs(0).speed_health, Health::invalid);
+  EXPECT_EQ(inputs(0).speed_health, Health::kInvalid);
 }
 
 TEST_F(RxTest, EverySingleBitFlipIsCaughtByTheChecksum) {
@@ -150,8 +150,8 @@ TEST_F(RxTest, ValuesOutsideTheDbcRangeAreRejected) {
   // Driver torque beyond +-20 Nm (12 bits reach +-20.48).
   EXPECT_EQ(feed(hf::eps_status(1, 1, 0.0, 0.0, 20.3), 0), RxResult::kOutOfRange);
   const auto in = inputs(0);
-  EXPECT_EQ(in.speed_health, Health::invalid);
-  EXPECT_EQ(in.eps_health, Health::invalid);
+  EXPECT_EQ(in.speed_health, Health::kInvalid);
+  EXPECT_EQ(in.eps_health, Health::kInvalid);
   EXPECT_EQ(rx.frames_rejected(), 5U);
   // The E2E layer was intact: values that are absurd are not an E2E failure.
   EXPECT_EQ(rx.e2e_score(kVd), 0U);
@@ -183,7 +183,7 @@ TEST_F(RxTest, NonFiniteSignalsAreRejected) {
 // timeout (40 ms after the last, within 50 ms; no gap on arrival) may carry any counter (0 -> 5 is no jump).
 TEST_F(RxTest, ATimeoutSeenAtACycleRestartsTheSequenceForALateDeliveredFrame) {
   ASSERT_EQ(feed(hf::vehicle_dynamics(0, 10.0, 0.0), 0), RxResult::kAccepted);
-  EXPECT_EQ(inputs(60 * kMs).speed_health, Health::stale);
+  EXPECT_EQ(inputs(60 * kMs).speed_health, Health::kStale);
   EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
   EXPECT_EQ(feed(hf::vehicle_dynamics(5, 10.0, 0.0), 40 * kMs), RxResult::kAccepted);
 }
@@ -191,18 +191,18 @@ TEST_F(RxTest, ATimeoutSeenAtACycleRestartsTheSequenceForALateDeliveredFrame) {
 TEST_F(RxTest, MessagesTimeOutAfterTheirPeriodsAndRestartTheirSequence) {
   ASSERT_EQ(feed(hf::vehicle_dynamics(5, 10.0, 0.0), 0), RxResult::kAccepted);
   // 10 ms period x 5 periods.
-  EXPECT_EQ(inputs(50 * kMs).speed_health, Health::fresh);
-  EXPECT_EQ(inputs(50 * kMs + 1).speed_health, Health::stale);
+  EXPECT_EQ(inputs(50 * kMs).speed_health, Health::kFresh);
+  EXPECT_EQ(inputs(50 * kMs + 1).speed_health, Health::kStale);
   EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
-  EXPECT_EQ(inputs(80 * kMs).speed_health, Health::stale);
+  EXPECT_EQ(inputs(80 * kMs).speed_health, Health::kStale);
   EXPECT_EQ(rx.stats(kVd).timeouts, 1U);  // one timeout, counted once
   // After the timeout any counter restarts the sequence (5 -> 11 would be a jump otherwise).
   EXPECT_EQ(feed(hf::vehicle_dynamics(11, 12.0, 0.0), 90 * kMs), RxResult::kAccepted);
-  EXPECT_EQ(inputs(90 * kMs).speed_health, Health::fresh);
+  EXPECT_EQ(inputs(90 * kMs).speed_health, Health::kFresh);
   // LKA_REQUEST: 50 ms x 5 = 250 ms.
   ASSERT_EQ(feed(hf::lka_request(0, true), 0), RxResult::kAccepted);
-  EXPECT_EQ(inputs(250 * kMs).request_health, Health::fresh);
-  EXPECT_EQ(inputs(250 * kMs + 1).request_health, Health::stale);
+  EXPECT_EQ(inputs(250 * kMs).request_health, Health::kFresh);
+  EXPECT_EQ(inputs(250 * kMs + 1).request_health, Health::kStale);
   EXPECT_TRUE(inputs(250 * kMs + 1).lka_request);  // the value stays; the health says not to use it
 }
 
@@ -245,8 +245,9 @@ TEST_F(RxTest, OneLostFrameIsNotAPersistentFailureButAStuckCounterIs) {
 
 TEST_F(RxTest, EpsStateMapsOntoTheControllersStates) {
   // latctl.dbc: 0 NOT_READY, 1 READY, 2 FAULT, 3 ACTIVE (following commands now: ready to the controller).
-  const std::array<latctl::core::EpsState, 4> expected{latctl::core::EpsState::not_ready, latctl::core::EpsState::ready,
-                                                       latctl::core::EpsState::fault, latctl::core::EpsState::ready};
+  const std::array<latctl::core::EpsState, 4> expected{latctl::core::EpsState::kNotReady,
+                                                       latctl::core::EpsState::kReady, latctl::core::EpsState::kFault,
+                                                       latctl::core::EpsState::kReady};
   for (std::uint8_t s = 0; s < 4; ++s) {
     rx.reset();
     store.reset();
@@ -256,7 +257,7 @@ TEST_F(RxTest, EpsStateMapsOntoTheControllersStates) {
     EXPECT_NEAR(in.swa_meas_deg, -12.3, 1e-9);
     EXPECT_NEAR(in.swa_rate_meas_deg_s, 45.6, 1e-9);
     EXPECT_NEAR(in.driver_torque_nm, -1.5, 1e-9);
-    EXPECT_EQ(in.eps_health, Health::fresh);
+    EXPECT_EQ(in.eps_health, Health::kFresh);
   }
 }
 
@@ -264,7 +265,7 @@ TEST_F(RxTest, LanePairsBecomeIsoLinesAtTheEarlierFrameTime) {
   // Mobileye sign: left line 1.7 m to the LEFT is C0 = -1.7; curving right (C2 > 0) in Mobileye is curving
   // right in ISO too, i.e. negative ISO C2.
   ASSERT_EQ(feed(hf::lane_a(0x766, 3, -1.7, 0.001, 2e-5, 100 * kMs), 100 * kMs), RxResult::kAccepted);
-  EXPECT_EQ(inputs(101 * kMs).left_lane.health, Health::invalid);  // half a line is no line
+  EXPECT_EQ(inputs(101 * kMs).left_lane.health, Health::kInvalid);  // half a line is no line
   ASSERT_EQ(feed(hf::lane_b(0x767, 0.02, 55.0, true, 101 * kMs), 101 * kMs), RxResult::kAccepted);
   ASSERT_EQ(feed(hf::lane_a(0x768, 2, 1.9, 0.001, 2e-5, 102 * kMs), 102 * kMs), RxResult::kAccepted);
   ASSERT_EQ(feed(hf::lane_b(0x769, 0.02, 40.0, true, 102 * kMs), 102 * kMs), RxResult::kAccepted);
@@ -277,25 +278,25 @@ TEST_F(RxTest, LanePairsBecomeIsoLinesAtTheEarlierFrameTime) {
   EXPECT_EQ(in.left_lane.quality, 3);
   EXPECT_NEAR(in.left_lane.view_range_m, 55.0, 1.0 / 256);
   EXPECT_NEAR(in.left_lane.arrival_time_s, 0.100, 1e-12);
-  EXPECT_EQ(in.left_lane.health, Health::fresh);
+  EXPECT_EQ(in.left_lane.health, Health::kFresh);
   EXPECT_NEAR(in.right_lane.c0_m, -1.9, 1.0 / 512);
   EXPECT_EQ(in.right_lane.quality, 2);
   EXPECT_NEAR(in.right_lane.arrival_time_s, 0.102, 1e-12);
   // 50 ms x 5 after the frame time, the line is stale.
-  EXPECT_EQ(inputs(350 * kMs).left_lane.health, Health::fresh);
-  EXPECT_EQ(inputs(350 * kMs + 1).left_lane.health, Health::stale);
+  EXPECT_EQ(inputs(350 * kMs).left_lane.health, Health::kFresh);
+  EXPECT_EQ(inputs(350 * kMs + 1).left_lane.health, Health::kStale);
 }
 
 TEST_F(RxTest, LaneHalvesOfDifferentCameraFramesAreNotPaired) {
   ASSERT_EQ(feed(hf::lane_a(0x766, 3, -1.7, 0.0, 0.0, 0), 0), RxResult::kAccepted);
   // B 30 ms later: beyond the 20 ms window.
   ASSERT_EQ(feed(hf::lane_b(0x767, 0.0, 50.0, true, 30 * kMs), 30 * kMs), RxResult::kAccepted);
-  EXPECT_EQ(inputs(31 * kMs).left_lane.health, Health::invalid);
+  EXPECT_EQ(inputs(31 * kMs).left_lane.health, Health::kInvalid);
   EXPECT_EQ(store.lane_stats(true).unpaired, 1U);
   // Its own A arrives: the pair completes at A's time.
   ASSERT_EQ(feed(hf::lane_a(0x766, 3, -1.6, 0.0, 0.0, 35 * kMs), 35 * kMs), RxResult::kAccepted);
   const auto in = inputs(36 * kMs);
-  EXPECT_EQ(in.left_lane.health, Health::fresh);
+  EXPECT_EQ(in.left_lane.health, Health::kFresh);
   EXPECT_NEAR(in.left_lane.c0_m, 1.6, 1.0 / 512);
   EXPECT_NEAR(in.left_lane.arrival_time_s, 0.030, 1e-12);
   // Two A frames in a row: the first never found its B.
@@ -359,7 +360,7 @@ TEST_F(RxTest, TimeoutsAreExactAtTheBoundaryAndJudgedOnArrival) {
   for (int k = 0; k < 20; ++k) {
     const std::int64_t next = t + 49 * kMs;  // 4.9 periods
     for (std::int64_t tick = (t / (10 * kMs) + 1) * 10 * kMs; tick < next; tick += 10 * kMs) {
-      ASSERT_EQ(inputs(tick).speed_health, Health::fresh) << k << " " << tick;
+      ASSERT_EQ(inputs(tick).speed_health, Health::kFresh) << k << " " << tick;
     }
     t = next;
     ASSERT_EQ(feed(hf::vehicle_dynamics(c, 10.0, 0.0), t), RxResult::kAccepted);
@@ -370,14 +371,14 @@ TEST_F(RxTest, TimeoutsAreExactAtTheBoundaryAndJudgedOnArrival) {
   const std::int64_t gap_end = t + 51 * kMs;
   for (std::int64_t tick = (t / (10 * kMs) + 1) * 10 * kMs; tick < gap_end; tick += 10 * kMs) {
     const std::int64_t age = tick - t;
-    ASSERT_EQ(inputs(tick).speed_health, age <= 50 * kMs ? Health::fresh : Health::stale) << tick;
+    ASSERT_EQ(inputs(tick).speed_health, age <= 50 * kMs ? Health::kFresh : Health::kStale) << tick;
   }
   // ... but the gap is seen when the frame arrives: the next cycle is stale, the one after fresh again.
   ASSERT_EQ(feed(hf::vehicle_dynamics(c, 10.0, 0.0), gap_end), RxResult::kAccepted);
   const std::int64_t tick = (gap_end / (10 * kMs) + 1) * 10 * kMs;
-  EXPECT_EQ(inputs(tick).speed_health, Health::stale);
+  EXPECT_EQ(inputs(tick).speed_health, Health::kStale);
   EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
-  EXPECT_EQ(inputs(tick + 10 * kMs).speed_health, Health::fresh);
+  EXPECT_EQ(inputs(tick + 10 * kMs).speed_health, Health::kFresh);
   EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
 }
 
@@ -386,11 +387,11 @@ TEST_F(RxTest, TimeoutsAreExactAtTheBoundaryAndJudgedOnArrival) {
 TEST_F(RxTest, AMessageExactlyItsTimeoutOldIsFreshAndOneNanosecondMoreIsStale) {
   const std::int64_t t = 7 * kMs;
   ASSERT_EQ(feed(hf::vehicle_dynamics(0, 10.0, 0.0), t), RxResult::kAccepted);
-  EXPECT_EQ(inputs(t + 50 * kMs).speed_health, Health::fresh);
-  EXPECT_EQ(rx.health(kVd, t + 50 * kMs), Health::fresh);
+  EXPECT_EQ(inputs(t + 50 * kMs).speed_health, Health::kFresh);
+  EXPECT_EQ(rx.health(kVd, t + 50 * kMs), Health::kFresh);
   EXPECT_EQ(rx.stats(kVd).timeouts, 0U);
-  EXPECT_EQ(rx.health(kVd, t + 50 * kMs + 1), Health::stale);
-  EXPECT_EQ(inputs(t + 50 * kMs + 1).speed_health, Health::stale);
+  EXPECT_EQ(rx.health(kVd, t + 50 * kMs + 1), Health::kStale);
+  EXPECT_EQ(inputs(t + 50 * kMs + 1).speed_health, Health::kStale);
   EXPECT_EQ(rx.stats(kVd).timeouts, 1U);
 }
 
@@ -628,8 +629,8 @@ TEST(RxTable, RejectsEveryLimitItCannotHoldAndKeepsTheTwoIdSpacesApart) {
   const auto v = c.check(ext, 0);
   EXPECT_EQ(v.result, RxResult::kAccepted);
   EXPECT_EQ(v.index, 1);
-  EXPECT_EQ(c.health(1, 0), Health::fresh);
-  EXPECT_EQ(c.health(0, 0), Health::invalid);  // the 11-bit one was never received
+  EXPECT_EQ(c.health(1, 0), Health::kFresh);
+  EXPECT_EQ(c.health(0, 0), Health::kInvalid);  // the 11-bit one was never received
   // A frame that claims 11 bits with a number only 29 bits can hold is no message of the table.
   EXPECT_EQ(c.check(hf::base(0x10 + 0x800, 1, 0), 0).result, RxResult::kUnknownId);
 }
@@ -648,16 +649,16 @@ TEST(RxTable, ASignalNoPayloadOfTheMessageCanHoldRejectsEveryFrame) {
   ASSERT_EQ(c.configure(t), app::RxTableStatus::kOk);
   EXPECT_EQ(c.check(hf::base(0x30, 2, 0), 0).result, RxResult::kTruncated);
   EXPECT_EQ(c.check(hf::base(0x31, 2, 0), 0).result, RxResult::kTruncated);
-  EXPECT_EQ(c.health(0, 0), Health::invalid);
-  EXPECT_EQ(c.health(1, 0), Health::invalid);
+  EXPECT_EQ(c.health(0, 0), Health::kInvalid);
+  EXPECT_EQ(c.health(1, 0), Health::kInvalid);
 }
 
 // The per-message queries answer for an index outside the table as for a message never received: invalid, no
 // E2E failure, score 0, no timeout.
 TEST_F(RxTest, QueriesOutsideTheTableAnswerAsForNothingReceived) {
   const auto outside = static_cast<std::uint8_t>(app::latctl_rx_table().size());
-  EXPECT_EQ(rx.health(outside, 0), Health::invalid);
-  EXPECT_EQ(rx.health(app::RxChecker::kNoMessage, 0), Health::invalid);
+  EXPECT_EQ(rx.health(outside, 0), Health::kInvalid);
+  EXPECT_EQ(rx.health(app::RxChecker::kNoMessage, 0), Health::kInvalid);
   EXPECT_FALSE(rx.e2e_failed(outside));
   EXPECT_EQ(rx.e2e_score(outside), 0U);
   EXPECT_EQ(rx.timeout_ns(outside), 0);

@@ -24,7 +24,7 @@ latctl::core::Outputs command(double swa_deg, bool request) {
   latctl::core::Outputs o;
   o.swa_cmd_deg = swa_deg;
   o.steer_request = request;
-  o.mode = request ? latctl::core::Mode::active : latctl::core::Mode::standby;
+  o.mode = request ? latctl::core::Mode::kActive : latctl::core::Mode::kStandby;
   return o;
 }
 
@@ -71,7 +71,7 @@ TEST(TxEncoder, StatusCarriesModeFaultsErrorsAndLoopHealth) {
   app::TxEncoder tx;
   latctl::hal::CanFrame f;
   latctl::core::Outputs o = command(0.0, true);
-  o.mode = latctl::core::Mode::ramp_out;
+  o.mode = latctl::core::Mode::kRampOut;
   o.fault_bits = 0xA5C3;
   o.diag.e_d_m = -0.1234;
   o.diag.e_phi_rad = 0.0456;

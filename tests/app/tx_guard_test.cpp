@@ -64,12 +64,12 @@ class Guard : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_EQ(guard.configure(app::latctl_steering_command(), app::guard_limits(mkz_file().vehicle, {})),
-              app::TxGuardConfigStatus::ok);
+              app::TxGuardConfigStatus::kOk);
     EXPECT_DOUBLE_EQ(guard.quantum_deg(), 0.1);  // the STEER_ANGLE_CMD factor
     in.speed_mps = 20.0;
-    in.speed_health = core::Health::fresh;
-    in.eps_health = core::Health::fresh;
-    out.mode = core::Mode::active;
+    in.speed_health = core::Health::kFresh;
+    in.eps_health = core::Health::kFresh;
+    out.mode = core::Mode::kActive;
   }
 
   latctl::hal::CanFrame frame(bool request, double angle_deg, std::uint8_t counter) {
@@ -103,37 +103,37 @@ class Guard : public ::testing::Test {
 
 TEST_F(Guard, TheAngleLimitHoldsOnTheWireValue) {
   in.swa_meas_deg = 19.5;
-  EXPECT_EQ(send(true, 19.5), TxGuardReason::none);  // 195 steps: inside 19.5594
+  EXPECT_EQ(send(true, 19.5), TxGuardReason::kNone);  // 195 steps: inside 19.5594
   hf::Command c;
-  EXPECT_EQ(send(true, 19.6, &c), TxGuardReason::angle);  // the value measured on the wire before the fix
+  EXPECT_EQ(send(true, 19.6, &c), TxGuardReason::kAngle);  // the value measured on the wire before the fix
   EXPECT_FALSE(c.request);
   EXPECT_TRUE(c.crc_ok);
   EXPECT_NEAR(c.angle_deg, 19.5, 1e-9);  // the last safe angle
   EXPECT_EQ(c.counter, 1);
-  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::angle)], 1u);
+  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::kAngle)], 1u);
   EXPECT_EQ(guard.stats().interventions, 1u);
   EXPECT_EQ(guard.stats().frames, 2u);
   EXPECT_TRUE(guard.stats().replaced_last);
   // Without a fresh speed the guard keeps the last one it saw (20 m/s), it does not fall back to the caps.
-  in.speed_health = core::Health::stale;
+  in.speed_health = core::Health::kStale;
   in.speed_mps = 5.0;
-  EXPECT_EQ(send(true, 19.6), TxGuardReason::angle);
+  EXPECT_EQ(send(true, 19.6), TxGuardReason::kAngle);
 }
 
 TEST_F(Guard, TheRateLimitHoldsOnTheWireValues) {
   in.swa_meas_deg = 0.0;
-  EXPECT_EQ(send(true, 0.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 0.3), TxGuardReason::none);  // 30 deg/s <= 32.6
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 0.3), TxGuardReason::kNone);  // 30 deg/s <= 32.6
   hf::Command c;
-  EXPECT_EQ(send(true, 0.7, &c), TxGuardReason::rate);  // 0.4 deg in 10 ms: 40 deg/s
+  EXPECT_EQ(send(true, 0.7, &c), TxGuardReason::kRate);  // 0.4 deg in 10 ms: 40 deg/s
   EXPECT_FALSE(c.request);
   EXPECT_NEAR(c.angle_deg, 0.3, 1e-9);
   // The next frame requests again: judged as a new engagement, from the measured angle (0.3 + one rate step).
   in.swa_meas_deg = 0.3;
-  EXPECT_EQ(send(true, 0.6), TxGuardReason::none);
-  EXPECT_EQ(send(true, 0.9), TxGuardReason::none);
-  EXPECT_EQ(send(true, 0.5), TxGuardReason::rate);  // 0.4 deg back
-  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::rate)], 2u);
+  EXPECT_EQ(send(true, 0.6), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 0.9), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 0.5), TxGuardReason::kRate);  // 0.4 deg back
+  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::kRate)], 2u);
 }
 
 // Limits that are whole wire quanta (19.5 deg, 30 deg/s = 0.3 deg per 10 ms; below 0.1 m/s only the actuator's
@@ -146,7 +146,7 @@ class GuardAtTheLimit : public Guard {
     app::TxGuardLimits l = app::guard_limits(mkz_file().vehicle, {});
     l.max_swa_deg = 19.5;
     l.max_swa_rate_deg_s = 30.0;
-    ASSERT_EQ(guard.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::ok);
+    ASSERT_EQ(guard.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::kOk);
     in.speed_mps = 0.05;
     in.swa_meas_deg = 0.0;
   }
@@ -154,21 +154,21 @@ class GuardAtTheLimit : public Guard {
 
 TEST_F(GuardAtTheLimit, ACommandExactlyAtTheAngleLimitPasses) {
   in.swa_meas_deg = 19.5;
-  EXPECT_EQ(send(true, 19.5), TxGuardReason::none);
-  EXPECT_EQ(send(true, -19.5), TxGuardReason::rate);  // 39 deg in a cycle; the angle itself is allowed
+  EXPECT_EQ(send(true, 19.5), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, -19.5), TxGuardReason::kRate);  // 39 deg in a cycle; the angle itself is allowed
   in.swa_meas_deg = -19.5;
-  EXPECT_EQ(send(true, -19.5), TxGuardReason::none);
+  EXPECT_EQ(send(true, -19.5), TxGuardReason::kNone);
   in.swa_meas_deg = 19.6;
-  EXPECT_EQ(send(true, 19.6), TxGuardReason::angle);
+  EXPECT_EQ(send(true, 19.6), TxGuardReason::kAngle);
 }
 
 TEST_F(GuardAtTheLimit, AStepExactlyAtTheRateLimitPassesWithinTheStampSlack) {
-  EXPECT_EQ(send(true, 0.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 0.3), TxGuardReason::none);  // 0.3 deg in exactly 10 ms
-  t_ns -= 5;                                        // the next frame 5 ns early: 5e-7 over the rate
-  EXPECT_EQ(send(true, 0.6), TxGuardReason::none);
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 0.3), TxGuardReason::kNone);  // 0.3 deg in exactly 10 ms
+  t_ns -= 5;                                         // the next frame 5 ns early: 5e-7 over the rate
+  EXPECT_EQ(send(true, 0.6), TxGuardReason::kNone);
   t_ns -= 100;  // 100 ns early: 1e-5 over the rate, beyond the slack
-  EXPECT_EQ(send(true, 0.9), TxGuardReason::rate);
+  EXPECT_EQ(send(true, 0.9), TxGuardReason::kRate);
 }
 
 // Below one quantum per cycle (a 5 deg/s cap: 0.05 deg per 10 ms), one quantum once the angle has stood exactly
@@ -177,88 +177,88 @@ TEST_F(GuardAtTheLimit, OneQuantumPassesOnceTheAngleHasStoodExactlyLongEnough) {
   app::TxGuardLimits l = app::guard_limits(mkz_file().vehicle, {});
   l.max_swa_deg = 19.5;
   l.max_swa_rate_deg_s = 5.0;
-  ASSERT_EQ(guard.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::ok);
-  EXPECT_EQ(send(true, 0.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 0.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 0.1), TxGuardReason::none);  // stood 20 ms: 5 deg/s x 0.02 s = 0.1 deg
-  EXPECT_EQ(send(true, 0.2), TxGuardReason::rate);  // stood 10 ms: 0.05 deg is not a quantum
+  ASSERT_EQ(guard.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::kOk);
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 0.1), TxGuardReason::kNone);  // stood 20 ms: 5 deg/s x 0.02 s = 0.1 deg
+  EXPECT_EQ(send(true, 0.2), TxGuardReason::kRate);  // stood 10 ms: 0.05 deg is not a quantum
 }
 
 TEST_F(Guard, BelowOneStepPerCycleOneStepWaitsUntilTheRateCoversIt) {
   in.speed_mps = 40.0;    // 8.1497 deg/s: 0.0815 deg per cycle
   in.swa_meas_deg = 2.0;  // (the angle limit at 40 m/s is 4.89 deg)
-  EXPECT_EQ(send(true, 2.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 2.1), TxGuardReason::rate);  // 0.1 deg after 10 ms: 10 deg/s
+  EXPECT_EQ(send(true, 2.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 2.1), TxGuardReason::kRate);  // 0.1 deg after 10 ms: 10 deg/s
   // Replaced by a release at 2.0; engage again and hold.
-  EXPECT_EQ(send(true, 2.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 2.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 2.1), TxGuardReason::none);  // 2.0 stood 40 ms: 8.15 * 0.04 = 0.33 deg >= 0.1
-  EXPECT_EQ(send(true, 2.2), TxGuardReason::rate);  // changed 10 ms ago
+  EXPECT_EQ(send(true, 2.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 2.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 2.1), TxGuardReason::kNone);  // 2.0 stood 40 ms: 8.15 * 0.04 = 0.33 deg >= 0.1
+  EXPECT_EQ(send(true, 2.2), TxGuardReason::kRate);  // changed 10 ms ago
   EXPECT_GT(kRate40_deg_s * 0.02, 0.1);
   EXPECT_LT(kRate40_deg_s * 0.01, 0.1);
 }
 
 TEST_F(Guard, RequestOnlyInActiveOrRampOutAndNeverWithALatchedFault) {
   in.swa_meas_deg = 1.0;
-  out.mode = core::Mode::standby;
+  out.mode = core::Mode::kStandby;
   hf::Command c;
-  EXPECT_EQ(send(true, 1.0, &c), TxGuardReason::request_mode);
+  EXPECT_EQ(send(true, 1.0, &c), TxGuardReason::kRequestMode);
   EXPECT_FALSE(c.request);
-  EXPECT_EQ(send(false, 1.0), TxGuardReason::none);  // a release is always allowed
-  out.mode = core::Mode::off;
-  EXPECT_EQ(send(true, 1.0), TxGuardReason::request_mode);
-  out.mode = core::Mode::ramp_out;
-  EXPECT_EQ(send(true, 1.0), TxGuardReason::none);
-  out.mode = core::Mode::fault;
-  EXPECT_EQ(send(true, 1.0), TxGuardReason::request_fault);
-  out.mode = core::Mode::active;
+  EXPECT_EQ(send(false, 1.0), TxGuardReason::kNone);  // a release is always allowed
+  out.mode = core::Mode::kOff;
+  EXPECT_EQ(send(true, 1.0), TxGuardReason::kRequestMode);
+  out.mode = core::Mode::kRampOut;
+  EXPECT_EQ(send(true, 1.0), TxGuardReason::kNone);
+  out.mode = core::Mode::kFault;
+  EXPECT_EQ(send(true, 1.0), TxGuardReason::kRequestFault);
+  out.mode = core::Mode::kActive;
   out.fault_bits = core::fault_bit::fault_latched;
-  EXPECT_EQ(send(true, 1.0), TxGuardReason::request_fault);
-  EXPECT_EQ(guard.stats().last_reason, TxGuardReason::request_fault);
+  EXPECT_EQ(send(true, 1.0), TxGuardReason::kRequestFault);
+  EXPECT_EQ(guard.stats().last_reason, TxGuardReason::kRequestFault);
   EXPECT_EQ(guard.stats().interventions, 4u);
 }
 
 TEST_F(Guard, CounterAndChecksumMustBeConsistent) {
-  EXPECT_EQ(send(false, 0.0), TxGuardReason::none);
+  EXPECT_EQ(send(false, 0.0), TxGuardReason::kNone);
   hf::Command c;
-  EXPECT_EQ(send(false, 0.0, &c, 1), TxGuardReason::counter);  // a counter that jumps by 2
-  EXPECT_EQ(c.counter, 1);                                     // the replacement carries the expected one
+  EXPECT_EQ(send(false, 0.0, &c, 1), TxGuardReason::kCounter);  // a counter that jumps by 2
+  EXPECT_EQ(c.counter, 1);                                      // the replacement carries the expected one
   EXPECT_TRUE(c.crc_ok);
   latctl::hal::CanFrame f = frame(false, 0.0, 2);
   f.data[0] ^= 0x01;
-  EXPECT_EQ(guard.check(f, out, in), TxGuardReason::checksum);
+  EXPECT_EQ(guard.check(f, out, in), TxGuardReason::kChecksum);
   c = hf::read_command(f);
   EXPECT_TRUE(c.crc_ok);
   EXPECT_EQ(c.counter, 2);
-  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::counter)], 1u);
-  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::checksum)], 1u);
+  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::kCounter)], 1u);
+  EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::kChecksum)], 1u);
 }
 
 TEST_F(Guard, AnEngagementFarFromTheMeasuredWheelIsRefused) {
   in.swa_meas_deg = 0.0;
-  EXPECT_EQ(send(false, 0.0), TxGuardReason::none);
-  EXPECT_EQ(send(true, 100.0), TxGuardReason::angle);  // panda's +100 deg: beyond the angle limit first
-  EXPECT_EQ(send(true, 10.0), TxGuardReason::rate);    // inside it, but 10 deg from the wheel in one cycle
-  in.eps_health = core::Health::stale;
-  EXPECT_EQ(send(true, 0.0), TxGuardReason::rate);  // no measured angle to start from
+  EXPECT_EQ(send(false, 0.0), TxGuardReason::kNone);
+  EXPECT_EQ(send(true, 100.0), TxGuardReason::kAngle);  // panda's +100 deg: beyond the angle limit first
+  EXPECT_EQ(send(true, 10.0), TxGuardReason::kRate);    // inside it, but 10 deg from the wheel in one cycle
+  in.eps_health = core::Health::kStale;
+  EXPECT_EQ(send(true, 0.0), TxGuardReason::kRate);  // no measured angle to start from
 }
 
 TEST_F(Guard, BadConfigurationIsRefused) {
   app::TxGuard g;
   app::TxGuardLimits l = app::guard_limits(mkz_file().vehicle, {});
-  EXPECT_EQ(g.configure({}, l), app::TxGuardConfigStatus::bad_message);
+  EXPECT_EQ(g.configure({}, l), app::TxGuardConfigStatus::kBadMessage);
   app::TxGuardMessage no_e2e{&msg::LatctlStatus::kDesc, 0, 1};
-  EXPECT_EQ(g.configure(no_e2e, l), app::TxGuardConfigStatus::bad_message);
+  EXPECT_EQ(g.configure(no_e2e, l), app::TxGuardConfigStatus::kBadMessage);
   app::TxGuardMessage bad_index = app::latctl_steering_command();
   bad_index.angle_signal = 9;
-  EXPECT_EQ(g.configure(bad_index, l), app::TxGuardConfigStatus::bad_message);
+  EXPECT_EQ(g.configure(bad_index, l), app::TxGuardConfigStatus::kBadMessage);
   l.max_lateral_jerk_mps3 = NAN;
-  EXPECT_EQ(g.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::bad_limits);
+  EXPECT_EQ(g.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::kBadLimits);
   // Unconfigured: judges nothing.
   latctl::hal::CanFrame f{};
-  EXPECT_EQ(g.check(f, core::Outputs{}, core::Inputs{}), TxGuardReason::none);
-  EXPECT_STREQ(app::to_string(TxGuardReason::request_fault), "request_fault");
-  EXPECT_STREQ(app::to_string(TxGuardReason::none), "none");
+  EXPECT_EQ(g.check(f, core::Outputs{}, core::Inputs{}), TxGuardReason::kNone);
+  EXPECT_STREQ(app::to_string(TxGuardReason::kRequestFault), "request_fault");
+  EXPECT_STREQ(app::to_string(TxGuardReason::kNone), "none");
 }
 
 // The firmware cycle on the memory bus at 20 m/s, 1.2 m left of the lane centre: the command runs into both
@@ -267,7 +267,7 @@ TEST_F(Guard, BadConfigurationIsRefused) {
 TEST(TxGuardCycle, TheLimitsHoldOnTheWireWhileSaturatedAndTheGuardHasNothingToDo) {
   const auto file = mkz_file();
   auto table = std::make_unique<core::GainTable>();
-  ASSERT_EQ(latctl::builtin_gains::load(*table), core::GainTable::Status::ok);
+  ASSERT_EQ(latctl::builtin_gains::load(*table), core::GainTable::Status::kOk);
   auto fw = std::make_unique<app::FwCycle>();
   ASSERT_TRUE(fw->configure(file.vehicle, core::ControllerParams{}, *table).ok());
   EXPECT_NEAR(fw->controller().command_quantum_rad(), 0.1 * M_PI / 180.0, 1e-15);

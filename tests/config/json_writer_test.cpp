@@ -27,7 +27,7 @@ void write_sample(JsonWriter& w) {
 }
 
 TEST(JsonWriter, IndentedLayoutPutsEachElementOnItsOwnLine) {
-  JsonWriter w(Layout::indented, Numbers::ten_digits);
+  JsonWriter w(Layout::kIndented, Numbers::kTenDigits);
   write_sample(w);
   EXPECT_EQ(w.str(),
             "{\n"
@@ -46,46 +46,46 @@ TEST(JsonWriter, IndentedLayoutPutsEachElementOnItsOwnLine) {
 }
 
 TEST(JsonWriter, OneLineLayoutSeparatesWithCommaSpace) {
-  JsonWriter w(Layout::one_line, Numbers::shortest);
+  JsonWriter w(Layout::kOneLine, Numbers::kShortest);
   write_sample(w);
   EXPECT_EQ(w.str(), R"({"name": "lane", "list": [1, true, null], "empty": {}, "none": [], "nested": {"x": 2}})");
 }
 
 std::string number(Numbers n, double v) {
-  JsonWriter w(Layout::one_line, n);
+  JsonWriter w(Layout::kOneLine, n);
   w.value(v);
   return w.str();
 }
 
 TEST(JsonWriter, ShortestNumbersReadBackExactly) {
-  EXPECT_EQ(number(Numbers::shortest, 0.1), "0.1");
-  EXPECT_EQ(number(Numbers::shortest, 0.1 + 0.2), "0.30000000000000004");
-  EXPECT_EQ(number(Numbers::shortest, 1.0 / 3.0), "0.3333333333333333");
-  EXPECT_EQ(number(Numbers::shortest, 2.0), "2");
-  EXPECT_EQ(number(Numbers::shortest, -1.5e-7), "-1.5e-07");
+  EXPECT_EQ(number(Numbers::kShortest, 0.1), "0.1");
+  EXPECT_EQ(number(Numbers::kShortest, 0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(number(Numbers::kShortest, 1.0 / 3.0), "0.3333333333333333");
+  EXPECT_EQ(number(Numbers::kShortest, 2.0), "2");
+  EXPECT_EQ(number(Numbers::kShortest, -1.5e-7), "-1.5e-07");
 }
 
 TEST(JsonWriter, TenDigitNumbersArePrintfG10) {
-  EXPECT_EQ(number(Numbers::ten_digits, 0.1 + 0.2), "0.3");
-  EXPECT_EQ(number(Numbers::ten_digits, 1.0 / 3.0), "0.3333333333");
-  EXPECT_EQ(number(Numbers::ten_digits, 2.0), "2");
-  EXPECT_EQ(number(Numbers::ten_digits, 12345678901.0), "1.23456789e+10");
-  EXPECT_EQ(number(Numbers::ten_digits, -1.5e-7), "-1.5e-07");
+  EXPECT_EQ(number(Numbers::kTenDigits, 0.1 + 0.2), "0.3");
+  EXPECT_EQ(number(Numbers::kTenDigits, 1.0 / 3.0), "0.3333333333");
+  EXPECT_EQ(number(Numbers::kTenDigits, 2.0), "2");
+  EXPECT_EQ(number(Numbers::kTenDigits, 12345678901.0), "1.23456789e+10");
+  EXPECT_EQ(number(Numbers::kTenDigits, -1.5e-7), "-1.5e-07");
 }
 
 TEST(JsonWriter, NonFiniteNumbersAreNull) {
-  for (const Numbers n : {Numbers::shortest, Numbers::ten_digits}) {
+  for (const Numbers n : {Numbers::kShortest, Numbers::kTenDigits}) {
     EXPECT_EQ(number(n, std::numeric_limits<double>::quiet_NaN()), "null");
     EXPECT_EQ(number(n, std::numeric_limits<double>::infinity()), "null");
     EXPECT_EQ(number(n, -std::numeric_limits<double>::infinity()), "null");
   }
-  JsonWriter w(Layout::one_line, Numbers::shortest);
+  JsonWriter w(Layout::kOneLine, Numbers::kShortest);
   w.begin_array().value(std::optional<double>{}).value(std::optional<double>{0.5}).end_array();
   EXPECT_EQ(w.str(), "[null, 0.5]");
 }
 
 TEST(JsonWriter, IntegersKeepEveryDigit) {
-  JsonWriter w(Layout::one_line, Numbers::ten_digits);
+  JsonWriter w(Layout::kOneLine, Numbers::kTenDigits);
   w.begin_array();
   w.value(std::numeric_limits<std::uint64_t>::max());
   w.value(std::numeric_limits<std::int64_t>::min());
@@ -101,15 +101,15 @@ TEST(JsonWriter, EscapesPerRfc8259) {
   EXPECT_EQ(JsonWriter::escape("\n\r\t"), R"("\n\r\t")");
   EXPECT_EQ(JsonWriter::escape(std::string("\x00\x01\x1f\x1b", 4)), R"("\u0000\u0001\u001f\u001b")");
   EXPECT_EQ(JsonWriter::escape("\x7f\xc3\xa9/"), "\"\x7f\xc3\xa9/\"");
-  JsonWriter w(Layout::one_line, Numbers::shortest);
+  JsonWriter w(Layout::kOneLine, Numbers::kShortest);
   w.begin_object().key("k\n").value("v\x02").end_object();
   EXPECT_EQ(w.str(), R"({"k\n": "v\u0002"})");
 }
 
 TEST(JsonWriter, RawValuesAreWrittenAsTheyAre) {
-  JsonWriter inner(Layout::one_line, Numbers::shortest);
+  JsonWriter inner(Layout::kOneLine, Numbers::kShortest);
   inner.begin_array().value(1).value(2).end_array();
-  JsonWriter w(Layout::one_line, Numbers::shortest);
+  JsonWriter w(Layout::kOneLine, Numbers::kShortest);
   w.begin_object().key("a").raw(inner.str()).key("b").value(3).end_object();
   EXPECT_EQ(w.str(), R"({"a": [1, 2], "b": 3})");
 }

@@ -142,17 +142,17 @@ TEST_F(ControllerRules, TheCoreAndTheReaderRejectTheSameValueOfEveryKey) {
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const params::ParamInfo& p = keys[i];
     for (const params::Bound* b : {&p.lo, &p.hi}) {
-      if (b->cmp == params::Cmp::none || b->ref != nullptr) continue;
+      if (b->cmp == params::Cmp::kNone || b->ref != nullptr) continue;
       const bool lower = b == &p.lo;
-      const double step = p.kind == params::Kind::integer ? 1.0 : 1e-3;
-      const bool strict = b->cmp == params::Cmp::gt || b->cmp == params::Cmp::lt;
+      const double step = p.kind == params::Kind::kInteger ? 1.0 : 1e-3;
+      const bool strict = b->cmp == params::Cmp::kGt || b->cmp == params::Cmp::kLt;
       const double bad = strict ? b->constant : (lower ? b->constant - step : b->constant + step);
-      if (p.kind == params::Kind::integer && bad < 0.0) continue;  // an unsigned field cannot even hold it
+      if (p.kind == params::Kind::kInteger && bad < 0.0) continue;  // an unsigned field cannot even hold it
       core::ControllerParams c{};
       core::kControllerParamAccess[i].set(c, bad * p.to_si);
       const char* named = core::first_invalid_field(c);
       EXPECT_STREQ(named, p.key) << p.key << " = " << bad;
-      const std::string msg = error_of(std::string(p.key) + " = " + number_text(bad, p.kind == params::Kind::integer));
+      const std::string msg = error_of(std::string(p.key) + " = " + number_text(bad, p.kind == params::Kind::kInteger));
       EXPECT_NE(msg.find("controller." + std::string(p.key)), std::string::npos) << msg;
     }
   }
@@ -211,7 +211,7 @@ TEST(ParamSpec, RequiredKeysHaveNoDefaultAndTheStructStartsAtZero) {
 
 TEST(ParamSpec, SecondsHeldInNanosecondsAreARealKeyAndRound) {
   static_assert(params::info<std::int64_t>("w_s", "s", 1e9, 0.02, params::gt(0), params::le(1), "").kind ==
-                params::Kind::real);
+                params::Kind::kReal);
   static_assert(params::from_si<std::int64_t>(0.015 * 1e9) == 15'000'000);
   static_assert(params::from_si<int>(-0.6) == -1);
   static_assert(params::default_of<std::uint8_t>(params::kController, "lane_min_quality") == 2);

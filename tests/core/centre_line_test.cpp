@@ -11,7 +11,7 @@ TEST(CentreLine, BothLinesGiveTheMeanAndRememberTheWidth) {
   const LanePolynomial left{1.5, 0.02, 1e-3, 1e-5};
   const LanePolynomial right{-1.7, 0.04, 3e-3, 3e-5};
   const CentreLine c = est.update(&left, &right);
-  EXPECT_EQ(c.source, CentreSource::both);
+  EXPECT_EQ(c.source, CentreSource::kBoth);
   EXPECT_DOUBLE_EQ(c.poly.c0, -0.1);
   EXPECT_DOUBLE_EQ(c.poly.c1, 0.03);
   EXPECT_DOUBLE_EQ(c.poly.c2, 2e-3);
@@ -23,7 +23,7 @@ TEST(CentreLine, OneLineIsShiftedByHalfTheDefaultWidthBeforeAnyMeasurement) {
   CentreLineEstimator est(3.6, 2.0, 6.0);
   const LanePolynomial left{1.5, 0.02, 1e-3, 1e-5};
   const CentreLine l = est.update(&left, nullptr);
-  EXPECT_EQ(l.source, CentreSource::left_only);
+  EXPECT_EQ(l.source, CentreSource::kLeftOnly);
   EXPECT_DOUBLE_EQ(l.poly.c0, 1.5 - 1.8);
   EXPECT_DOUBLE_EQ(l.poly.c1, 0.02);
   EXPECT_DOUBLE_EQ(l.poly.c2, 1e-3);
@@ -31,7 +31,7 @@ TEST(CentreLine, OneLineIsShiftedByHalfTheDefaultWidthBeforeAnyMeasurement) {
 
   const LanePolynomial right{-2.0, 0.0, 0.0, 0.0};
   const CentreLine r = est.update(nullptr, &right);
-  EXPECT_EQ(r.source, CentreSource::right_only);
+  EXPECT_EQ(r.source, CentreSource::kRightOnly);
   EXPECT_DOUBLE_EQ(r.poly.c0, -2.0 + 1.8);
 }
 
@@ -47,7 +47,7 @@ TEST(CentreLine, OneLineUsesTheLastMeasuredWidthSoTheCentreDoesNotJump) {
 TEST(CentreLine, NoLineIsLaneLost) {
   CentreLineEstimator est(3.6, 2.0, 6.0);
   const CentreLine c = est.update(nullptr, nullptr);
-  EXPECT_EQ(c.source, CentreSource::none);
+  EXPECT_EQ(c.source, CentreSource::kNone);
   EXPECT_FALSE(c.inconsistent);
 }
 
@@ -56,12 +56,12 @@ TEST(CentreLine, CrossedOrTooWideLinesAreRejectedAndTheWidthKept) {
   const LanePolynomial left{-1.0, 0.0, 0.0, 0.0};
   const LanePolynomial right{1.0, 0.0, 0.0, 0.0};
   CentreLine c = est.update(&left, &right);
-  EXPECT_EQ(c.source, CentreSource::none);
+  EXPECT_EQ(c.source, CentreSource::kNone);
   EXPECT_TRUE(c.inconsistent);
   const LanePolynomial far_left{4.0, 0.0, 0.0, 0.0};
   const LanePolynomial far_right{-2.5, 0.0, 0.0, 0.0};  // 6.5 m
   c = est.update(&far_left, &far_right);
-  EXPECT_EQ(c.source, CentreSource::none);
+  EXPECT_EQ(c.source, CentreSource::kNone);
   EXPECT_DOUBLE_EQ(est.lane_width_m(), 3.6);
 }
 

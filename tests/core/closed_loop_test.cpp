@@ -64,7 +64,7 @@ const Vehicle& vehicle(const std::string& name) {
         speeds.push_back(s);
         rows.push_back({sol.k(0), sol.k(1), sol.k(2), sol.k(3)});
       }
-      EXPECT_EQ(v.table.assign(speeds, rows), GainTable::Status::ok);
+      EXPECT_EQ(v.table.assign(speeds, rows), GainTable::Status::kOk);
       v.table.set_identity({0, v.file.lqr.period_s});
     }
     it = cache.emplace(name, std::move(v)).first;
@@ -84,17 +84,17 @@ struct LoopResult {
 // Runs the loop for duration_s. Ideal EPS: the wheel reaches the command at the start of the next period.
 // How the emulated camera's frames are stamped: as Inputs defines it (the time the frame arrives, with the latency
 // configured), or with the exposure time while the latency is configured too (the latency counted twice).
-enum class Stamp { arrival, exposure };
+enum class Stamp { kArrival, kExposure };
 
 // camera_period_cycles / latency_cycles emulate a late, slow camera (1 / 0 = a fresh frame every cycle). The
 // controller is told the camera's latency (camera_latency_s = latency_cycles periods).
 LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const ControllerParams& params_in,
                     const GainTable& table, double duration_s, double tail_s, int camera_period_cycles = 1,
-                    int latency_cycles = 0, Stamp stamp = Stamp::arrival) {
+                    int latency_cycles = 0, Stamp stamp = Stamp::kArrival) {
   ControllerParams params = params_in;
   params.camera_latency_s = latency_cycles * kT;
   Controller ctl;
-  EXPECT_EQ(ctl.configure(v, params, table), ConfigureStatus::ok);
+  EXPECT_EQ(ctl.configure(v, params, table), ConfigureStatus::kOk);
   LoopResult r;
   double swa_deg = 0.0;
   bool engaged = false;
@@ -112,7 +112,7 @@ LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const Contro
     if (k % camera_period_cycles == 0 && static_cast<int>(history.size()) > latency_cycles) {
       // The frame exposed latency_cycles ago arrives now.
       const auto& [tf, ef] = history[history.size() - 1 - static_cast<std::size_t>(latency_cycles)];
-      const double stamped = stamp == Stamp::arrival ? t : tf;
+      const double stamped = stamp == Stamp::kArrival ? t : tf;
       left = plant.line(ef, 1.8, stamped);
       right = plant.line(ef, -1.8, stamped);
       frame_e1 = ef(0);
@@ -124,8 +124,8 @@ LoopResult run_loop(LinearLanePlant& plant, const VehicleParams& v, const Contro
     }
     Outputs out;
     ctl.step(in, out);
-    if (out.mode == Mode::active) engaged = true;
-    if (engaged && out.mode != Mode::active) r.left_active = true;
+    if (out.mode == Mode::kActive) engaged = true;
+    if (engaged && out.mode != Mode::kActive) r.left_active = true;
     if (out.steer_request) {
       if (steering_cycles < 100) r.mean_cmd_first_s_deg += out.swa_cmd_deg / 100.0;
       ++steering_cycles;
@@ -354,7 +354,7 @@ TEST(DeadReckoning, ALaneFrameIsStampedWithItsArrivalAndTheLatencyIsTakenOffOnce
   LinearLanePlant b = a;
   const LoopResult arrival = run_loop(a, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6);
   const LoopResult twice =
-      run_loop(b, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6, Stamp::exposure);
+      run_loop(b, veh.file.vehicle, ControllerParams{}, veh.table, 10.0, 2.0, 5, 6, Stamp::kExposure);
   std::cout << "max |e_d - e1|: arrival stamps " << arrival.max_abs_de_d << " m, exposure stamps " << twice.max_abs_de_d
             << " m\n";
   EXPECT_LT(arrival.max_abs_de_d, 0.25 * arrival.max_abs_stale);

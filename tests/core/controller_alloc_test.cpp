@@ -45,15 +45,15 @@ Inputs scenario(int k, double swa_meas_deg) {
   in.left_lane.c2_per_m = in.right_lane.c2_per_m = 0.001 * std::sin(0.003 * k);
   const int phase = (k / 500) % 20;
   switch (phase) {
-    case 3: in.left_lane.health = Health::stale; break;                           // degraded
-    case 4: in.left_lane.health = in.right_lane.health = Health::invalid; break;  // lane lost, hold, ramp-out
-    case 5: in.driver_torque_nm = (k % 500) < 100 ? 0.0 : 3.0; break;             // override
-    case 6: in.speed_health = Health::stale; break;                               // ramp-out
+    case 3: in.left_lane.health = Health::kStale; break;                           // degraded
+    case 4: in.left_lane.health = in.right_lane.health = Health::kInvalid; break;  // lane lost, hold, ramp-out
+    case 5: in.driver_torque_nm = (k % 500) < 100 ? 0.0 : 3.0; break;              // override
+    case 6: in.speed_health = Health::kStale; break;                               // ramp-out
     case 7:
       in.e2e.eps_status = (k % 500) < 50;
       in.lka_request = (k % 500) > 200;
       break;  // fault, latch, re-arm
-    case 8: in.eps_state = EpsState::fault; break;
+    case 8: in.eps_state = EpsState::kFault; break;
     case 9: in.speed_mps = std::numeric_limits<double>::quiet_NaN(); break;  // garbage
     case 10: in.left_lane.c0_m = std::numeric_limits<double>::infinity(); break;
     case 11: in.swa_meas_deg = 1e300; break;
@@ -77,7 +77,7 @@ TEST(ControllerAllocations, TenThousandStepsAfterConfigureAllocateNothing) {
   static Controller ctl;  // static: ~45 KB is not for the test's stack
   static GainTable table = constant_table();
   const long before_configure = allocations_so_far();
-  ASSERT_EQ(ctl.configure(mkz(), ControllerParams{}, table), ConfigureStatus::ok);
+  ASSERT_EQ(ctl.configure(mkz(), ControllerParams{}, table), ConfigureStatus::kOk);
   EXPECT_EQ(allocations_so_far() - before_configure, 0) << "configure() allocates too";
 
   Outputs out;

@@ -23,7 +23,7 @@ class ControllerTest : public ::testing::Test {
     // Lane steps in these tests are the point: each frame is taken as it is (the filter has its own tests).
     params.lane_filter_gain = 1.0;
     params.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
-    ASSERT_EQ(ctl.configure(mkz(), params, constant_table()), ConfigureStatus::ok);
+    ASSERT_EQ(ctl.configure(mkz(), params, constant_table()), ConfigureStatus::kOk);
   }
 
   // Runs n cycles of `make(t)`; the EPS follows the command perfectly with one cycle of delay while requested.
@@ -39,7 +39,7 @@ class ControllerTest : public ::testing::Test {
   }
   void engage(double speed = 20.0, double offset = 0.0) {
     run(3, [&](double tt) { return straight_inputs(tt, speed, offset, 0.0); });
-    ASSERT_EQ(out.mode, Mode::active);
+    ASSERT_EQ(out.mode, Mode::kActive);
   }
 
   ControllerParams params{};
@@ -53,26 +53,26 @@ TEST(ControllerConfigure, RejectsBadVehicleParamsTablePeriodAndOversteer) {
   Controller c;
   VehicleParams v = mkz();
   v.mass_kg = 0.0;
-  EXPECT_EQ(c.configure(v, ControllerParams{}, constant_table()), ConfigureStatus::bad_vehicle);
+  EXPECT_EQ(c.configure(v, ControllerParams{}, constant_table()), ConfigureStatus::kBadVehicle);
   v = mkz();
   v.max_swa_rate_rad_s = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(c.configure(v, ControllerParams{}, constant_table()), ConfigureStatus::bad_vehicle);
+  EXPECT_EQ(c.configure(v, ControllerParams{}, constant_table()), ConfigureStatus::kBadVehicle);
   ControllerParams p;
   p.preview_time_s = -0.1;
-  EXPECT_EQ(c.configure(mkz(), p, constant_table()), ConfigureStatus::bad_params);
+  EXPECT_EQ(c.configure(mkz(), p, constant_table()), ConfigureStatus::kBadParams);
   p = ControllerParams{};
   p.speed_max_mps = 3.0;  // below engage_speed_min
-  EXPECT_EQ(c.configure(mkz(), p, constant_table()), ConfigureStatus::bad_params);
-  EXPECT_EQ(c.configure(mkz(), ControllerParams{}, GainTable{}), ConfigureStatus::bad_gain_table);
+  EXPECT_EQ(c.configure(mkz(), p, constant_table()), ConfigureStatus::kBadParams);
+  EXPECT_EQ(c.configure(mkz(), ControllerParams{}, GainTable{}), ConfigureStatus::kBadGainTable);
   // A table solved for 20 ms in a 10 ms loop, and one that does not say what it was solved for.
   EXPECT_EQ(c.configure(mkz(), ControllerParams{}, constant_table({0.1, 0.02, 0.5, 0.03}, 0.02)),
-            ConfigureStatus::period_mismatch);
+            ConfigureStatus::kPeriodMismatch);
   EXPECT_EQ(c.configure(mkz(), ControllerParams{}, constant_table({0.1, 0.02, 0.5, 0.03}, 0.0)),
-            ConfigureStatus::period_mismatch);
+            ConfigureStatus::kPeriodMismatch);
   // Rear axle much softer: Kv = 1.4224 * 2080 * (1/155494.663 - 1/40000) / 2.8448 = -0.01965; L + Kv 40^2 < 0.
   v = mkz();
   v.cr_axle_n_per_rad = 40000.0;
-  EXPECT_EQ(c.configure(v, ControllerParams{}, constant_table()), ConfigureStatus::oversteer_limit);
+  EXPECT_EQ(c.configure(v, ControllerParams{}, constant_table()), ConfigureStatus::kOversteerLimit);
   EXPECT_FALSE(c.configured());
 }
 
@@ -80,7 +80,7 @@ TEST(ControllerConfigure, UnconfiguredStepReportsFaultAndCommandsNothing) {
   Controller c;
   Outputs o;
   c.step(straight_inputs(0.0, 20.0, 0.0, 30.0), o);
-  EXPECT_EQ(o.mode, Mode::fault);
+  EXPECT_EQ(o.mode, Mode::kFault);
   EXPECT_FALSE(o.steer_request);
   EXPECT_EQ(o.swa_cmd_deg, 0.0);
   EXPECT_EQ(o.fault_bits, fault_bit::fault_latched);
@@ -90,7 +90,7 @@ TEST_F(ControllerTest, PassiveCommandFollowsTheMeasuredAngle) {
   Inputs in = straight_inputs(t, 20.0, 0.0, 7.5);
   in.lka_request = false;
   ctl.step(in, out);
-  EXPECT_EQ(out.mode, Mode::off);
+  EXPECT_EQ(out.mode, Mode::kOff);
   EXPECT_FALSE(out.steer_request);
   EXPECT_DOUBLE_EQ(out.swa_cmd_deg, 7.5);
 }
@@ -109,11 +109,11 @@ TEST_F(ControllerTest, EngageIsBumplessFromTheMeasuredAngle) {
   const double step_deg = 0.56896 * kDegPerRad * kDt;
   ctl.step(straight_inputs(t, 20.0, 0.3, 5.0), out);
   t += kDt;
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   EXPECT_FALSE(out.steer_request);
   EXPECT_DOUBLE_EQ(out.swa_cmd_deg, 5.0);
   ctl.step(straight_inputs(t, 20.0, 0.3, 5.0), out);
-  EXPECT_EQ(out.mode, Mode::active);
+  EXPECT_EQ(out.mode, Mode::kActive);
   EXPECT_TRUE(out.steer_request);
   EXPECT_LE(std::fabs(out.swa_cmd_deg - 5.0), step_deg + 1e-9);
   // The vehicle is 0.3 m left: it must steer right (negative), i.e. move down from 5 deg.
@@ -123,38 +123,38 @@ TEST_F(ControllerTest, EngageIsBumplessFromTheMeasuredAngle) {
 
 TEST_F(ControllerTest, DoesNotEngageOutsideTheSpeedRangeOrWithDriverTorque) {
   run(5, [&](double tt) { return straight_inputs(tt, 3.0, 0.0, 0.0); });
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   run(5, [&](double tt) { return straight_inputs(tt, 41.0, 0.0, 0.0); });
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   run(5, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
     in.driver_torque_nm = -2.5;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   // Below the override threshold but above the engage threshold (0.5 N*m): the driver is still steering.
   run(5, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
     in.driver_torque_nm = 1.5;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   run(1, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
     in.driver_torque_nm = -0.4;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::active);
+  EXPECT_EQ(out.mode, Mode::kActive);
 }
 
 TEST_F(ControllerTest, OneLaneLineKeepsSteeringDegraded) {
   engage();
   run(10, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.2, 0.0);
-    in.right_lane.health = Health::stale;
+    in.right_lane.health = Health::kStale;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::active);
+  EXPECT_EQ(out.mode, Mode::kActive);
   EXPECT_TRUE(out.fault_bits & fault_bit::lane_degraded);
   EXPECT_TRUE(out.fault_bits & fault_bit::lane_right_invalid);
   EXPECT_NEAR(out.diag.e_d_m, 0.2, 1e-9);  // left line 1.6 m, minus half the remembered 3.6 m
@@ -165,21 +165,21 @@ TEST_F(ControllerTest, LaneLossHoldsOnDeadReckoningThenRampsOut) {
   // Lines vanish. For 1.0 s the controller keeps steering on the last centre, dead-reckoned.
   auto lost = [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.2, 0.0);
-    in.left_lane.health = Health::invalid;
-    in.right_lane.health = Health::invalid;
+    in.left_lane.health = Health::kInvalid;
+    in.right_lane.health = Health::kInvalid;
     return in;
   };
   run(99, lost);
-  EXPECT_EQ(out.mode, Mode::active);
+  EXPECT_EQ(out.mode, Mode::kActive);
   EXPECT_TRUE(out.fault_bits & fault_bit::lane_lost);
   EXPECT_TRUE(out.diag.target_valid);
   EXPECT_NEAR(out.diag.e_d_m, 0.2, 1e-9) << "straight on: the dead-reckoned centre stays 0.2 m right";
   run(1, lost);
-  EXPECT_EQ(out.mode, Mode::ramp_out);
+  EXPECT_EQ(out.mode, Mode::kRampOut);
   EXPECT_TRUE(out.steer_request);
   // The EPS here follows the command exactly, so command and wheel already agree: the request drops next cycle.
   run(1, lost);
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   EXPECT_FALSE(out.steer_request);
 }
 
@@ -199,12 +199,12 @@ TEST_F(ControllerTest, RampOutMovesTowardsTheMeasuredAngleAtABoundedRateThenDrop
     ctl.step(in, out);
     t += kDt;
     if (!out.steer_request) break;
-    EXPECT_EQ(out.mode, Mode::ramp_out);
+    EXPECT_EQ(out.mode, Mode::kRampOut);
     EXPECT_LE(std::fabs(out.swa_cmd_deg - prev), rate_deg_s * kDt + 1e-9);
     EXPECT_LE(out.swa_cmd_deg, prev + 1e-12) << "moves towards -4 only";
     prev = out.swa_cmd_deg;
   }
-  EXPECT_EQ(out.mode, Mode::off);
+  EXPECT_EQ(out.mode, Mode::kOff);
   EXPECT_DOUBLE_EQ(out.swa_cmd_deg, -4.0);
   EXPECT_LT(cycles, 100) << "ended by agreement (within 1 deg), not by the 1 s timeout";
 }
@@ -216,13 +216,13 @@ TEST_F(ControllerTest, DriverOverrideRampsOut) {
     in.driver_torque_nm = 3.0;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::active);
+  EXPECT_EQ(out.mode, Mode::kActive);
   run(1, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
     in.driver_torque_nm = 3.0;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::ramp_out);
+  EXPECT_EQ(out.mode, Mode::kRampOut);
   EXPECT_TRUE(out.fault_bits & fault_bit::driver_override);
 }
 
@@ -236,15 +236,15 @@ TEST_F(ControllerTest, RampOutAfterAnOverrideEndsAtTheWheelAngleItBeganAtInstead
   int ramp_cycles = 0;
   double target_deg = 0.0;
   double last_cmd_deg = swa_deg;
-  for (int i = 0; i < 300 && out.mode != Mode::standby; ++i) {
+  for (int i = 0; i < 300 && out.mode != Mode::kStandby; ++i) {
     deflection_deg += 0.5;
     Inputs in = straight_inputs(t, 20.0, 0.0, 0.0);
     in.driver_torque_nm = 3.0;
     in.swa_meas_deg = swa_deg + deflection_deg;
-    const bool was_ramping = out.mode == Mode::ramp_out;
+    const bool was_ramping = out.mode == Mode::kRampOut;
     ctl.step(in, out);
     t += kDt;
-    if (out.mode == Mode::ramp_out) {
+    if (out.mode == Mode::kRampOut) {
       if (!was_ramping) target_deg = in.swa_meas_deg;
       ++ramp_cycles;
       EXPECT_TRUE(out.steer_request);
@@ -254,7 +254,7 @@ TEST_F(ControllerTest, RampOutAfterAnOverrideEndsAtTheWheelAngleItBeganAtInstead
     if (out.steer_request) swa_deg = out.swa_cmd_deg;
     last_cmd_deg = out.swa_cmd_deg;
   }
-  ASSERT_EQ(out.mode, Mode::standby);
+  ASSERT_EQ(out.mode, Mode::kStandby);
   EXPECT_FALSE(out.steer_request);
   ASSERT_GT(target_deg, 5.0);  // the override took 0.2 s = 20 cycles of 0.5 deg to be seen
   // The gap closes at the rate limit, and agreement (1 deg) ends the ramp one step short of the target at most.
@@ -266,10 +266,10 @@ TEST_F(ControllerTest, StaleSpeedRampsOut) {
   engage();
   run(1, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
-    in.speed_health = Health::stale;
+    in.speed_health = Health::kStale;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::ramp_out);
+  EXPECT_EQ(out.mode, Mode::kRampOut);
   EXPECT_TRUE(out.fault_bits & fault_bit::speed_invalid);
   EXPECT_DOUBLE_EQ(out.diag.speed_used_mps, 20.0) << "the last valid speed is kept";
 }
@@ -281,30 +281,30 @@ TEST_F(ControllerTest, E2eFailureFaultsAndLatchesUntilTheSwitchCycles) {
     in.e2e.eps_status = true;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::fault);
+  EXPECT_EQ(out.mode, Mode::kFault);
   EXPECT_FALSE(out.steer_request);
   EXPECT_TRUE(out.fault_bits & fault_bit::e2e_failure);
   EXPECT_TRUE(out.fault_bits & fault_bit::fault_latched);
   run(50, [&](double tt) { return straight_inputs(tt, 20.0, 0.0, 0.0); });
-  EXPECT_EQ(out.mode, Mode::fault) << "cause gone, switch still on: latched";
+  EXPECT_EQ(out.mode, Mode::kFault) << "cause gone, switch still on: latched";
   run(1, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
     in.lka_request = false;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::off);
+  EXPECT_EQ(out.mode, Mode::kOff);
   run(2, [&](double tt) { return straight_inputs(tt, 20.0, 0.0, 0.0); });
-  EXPECT_EQ(out.mode, Mode::active);
+  EXPECT_EQ(out.mode, Mode::kActive);
 }
 
 TEST_F(ControllerTest, EpsFaultStateFaults) {
   engage();
   run(1, [&](double tt) {
     Inputs in = straight_inputs(tt, 20.0, 0.0, 0.0);
-    in.eps_state = EpsState::fault;
+    in.eps_state = EpsState::kFault;
     return in;
   });
-  EXPECT_EQ(out.mode, Mode::fault);
+  EXPECT_EQ(out.mode, Mode::kFault);
   EXPECT_TRUE(out.fault_bits & fault_bit::eps_fault);
 }
 
@@ -316,7 +316,7 @@ TEST_F(ControllerTest, TimeGoingBackwardsIsATimingFaultAndMovesNothing) {
   in.swa_meas_deg = swa_deg;
   ctl.step(in, out);
   EXPECT_TRUE(out.fault_bits & fault_bit::time_invalid);
-  EXPECT_EQ(out.mode, Mode::ramp_out);
+  EXPECT_EQ(out.mode, Mode::kRampOut);
   EXPECT_EQ(out.diag.dt_s, 0.0);
   EXPECT_DOUBLE_EQ(out.swa_cmd_deg, before);
 }
@@ -327,7 +327,7 @@ TEST_F(ControllerTest, HugeTimeStepIsCappedAndFlagged) {
   run(1, [&](double tt) { return straight_inputs(tt, 20.0, 0.0, 0.0); });
   EXPECT_TRUE(out.fault_bits & fault_bit::time_invalid);
   EXPECT_DOUBLE_EQ(out.diag.dt_s, params.max_dt_s);
-  EXPECT_EQ(out.mode, Mode::ramp_out);
+  EXPECT_EQ(out.mode, Mode::kRampOut);
 }
 
 TEST_F(ControllerTest, NonFiniteTimeIsRejected) {
@@ -337,7 +337,7 @@ TEST_F(ControllerTest, NonFiniteTimeIsRejected) {
   ctl.step(in, out);
   EXPECT_TRUE(out.fault_bits & fault_bit::time_invalid);
   EXPECT_TRUE(std::isfinite(out.swa_cmd_deg));
-  EXPECT_NE(out.mode, Mode::active);
+  EXPECT_NE(out.mode, Mode::kActive);
 }
 
 TEST_F(ControllerTest, InternalNonFiniteFaultsWithFiniteOutputs) {
@@ -352,7 +352,7 @@ TEST_F(ControllerTest, InternalNonFiniteFaultsWithFiniteOutputs) {
   p.return_path_enabled = false;
   p.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
   Controller c;
-  ASSERT_EQ(c.configure(v, p, constant_table({0.1, 1e6, 0.5, 0.03})), ConfigureStatus::ok);
+  ASSERT_EQ(c.configure(v, p, constant_table({0.1, 1e6, 0.5, 0.03})), ConfigureStatus::kOk);
   Outputs o;
   for (int i = 0; i < 3; ++i) {
     Inputs in = straight_inputs(10.0 + i * kDt, 20.0, 0.0, 0.0);
@@ -360,7 +360,7 @@ TEST_F(ControllerTest, InternalNonFiniteFaultsWithFiniteOutputs) {
     in.right_lane.c2_per_m = 0.1;
     c.step(in, o);
   }
-  EXPECT_EQ(o.mode, Mode::fault);
+  EXPECT_EQ(o.mode, Mode::kFault);
   EXPECT_TRUE(o.fault_bits & fault_bit::internal_non_finite);
   EXPECT_TRUE(std::isfinite(o.swa_cmd_deg));
   EXPECT_TRUE(std::isfinite(o.diag.delta_fb_rad));
@@ -372,10 +372,10 @@ TEST_F(ControllerTest, LimitConflictHandsTheWheelBack) {
   // 30 m/s: the angle limit drops to 8.7 deg, far more than one rate step below the command.
   swa_deg = 200.0;
   run(3, [&](double tt) { return straight_inputs(tt, 5.0, 0.0, 0.0); });
-  ASSERT_EQ(out.mode, Mode::active);
+  ASSERT_EQ(out.mode, Mode::kActive);
   run(1, [&](double tt) { return straight_inputs(tt, 30.0, 0.0, 200.0); });
   EXPECT_TRUE(out.fault_bits & fault_bit::limit_conflict);
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   EXPECT_FALSE(out.steer_request);
   EXPECT_LE(std::fabs(out.swa_cmd_deg), out.diag.swa_limit_deg);
 }
@@ -403,7 +403,7 @@ TEST_F(ControllerTest, ResetForgetsEverything) {
   engage();
   ctl.reset();
   ctl.step(straight_inputs(t, 20.0, 0.0, 0.0), out);
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   EXPECT_EQ(out.diag.dt_s, 0.0);
 }
 

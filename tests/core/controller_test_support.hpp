@@ -42,7 +42,7 @@ inline LaneLineInput line(double c0, double arrival_time) {
   l.quality = 3;
   l.view_range_m = 60.0;
   l.arrival_time_s = arrival_time;
-  l.health = Health::fresh;
+  l.health = Health::kFresh;
   return l;
 }
 
@@ -51,16 +51,16 @@ inline Inputs straight_inputs(double t, double speed_mps, double offset_m, doubl
   Inputs in;
   in.time_s = t;
   in.speed_mps = speed_mps;
-  in.speed_health = Health::fresh;
+  in.speed_health = Health::kFresh;
   in.yaw_rate_rad_s = 0.0;
-  in.yaw_rate_health = Health::fresh;
+  in.yaw_rate_health = Health::kFresh;
   in.left_lane = line(1.8 - offset_m, t);
   in.right_lane = line(-1.8 - offset_m, t);
   in.swa_meas_deg = swa_deg;
-  in.eps_state = EpsState::ready;
-  in.eps_health = Health::fresh;
+  in.eps_state = EpsState::kReady;
+  in.eps_health = Health::kFresh;
   in.lka_request = true;
-  in.request_health = Health::fresh;
+  in.request_health = Health::kFresh;
   return in;
 }
 

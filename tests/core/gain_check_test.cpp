@@ -81,7 +81,7 @@ std::unique_ptr<GainTable> constant_table(const Gain& k, double v0 = 1.0, double
     rows.push_back({k(0), k(1), k(2), k(3)});
   }
   auto t = std::make_unique<GainTable>();
-  EXPECT_EQ(t->assign(speeds, rows), GainTable::Status::ok);
+  EXPECT_EQ(t->assign(speeds, rows), GainTable::Status::kOk);
   return t;
 }
 
@@ -91,14 +91,14 @@ TEST(GainCheck, TheMarginRefusesAStableLoopThatDecaysTooSlowly) {
   EXPECT_NEAR(limit, 0.99966672221605, 1e-13);
   const auto slow = constant_table(0.001 * kScipyK, 20.0, 21.0);
   const GainCheckResult r = check_gain_table(*slow, mkz(), 0.01, 20.0, 21.0);
-  EXPECT_EQ(r.status, GainCheck::unstable);
+  EXPECT_EQ(r.status, GainCheck::kUnstable);
   EXPECT_DOUBLE_EQ(r.speed_mps, 20.0);
   EXPECT_NEAR(r.value, 0.9998282844165549, 1e-10);
   EXPECT_DOUBLE_EQ(r.limit, limit);
   // 0.003 K: radius 0.99948 at 20 m/s, 0.99947 at 20.5 (the midpoint), 0.99945 at 21 (SciPy): inside the margin.
   const auto enough = constant_table(0.003 * kScipyK, 20.0, 21.0);
   const GainCheckResult ok = check_gain_table(*enough, mkz(), 0.01, 20.0, 21.0);
-  EXPECT_EQ(ok.status, GainCheck::ok);
+  EXPECT_EQ(ok.status, GainCheck::kOk);
   EXPECT_EQ(ok.points_checked, 3u);
   EXPECT_NEAR(ok.worst_radius, 0.9994813908582559, 1e-10);
   EXPECT_DOUBLE_EQ(ok.worst_radius_speed_mps, 20.0);
@@ -109,7 +109,7 @@ struct Shipped {
   std::unique_ptr<GainTable> table = std::make_unique<GainTable>();
 };
 
-Shipped shipped(const char* name, config::Discretization d = config::Discretization::zoh) {
+Shipped shipped(const char* name, config::Discretization d = config::Discretization::kZoh) {
   Shipped s{config::load_vehicle_file(test::vehicle_config(name).string())};
   s.file.lqr.discretization = d;
   lqr::fill_table(lqr::generate_gain_grid(s.file.vehicle, s.file.lqr), *s.table);
@@ -132,13 +132,13 @@ std::unique_ptr<GainTable> changed(const GainTable& t, double speed_shift, void 
     rows.push_back(r);
   }
   auto out = std::make_unique<GainTable>();
-  EXPECT_EQ(out->assign(speeds, rows), GainTable::Status::ok);
+  EXPECT_EQ(out->assign(speeds, rows), GainTable::Status::kOk);
   return out;
 }
 
 TEST(GainCheck, TheShippedVehiclesTablesPassWithBothDiscretisations) {
   for (const char* name : {"lincoln_mkz", "rajamani_sedan"}) {
-    for (const auto d : {config::Discretization::zoh, config::Discretization::tustin}) {
+    for (const auto d : {config::Discretization::kZoh, config::Discretization::kTustin}) {
       const Shipped s = shipped(name, d);
       const GainCheckResult r = check(s, *s.table);
       EXPECT_TRUE(r.ok()) << name << ": " << to_string(r.status) << " at " << r.speed_mps << ", value " << r.value;
@@ -154,7 +154,7 @@ TEST(GainCheck, AllZeroGainsAreRefusedAtTheFirstGridSpeed) {
   const Shipped s = shipped("lincoln_mkz");
   const auto t = changed(*s.table, 0.0, [](std::size_t, GainRow& r) { r = {0.0, 0.0, 0.0, 0.0}; });
   const GainCheckResult r = check(s, *t);
-  EXPECT_EQ(r.status, GainCheck::wrong_sign);  // k_ed = 0: no restoring action on an offset (radius exactly 1)
+  EXPECT_EQ(r.status, GainCheck::kWrongSign);  // k_ed = 0: no restoring action on an offset (radius exactly 1)
   EXPECT_DOUBLE_EQ(r.speed_mps, 1.0);
   EXPECT_EQ(r.gain_index, 0);
   EXPECT_EQ(r.value, 0.0);
@@ -166,7 +166,7 @@ TEST(GainCheck, NegatedGainsAreRefusedForTheirSign) {
     for (double& g : r) g = -g;
   });
   const GainCheckResult r = check(s, *t);
-  EXPECT_EQ(r.status, GainCheck::wrong_sign);
+  EXPECT_EQ(r.status, GainCheck::kWrongSign);
   EXPECT_DOUBLE_EQ(r.speed_mps, 1.0);
   EXPECT_EQ(r.gain_index, 0);
   EXPECT_LT(r.value, 0.0);
@@ -176,7 +176,7 @@ TEST(GainCheck, NegatedGainsAreRefusedForTheirSign) {
     if (i == 150) r[2] = -r[2];
   });
   const GainCheckResult h = check(s, *heading);
-  EXPECT_EQ(h.status, GainCheck::wrong_sign);
+  EXPECT_EQ(h.status, GainCheck::kWrongSign);
   EXPECT_DOUBLE_EQ(h.speed_mps, s.table->speed(150));
   EXPECT_EQ(h.gain_index, 2);
 }
@@ -187,7 +187,7 @@ TEST(GainCheck, GainsTimesAHundredMakeTheLoopUnstable) {
     for (double& g : r) g *= 100.0;
   });
   const GainCheckResult r = check(s, *t);
-  EXPECT_EQ(r.status, GainCheck::unstable);
+  EXPECT_EQ(r.status, GainCheck::kUnstable);
   EXPECT_GT(r.value, 1.0);
   // Reported at a grid speed, with the radius of that speed's loop.
   bool on_grid = false;
@@ -205,7 +205,7 @@ TEST(GainCheck, OneEntryOf9e5IsAboveItsBound) {
     if (i == 200) r[0] = 9e5;
   });
   const GainCheckResult r = check(s, *t);
-  EXPECT_EQ(r.status, GainCheck::out_of_bounds);
+  EXPECT_EQ(r.status, GainCheck::kOutOfBounds);
   EXPECT_DOUBLE_EQ(r.speed_mps, s.table->speed(200));
   EXPECT_EQ(r.gain_index, 0);
   EXPECT_EQ(r.value, 9e5);
@@ -217,13 +217,13 @@ TEST(GainCheck, AGridShiftedBy30MetresPerSecondDoesNotCoverTheEngageSpeeds) {
   const Shipped s = shipped("lincoln_mkz");
   const auto t = changed(*s.table, 30.0, nullptr);
   const GainCheckResult r = check(s, *t);
-  EXPECT_EQ(r.status, GainCheck::grid_low);
+  EXPECT_EQ(r.status, GainCheck::kGridLow);
   EXPECT_DOUBLE_EQ(r.value, 31.0);
   EXPECT_EQ(r.limit, s.file.controller.engage_speed_min_mps);
   // A grid that ends below the highest engage speed.
   const auto short_grid = constant_table(kScipyK, 1.0, 30.0);
   const GainCheckResult h = check(s, *short_grid);
-  EXPECT_EQ(h.status, GainCheck::grid_high);
+  EXPECT_EQ(h.status, GainCheck::kGridHigh);
   EXPECT_DOUBLE_EQ(h.value, 30.0);
   EXPECT_EQ(h.limit, s.file.controller.speed_max_mps);
 }
@@ -231,14 +231,14 @@ TEST(GainCheck, AGridShiftedBy30MetresPerSecondDoesNotCoverTheEngageSpeeds) {
 TEST(GainCheck, UnusableInputsAreRefusedNotEvaluated) {
   const Shipped s = shipped("lincoln_mkz");
   static const GainTable empty;
-  EXPECT_EQ(check_gain_table(empty, s.file.vehicle, 0.01, 4.0, 40.0).status, GainCheck::no_table);
-  EXPECT_EQ(check_gain_table(*s.table, s.file.vehicle, 0.0, 4.0, 40.0).status, GainCheck::bad_setup);
-  EXPECT_EQ(check_gain_table(*s.table, s.file.vehicle, NAN, 4.0, 40.0).status, GainCheck::bad_setup);
-  EXPECT_EQ(check_gain_table(*s.table, s.file.vehicle, 0.01, 40.0, 4.0).status, GainCheck::bad_setup);
+  EXPECT_EQ(check_gain_table(empty, s.file.vehicle, 0.01, 4.0, 40.0).status, GainCheck::kNoTable);
+  EXPECT_EQ(check_gain_table(*s.table, s.file.vehicle, 0.0, 4.0, 40.0).status, GainCheck::kBadSetup);
+  EXPECT_EQ(check_gain_table(*s.table, s.file.vehicle, NAN, 4.0, 40.0).status, GainCheck::kBadSetup);
+  EXPECT_EQ(check_gain_table(*s.table, s.file.vehicle, 0.01, 40.0, 4.0).status, GainCheck::kBadSetup);
   // A grid starting at standstill, where the error model divides by the speed.
   const auto standstill = constant_table(kScipyK, 0.0, 40.0);
   const GainCheckResult r = check_gain_table(*standstill, s.file.vehicle, 0.01, 4.0, 40.0);
-  EXPECT_EQ(r.status, GainCheck::speed_too_low);
+  EXPECT_EQ(r.status, GainCheck::kSpeedTooLow);
   EXPECT_EQ(r.speed_mps, 0.0);
 }
 

@@ -49,7 +49,7 @@ TEST(GainTableAllocations, TheStartUpGainCheckAllocatesNothing) {
     speeds.push_back(15.0 + 0.2 * i);
     rows.push_back({0.27631745381435824, 0.18521218416372603, 2.2777845704188495, 0.18262235153036416});
   }
-  ASSERT_EQ(table.assign(speeds, rows), GainTable::Status::ok);
+  ASSERT_EQ(table.assign(speeds, rows), GainTable::Status::kOk);
   VehicleParams v;
   v.mass_kg = 2080.0;
   v.yaw_inertia_kgm2 = 4208.0;

@@ -52,7 +52,7 @@ struct Blob : ::testing::Test {
   void SetUp() override {
     blob.resize(gain_blob_size(speeds.size()));
     ASSERT_TRUE(encode_gain_table(speeds, rows, kId, blob).ok());
-    ASSERT_EQ(table->assign(old_speeds, old_rows), GainTable::Status::ok);
+    ASSERT_EQ(table->assign(old_speeds, old_rows), GainTable::Status::kOk);
     table->set_identity({42, 0.5});
   }
   std::size_t speed_off(std::size_t i) const { return 32 + 8 * i; }
@@ -107,7 +107,7 @@ TEST_F(Blob, RoundTripsBitExactly) {
 
 TEST_F(Blob, RejectsBadMagic) {
   blob[0] = std::byte{'X'};
-  expect_rejected(BlobStatus::bad_magic);
+  expect_rejected(BlobStatus::kBadMagic);
 }
 
 TEST_F(Blob, RejectsAnotherFormatVersion) {
@@ -115,7 +115,7 @@ TEST_F(Blob, RejectsAnotherFormatVersion) {
   reseal();
   const BlobResult r = decode_gain_table(blob, *table);
   EXPECT_EQ(r.version, 3u);
-  expect_rejected(BlobStatus::bad_version);
+  expect_rejected(BlobStatus::kBadVersion);
 }
 
 // A version 1 file as the previous format wrote it (24-byte header without the period), with a valid CRC: refused
@@ -137,7 +137,7 @@ TEST_F(Blob, RejectsAVersionOneFile) {
   blob = v1;
   const BlobResult r = decode_gain_table(blob, *table);
   EXPECT_EQ(r.version, 1u);
-  expect_rejected(BlobStatus::bad_version);
+  expect_rejected(BlobStatus::kBadVersion);
 }
 
 TEST_F(Blob, RejectsAPeriodThatNoLoopHas) {
@@ -147,7 +147,7 @@ TEST_F(Blob, RejectsAPeriodThatNoLoopHas) {
     SetUp();
     put_double(24, p);
     reseal();
-    expect_rejected(BlobStatus::bad_period);
+    expect_rejected(BlobStatus::kBadPeriod);
   }
   SetUp();
   put_double(24, 1.0);  // the largest one accepted
@@ -162,7 +162,7 @@ TEST_F(Blob, RejectsABadCrc) {
                           gain_off(3, 3) + 7, blob.size() - 1}) {
     SetUp();
     blob[off] ^= std::byte{0x10};
-    expect_rejected(BlobStatus::bad_crc);
+    expect_rejected(BlobStatus::kBadCrc);
   }
 }
 
@@ -171,14 +171,14 @@ TEST_F(Blob, RejectsEveryTruncation) {
   for (std::size_t n = 0; n < full.size(); ++n) {
     blob.assign(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(n));
     const BlobResult r = decode_gain_table(blob, *table);
-    EXPECT_EQ(r.status, BlobStatus::truncated) << "length " << n;
+    EXPECT_EQ(r.status, BlobStatus::kTruncated) << "length " << n;
   }
-  expect_rejected(BlobStatus::truncated);
+  expect_rejected(BlobStatus::kTruncated);
 }
 
 TEST_F(Blob, RejectsTrailingBytes) {
   blob.push_back(std::byte{0});
-  expect_rejected(BlobStatus::trailing_bytes);
+  expect_rejected(BlobStatus::kTrailingBytes);
 }
 
 TEST_F(Blob, RejectsImpossibleEntryCounts) {
@@ -186,7 +186,7 @@ TEST_F(Blob, RejectsImpossibleEntryCounts) {
     SetUp();
     write_le(blob, 12, n, 4);
     reseal();
-    expect_rejected(BlobStatus::bad_entry_count);
+    expect_rejected(BlobStatus::kBadEntryCount);
   }
 }
 
@@ -195,40 +195,40 @@ TEST_F(Blob, RejectsNaNAndInfinityEvenWithAValidCrc) {
   const double inf = std::numeric_limits<double>::infinity();
   put_double(gain_off(2, 1), nan);
   reseal();
-  expect_rejected(BlobStatus::non_finite);
+  expect_rejected(BlobStatus::kNonFinite);
   EXPECT_EQ(decode_gain_table(blob, *table).entry, 2u);
   SetUp();
   put_double(speed_off(1), nan);
   reseal();
-  expect_rejected(BlobStatus::non_finite);
+  expect_rejected(BlobStatus::kNonFinite);
   SetUp();
   put_double(gain_off(0, 3), -inf);
   reseal();
-  expect_rejected(BlobStatus::non_finite);
+  expect_rejected(BlobStatus::kNonFinite);
 }
 
 TEST_F(Blob, RejectsANonMonotonicGrid) {
   put_double(speed_off(2), 1.5);  // 1, 2, 1.5, 5
   reseal();
-  expect_rejected(BlobStatus::not_monotonic);
+  expect_rejected(BlobStatus::kNotMonotonic);
   EXPECT_EQ(decode_gain_table(blob, *table).entry, 2u);
 }
 
 TEST_F(Blob, RejectsImplausibleGains) {
   put_double(gain_off(1, 0), 2e6);
   reseal();
-  expect_rejected(BlobStatus::out_of_range);
+  expect_rejected(BlobStatus::kOutOfRange);
 }
 
 TEST_F(Blob, EncoderRefusesWhatTheDecoderWouldReject) {
   auto bad = speeds;
   bad[3] = bad[2];
-  EXPECT_EQ(encode_gain_table(bad, rows, kId, blob).status, BlobStatus::not_monotonic);
+  EXPECT_EQ(encode_gain_table(bad, rows, kId, blob).status, BlobStatus::kNotMonotonic);
   std::vector<std::byte> small(blob.size() - 1);
-  EXPECT_EQ(encode_gain_table(speeds, rows, kId, small).status, BlobStatus::buffer_too_small);
+  EXPECT_EQ(encode_gain_table(speeds, rows, kId, small).status, BlobStatus::kBufferTooSmall);
   std::vector<GainRow> short_rows(rows.begin(), rows.end() - 1);
-  EXPECT_EQ(encode_gain_table(speeds, short_rows, kId, blob).status, BlobStatus::invalid_table);
-  EXPECT_EQ(encode_gain_table(speeds, rows, GainTableIdentity{kHash, 0.0}, blob).status, BlobStatus::bad_period);
+  EXPECT_EQ(encode_gain_table(speeds, short_rows, kId, blob).status, BlobStatus::kInvalidTable);
+  EXPECT_EQ(encode_gain_table(speeds, rows, GainTableIdentity{kHash, 0.0}, blob).status, BlobStatus::kBadPeriod);
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ struct Fixture : ::testing::Test {
   std::vector<GainRow> rows;
   void SetUp() override {
     for (double v : speeds) rows.push_back(quad(v));
-    ASSERT_EQ(table->assign(speeds, rows), GainTable::Status::ok);
+    ASSERT_EQ(table->assign(speeds, rows), GainTable::Status::kOk);
   }
   // The table must still be the fixture's after a rejected assign.
   void expect_unchanged() const {
@@ -46,10 +46,10 @@ TEST_F(GainTableAssign, ANewTableClearsTheIdentityARejectedOneKeepsIt) {
   table->set_identity({0xABCDull, 0.01});
   std::vector<double> s{1.0};
   std::vector<GainRow> g{quad(1.0)};
-  EXPECT_EQ(table->assign(s, g), GainTable::Status::empty);
+  EXPECT_EQ(table->assign(s, g), GainTable::Status::kEmpty);
   EXPECT_EQ(table->identity().input_hash, 0xABCDull);
   EXPECT_EQ(table->identity().period_s, 0.01);
-  ASSERT_EQ(table->assign(speeds, rows), GainTable::Status::ok);
+  ASSERT_EQ(table->assign(speeds, rows), GainTable::Status::kOk);
   EXPECT_EQ(table->identity().input_hash, 0u);
   EXPECT_EQ(table->identity().period_s, 0.0);
 }
@@ -57,15 +57,15 @@ TEST_F(GainTableAssign, ANewTableClearsTheIdentityARejectedOneKeepsIt) {
 TEST_F(GainTableAssign, RejectsSizeMismatch) {
   std::vector<double> s{1.0, 2.0, 3.0};
   std::vector<GainRow> g{quad(1.0), quad(2.0)};
-  EXPECT_EQ(table->assign(s, g), GainTable::Status::size_mismatch);
+  EXPECT_EQ(table->assign(s, g), GainTable::Status::kSizeMismatch);
   expect_unchanged();
 }
 
 TEST_F(GainTableAssign, RejectsFewerThanTwoEntries) {
   std::vector<double> s{1.0};
   std::vector<GainRow> g{quad(1.0)};
-  EXPECT_EQ(table->assign(s, g), GainTable::Status::empty);
-  EXPECT_EQ(table->assign({}, {}), GainTable::Status::empty);
+  EXPECT_EQ(table->assign(s, g), GainTable::Status::kEmpty);
+  EXPECT_EQ(table->assign({}, {}), GainTable::Status::kEmpty);
   expect_unchanged();
 }
 
@@ -73,7 +73,7 @@ TEST_F(GainTableAssign, RejectsMoreThanCapacity) {
   std::vector<double> s(kGainTableCapacity + 1);
   std::vector<GainRow> g(kGainTableCapacity + 1, quad(1.0));
   for (std::size_t i = 0; i < s.size(); ++i) s[i] = 0.01 * static_cast<double>(i);
-  EXPECT_EQ(table->assign(s, g), GainTable::Status::too_many);
+  EXPECT_EQ(table->assign(s, g), GainTable::Status::kTooMany);
   expect_unchanged();
 }
 
@@ -84,7 +84,7 @@ TEST_F(GainTableAssign, AcceptsExactlyCapacity) {
     s[i] = 0.01 * static_cast<double>(i);
     g[i] = quad(s[i]);
   }
-  EXPECT_EQ(table->assign(s, g), GainTable::Status::ok);
+  EXPECT_EQ(table->assign(s, g), GainTable::Status::kOk);
   EXPECT_EQ(table->size(), kGainTableCapacity);
 }
 
@@ -92,11 +92,11 @@ TEST_F(GainTableAssign, RejectsNonFiniteSpeedOrGain) {
   for (double bad : {kNan, kInf, -kInf}) {
     auto s = speeds;
     s[3] = bad;
-    EXPECT_EQ(table->assign(s, rows), GainTable::Status::non_finite) << bad;
+    EXPECT_EQ(table->assign(s, rows), GainTable::Status::kNonFinite) << bad;
     for (std::size_t c = 0; c < 4; ++c) {
       auto g = rows;
       g[5][c] = bad;
-      EXPECT_EQ(table->assign(speeds, g), GainTable::Status::non_finite) << bad << " column " << c;
+      EXPECT_EQ(table->assign(speeds, g), GainTable::Status::kNonFinite) << bad << " column " << c;
     }
   }
   expect_unchanged();
@@ -105,32 +105,32 @@ TEST_F(GainTableAssign, RejectsNonFiniteSpeedOrGain) {
 TEST_F(GainTableAssign, RejectsNonIncreasingSpeeds) {
   auto equal = speeds;
   equal[4] = equal[3];
-  EXPECT_EQ(table->assign(equal, rows), GainTable::Status::not_monotonic);
+  EXPECT_EQ(table->assign(equal, rows), GainTable::Status::kNotMonotonic);
   auto swapped = speeds;
   std::swap(swapped[1], swapped[2]);
-  EXPECT_EQ(table->assign(swapped, rows), GainTable::Status::not_monotonic);
+  EXPECT_EQ(table->assign(swapped, rows), GainTable::Status::kNotMonotonic);
   auto too_close = speeds;
   too_close[4] = too_close[3] + 0.5e-6;
-  EXPECT_EQ(table->assign(too_close, rows), GainTable::Status::not_monotonic);
+  EXPECT_EQ(table->assign(too_close, rows), GainTable::Status::kNotMonotonic);
   expect_unchanged();
 }
 
 TEST_F(GainTableAssign, RejectsImplausibleValues) {
   auto negative = speeds;
   negative[0] = -0.5;
-  EXPECT_EQ(table->assign(negative, rows), GainTable::Status::out_of_range);
+  EXPECT_EQ(table->assign(negative, rows), GainTable::Status::kOutOfRange);
   auto fast = speeds;
   fast.back() = 1000.5;
-  EXPECT_EQ(table->assign(fast, rows), GainTable::Status::out_of_range);
+  EXPECT_EQ(table->assign(fast, rows), GainTable::Status::kOutOfRange);
   auto huge = rows;
   huge[2][1] = -1.5e6;
-  EXPECT_EQ(table->assign(speeds, huge), GainTable::Status::out_of_range);
+  EXPECT_EQ(table->assign(speeds, huge), GainTable::Status::kOutOfRange);
   expect_unchanged();
 }
 
 TEST_F(GainTableAssign, StatusesHaveDistinctMessages) {
   using S = GainTable::Status;
-  const S all[] = {S::ok, S::empty, S::too_many, S::size_mismatch, S::not_monotonic, S::non_finite, S::out_of_range};
+  const S all[] = {S::kOk, S::kEmpty, S::kTooMany, S::kSizeMismatch, S::kNotMonotonic, S::kNonFinite, S::kOutOfRange};
   for (S a : all) {
     for (S b : all) {
       if (a != b) {
@@ -180,7 +180,7 @@ TEST(GainTableEmpty, LookupWithoutATableIsZeroAndSafe) {
 TEST_F(GainTableLookup, TwoEntriesInterpolateLinearly) {
   const std::vector<double> s{2.0, 6.0};
   const std::vector<GainRow> g{{1.0, 2.0, 3.0, 4.0}, {3.0, -2.0, 3.0, 8.0}};
-  ASSERT_EQ(table->assign(s, g), GainTable::Status::ok);
+  ASSERT_EQ(table->assign(s, g), GainTable::Status::kOk);
   const Gain k = table->lookup(3.0);  // a quarter of the way
   EXPECT_NEAR(k(0), 1.5, 1e-15);
   EXPECT_NEAR(k(1), 1.0, 1e-15);
@@ -191,7 +191,7 @@ TEST_F(GainTableLookup, TwoEntriesInterpolateLinearly) {
 TEST_F(GainTableLookup, ThreeEntriesReproduceTheirParabola) {
   const std::vector<double> s{1.0, 2.0, 4.0};
   const std::vector<GainRow> g{quad(1.0), quad(2.0), quad(4.0)};
-  ASSERT_EQ(table->assign(s, g), GainTable::Status::ok);
+  ASSERT_EQ(table->assign(s, g), GainTable::Status::kOk);
   for (double v : {1.2, 1.9, 2.5, 3.99}) {
     const GainRow e = quad(v);
     const Gain k = table->lookup(v);
@@ -204,7 +204,7 @@ TEST_F(GainTableLookup, IsContinuousAcrossNodesForNonSmoothData) {
   std::vector<double> s{1.0, 2.0, 3.0, 4.0, 5.0};
   std::vector<GainRow> g;
   for (double v : s) g.push_back({std::fabs(v - 3.0), 0.0, 0.0, 0.0});
-  ASSERT_EQ(table->assign(s, g), GainTable::Status::ok);
+  ASSERT_EQ(table->assign(s, g), GainTable::Status::kOk);
   for (double node : {2.0, 3.0, 4.0}) {
     EXPECT_NEAR(table->lookup(node - 1e-9)(0), table->lookup(node + 1e-9)(0), 1e-8) << node;
   }

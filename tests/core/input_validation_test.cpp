@@ -37,7 +37,7 @@ LaneLineInput good_line(double c0) {
   l.quality = 3;
   l.view_range_m = 60.0;
   l.arrival_time_s = 9.95;
-  l.health = Health::fresh;
+  l.health = Health::kFresh;
   return l;
 }
 
@@ -45,18 +45,18 @@ Inputs good() {
   Inputs in;
   in.time_s = 10.0;
   in.speed_mps = 20.0;
-  in.speed_health = Health::fresh;
+  in.speed_health = Health::kFresh;
   in.yaw_rate_rad_s = 0.01;
-  in.yaw_rate_health = Health::fresh;
+  in.yaw_rate_health = Health::kFresh;
   in.left_lane = good_line(1.8);
   in.right_lane = good_line(-1.8);
   in.swa_meas_deg = 12.0;
   in.swa_rate_meas_deg_s = -3.0;
   in.driver_torque_nm = 0.4;
-  in.eps_state = EpsState::ready;
-  in.eps_health = Health::fresh;
+  in.eps_state = EpsState::kReady;
+  in.eps_health = Health::kFresh;
   in.lka_request = true;
-  in.request_health = Health::fresh;
+  in.request_health = Health::kFresh;
   return in;
 }
 
@@ -79,7 +79,7 @@ TEST(InputValidation, GoodInputsPassUnchanged) {
   EXPECT_DOUBLE_EQ(c.swa_meas_rad, 12.0 * kRadPerDeg);
   EXPECT_DOUBLE_EQ(c.swa_rate_rad_s, -3.0 * kRadPerDeg);
   EXPECT_EQ(c.driver_torque_nm, 0.4);
-  EXPECT_EQ(c.eps_state, EpsState::ready);
+  EXPECT_EQ(c.eps_state, EpsState::kReady);
   EXPECT_TRUE(c.request_on);
   EXPECT_TRUE(c.left.ok);
   EXPECT_TRUE(c.right.ok);
@@ -98,7 +98,7 @@ TEST(InputValidation, SpeedRejections) {
     EXPECT_EQ(c.speed_mps, 0.0) << "a rejected value never comes out";
     EXPECT_EQ(c.fault_bits, fault_bit::speed_invalid) << v;
   }
-  for (Health h : {Health::stale, Health::invalid, static_cast<Health>(9)}) {
+  for (Health h : {Health::kStale, Health::kInvalid, static_cast<Health>(9)}) {
     Inputs in = good();
     in.speed_health = h;
     EXPECT_FALSE(check_inputs(in, vehicle(), kParams).speed_ok);
@@ -117,7 +117,7 @@ TEST(InputValidation, YawRateRejections) {
     EXPECT_EQ(c.fault_bits, fault_bit::yaw_rate_invalid);
   }
   Inputs stale = good();
-  stale.yaw_rate_health = Health::stale;
+  stale.yaw_rate_health = Health::kStale;
   EXPECT_FALSE(check_inputs(stale, vehicle(), kParams).yaw_rate_ok);
 }
 
@@ -147,7 +147,7 @@ TEST(InputValidation, AnyBadEpsValueRejectsTheWholeMessage) {
   in.eps_state = static_cast<EpsState>(7);
   expect_rejected(in, "state unknown");
   in = good();
-  in.eps_health = Health::stale;
+  in.eps_health = Health::kStale;
   expect_rejected(in, "stale");
   in = good();
   in.swa_meas_deg = 489.0;
@@ -156,16 +156,16 @@ TEST(InputValidation, AnyBadEpsValueRejectsTheWholeMessage) {
 
 TEST(InputValidation, EpsFaultStateIsUsableButFlagged) {
   Inputs in = good();
-  in.eps_state = EpsState::fault;
+  in.eps_state = EpsState::kFault;
   const CheckedInputs c = check_inputs(in, vehicle(), kParams);
   EXPECT_TRUE(c.eps_ok);
-  EXPECT_EQ(c.eps_state, EpsState::fault);
+  EXPECT_EQ(c.eps_state, EpsState::kFault);
   EXPECT_EQ(c.fault_bits, fault_bit::eps_fault);
 }
 
 TEST(InputValidation, RequestCountsAsOffUnlessFresh) {
   Inputs in = good();
-  in.request_health = Health::stale;
+  in.request_health = Health::kStale;
   CheckedInputs c = check_inputs(in, vehicle(), kParams);
   EXPECT_FALSE(c.request_on);
   EXPECT_EQ(c.fault_bits, fault_bit::request_invalid);
@@ -212,7 +212,7 @@ TEST(InputValidation, LaneLineRejections) {
   rejected([](LaneLineInput& l) { l.arrival_time_s = t - 0.31; }, "frame too old");
   rejected([](LaneLineInput& l) { l.arrival_time_s = t + 0.02; }, "frame from the future");
   rejected([](LaneLineInput& l) { l.arrival_time_s = kNan; }, "frame time nan");
-  rejected([](LaneLineInput& l) { l.health = Health::stale; }, "stale");
+  rejected([](LaneLineInput& l) { l.health = Health::kStale; }, "stale");
   rejected([](LaneLineInput& l) { l.health = static_cast<Health>(200); }, "health garbage");
   EXPECT_FALSE(lane_line_usable(good_line(1.8), kNan, kParams)) << "no time, no age";
   LaneLineInput edge = good_line(1.8);

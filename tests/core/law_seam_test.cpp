@@ -57,17 +57,17 @@ TEST(LawSeam, ConfigureChecksTheSharedPartsForEveryLaw) {
   RecordingLaw law;
   VehicleParams v = mkz();
   v.mass_kg = -1.0;
-  EXPECT_EQ(c.configure(v, params(), law), ConfigureStatus::bad_vehicle);
+  EXPECT_EQ(c.configure(v, params(), law), ConfigureStatus::kBadVehicle);
   ControllerParams p = params();
   p.max_dt_s = 0.0;
-  EXPECT_EQ(c.configure(mkz(), p, law), ConfigureStatus::bad_params);
+  EXPECT_EQ(c.configure(mkz(), p, law), ConfigureStatus::kBadParams);
   // The oversteer check is the limits', so it holds for every law (the baselines' copy of the pipeline lacked it).
   v = mkz();
   v.cr_axle_n_per_rad = 40000.0;
-  EXPECT_EQ(c.configure(v, params(), law), ConfigureStatus::oversteer_limit);
+  EXPECT_EQ(c.configure(v, params(), law), ConfigureStatus::kOversteerLimit);
   EXPECT_FALSE(c.configured());
   EXPECT_EQ(law.resets, 0);
-  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::ok);
+  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::kOk);
   EXPECT_EQ(law.resets, 1);
   EXPECT_EQ(&c.law(), &law);
   c.reset();
@@ -78,9 +78,9 @@ TEST(LawSeam, EachCycleComputesThenLearnsWhatTheLimiterDid) {
   Controller c;
   RecordingLaw law;
   law.command_rad = 3.0;  // far beyond the angle limit at 20 m/s (19.6 deg = 0.34 rad)
-  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::ok);
+  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::kOk);
   Outputs out;
-  Mode previous = Mode::off;
+  Mode previous = Mode::kOff;
   double swa_deg = 0.0;
   double t = 10.0;
   double previous_cmd_deg = 0.0;
@@ -105,7 +105,7 @@ TEST(LawSeam, EachCycleComputesThenLearnsWhatTheLimiterDid) {
       if (was_requesting) {
         EXPECT_LE(std::fabs(out.swa_cmd_deg - previous_cmd_deg), out.diag.swa_rate_limit_deg_s * kDt + 1e-9) << k;
       }
-      if (out.mode == Mode::active) {
+      if (out.mode == Mode::kActive) {
         EXPECT_EQ(law.last_fb.u_rad, 3.0);
         limited_cycles += (out.fault_bits & fault_bit::limit_active) != 0;
       }
@@ -117,27 +117,27 @@ TEST(LawSeam, EachCycleComputesThenLearnsWhatTheLimiterDid) {
   }
   EXPECT_TRUE(law.order_ok);
   EXPECT_GT(limited_cycles, 100);
-  EXPECT_NE(out.mode, Mode::active);  // the switch went off at cycle 150
+  EXPECT_NE(out.mode, Mode::kActive);  // the switch went off at cycle 150
 }
 
 TEST(LawSeam, TheLawsValidityGatesEngagementAndANonFiniteLawFaults) {
   Controller c;
   RecordingLaw law;
   law.valid = false;
-  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::ok);
+  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::kOk);
   Outputs out;
   double t = 10.0;
   for (int k = 0; k < 20; ++k, t += kDt) c.step(straight_inputs(t, 20.0, 0.0, 0.0), out);
-  EXPECT_EQ(out.mode, Mode::standby);
+  EXPECT_EQ(out.mode, Mode::kStandby);
   EXPECT_FALSE(out.diag.target_valid);
   law.valid = true;
   c.step(straight_inputs(t, 20.0, 0.0, 0.0), out);
   t += kDt;
-  EXPECT_EQ(out.mode, Mode::active);
+  EXPECT_EQ(out.mode, Mode::kActive);
   EXPECT_TRUE(out.diag.target_valid);
   law.finite = false;
   c.step(straight_inputs(t, 20.0, 0.0, 0.0), out);
-  EXPECT_EQ(out.mode, Mode::fault);
+  EXPECT_EQ(out.mode, Mode::kFault);
   EXPECT_NE(out.fault_bits & fault_bit::internal_non_finite, 0);
   EXPECT_FALSE(out.steer_request);
 }
@@ -145,14 +145,14 @@ TEST(LawSeam, TheLawsValidityGatesEngagementAndANonFiniteLawFaults) {
 TEST(LawSeam, TheLawGetsNoCentreOnceTheHoldHasExpired) {
   Controller c;
   RecordingLaw law;
-  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::ok);
+  ASSERT_EQ(c.configure(mkz(), params(), law), ConfigureStatus::kOk);
   Outputs out;
   double t = 10.0;
   for (int k = 0; k < 5; ++k, t += kDt) c.step(straight_inputs(t, 20.0, 0.0, 0.0), out);
   EXPECT_NE(law.last_in.centre, nullptr);
   Inputs lost = straight_inputs(t, 20.0, 0.0, 0.0);
-  lost.left_lane.health = Health::invalid;
-  lost.right_lane.health = Health::invalid;
+  lost.left_lane.health = Health::kInvalid;
+  lost.right_lane.health = Health::kInvalid;
   const int hold_cycles = static_cast<int>(ControllerParams{}.lane_hold_time_s / kDt);
   for (int k = 0; k < hold_cycles - 2; ++k, t += kDt) {
     lost.time_s = t;
@@ -170,11 +170,11 @@ TEST(LawSeam, TheLqrLawHandedInGivesTheOutputsOfTheControllersOwn) {
   const ControllerParams p = params();
   const GainTable table = constant_table();
   Controller own;
-  ASSERT_EQ(own.configure(mkz(), p, table), ConfigureStatus::ok);
+  ASSERT_EQ(own.configure(mkz(), p, table), ConfigureStatus::kOk);
   LqrLaw law;
-  ASSERT_EQ(law.configure(mkz(), p, table), ConfigureStatus::ok);
+  ASSERT_EQ(law.configure(mkz(), p, table), ConfigureStatus::kOk);
   Controller handed;
-  ASSERT_EQ(handed.configure(mkz(), p, law), ConfigureStatus::ok);
+  ASSERT_EQ(handed.configure(mkz(), p, law), ConfigureStatus::kOk);
   Outputs a;
   Outputs b;
   double t = 10.0;

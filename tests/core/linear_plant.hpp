@@ -19,10 +19,10 @@ class LinearLanePlant {
   LinearLanePlant(const VehicleParams& v, double speed_mps, double curvature_per_m, double period_s)
       : vehicle_(v), speed_(speed_mps), curvature_(curvature_per_m) {
     const ErrorModel m = error_model(v, speed_mps);
-    const lqr::DiscreteModel d1 = lqr::discretize(m, period_s, config::Discretization::zoh);
+    const lqr::DiscreteModel d1 = lqr::discretize(m, period_s, config::Discretization::kZoh);
     ErrorModel m2 = m;
     m2.b1 = m.b2;  // the same exact discretisation for the disturbance input
-    const lqr::DiscreteModel d2 = lqr::discretize(m2, period_s, config::Discretization::zoh);
+    const lqr::DiscreteModel d2 = lqr::discretize(m2, period_s, config::Discretization::kZoh);
     ad_ = d1.ad;
     bd1_ = d1.bd;
     bd2_ = d2.bd;
@@ -53,7 +53,7 @@ class LinearLanePlant {
     l.quality = 3;
     l.view_range_m = 60.0;
     l.arrival_time_s = arrival_time_s;
-    l.health = Health::fresh;
+    l.health = Health::kFresh;
     return l;
   }
 
@@ -62,16 +62,16 @@ class LinearLanePlant {
     Inputs in;
     in.time_s = t;
     in.speed_mps = speed_;
-    in.speed_health = Health::fresh;
+    in.speed_health = Health::kFresh;
     in.yaw_rate_rad_s = yaw_rate_rad_s();
-    in.yaw_rate_health = Health::fresh;
+    in.yaw_rate_health = Health::kFresh;
     in.left_lane = line(e, 1.8, t);
     in.right_lane = line(e, -1.8, t);
     in.swa_meas_deg = swa_meas_deg;
-    in.eps_state = EpsState::ready;
-    in.eps_health = Health::fresh;
+    in.eps_state = EpsState::kReady;
+    in.eps_health = Health::kFresh;
     in.lka_request = true;
-    in.request_health = Health::fresh;
+    in.request_health = Health::kFresh;
     return in;
   }
 

@@ -37,7 +37,7 @@ LawInput input(const LanePolynomial* centre, double speed, double yaw_rate, doub
 
 LawFeedback sent_active(double u, double sent, bool rate_limited = false) {
   LawFeedback fb;
-  fb.mode = Mode::active;
+  fb.mode = Mode::kActive;
   fb.sent = true;
   fb.u_rad = u;
   fb.limited.swa_rad = sent;
@@ -49,11 +49,11 @@ LawFeedback sent_active(double u, double sent, bool rate_limited = false) {
 TEST(LqrLaw, StraightOffsetIsMinusKeThroughTheInnerLoop) {
   const ControllerParams p = plain_params();
   LqrLaw law;
-  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::ok);
+  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::kOk);
   // Centre 0.3 m to the right of a straight lane: e = [0.3, 0, 0, 0] at any preview distance.
   const LanePolynomial centre{-0.3, 0.0, 0.0, 0.0};
   const double meas = 0.05;
-  const LawReference r = law.compute(input(&centre, 20.0, 0.0, meas, Mode::active));
+  const LawReference r = law.compute(input(&centre, 20.0, 0.0, meas, Mode::kActive));
   ASSERT_TRUE(r.valid);
   ASSERT_TRUE(r.finite);
   const double ref = -0.1 * 0.3 * 16.0;                   // -k1 e_d, front wheel -> steering wheel (ratio 16)
@@ -72,12 +72,12 @@ TEST(LqrLaw, OnTheCentreOfACurveTheCommandIsTheFeedforwardLessTheSideslipFeedbac
   ControllerParams p = plain_params();
   p.preview_time_s = 0.0;  // the reference point is the vehicle's own
   LqrLaw law;
-  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::ok);
+  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::kOk);
   const VehicleParams v = mkz();
   const double kappa = 1.0 / 500.0;
   const double speed = 25.0;
   const LanePolynomial centre{0.0, 0.0, 0.5 * kappa, 0.0};  // through the CG, tangent, curvature kappa
-  const LawReference r = law.compute(input(&centre, speed, kappa * speed, 0.0, Mode::active));
+  const LawReference r = law.compute(input(&centre, speed, kappa * speed, 0.0, Mode::kActive));
   ASSERT_TRUE(r.valid);
   // Steady cornering: beta = lr kappa - lf m v^2 kappa / (Cr L); e = [0, v beta, 0, 0].
   const double l = v.lf_m + v.lr_m;
@@ -98,10 +98,10 @@ TEST(LqrLaw, OutsideActiveTheReturnPathStartsWhereTheVehicleIs) {
   ControllerParams p = plain_params();
   p.return_path_enabled = true;
   LqrLaw law;
-  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::ok);
+  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::kOk);
   const LanePolynomial centre{-0.4, 0.0, 0.0, 0.0};
   // The engaging cycle (the supervisor was in STANDBY): the LQR tracks a path that starts at e_d, so no feedback.
-  LawReference r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::standby));
+  LawReference r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::kStandby));
   EXPECT_NEAR(r.swa_cmd_rad, 0.0, 1e-15);
   Diagnostics d;
   law.after_limit(sent_active(r.swa_cmd_rad, r.swa_cmd_rad), d);
@@ -110,7 +110,7 @@ TEST(LqrLaw, OutsideActiveTheReturnPathStartsWhereTheVehicleIs) {
   EXPECT_GT(r1, 0.39);
   // Next cycle, ACTIVE: the feedback acts on the small difference to the path, not on the 0.4 m (which would be
   // -k1 * 0.4 = -0.04 rad).
-  r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::active));
+  r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::kActive));
   Diagnostics d2;
   law.after_limit(sent_active(r.swa_cmd_rad, r.swa_cmd_rad), d2);
   EXPECT_LT(d2.delta_fb_rad, 0.0);
@@ -122,31 +122,31 @@ TEST(LqrLaw, IntegralActionGrowsAtK1ETimesDtOverTiFreezesWhenLimitedAndIsZeroOut
   p.integral_time_s = 4.0;
   p.feedforward_enabled = false;
   LqrLaw law;
-  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::ok);
+  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::kOk);
   const LanePolynomial centre{-0.3, 0.0, 0.0, 0.0};  // e_d = 0.3, inside the 0.5 m band
   Diagnostics d;
   for (int i = 0; i < 10; ++i) {
-    const LawReference r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::active));
+    const LawReference r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::kActive));
     d = Diagnostics{};
     law.after_limit(sent_active(r.swa_cmd_rad, r.swa_cmd_rad), d);
   }
   const double step = -0.1 * 0.3 * kDt / 4.0;  // -k1 e dt / Ti
   EXPECT_NEAR(d.delta_int_rad, 10 * step, 1e-15);
   // The next reference carries it: (fb + integral) * ratio.
-  LawReference r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::active));
+  LawReference r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::kActive));
   d = Diagnostics{};
   law.after_limit(sent_active(r.swa_cmd_rad, r.swa_cmd_rad, /*rate_limited=*/true), d);
   EXPECT_NEAR(d.swa_ref_deg, (-0.03 + 10 * step) * 16.0 * 180.0 / kPi, 1e-9);
   EXPECT_NEAR(d.delta_int_rad, 10 * step, 1e-15) << "frozen while the rate limiter cuts the command";
   // RAMP_OUT (or any mode but ACTIVE): gone.
-  r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::active));
+  r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::kActive));
   LawFeedback ramp = sent_active(r.swa_cmd_rad, r.swa_cmd_rad);
-  ramp.mode = Mode::ramp_out;
+  ramp.mode = Mode::kRampOut;
   law.after_limit(ramp, d);
   EXPECT_EQ(d.delta_int_rad, 0.0);
   // The clamp: 0.5 deg of front wheel.
   for (int i = 0; i < 20000; ++i) {
-    r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::active));
+    r = law.compute(input(&centre, 20.0, 0.0, 0.0, Mode::kActive));
     law.after_limit(sent_active(r.swa_cmd_rad, r.swa_cmd_rad), d);
   }
   EXPECT_NEAR(d.delta_int_rad, -p.integral_limit_rad, 1e-15);
@@ -155,11 +155,11 @@ TEST(LqrLaw, IntegralActionGrowsAtK1ETimesDtOverTiFreezesWhenLimitedAndIsZeroOut
 TEST(LqrLaw, AngleLoopIntegratesOnlyWhenTheLimiterLetsTheCommandThrough) {
   const ControllerParams p = plain_params();  // kp 0.1, ki 1/s
   LqrLaw law;
-  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::ok);
+  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::kOk);
   const LanePolynomial centre{-0.3, 0.0, 0.0, 0.0};
   const double meas = 0.0;
   const double ref = -0.1 * 0.3 * 16.0;
-  const LawInput in = input(&centre, 20.0, 0.0, meas, Mode::active);
+  const LawInput in = input(&centre, 20.0, 0.0, meas, Mode::kActive);
   LawReference r = law.compute(in);
   Diagnostics d;
   // Held back in the direction the error pushes (u < sent, error < 0): no integration.
@@ -171,15 +171,15 @@ TEST(LqrLaw, AngleLoopIntegratesOnlyWhenTheLimiterLetsTheCommandThrough) {
   EXPECT_NEAR(law.compute(in).swa_cmd_rad, ref + 0.1 * (ref - meas) + 1.0 * (ref - meas) * kDt, 1e-12);
   // Outside ACTIVE the loop empties, so the next engagement starts bumpless.
   LawFeedback standby;
-  standby.mode = Mode::standby;
+  standby.mode = Mode::kStandby;
   law.after_limit(standby, d);
   EXPECT_NEAR(law.compute(in).swa_cmd_rad, ref + 0.1 * (ref - meas), 1e-12);
 }
 
 TEST(LqrLaw, NoCentreNoReference) {
   LqrLaw law;
-  ASSERT_EQ(law.configure(mkz(), plain_params(), constant_table(kK)), ConfigureStatus::ok);
-  const LawReference r = law.compute(input(nullptr, 20.0, 0.0, 0.1, Mode::active));
+  ASSERT_EQ(law.configure(mkz(), plain_params(), constant_table(kK)), ConfigureStatus::kOk);
+  const LawReference r = law.compute(input(nullptr, 20.0, 0.0, 0.1, Mode::kActive));
   EXPECT_FALSE(r.valid);
   EXPECT_TRUE(r.finite);
 }
@@ -187,13 +187,13 @@ TEST(LqrLaw, NoCentreNoReference) {
 TEST(LqrLaw, ConfigureRefusesAnEmptyTableAndOneForAnotherPeriod) {
   LqrLaw law;
   const ControllerParams p = plain_params();
-  EXPECT_EQ(law.configure(mkz(), p, GainTable{}), ConfigureStatus::bad_gain_table);
-  EXPECT_EQ(law.configure(mkz(), p, constant_table(kK, 0.02)), ConfigureStatus::period_mismatch);
-  EXPECT_EQ(law.configure(mkz(), p, constant_table(kK, 0.0)), ConfigureStatus::period_mismatch) << "no period";
+  EXPECT_EQ(law.configure(mkz(), p, GainTable{}), ConfigureStatus::kBadGainTable);
+  EXPECT_EQ(law.configure(mkz(), p, constant_table(kK, 0.02)), ConfigureStatus::kPeriodMismatch);
+  EXPECT_EQ(law.configure(mkz(), p, constant_table(kK, 0.0)), ConfigureStatus::kPeriodMismatch) << "no period";
   GainTable t = constant_table(kK);
   t.set_identity({0, std::nan("")});
-  EXPECT_EQ(law.configure(mkz(), p, t), ConfigureStatus::period_mismatch);
-  EXPECT_EQ(law.configure(mkz(), p, constant_table(kK, 0.01)), ConfigureStatus::ok);
+  EXPECT_EQ(law.configure(mkz(), p, t), ConfigureStatus::kPeriodMismatch);
+  EXPECT_EQ(law.configure(mkz(), p, constant_table(kK, 0.01)), ConfigureStatus::kOk);
 }
 
 }  // namespace

@@ -64,9 +64,9 @@ class Garbage {
     }
   }
   Health health(double p_bad) {
-    if (!chance(p_bad)) return Health::fresh;
+    if (!chance(p_bad)) return Health::kFresh;
     const int k = pick(3);
-    return k == 0 ? Health::stale : k == 1 ? Health::invalid : static_cast<Health>(3 + pick(250));
+    return k == 0 ? Health::kStale : k == 1 ? Health::kInvalid : static_cast<Health>(3 + pick(250));
   }
 
  private:
@@ -110,7 +110,7 @@ struct Checker {
       last_time = in.time_s;
     }
     // The speed in use: this cycle's if fresh, finite and in [0, max_plausible], else the last such one.
-    if (in.speed_health == Health::fresh && std::isfinite(in.speed_mps) && in.speed_mps >= 0.0 &&
+    if (in.speed_health == Health::kFresh && std::isfinite(in.speed_mps) && in.speed_mps >= 0.0 &&
         in.speed_mps <= c.max_plausible_speed_mps) {
       speed_used = in.speed_mps;
     }
@@ -141,14 +141,14 @@ struct Checker {
       if (!std::isfinite(x)) fail("non-finite output", in, out);
     }
     if (!(std::fabs(out.swa_cmd_deg) <= lim.angle_deg + 1e-9)) fail("angle limit", in, out);
-    const bool steering_mode = out.mode == Mode::active || out.mode == Mode::ramp_out;
+    const bool steering_mode = out.mode == Mode::kActive || out.mode == Mode::kRampOut;
     if (out.steer_request != steering_mode) fail("request bit vs mode", in, out);
-    if ((out.mode == Mode::fault) != ((out.fault_bits & fault_bit::fault_latched) != 0)) {
+    if ((out.mode == Mode::kFault) != ((out.fault_bits & fault_bit::fault_latched) != 0)) {
       fail("fault_latched bit vs mode", in, out);
     }
-    if (static_cast<int>(out.mode) > static_cast<int>(Mode::fault)) fail("mode out of range", in, out);
-    if (out.mode == Mode::ramp_out) ++ramp_out;
-    if (out.mode == Mode::fault) ++faults;
+    if (static_cast<int>(out.mode) > static_cast<int>(Mode::kFault)) fail("mode out of range", in, out);
+    if (out.mode == Mode::kRampOut) ++ramp_out;
+    if (out.mode == Mode::kFault) ++faults;
     if (out.fault_bits & fault_bit::limit_conflict) ++conflicts;
     if (out.steer_request) {
       ++steps_requested;
@@ -185,7 +185,7 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
   for (int seq = 0; seq < 10000; ++seq) {
     Garbage g(0x5eed0000ull + static_cast<std::uint64_t>(seq));
     const VehicleParams& veh = vehicles[seq % 2];
-    ASSERT_EQ(ctl.configure(veh, params, tables[(seq / 2) % 2]), ConfigureStatus::ok);
+    ASSERT_EQ(ctl.configure(veh, params, tables[(seq / 2) % 2]), ConfigureStatus::kOk);
     Checker check(veh, params);
     // How much garbage this sequence gets: from none to a lot.
     const double p_garbage = std::vector<double>{0.0, 0.001, 0.01, 0.05, 0.2}[static_cast<std::size_t>(seq % 5)];
@@ -195,7 +195,7 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
     double meas = g.uniform(-30.0, 30.0);
     double offset = g.uniform(-1.0, 1.0), heading = g.uniform(-0.05, 0.05), curvature = g.uniform(-0.004, 0.004);
     bool request = g.chance(0.8);
-    EpsState eps = EpsState::ready;
+    EpsState eps = EpsState::kReady;
     double torque = 0.0;
     double frame_time = t;
     const int steps = 150 + g.pick(100);

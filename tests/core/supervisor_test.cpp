@@ -32,34 +32,34 @@ class SupervisorTest : public ::testing::Test {
 
   void to_standby() {
     SupervisorInputs s = all_ok();
-    ASSERT_EQ(sup.step(s), Mode::standby);
+    ASSERT_EQ(sup.step(s), Mode::kStandby);
   }
   void to_active() {
     to_standby();
-    ASSERT_EQ(sup.step(all_ok()), Mode::active);
+    ASSERT_EQ(sup.step(all_ok()), Mode::kActive);
   }
   void to_ramp_out() {
     to_active();
     SupervisorInputs s = all_ok();
     s.request_on = false;
-    ASSERT_EQ(sup.step(s), Mode::ramp_out);
+    ASSERT_EQ(sup.step(s), Mode::kRampOut);
   }
   void to_fault() {
     SupervisorInputs s = all_ok();
     s.fault = true;
-    ASSERT_EQ(sup.step(s), Mode::fault);
+    ASSERT_EQ(sup.step(s), Mode::kFault);
   }
 
   ControllerParams params{};
   Supervisor sup;
 };
 
-TEST_F(SupervisorTest, StartsOff) { EXPECT_EQ(sup.mode(), Mode::off); }
+TEST_F(SupervisorTest, StartsOff) { EXPECT_EQ(sup.mode(), Mode::kOff); }
 
 TEST_F(SupervisorTest, OffStaysOffWithoutRequest) {
   SupervisorInputs s = all_ok();
   s.request_on = false;
-  EXPECT_EQ(sup.step(s), Mode::off);
+  EXPECT_EQ(sup.step(s), Mode::kOff);
 }
 
 TEST_F(SupervisorTest, OffToStandbyOnRequest) { to_standby(); }
@@ -70,14 +70,14 @@ TEST_F(SupervisorTest, StandbyToOffWhenRequestGoes) {
   to_standby();
   SupervisorInputs s = all_ok();
   s.request_on = false;
-  EXPECT_EQ(sup.step(s), Mode::off);
+  EXPECT_EQ(sup.step(s), Mode::kOff);
 }
 
 TEST_F(SupervisorTest, StandbyToActiveWhenEverythingHoldsAndSaysEngaged) {
   to_standby();
-  EXPECT_EQ(sup.step(all_ok()), Mode::active);
+  EXPECT_EQ(sup.step(all_ok()), Mode::kActive);
   EXPECT_TRUE(sup.engaged());
-  EXPECT_EQ(sup.step(all_ok()), Mode::active);
+  EXPECT_EQ(sup.step(all_ok()), Mode::kActive);
   EXPECT_FALSE(sup.engaged()) << "engaged() marks only the first ACTIVE cycle";
 }
 
@@ -102,7 +102,7 @@ TEST_F(SupervisorTest, StandbyStaysWhenAnyEngageConditionIsMissing) {
     to_standby();
     SupervisorInputs s = all_ok();
     s.*(c.field) = c.bad_value;
-    EXPECT_EQ(sup.step(s), Mode::standby) << c.name;
+    EXPECT_EQ(sup.step(s), Mode::kStandby) << c.name;
   }
 }
 
@@ -131,7 +131,7 @@ TEST_F(SupervisorTest, ActiveToRampOutOnEachLossOfCondition) {
     to_active();
     SupervisorInputs s = all_ok();
     s.*(c.field) = c.bad_value;
-    EXPECT_EQ(sup.step(s), Mode::ramp_out) << c.name;
+    EXPECT_EQ(sup.step(s), Mode::kRampOut) << c.name;
   }
 }
 
@@ -139,9 +139,9 @@ TEST_F(SupervisorTest, ActiveKeepsSteeringOnDeadReckoningWhileTheHoldRuns) {
   to_active();
   SupervisorInputs s = all_ok();
   s.lane_available = false;  // held centre still gives a target
-  for (int i = 0; i < 50; ++i) EXPECT_EQ(sup.step(s), Mode::active);
+  for (int i = 0; i < 50; ++i) EXPECT_EQ(sup.step(s), Mode::kActive);
   s.lane_hold_expired = true;
-  EXPECT_EQ(sup.step(s), Mode::ramp_out);
+  EXPECT_EQ(sup.step(s), Mode::kRampOut);
 }
 
 TEST_F(SupervisorTest, ActiveToRampOutOnlyAfterDriverTorqueLastedTheOverrideTime) {
@@ -150,10 +150,10 @@ TEST_F(SupervisorTest, ActiveToRampOutOnlyAfterDriverTorqueLastedTheOverrideTime
   s.driver_torque_high = true;
   // t_override = 0.2 s at 10 ms: the 20th cycle of torque reaches it.
   for (int i = 1; i < 20; ++i) {
-    ASSERT_EQ(sup.step(s), Mode::active) << i;
+    ASSERT_EQ(sup.step(s), Mode::kActive) << i;
     EXPECT_FALSE(sup.override_detected());
   }
-  EXPECT_EQ(sup.step(s), Mode::ramp_out);
+  EXPECT_EQ(sup.step(s), Mode::kRampOut);
   EXPECT_TRUE(sup.override_detected());
 }
 
@@ -162,8 +162,8 @@ TEST_F(SupervisorTest, ShortTorquePulsesDoNotAccumulate) {
   for (int k = 0; k < 10; ++k) {
     SupervisorInputs s = all_ok();
     s.driver_torque_high = true;
-    for (int i = 0; i < 15; ++i) ASSERT_EQ(sup.step(s), Mode::active);
-    ASSERT_EQ(sup.step(all_ok()), Mode::active);
+    for (int i = 0; i < 15; ++i) ASSERT_EQ(sup.step(s), Mode::kActive);
+    ASSERT_EQ(sup.step(all_ok()), Mode::kActive);
   }
 }
 
@@ -175,9 +175,9 @@ TEST_F(SupervisorTest, ActiveToFault) {
 TEST_F(SupervisorTest, RampOutToStandbyWhenCommandAndMeasuredAgree) {
   to_ramp_out();
   SupervisorInputs s = all_ok();
-  EXPECT_EQ(sup.step(s), Mode::ramp_out);
+  EXPECT_EQ(sup.step(s), Mode::kRampOut);
   s.ramp_agrees = true;
-  EXPECT_EQ(sup.step(s), Mode::standby);
+  EXPECT_EQ(sup.step(s), Mode::kStandby);
 }
 
 TEST_F(SupervisorTest, RampOutToOffWhenAgreeingWithTheRequestOff) {
@@ -185,7 +185,7 @@ TEST_F(SupervisorTest, RampOutToOffWhenAgreeingWithTheRequestOff) {
   SupervisorInputs s = all_ok();
   s.request_on = false;
   s.ramp_agrees = true;
-  EXPECT_EQ(sup.step(s), Mode::off);
+  EXPECT_EQ(sup.step(s), Mode::kOff);
 }
 
 TEST_F(SupervisorTest, RampOutEndsAfterTheRampTimeEvenWithoutAgreement) {
@@ -194,10 +194,10 @@ TEST_F(SupervisorTest, RampOutEndsAfterTheRampTimeEvenWithoutAgreement) {
   s.request_on = false;
   // t_ramp = 1.0 s: 99 cycles of 10 ms stay, the 100th ends it (ramp time accumulates in binary, so allow one).
   int cycles = 0;
-  while (sup.step(s) == Mode::ramp_out && cycles < 1000) ++cycles;
+  while (sup.step(s) == Mode::kRampOut && cycles < 1000) ++cycles;
   EXPECT_GE(cycles, 99);
   EXPECT_LE(cycles, 100);
-  EXPECT_EQ(sup.mode(), Mode::off);
+  EXPECT_EQ(sup.mode(), Mode::kOff);
 }
 
 TEST_F(SupervisorTest, RampOutEndsEvenIfTheClockStops) {
@@ -205,9 +205,9 @@ TEST_F(SupervisorTest, RampOutEndsEvenIfTheClockStops) {
   SupervisorInputs s = all_ok();
   s.dt_s = 0.0;
   int cycles = 0;
-  while (sup.step(s) == Mode::ramp_out && cycles < 10000) ++cycles;
+  while (sup.step(s) == Mode::kRampOut && cycles < 10000) ++cycles;
   EXPECT_EQ(cycles, 199);  // 2 * t_ramp / period = 200 cycles
-  EXPECT_EQ(sup.mode(), Mode::standby);
+  EXPECT_EQ(sup.mode(), Mode::kStandby);
 }
 
 TEST_F(SupervisorTest, TheStalledClockCapFollowsTheRampTime) {
@@ -217,7 +217,7 @@ TEST_F(SupervisorTest, TheStalledClockCapFollowsTheRampTime) {
   SupervisorInputs s = all_ok();
   s.dt_s = 0.0;
   int cycles = 0;
-  while (sup.step(s) == Mode::ramp_out && cycles < 10000) ++cycles;
+  while (sup.step(s) == Mode::kRampOut && cycles < 10000) ++cycles;
   EXPECT_EQ(cycles, 99);
 }
 
@@ -232,47 +232,47 @@ TEST_F(SupervisorTest, RampOutAndOverrideTimesAreReachedOnTheirCycleAndRestartEa
   for (int round = 0; round < 2; ++round) {
     s.lane_hold_expired = false;
     s.driver_torque_high = false;
-    if (sup.mode() != Mode::standby) {
-      ASSERT_EQ(sup.step(s), Mode::standby);
+    if (sup.mode() != Mode::kStandby) {
+      ASSERT_EQ(sup.step(s), Mode::kStandby);
     }
-    ASSERT_EQ(sup.step(s), Mode::active) << round;
+    ASSERT_EQ(sup.step(s), Mode::kActive) << round;
     s.lane_hold_expired = true;  // leaves ACTIVE without a re-arm: back to STANDBY, then ACTIVE again
-    ASSERT_EQ(sup.step(s), Mode::ramp_out) << round;
+    ASSERT_EQ(sup.step(s), Mode::kRampOut) << round;
     int cycles = 0;
-    while (sup.step(s) == Mode::ramp_out && cycles < 100) ++cycles;
+    while (sup.step(s) == Mode::kRampOut && cycles < 100) ++cycles;
     EXPECT_EQ(cycles, 3) << round;  // the 4th cycle reaches 0.25 s and ends it
-    EXPECT_EQ(sup.mode(), Mode::standby) << round;
+    EXPECT_EQ(sup.mode(), Mode::kStandby) << round;
   }
   s.lane_hold_expired = false;
-  ASSERT_EQ(sup.step(s), Mode::active);
+  ASSERT_EQ(sup.step(s), Mode::kActive);
   s.driver_torque_high = true;
-  for (int k = 1; k <= 3; ++k) EXPECT_EQ(sup.step(s), Mode::active) << k;
-  EXPECT_EQ(sup.step(s), Mode::ramp_out);  // 4 x 0.0625 = 0.25 s of torque
+  for (int k = 1; k <= 3; ++k) EXPECT_EQ(sup.step(s), Mode::kActive) << k;
+  EXPECT_EQ(sup.step(s), Mode::kRampOut);  // 4 x 0.0625 = 0.25 s of torque
   EXPECT_TRUE(sup.override_detected());
 }
 
 TEST_F(SupervisorTest, OnlyTheStepIntoActiveSaysEngaged) {
   EXPECT_FALSE(sup.engaged());
   EXPECT_FALSE(sup.override_detected());
-  ASSERT_EQ(sup.step(all_ok()), Mode::standby);
+  ASSERT_EQ(sup.step(all_ok()), Mode::kStandby);
   EXPECT_FALSE(sup.engaged());
-  ASSERT_EQ(sup.step(all_ok()), Mode::active);
+  ASSERT_EQ(sup.step(all_ok()), Mode::kActive);
   EXPECT_TRUE(sup.engaged());
-  ASSERT_EQ(sup.step(all_ok()), Mode::active);
+  ASSERT_EQ(sup.step(all_ok()), Mode::kActive);
   EXPECT_FALSE(sup.engaged());
   SupervisorInputs off = all_ok();
   off.request_on = false;
-  ASSERT_EQ(sup.step(off), Mode::ramp_out);
+  ASSERT_EQ(sup.step(off), Mode::kRampOut);
   EXPECT_FALSE(sup.engaged());
   // enter_fault() after the decision: an engage decided in the same cycle is withdrawn.
   Supervisor other;
   other.configure(params);
-  ASSERT_EQ(other.step(all_ok()), Mode::standby);
-  ASSERT_EQ(other.step(all_ok()), Mode::active);
+  ASSERT_EQ(other.step(all_ok()), Mode::kStandby);
+  ASSERT_EQ(other.step(all_ok()), Mode::kActive);
   ASSERT_TRUE(other.engaged());
   other.enter_fault();
   EXPECT_FALSE(other.engaged());
-  EXPECT_EQ(other.mode(), Mode::fault);
+  EXPECT_EQ(other.mode(), Mode::kFault);
   // reset() forgets an engage and a detected override.
   other.reset();
   EXPECT_FALSE(other.engaged());
@@ -281,7 +281,7 @@ TEST_F(SupervisorTest, OnlyTheStepIntoActiveSaysEngaged) {
 
 TEST_F(SupervisorTest, RampOutDoesNotReengageDirectly) {
   to_ramp_out();
-  EXPECT_EQ(sup.step(all_ok()), Mode::ramp_out);
+  EXPECT_EQ(sup.step(all_ok()), Mode::kRampOut);
 }
 
 TEST_F(SupervisorTest, RampOutToFault) {
@@ -292,7 +292,7 @@ TEST_F(SupervisorTest, RampOutToFault) {
 TEST_F(SupervisorTest, FaultIsLatchedWhileTheRequestStaysOn) {
   to_active();
   to_fault();
-  for (int i = 0; i < 100; ++i) EXPECT_EQ(sup.step(all_ok()), Mode::fault);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(sup.step(all_ok()), Mode::kFault);
 }
 
 TEST_F(SupervisorTest, FaultStaysWhileTheCauseIsPresentEvenWithTheRequestOff) {
@@ -300,7 +300,7 @@ TEST_F(SupervisorTest, FaultStaysWhileTheCauseIsPresentEvenWithTheRequestOff) {
   SupervisorInputs s = all_ok();
   s.request_on = false;
   s.fault = true;
-  EXPECT_EQ(sup.step(s), Mode::fault);
+  EXPECT_EQ(sup.step(s), Mode::kFault);
 }
 
 TEST_F(SupervisorTest, FaultClearsOnlyThroughRequestOffThenOn) {
@@ -308,20 +308,20 @@ TEST_F(SupervisorTest, FaultClearsOnlyThroughRequestOffThenOn) {
   to_fault();
   SupervisorInputs off = all_ok();
   off.request_on = false;
-  EXPECT_EQ(sup.step(off), Mode::off);
-  EXPECT_EQ(sup.step(all_ok()), Mode::standby);
-  EXPECT_EQ(sup.step(all_ok()), Mode::active);
+  EXPECT_EQ(sup.step(off), Mode::kOff);
+  EXPECT_EQ(sup.step(all_ok()), Mode::kStandby);
+  EXPECT_EQ(sup.step(all_ok()), Mode::kActive);
 }
 
 TEST_F(SupervisorTest, AbortToStandbyAndEnterFaultOverrideTheDecision) {
   to_active();
   sup.abort_to_standby();
-  EXPECT_EQ(sup.mode(), Mode::standby);
+  EXPECT_EQ(sup.mode(), Mode::kStandby);
   EXPECT_FALSE(sup.engaged());
-  EXPECT_EQ(sup.step(all_ok()), Mode::active);
+  EXPECT_EQ(sup.step(all_ok()), Mode::kActive);
   sup.enter_fault();
-  EXPECT_EQ(sup.mode(), Mode::fault);
-  EXPECT_EQ(sup.step(all_ok()), Mode::fault);
+  EXPECT_EQ(sup.mode(), Mode::kFault);
+  EXPECT_EQ(sup.step(all_ok()), Mode::kFault);
 }
 
 }  // namespace
@@ -352,80 +352,80 @@ class SupervisorRearm : public ::testing::Test {
 };
 
 TEST_F(SupervisorRearm, AfterLostDataTheSwitchMustBeSeenOffBeforeEngagingAgain) {
-  ASSERT_EQ(sup.step(ok()), Mode::standby);
-  ASSERT_EQ(sup.step(ok()), Mode::active);
+  ASSERT_EQ(sup.step(ok()), Mode::kStandby);
+  ASSERT_EQ(sup.step(ok()), Mode::kActive);
   SupervisorInputs lost = ok();
   lost.signals_ok = false;  // e.g. VEHICLE_DYNAMICS timed out
-  EXPECT_EQ(sup.step(lost), Mode::ramp_out);
+  EXPECT_EQ(sup.step(lost), Mode::kRampOut);
   EXPECT_TRUE(sup.rearm_needed());
-  EXPECT_EQ(sup.step(ok()), Mode::standby);
+  EXPECT_EQ(sup.step(ok()), Mode::kStandby);
   // The data is back, for 100 cycles: no engagement of its own.
-  for (int i = 0; i < 100; ++i) ASSERT_EQ(sup.step(ok()), Mode::standby) << i;
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(sup.step(ok()), Mode::kStandby) << i;
   SupervisorInputs off = ok();
   off.request_on = false;
-  EXPECT_EQ(sup.step(off), Mode::off);
+  EXPECT_EQ(sup.step(off), Mode::kOff);
   EXPECT_FALSE(sup.rearm_needed());
-  EXPECT_EQ(sup.step(ok()), Mode::standby);  // the rising edge
-  EXPECT_EQ(sup.step(ok()), Mode::active);
+  EXPECT_EQ(sup.step(ok()), Mode::kStandby);  // the rising edge
+  EXPECT_EQ(sup.step(ok()), Mode::kActive);
 }
 
 TEST_F(SupervisorRearm, AnEpsThatStopsBeingReadyAlsoNeedsARisingEdge) {
-  ASSERT_EQ(sup.step(ok()), Mode::standby);
-  ASSERT_EQ(sup.step(ok()), Mode::active);
+  ASSERT_EQ(sup.step(ok()), Mode::kStandby);
+  ASSERT_EQ(sup.step(ok()), Mode::kActive);
   SupervisorInputs eps = ok();
   eps.eps_ready = false;
-  EXPECT_EQ(sup.step(eps), Mode::ramp_out);
-  EXPECT_EQ(sup.step(ok()), Mode::standby);
-  EXPECT_EQ(sup.step(ok()), Mode::standby);
+  EXPECT_EQ(sup.step(eps), Mode::kRampOut);
+  EXPECT_EQ(sup.step(ok()), Mode::kStandby);
+  EXPECT_EQ(sup.step(ok()), Mode::kStandby);
 }
 
 // A silent LKA_REQUEST reads as off, but it is not the driver switching off: when the message comes back with the
 // switch still on, that is no rising edge (panda keeps the last received state). Only an off read from a fresh
 // frame re-arms, and only such an off clears a latched FAULT.
 TEST_F(SupervisorRearm, AStaleRequestIsNotTheDriverSwitchingOff) {
-  ASSERT_EQ(sup.step(ok()), Mode::standby);
-  ASSERT_EQ(sup.step(ok()), Mode::active);
+  ASSERT_EQ(sup.step(ok()), Mode::kStandby);
+  ASSERT_EQ(sup.step(ok()), Mode::kActive);
   SupervisorInputs stale = ok();
   stale.request_on = false;
   stale.request_stale = true;
-  EXPECT_EQ(sup.step(stale), Mode::ramp_out);
+  EXPECT_EQ(sup.step(stale), Mode::kRampOut);
   EXPECT_TRUE(sup.rearm_needed());
-  EXPECT_EQ(sup.step(stale), Mode::off);
-  for (int i = 0; i < 20; ++i) ASSERT_EQ(sup.step(stale), Mode::off) << i;
+  EXPECT_EQ(sup.step(stale), Mode::kOff);
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(sup.step(stale), Mode::kOff) << i;
   EXPECT_TRUE(sup.rearm_needed());
   // The message is back, switch on: STANDBY, and no engagement of its own.
-  for (int i = 0; i < 100; ++i) ASSERT_NE(sup.step(ok()), Mode::active) << i;
+  for (int i = 0; i < 100; ++i) ASSERT_NE(sup.step(ok()), Mode::kActive) << i;
   SupervisorInputs off = ok();
   off.request_on = false;
-  EXPECT_EQ(sup.step(off), Mode::off);
+  EXPECT_EQ(sup.step(off), Mode::kOff);
   EXPECT_FALSE(sup.rearm_needed());
-  EXPECT_EQ(sup.step(ok()), Mode::standby);
-  EXPECT_EQ(sup.step(ok()), Mode::active);
+  EXPECT_EQ(sup.step(ok()), Mode::kStandby);
+  EXPECT_EQ(sup.step(ok()), Mode::kActive);
 }
 
 TEST_F(SupervisorRearm, OnlyAFreshOffClearsALatchedFault) {
-  ASSERT_EQ(sup.step(ok()), Mode::standby);
+  ASSERT_EQ(sup.step(ok()), Mode::kStandby);
   SupervisorInputs fault = ok();
   fault.fault = true;
-  ASSERT_EQ(sup.step(fault), Mode::fault);
+  ASSERT_EQ(sup.step(fault), Mode::kFault);
   SupervisorInputs stale = ok();
   stale.request_on = false;
   stale.request_stale = true;
-  for (int i = 0; i < 20; ++i) ASSERT_EQ(sup.step(stale), Mode::fault) << i;
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(sup.step(stale), Mode::kFault) << i;
   SupervisorInputs off = ok();
   off.request_on = false;
-  EXPECT_EQ(sup.step(off), Mode::off);
+  EXPECT_EQ(sup.step(off), Mode::kOff);
 }
 
 TEST_F(SupervisorRearm, LaneLossAndSpeedRangeResumeOnTheirOwn) {
-  ASSERT_EQ(sup.step(ok()), Mode::standby);
-  ASSERT_EQ(sup.step(ok()), Mode::active);
+  ASSERT_EQ(sup.step(ok()), Mode::kStandby);
+  ASSERT_EQ(sup.step(ok()), Mode::kActive);
   SupervisorInputs slow = ok();
   slow.speed_in_range = false;
-  EXPECT_EQ(sup.step(slow), Mode::ramp_out);
+  EXPECT_EQ(sup.step(slow), Mode::kRampOut);
   EXPECT_FALSE(sup.rearm_needed());
-  EXPECT_EQ(sup.step(ok()), Mode::standby);
-  EXPECT_EQ(sup.step(ok()), Mode::active);
+  EXPECT_EQ(sup.step(ok()), Mode::kStandby);
+  EXPECT_EQ(sup.step(ok()), Mode::kActive);
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ TEST(BuiltinGains, IsTheDefaultVehiclesExactTable) {
   const auto f = config::load_vehicle_file(LATCTL_TEST_DEFAULT_VEHICLE);
   const GainGrid grid = generate_gain_grid(f.vehicle, f.lqr);
   auto table = std::make_unique<core::GainTable>();
-  ASSERT_EQ(builtin_gains::load(*table), core::GainTable::Status::ok);
+  ASSERT_EQ(builtin_gains::load(*table), core::GainTable::Status::kOk);
   const auto& info = builtin_gains::info();
   EXPECT_STREQ(info.vehicle_name, f.name.c_str());
   EXPECT_STREQ(info.discretization, config::to_string(f.lqr.discretization));
@@ -69,7 +69,7 @@ TEST(InputHash, ChangesWithEveryVehicleAndLqrInput) {
   s.q[3] *= 2.0;
   EXPECT_NE(input_hash(f.vehicle, s), base);
   s = f.lqr;
-  s.discretization = config::Discretization::tustin;
+  s.discretization = config::Discretization::kTustin;
   EXPECT_NE(input_hash(f.vehicle, s), base);
   // The R schedule changes the table, so each of its keys changes the hash; switching it off too.
   ASSERT_TRUE(f.lqr.r_scheduled());

@@ -188,23 +188,23 @@ TEST_F(FaultCampaign, EveryClassMeetsTheTableInSafetyMd) {
       EXPECT_GE(r.cycles_to_request_off, r.cycles_to_mode_change);  // the request drops in or after the change
     }
     switch (s->recovery) {
-      case Recovery::none:
+      case Recovery::kNone:
         EXPECT_TRUE(r.recovered);
         EXPECT_EQ(r.recovery_cycles, 0);
         break;
-      case Recovery::automatic:
+      case Recovery::kAutomatic:
         EXPECT_TRUE(r.recovered);
         EXPECT_FALSE(r.needed_toggle);
         EXPECT_GE(r.recovery_cycles, 1);
         EXPECT_LE(r.recovery_cycles, s->recovery_max);
         break;
-      case Recovery::toggle:
+      case Recovery::kToggle:
         EXPECT_TRUE(r.recovered);
         EXPECT_TRUE(r.needed_toggle) << "re-engaged without a fresh rising edge";
         EXPECT_GE(r.recovery_cycles, 1);
         EXPECT_LE(r.recovery_cycles, s->recovery_max);
         break;
-      case Recovery::latched: EXPECT_FALSE(r.recovered); break;
+      case Recovery::kLatched: EXPECT_FALSE(r.recovered); break;
     }
     EXPECT_EQ(r.reengagements_during_fault, 0) << "engaged again while the fault was on";
     EXPECT_TRUE(r.limits_held);

@@ -52,12 +52,12 @@ TEST_P(GainAccuracy, ShippedGridMeetsTheOneInTenThousandBar) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothVehiclesBothDiscretisations, GainAccuracy,
-                         ::testing::Values(Case{"lincoln_mkz", config::Discretization::zoh, true},
-                                           Case{"lincoln_mkz", config::Discretization::tustin, true},
-                                           Case{"rajamani_sedan", config::Discretization::zoh, true},
-                                           Case{"rajamani_sedan", config::Discretization::tustin, true},
-                                           Case{"lincoln_mkz", config::Discretization::zoh, false},
-                                           Case{"rajamani_sedan", config::Discretization::tustin, false}),
+                         ::testing::Values(Case{"lincoln_mkz", config::Discretization::kZoh, true},
+                                           Case{"lincoln_mkz", config::Discretization::kTustin, true},
+                                           Case{"rajamani_sedan", config::Discretization::kZoh, true},
+                                           Case{"rajamani_sedan", config::Discretization::kTustin, true},
+                                           Case{"lincoln_mkz", config::Discretization::kZoh, false},
+                                           Case{"rajamani_sedan", config::Discretization::kTustin, false}),
                          [](const auto& info) {
                            return std::string(info.param.vehicle) + "_" + config::to_string(info.param.disc) +
                                   (info.param.scheduled ? "_scheduled" : "_constant_r");

@@ -30,7 +30,7 @@ TEST(LqrScipy, GainsMatchSolveDiscreteAreToOneInABillion) {
     const auto shipped = config::load_vehicle_file(test::vehicle_config(name));
     ASSERT_TRUE(shipped.lqr.r_scheduled()) << name;
     for (bool scheduled : {true, false}) {
-      for (auto d : {config::Discretization::zoh, config::Discretization::tustin}) {
+      for (auto d : {config::Discretization::kZoh, config::Discretization::kTustin}) {
         auto f = shipped;
         if (!scheduled) f.lqr.r_speed_exponent = 0.0;
         f.lqr.discretization = d;

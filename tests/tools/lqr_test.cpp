@@ -30,8 +30,8 @@ TEST(Discretize, DoubleIntegratorsExactly) {
   m.a(2, 3) = 1.0;
   m.b1 = Vec4(0.0, 1.0, 0.0, 1.0);
   const Mat4 expected_ad = Mat4::Identity() + m.a * kT;
-  const DiscreteModel z = discretize(m, kT, Discretization::zoh);
-  const DiscreteModel t = discretize(m, kT, Discretization::tustin);
+  const DiscreteModel z = discretize(m, kT, Discretization::kZoh);
+  const DiscreteModel t = discretize(m, kT, Discretization::kTustin);
   EXPECT_LT((z.ad - expected_ad).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_LT((z.bd - Vec4(kT * kT / 2, kT, kT * kT / 2, kT)).cwiseAbs().maxCoeff(), 1e-17);
   EXPECT_LT((t.ad - expected_ad).cwiseAbs().maxCoeff(), 1e-15);
@@ -43,8 +43,8 @@ TEST(Discretize, FirstOrderLagsExactly) {
   core::ErrorModel m;
   for (int i = 0; i < 4; ++i) m.a(i, i) = -a[i];
   m.b1 = Vec4(1.0, 2.0, -1.0, 0.5);
-  const DiscreteModel z = discretize(m, kT, Discretization::zoh);
-  const DiscreteModel t = discretize(m, kT, Discretization::tustin);
+  const DiscreteModel z = discretize(m, kT, Discretization::kZoh);
+  const DiscreteModel t = discretize(m, kT, Discretization::kTustin);
   for (int i = 0; i < 4; ++i) {
     const double e = std::exp(-a[i] * kT);
     EXPECT_NEAR(z.ad(i, i), e, 1e-15);
@@ -57,8 +57,8 @@ TEST(Discretize, FirstOrderLagsExactly) {
 
 TEST(Discretize, RejectsABadPeriod) {
   const core::ErrorModel m;
-  EXPECT_THROW((void)discretize(m, 0.0, Discretization::zoh), LqrError);
-  EXPECT_THROW((void)discretize(m, std::numeric_limits<double>::quiet_NaN(), Discretization::tustin), LqrError);
+  EXPECT_THROW((void)discretize(m, 0.0, Discretization::kZoh), LqrError);
+  EXPECT_THROW((void)discretize(m, std::numeric_limits<double>::quiet_NaN(), Discretization::kTustin), LqrError);
 }
 
 // Ad = diag(a, a2, a3, a4), Bd = [b 0 0 0]: only the first mode is controlled, the others are stable and free.
@@ -178,7 +178,7 @@ void expect_exact(const DiscreteModel& dm, const DareSolution& s, const config::
 TEST(SolveAtSpeed, EveryShippedGridPointSatisfiesTheRiccatiEquation) {
   for (const char* name : {"lincoln_mkz", "rajamani_sedan"}) {
     auto f = vehicle(name);
-    for (Discretization d : {Discretization::zoh, Discretization::tustin}) {
+    for (Discretization d : {Discretization::kZoh, Discretization::kTustin}) {
       f.lqr.discretization = d;
       for (double v : grid_speeds(f.lqr)) {
         const DiscreteModel dm = discretize(core::error_model(f.vehicle, v), f.lqr.period_s, d);
@@ -229,7 +229,7 @@ TEST(RSchedule, AFileWithoutTheKeysGivesExactlyTheConstantRGains) {
 TEST(ApolloStyle, ConvergesToTheExactSolutionWhenAllowedTo) {
   // The plain recursion is a correct (slow) solver: with no cap and a tight tolerance it must agree with doubling.
   const auto f = vehicle("lincoln_mkz");
-  const DiscreteModel dm = discretize(core::error_model(f.vehicle, 20.0), kT, Discretization::tustin);
+  const DiscreteModel dm = discretize(core::error_model(f.vehicle, 20.0), kT, Discretization::kTustin);
   const ApolloStyleResult slow = apollo_style_solve(dm, f.lqr.q, f.lqr.r, {1000000, 1e-13});
   ASSERT_TRUE(slow.converged);
   const DareSolution exact = solve_dare(dm, f.lqr.q, f.lqr.r);
@@ -238,7 +238,7 @@ TEST(ApolloStyle, ConvergesToTheExactSolutionWhenAllowedTo) {
 
 TEST(ApolloStyle, StopsAtTheCap) {
   const auto f = vehicle("lincoln_mkz");
-  const DiscreteModel dm = discretize(core::error_model(f.vehicle, 1.0), kT, Discretization::tustin);
+  const DiscreteModel dm = discretize(core::error_model(f.vehicle, 1.0), kT, Discretization::kTustin);
   const ApolloStyleResult capped = apollo_style_solve(dm, f.lqr.q, f.lqr.r, {7, 1e-300});
   EXPECT_FALSE(capped.converged);
   EXPECT_EQ(capped.iterations, 7);

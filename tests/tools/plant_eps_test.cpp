@@ -29,7 +29,7 @@ struct Trace {
 };
 
 // Runs n steps from t = 0 with a command issued at t = 0, constant torque and state.
-Trace run(EpsActuator& eps, int n, double torque = 0.0, EpsState state = EpsState::ready) {
+Trace run(EpsActuator& eps, int n, double torque = 0.0, EpsState state = EpsState::kReady) {
   Trace tr;
   for (int i = 0; i < n; ++i) {
     eps.step(i * kDt, kDt, torque, state);
@@ -105,11 +105,11 @@ TEST(Eps, HoldsTheWheelWhenSteeringIsNotRequested) {
 TEST(Eps, HoldsWhereTheWheelWasWhenTheRequestDrops) {
   EpsActuator eps(params(), 0.0);
   eps.command(0.0, 10.0 * kDeg, true);
-  for (int i = 0; i < 500; ++i) eps.step(i * kDt, kDt, 0.0, EpsState::ready);
+  for (int i = 0; i < 500; ++i) eps.step(i * kDt, kDt, 0.0, EpsState::kReady);
   EXPECT_TRUE(eps.following());
   const double at_drop = eps.swa_rad();
   eps.command(0.5, -40.0 * kDeg, false);
-  for (int i = 500; i < 1500; ++i) eps.step(i * kDt, kDt, 0.0, EpsState::ready);
+  for (int i = 500; i < 1500; ++i) eps.step(i * kDt, kDt, 0.0, EpsState::kReady);
   EXPECT_FALSE(eps.following());
   EXPECT_NEAR(eps.swa_rad(), at_drop, 1e-9);
   EXPECT_NEAR(at_drop, 10.0 * kDeg, 1e-6);
@@ -118,7 +118,7 @@ TEST(Eps, HoldsWhereTheWheelWasWhenTheRequestDrops) {
 TEST(Eps, FaultStopsFollowingEvenWithTheRequestSet) {
   EpsActuator eps(params(), 0.0);
   eps.command(0.0, 20.0 * kDeg, true);
-  const Trace tr = run(eps, 300, 0.0, EpsState::fault);
+  const Trace tr = run(eps, 300, 0.0, EpsState::kFault);
   for (const double a : tr.angle) ASSERT_EQ(a, 0.0);
 }
 

@@ -114,7 +114,7 @@ TEST(Plant, HeldSteadyStateCommandGivesTheLinearModelsYawRate) {
   Scenario sc;
   sc.name = "steady";
   sc.duration_s = 20.0;
-  sc.segments = {{SegmentKind::straight, 2000.0, 0.0, 0.0}};
+  sc.segments = {{SegmentKind::kStraight, 2000.0, 0.0, 0.0}};
   sc.speed = SpeedProfile({0.0}, {22.0});
   Plant p(s.vehicle, s.params, sc, 1);
   const core::VehicleParams& v = s.vehicle;
@@ -142,9 +142,9 @@ TEST(Plant, FaultAndOverrideEventsReachTheEpsStatus) {
   bool saw_fault = false;
   for (const SensorMessage& m : f.take_messages()) {
     if (const auto* e = std::get_if<EpsSample>(&m)) {
-      EXPECT_EQ(e->state, e->time_s < 5.0 - 1e-9 ? EpsState::ready : EpsState::fault) << e->time_s;
-      saw_ready |= e->state == EpsState::ready;
-      saw_fault |= e->state == EpsState::fault;
+      EXPECT_EQ(e->state, e->time_s < 5.0 - 1e-9 ? EpsState::kReady : EpsState::kFault) << e->time_s;
+      saw_ready |= e->state == EpsState::kReady;
+      saw_fault |= e->state == EpsState::kFault;
     }
   }
   EXPECT_TRUE(saw_ready && saw_fault);

@@ -14,7 +14,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 TEST(Road, StraightFollowsItsHeading) {
-  const Road road(Pose2{3.0, -2.0, 0.5}, {{SegmentKind::straight, 100.0, 0.0, 0.0}});
+  const Road road(Pose2{3.0, -2.0, 0.5}, {{SegmentKind::kStraight, 100.0, 0.0, 0.0}});
   for (double s : {0.0, 17.25, 100.0}) {
     const RoadPoint p = road.at(s);
     EXPECT_NEAR(p.x_m, 3.0 + s * std::cos(0.5), 1e-12);
@@ -27,7 +27,7 @@ TEST(Road, StraightFollowsItsHeading) {
 TEST(Road, ArcIsACircle) {
   // Left arc of radius 100 m from the origin heading +x: centre (0, 100).
   const double r = 100.0;
-  const Road road(Pose2{}, {{SegmentKind::arc, 250.0, 1.0 / r, 1.0 / r}});
+  const Road road(Pose2{}, {{SegmentKind::kArc, 250.0, 1.0 / r, 1.0 / r}});
   for (double s : {0.0, 10.0, 99.0, 157.0, 250.0}) {
     const RoadPoint p = road.at(s);
     EXPECT_NEAR(p.x_m, r * std::sin(s / r), 1e-11);
@@ -40,7 +40,7 @@ TEST(Road, ArcIsACircle) {
 TEST(Road, ClothoidEndHeadingIsLengthOverTwoR) {
   for (const double r : {50.0, 250.0, 500.0}) {
     for (const double l : {20.0, 100.0, 300.0}) {
-      const Road road(Pose2{}, {{SegmentKind::clothoid, l, 0.0, 1.0 / r}});
+      const Road road(Pose2{}, {{SegmentKind::kClothoid, l, 0.0, 1.0 / r}});
       EXPECT_NEAR(road.at(l).heading_rad, l / (2.0 * r), 1e-14) << "R=" << r << " L=" << l;
       EXPECT_NEAR(road.at(0.5 * l).heading_rad, 0.25 * l * 0.5 / r, 1e-14);  // theta = s^2 / (2 R L)
     }
@@ -65,7 +65,7 @@ TEST(Road, ClothoidEndPointMatchesFresnelIntegrals) {
   for (const auto& fc : cases) {
     // u^2 = L / (pi R)  ->  L = pi R u^2, and A sqrt(pi) = L / u.
     const double l = kPi * r * fc.u * fc.u;
-    const Road road(Pose2{}, {{SegmentKind::clothoid, l, 0.0, 1.0 / r}});
+    const Road road(Pose2{}, {{SegmentKind::kClothoid, l, 0.0, 1.0 / r}});
     const RoadPoint end = road.at(l);
     const double scale = l / fc.u;
     EXPECT_NEAR(end.x_m, scale * fc.c, 1e-10 * scale) << "u=" << fc.u;
@@ -77,9 +77,9 @@ TEST(Road, ClothoidPointsAgreeWhicheverSegmentTheyAreReachedFrom) {
   // The same spiral split into two segments must give the same points as one segment.
   const double l = 120.0;
   const double k_end = 1.0 / 150.0;
-  const Road one(Pose2{}, {{SegmentKind::clothoid, l, 0.0, k_end}});
-  const Road two(Pose2{}, {{SegmentKind::clothoid, 45.0, 0.0, k_end * 45.0 / l},
-                           {SegmentKind::clothoid, l - 45.0, k_end * 45.0 / l, k_end}});
+  const Road one(Pose2{}, {{SegmentKind::kClothoid, l, 0.0, k_end}});
+  const Road two(Pose2{}, {{SegmentKind::kClothoid, 45.0, 0.0, k_end * 45.0 / l},
+                           {SegmentKind::kClothoid, l - 45.0, k_end * 45.0 / l, k_end}});
   for (double s = 0.0; s <= l; s += 7.5) {
     EXPECT_NEAR(one.at(s).x_m, two.at(s).x_m, 1e-11);
     EXPECT_NEAR(one.at(s).y_m, two.at(s).y_m, 1e-11);
@@ -89,15 +89,15 @@ TEST(Road, ClothoidPointsAgreeWhicheverSegmentTheyAreReachedFrom) {
 
 TEST(Road, RejectsCurvatureJumpsAndBadSegments) {
   try {
-    (void)Road(Pose2{}, {{SegmentKind::straight, 10.0, 0.0, 0.0}, {SegmentKind::arc, 10.0, 0.01, 0.01}});
+    (void)Road(Pose2{}, {{SegmentKind::kStraight, 10.0, 0.0, 0.0}, {SegmentKind::kArc, 10.0, 0.01, 0.01}});
     FAIL() << "an arc straight after a straight must be rejected";
   } catch (const RoadError& e) {
     EXPECT_NE(std::string(e.what()).find("road segment 1"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("continuous"), std::string::npos) << e.what();
   }
-  EXPECT_THROW((void)Road(Pose2{}, {{SegmentKind::straight, -1.0, 0.0, 0.0}}), RoadError);
-  EXPECT_THROW((void)Road(Pose2{}, {{SegmentKind::straight, std::nan(""), 0.0, 0.0}}), RoadError);
-  EXPECT_THROW((void)Road(Pose2{}, {{SegmentKind::arc, 10.0, 0.01, 0.02}}), RoadError);
+  EXPECT_THROW((void)Road(Pose2{}, {{SegmentKind::kStraight, -1.0, 0.0, 0.0}}), RoadError);
+  EXPECT_THROW((void)Road(Pose2{}, {{SegmentKind::kStraight, std::nan(""), 0.0, 0.0}}), RoadError);
+  EXPECT_THROW((void)Road(Pose2{}, {{SegmentKind::kArc, 10.0, 0.01, 0.02}}), RoadError);
   EXPECT_THROW((void)Road(Pose2{}, {}), RoadError);
   RoadBuilder b;
   b.clothoid_to(10.0, 0.01);
@@ -105,7 +105,7 @@ TEST(Road, RejectsCurvatureJumpsAndBadSegments) {
 }
 
 TEST(Road, ExtendsStraightBeyondBothEnds) {
-  const Road road(Pose2{}, {{SegmentKind::clothoid, 100.0, 0.0, 0.01}});
+  const Road road(Pose2{}, {{SegmentKind::kClothoid, 100.0, 0.0, 0.01}});
   const RoadPoint end = road.at(100.0);
   const RoadPoint past = road.at(130.0);
   EXPECT_NEAR(past.x_m, end.x_m + 30.0 * std::cos(end.heading_rad), 1e-12);
@@ -118,10 +118,10 @@ TEST(Road, ExtendsStraightBeyondBothEnds) {
 
 TEST(Road, LaneLinesAreHalfALaneWidthEitherSide) {
   const double r = 200.0;
-  const Road road(Pose2{}, {{SegmentKind::arc, 300.0, 1.0 / r, 1.0 / r}}, 3.5);
+  const Road road(Pose2{}, {{SegmentKind::kArc, 300.0, 1.0 / r, 1.0 / r}}, 3.5);
   for (double s : {0.0, 50.0, 222.0}) {
-    const RoadPoint left = road.lane_line(s, LaneSide::left);
-    const RoadPoint right = road.lane_line(s, LaneSide::right);
+    const RoadPoint left = road.lane_line(s, LaneSide::kLeft);
+    const RoadPoint right = road.lane_line(s, LaneSide::kRight);
     // Centre of the circle is (0, r): the left line is the inner circle.
     EXPECT_NEAR(std::hypot(left.x_m, left.y_m - r), r - 1.75, 1e-10);
     EXPECT_NEAR(std::hypot(right.x_m, right.y_m - r), r + 1.75, 1e-10);
@@ -132,7 +132,7 @@ TEST(Road, LaneLinesAreHalfALaneWidthEitherSide) {
 
 TEST(RoadProjection, FindsArcLengthAndSignedOffsetOnACircle) {
   const double r = 100.0;
-  const Road road(Pose2{}, {{SegmentKind::arc, 400.0, 1.0 / r, 1.0 / r}});
+  const Road road(Pose2{}, {{SegmentKind::kArc, 400.0, 1.0 / r, 1.0 / r}});
   for (const double phi : {0.1, 0.9, 2.0, 3.5}) {
     for (const double rho : {98.0, 100.0, 103.7}) {
       // Point at polar angle phi, distance rho from the centre (0, r).
@@ -149,9 +149,9 @@ TEST(RoadProjection, FindsArcLengthAndSignedOffsetOnACircle) {
 }
 
 TEST(RoadProjection, RecoversPointsBuiltAlongTheNormalOfAClothoid) {
-  const Road road(Pose2{1.0, 2.0, 0.3}, {{SegmentKind::straight, 20.0, 0.0, 0.0},
-                                         {SegmentKind::clothoid, 80.0, 0.0, -1.0 / 60.0},
-                                         {SegmentKind::arc, 40.0, -1.0 / 60.0, -1.0 / 60.0}});
+  const Road road(Pose2{1.0, 2.0, 0.3}, {{SegmentKind::kStraight, 20.0, 0.0, 0.0},
+                                         {SegmentKind::kClothoid, 80.0, 0.0, -1.0 / 60.0},
+                                         {SegmentKind::kArc, 40.0, -1.0 / 60.0, -1.0 / 60.0}});
   for (double s = 5.0; s < 140.0; s += 11.0) {
     for (const double d : {-2.5, -0.3, 0.0, 1.8}) {
       const RoadPoint q = road.offset_point(s, d);

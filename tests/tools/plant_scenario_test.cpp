@@ -60,7 +60,7 @@ TEST(Scenarios, OffsetsStartHalfAMetreEitherSideOnAStraight) {
   for (const Scenario* sc : {&l, &r}) {
     EXPECT_EQ(sc->speed.at(0.0), 20.0);
     ASSERT_EQ(sc->segments.size(), 1u);
-    EXPECT_EQ(sc->segments[0].kind, SegmentKind::straight);
+    EXPECT_EQ(sc->segments[0].kind, SegmentKind::kStraight);
   }
 }
 
@@ -71,12 +71,12 @@ TEST(Scenarios, CurvesHaveTheNamedRadiiAndLengths) {
   EXPECT_NEAR(a.curvature_at(arc.steady_state->from_s_m), 1.0 / 500.0, 1e-15);
   EXPECT_NEAR(a.curvature_at(arc.steady_state->to_s_m - 1e-6), 1.0 / 500.0, 1e-15);
   EXPECT_NEAR(arc.steady_state->to_s_m - arc.steady_state->from_s_m, 200.0, 1e-12);
-  EXPECT_EQ(arc.segments[1].kind, SegmentKind::clothoid);
+  EXPECT_EQ(arc.segments[1].kind, SegmentKind::kClothoid);
   EXPECT_EQ(arc.segments[1].length_m, 50.0);
   EXPECT_EQ(arc.speed.at(3.0), 25.0);
 
   const Scenario cl = load("clothoid_r250_25mps");
-  EXPECT_EQ(cl.segments[1].kind, SegmentKind::clothoid);
+  EXPECT_EQ(cl.segments[1].kind, SegmentKind::kClothoid);
   EXPECT_EQ(cl.segments[1].length_m, 100.0);
   EXPECT_NEAR(cl.road().curvature_at(150.0), 0.5 / 250.0, 1e-15);
   EXPECT_NEAR(cl.road().curvature_at(300.0), 1.0 / 250.0, 1e-15);
@@ -85,7 +85,7 @@ TEST(Scenarios, CurvesHaveTheNamedRadiiAndLengths) {
   int left = 0;
   int right = 0;
   for (const SegmentSpec& seg : s.segments) {
-    if (seg.kind != SegmentKind::arc) continue;
+    if (seg.kind != SegmentKind::kArc) continue;
     EXPECT_NEAR(std::abs(seg.start_curvature_per_m), 1.0 / 400.0, 1e-15);
     (seg.start_curvature_per_m > 0.0 ? left : right)++;
   }
@@ -107,12 +107,12 @@ TEST(Scenarios, SpeedSweepRampsFiveToThirtyFiveOnRadiiOfAtLeast300m) {
 
 TEST(Scenarios, FaultScenariosScriptTheirEvents) {
   const Scenario ll = load("lane_loss_left");
-  EXPECT_EQ(ll.events.lane_quality_override(8.5, LaneSide::left), 0);
-  EXPECT_EQ(ll.events.lane_quality_override(8.5, LaneSide::right), -1);
-  EXPECT_EQ(ll.events.lane_quality_override(9.6, LaneSide::left), -1);
+  EXPECT_EQ(ll.events.lane_quality_override(8.5, LaneSide::kLeft), 0);
+  EXPECT_EQ(ll.events.lane_quality_override(8.5, LaneSide::kRight), -1);
+  EXPECT_EQ(ll.events.lane_quality_override(9.6, LaneSide::kLeft), -1);
   const Scenario lb = load("lane_loss_both");
-  EXPECT_EQ(lb.events.lane_quality_override(9.4, LaneSide::right), 0);
-  EXPECT_EQ(lb.events.lane_quality_override(9.4, LaneSide::left), 0);
+  EXPECT_EQ(lb.events.lane_quality_override(9.4, LaneSide::kRight), 0);
+  EXPECT_EQ(lb.events.lane_quality_override(9.4, LaneSide::kLeft), 0);
   EXPECT_EQ(lb.events.dropouts.at(0).end_s - lb.events.dropouts.at(0).start_s, 1.5);
   const Scenario d = load("driver_override");
   EXPECT_EQ(d.events.driver_torque_nm(4.99), 0.0);
@@ -323,7 +323,7 @@ TEST(PlantParams, BadValuesNameTheKey) {
 
 TEST(PlantParams, SteeringIsInAngleModeByDefault) {
   const PlantParams p = plant_params(config::load_vehicle_file(test::vehicle_config("lincoln_mkz").string()));
-  EXPECT_EQ(p.steering.mode, SteeringMode::angle);
+  EXPECT_EQ(p.steering.mode, SteeringMode::kAngle);
 }
 
 TEST(PlantParams, ReadsTheTorqueEpsKeys) {
@@ -332,7 +332,7 @@ TEST(PlantParams, ReadsTheTorqueEpsKeys) {
       "[plant.steering.torque]\ninertia_kgm2 = 0.04\ndamping_nm_s_per_rad = 0.6\n"
       "hands_stiffness_nm_per_rad = 0\nhands_damping_nm_s_per_rad = 0\npneumatic_trail_m = 0.03\n"
       "mechanical_trail_m = 0.02\nfull_command_torque_nm = 3\nmotor_bandwidth_hz = 20\n");
-  EXPECT_EQ(p.steering.mode, SteeringMode::torque);
+  EXPECT_EQ(p.steering.mode, SteeringMode::kTorque);
   const TorqueEpsParams& t = p.steering.torque;
   EXPECT_EQ(t.inertia_kgm2, 0.04);
   EXPECT_EQ(t.damping_nm_s_per_rad, 0.6);

@@ -52,15 +52,15 @@ TEST(CameraFit, RejectsTooFewOrDegeneratePoints) {
 TEST(Camera, StraightLaneLineFromAYawedOffsetCarIsAnExactLine) {
   // Road along a 30 deg world heading; the car 0.4 m left of centre, yawed 0.02 rad to the left of the road.
   const double th = 0.5235987755982988;
-  const Road road(Pose2{0.0, 0.0, th}, {{SegmentKind::straight, 300.0, 0.0, 0.0}}, 3.6);
+  const Road road(Pose2{0.0, 0.0, th}, {{SegmentKind::kStraight, 300.0, 0.0, 0.0}}, 3.6);
   const double s0 = 40.0;
   const double off = 0.4;
   const double psi_rel = 0.02;
   const Pose2 car{s0 * std::cos(th) - off * std::sin(th), s0 * std::sin(th) + off * std::cos(th), th + psi_rel};
   const Camera cam(noiseless(), 1);
   // In the car frame a line at lateral position yl (road frame) is y = (yl - off) / cos(psi) - tan(psi) x.
-  const LaneLineMeasurement left = cam.measure(road, car, s0, LaneSide::left);
-  const LaneLineMeasurement right = cam.measure(road, car, s0, LaneSide::right);
+  const LaneLineMeasurement left = cam.measure(road, car, s0, LaneSide::kLeft);
+  const LaneLineMeasurement right = cam.measure(road, car, s0, LaneSide::kRight);
   EXPECT_NEAR(left.c0_m, (1.8 - off) / std::cos(psi_rel), 1e-10);
   EXPECT_NEAR(right.c0_m, (-1.8 - off) / std::cos(psi_rel), 1e-10);
   EXPECT_NEAR(left.c1_rad, -std::tan(psi_rel), 1e-11);
@@ -74,12 +74,12 @@ TEST(Camera, StraightLaneLineFromAYawedOffsetCarIsAnExactLine) {
 
 TEST(Camera, FitOnACircleRecoversHalfTheLineCurvature) {
   const double r = 500.0;
-  const Road road(Pose2{}, {{SegmentKind::arc, 400.0, 1.0 / r, 1.0 / r}}, 3.6);
+  const Road road(Pose2{}, {{SegmentKind::kArc, 400.0, 1.0 / r, 1.0 / r}}, 3.6);
   const RoadPoint at = road.at(100.0);
   const Pose2 car{at.x_m, at.y_m, at.heading_rad};
   const Camera cam(noiseless(), 1);
-  const LaneLineMeasurement left = cam.measure(road, car, 100.0, LaneSide::left);
-  const LaneLineMeasurement right = cam.measure(road, car, 100.0, LaneSide::right);
+  const LaneLineMeasurement left = cam.measure(road, car, 100.0, LaneSide::kLeft);
+  const LaneLineMeasurement right = cam.measure(road, car, 100.0, LaneSide::kRight);
   // y = R - sqrt(R^2 - x^2) = x^2 / (2 R) + O(x^4 / R^3): over 60 m the cubic fit is within 1 % of 1 / (2 R).
   EXPECT_NEAR(left.c2_per_m, 0.5 / (r - 1.8), 0.01 * 0.5 / r);
   EXPECT_NEAR(right.c2_per_m, 0.5 / (r + 1.8), 0.01 * 0.5 / r);
@@ -88,18 +88,18 @@ TEST(Camera, FitOnACircleRecoversHalfTheLineCurvature) {
 }
 
 TEST(Camera, ViewRangeShrinksAtTheEndOfTheMarkings) {
-  const Road road(Pose2{}, {{SegmentKind::straight, 100.0, 0.0, 0.0}});
+  const Road road(Pose2{}, {{SegmentKind::kStraight, 100.0, 0.0, 0.0}});
   const Camera cam(noiseless(), 1);
-  const LaneLineMeasurement m = cam.measure(road, Pose2{70.0, 0.0, 0.0}, 70.0, LaneSide::left);
+  const LaneLineMeasurement m = cam.measure(road, Pose2{70.0, 0.0, 0.0}, 70.0, LaneSide::kLeft);
   EXPECT_EQ(m.quality, 3);
   EXPECT_NEAR(m.view_range_m, 30.0, 1.0 + 1e-9);
-  const LaneLineMeasurement gone = cam.measure(road, Pose2{98.0, 0.0, 0.0}, 98.0, LaneSide::left);
+  const LaneLineMeasurement gone = cam.measure(road, Pose2{98.0, 0.0, 0.0}, 98.0, LaneSide::kLeft);
   EXPECT_EQ(gone.quality, 0);
   EXPECT_EQ(gone.view_range_m, 0.0);
 }
 
 TEST(Camera, FramesCarryTheirExposureTimeAndArriveOneLatencyLater) {
-  const Road road(Pose2{}, {{SegmentKind::straight, 300.0, 0.0, 0.0}});
+  const Road road(Pose2{}, {{SegmentKind::kStraight, 300.0, 0.0, 0.0}});
   Camera cam(CameraParams{}, 7);
   const CameraFrame f = cam.capture(1.25, road, Pose2{10.0, 0.0, 0.0}, 10.0, -1, -1);
   EXPECT_EQ(f.exposure_time_s, 1.25);
@@ -107,7 +107,7 @@ TEST(Camera, FramesCarryTheirExposureTimeAndArriveOneLatencyLater) {
 }
 
 TEST(Camera, DropoutsReportTheLineAbsentOrDegraded) {
-  const Road road(Pose2{}, {{SegmentKind::straight, 300.0, 0.0, 0.0}});
+  const Road road(Pose2{}, {{SegmentKind::kStraight, 300.0, 0.0, 0.0}});
   Camera cam(noiseless(), 1);
   const CameraFrame f = cam.capture(0.0, road, Pose2{10.0, 0.3, 0.0}, 10.0, 0, 1);
   EXPECT_EQ(f.left.quality, 0);
@@ -118,7 +118,7 @@ TEST(Camera, DropoutsReportTheLineAbsentOrDegraded) {
 }
 
 TEST(Camera, NoiseOnC0AndC1HasTheConfiguredSpreadAndTheRestIsExact) {
-  const Road road(Pose2{}, {{SegmentKind::straight, 300.0, 0.0, 0.0}});
+  const Road road(Pose2{}, {{SegmentKind::kStraight, 300.0, 0.0, 0.0}});
   CameraParams p;
   p.c0_noise_std_m = 0.05;
   p.c1_noise_std_rad = 0.003;
@@ -145,7 +145,7 @@ TEST(Camera, NoiseOnC0AndC1HasTheConfiguredSpreadAndTheRestIsExact) {
 }
 
 TEST(Camera, C2AndC3NoiseHasItsSpreadAndLeavesTheC0C1NoiseOfTheSameFrameAlone) {
-  const Road road(Pose2{}, {{SegmentKind::straight, 300.0, 0.0, 0.0}});
+  const Road road(Pose2{}, {{SegmentKind::kStraight, 300.0, 0.0, 0.0}});
   CameraParams plain;
   plain.c0_noise_std_m = 0.05;
   plain.c1_noise_std_rad = 0.003;
@@ -181,10 +181,10 @@ TEST(Noise, Mt19937_64IsTheStandardsEngine) {
 }
 
 TEST(Noise, SameSeedSameSequenceOtherSeedOrStreamDiffers) {
-  Noise a(123, NoiseStream::camera);
-  Noise b(123, NoiseStream::camera);
-  Noise c(124, NoiseStream::camera);
-  Noise d(123, NoiseStream::motion_sensor);
+  Noise a(123, NoiseStream::kCamera);
+  Noise b(123, NoiseStream::kCamera);
+  Noise c(124, NoiseStream::kCamera);
+  Noise d(123, NoiseStream::kMotionSensor);
   int differ_c = 0;
   int differ_d = 0;
   for (int i = 0; i < 1000; ++i) {
@@ -198,7 +198,7 @@ TEST(Noise, SameSeedSameSequenceOtherSeedOrStreamDiffers) {
 }
 
 TEST(Noise, UniformAndGaussianHaveTheRightMoments) {
-  Noise n(9, NoiseStream::camera);
+  Noise n(9, NoiseStream::kCamera);
   const int count = 200000;
   double su = 0.0;
   double sg = 0.0;

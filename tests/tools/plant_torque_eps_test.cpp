@@ -38,7 +38,7 @@ TorqueEpsParams params() {
   return p;
 }
 
-void run(TorqueEps& eps, int from, int n, double fyf = 0.0, EpsState state = EpsState::ready,
+void run(TorqueEps& eps, int from, int n, double fyf = 0.0, EpsState state = EpsState::kReady,
          std::vector<double>* angle = nullptr) {
   for (int i = from; i < from + n; ++i) {
     eps.step(i * kDt, kDt, 0.0, state, fyf);
@@ -68,7 +68,7 @@ TEST(TorqueEps, FreeResponseHasTheNaturalFrequencyAndDampingOfInertiaSpringAndDa
   TorqueEps eps(p, 0.1);
   eps.hold_hands_at(0.0);  // released from 0.1 rad against the hands
   std::vector<double> x{eps.swa_rad()};
-  run(eps, 0, 3000, 0.0, EpsState::ready, &x);
+  run(eps, 0, 3000, 0.0, EpsState::kReady, &x);
   std::vector<double> crossings;
   std::vector<double> peaks;  // positive extrema
   for (std::size_t i = 1; i + 1 < x.size(); ++i) {
@@ -99,7 +99,7 @@ TEST(TorqueEps, AssistStartsExactlyAfterTheDelayAndRisesWithTheMotorLag) {
   TorqueEps eps(p, 0.0);
   eps.command(0.0, 0.5, true);
   for (int i = 0; i < 100; ++i) {
-    eps.step(i * kDt, kDt, 0.0, EpsState::ready, 0.0);
+    eps.step(i * kDt, kDt, 0.0, EpsState::kReady, 0.0);
     const double t_end = (i + 1) * kDt;
     // The step that starts at t = 20 ms is the first to see the command.
     const double expected = t_end <= 0.02 + 1e-12 ? 0.0 : 2.0 * (1.0 - std::exp(-(t_end - 0.02) / tau));
@@ -129,7 +129,7 @@ TEST(TorqueEps, EndStopsHold) {
     TorqueEps eps(p, 0.0);
     eps.command(0.0, u, true);
     std::vector<double> x;
-    run(eps, 0, 2000, 0.0, EpsState::ready, &x);
+    run(eps, 0, 2000, 0.0, EpsState::kReady, &x);
     for (const double a : x) ASSERT_LE(std::abs(a), 0.5);
     EXPECT_EQ(eps.swa_rad(), u * 0.5);
     EXPECT_EQ(eps.swa_rate_rad_s(), 0.0);
@@ -142,14 +142,14 @@ TEST(TorqueEps, NoAssistWithoutTheRequestOrInAFault) {
   TorqueEps off(p, 0.2);
   off.command(0.0, 1.0, false);
   std::vector<double> x;
-  run(off, 0, 500, 0.0, EpsState::ready, &x);
+  run(off, 0, 500, 0.0, EpsState::kReady, &x);
   for (const double a : x) ASSERT_EQ(a, 0.2);
   EXPECT_EQ(off.motor_torque_nm(), 0.0);
   EXPECT_FALSE(off.following());
 
   TorqueEps faulted(p, 0.0);
   faulted.command(0.0, 1.0, true);
-  run(faulted, 0, 500, 0.0, EpsState::fault);
+  run(faulted, 0, 500, 0.0, EpsState::kFault);
   EXPECT_EQ(faulted.motor_torque_nm(), 0.0);
   EXPECT_EQ(faulted.swa_rad(), 0.0);
 
@@ -159,7 +159,7 @@ TEST(TorqueEps, NoAssistWithoutTheRequestOrInAFault) {
   run(eps, 0, 500);
   EXPECT_TRUE(eps.following());
   EXPECT_NEAR(eps.motor_torque_nm(), 4.0, 1e-9);
-  eps.step(0.5, kDt, 0.0, EpsState::fault, 0.0);
+  eps.step(0.5, kDt, 0.0, EpsState::kFault, 0.0);
   EXPECT_EQ(eps.motor_torque_nm(), 0.0);
   EXPECT_FALSE(eps.following());
 
@@ -219,7 +219,7 @@ struct CarSetup {
 CarSetup mkz_torque() {
   const auto f = config::load_vehicle_file(test::vehicle_config("lincoln_mkz").string());
   CarSetup s{f.vehicle, plant_params(f)};
-  s.params.steering.mode = SteeringMode::torque;
+  s.params.steering.mode = SteeringMode::kTorque;
   return s;
 }
 
@@ -227,7 +227,7 @@ Scenario straight(double speed_mps, double duration_s) {
   Scenario sc;
   sc.name = "straight";
   sc.duration_s = duration_s;
-  sc.segments = {{SegmentKind::straight, 3000.0, 0.0, 0.0}};
+  sc.segments = {{SegmentKind::kStraight, 3000.0, 0.0, 0.0}};
   sc.speed = SpeedProfile({0.0}, {speed_mps});
   return sc;
 }
@@ -313,7 +313,7 @@ TEST(PlantTorque, EachPlantRefusesTheOtherModesCommand) {
   EXPECT_THROW(torque.command_steering(0.1, true), std::logic_error);
   EXPECT_NO_THROW((void)torque.torque_eps());
   CarSetup a = mkz_torque();
-  a.params.steering.mode = SteeringMode::angle;
+  a.params.steering.mode = SteeringMode::kAngle;
   Plant angle(a.vehicle, a.params, straight(20.0, 1.0), 1);
   EXPECT_THROW(angle.command_steering_torque(0.1, true), std::logic_error);
   EXPECT_THROW((void)angle.torque_eps(), std::logic_error);

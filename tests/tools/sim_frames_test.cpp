@@ -72,7 +72,7 @@ TEST(VehicleFrames, EpsSampleCarriesStateAngleRateTorque) {
   e.swa_rad = 12.3 * 3.14159265358979323846 / 180.0;         // 0.1 deg -> raw 123 = 0x007B
   e.swa_rate_rad_s = -1.0 * 3.14159265358979323846 / 180.0;  // -1 deg/s -> raw -10 = 0xFFF6
   e.driver_torque_nm = 1.5;                                  // 0.01 N m, 12 bits at 48 -> raw 150 = 0x096
-  e.state = plant::EpsState::fault;                          // EPS_STATE FAULT = 2 (VAL_ 272) at bits 12..15
+  e.state = plant::EpsState::kFault;                         // EPS_STATE FAULT = 2 (VAL_ 272) at bits 12..15
   enc.encode(e, out);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].id, 0x110u);
@@ -81,7 +81,7 @@ TEST(VehicleFrames, EpsSampleCarriesStateAngleRateTorque) {
   EXPECT_EQ(bytes_of(out[0]), want);
   EXPECT_NEAR(enc.sent().swa_deg, 12.3, 1e-9);
 
-  e.state = plant::EpsState::ready;  // READY = 1
+  e.state = plant::EpsState::kReady;  // READY = 1
   out.clear();
   enc.encode(e, out);
   EXPECT_EQ(out[0].data[1], 0x11);  // counter 1, state 1
@@ -201,7 +201,7 @@ TEST(EcuFrameDecoder, ReadsTheStatusModeAndIgnoresForeignFrames) {
   s.len = 8;
   s.data[0] = 0x03;  // MODE = RAMP_OUT (bits 0..3)
   EXPECT_EQ(d.decode(s), EcuFrameDecoder::Kind::kStatus);
-  EXPECT_EQ(d.status().mode, core::Mode::ramp_out);
+  EXPECT_EQ(d.status().mode, core::Mode::kRampOut);
   hal::CanFrame other;
   other.id = 0x100;
   other.len = 8;

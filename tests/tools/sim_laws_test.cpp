@@ -204,7 +204,7 @@ TEST(Apollo, RiccatiIncrementsFromQArePositiveSemidefinite) {
   // increment D, |D_ij| <= sqrt(D_ii D_jj) <= max_i D_ii = max_ij D_ij: Apollo's fabs(maxCoeff(D)) is max |D|.
   const std::array<double, 4> q{1.0, 1.0, 1.0, 1.0};
   for (double v : {1.0, 4.0, 10.0, 20.0, 35.0}) {
-    const lqr::DiscreteModel dm = lqr::discretize(core::error_model(mkz(), v), 0.01, config::Discretization::tustin);
+    const lqr::DiscreteModel dm = lqr::discretize(core::error_model(mkz(), v), 0.01, config::Discretization::kTustin);
     core::Mat4 p = core::Mat4::Zero();
     for (int i = 0; i < 4; ++i) p(i, i) = q[static_cast<std::size_t>(i)];
     for (int it = 0; it < 150; ++it) {
@@ -242,7 +242,7 @@ TEST(Apollo, SolvesWithApollosScheduledQAndUnitR) {
   in.speed_mps = 20.0;
   const LawOutput out = law.steer(in);
   const lqr::ApolloStyleResult want = lqr::apollo_style_solve(
-      lqr::discretize(core::error_model(mkz(), 20.0), 0.01, config::Discretization::tustin), law.q_at(20.0), 1.0);
+      lqr::discretize(core::error_model(mkz(), 20.0), 0.01, config::Discretization::kTustin), law.q_at(20.0), 1.0);
   for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(out.k(i), want.k(i)) << i;
 }
 
@@ -314,7 +314,7 @@ TEST(Apollo, UnconvergedAtLowSpeedConvergedAtHighSpeed) {
   EXPECT_EQ(law.stats().unconverged, 1u);
   EXPECT_EQ(law.stats().max_iterations_used, 150);
   const lqr::ApolloStyleResult direct = lqr::apollo_style_solve(
-      lqr::discretize(core::error_model(mkz(), 2.0), 0.01, config::Discretization::tustin), law.q_at(2.0), 1.0);
+      lqr::discretize(core::error_model(mkz(), 2.0), 0.01, config::Discretization::kTustin), law.q_at(2.0), 1.0);
   EXPECT_FALSE(direct.converged);
 }
 

@@ -70,7 +70,7 @@ TraceRow row(double t, double e, double cmd = 0.0, bool req = false, double spee
   r.steer_request = req;
   r.speed_bus_mps = speed;
   r.s_m = 20.0 * t;
-  r.mode = req ? core::Mode::active : core::Mode::standby;
+  r.mode = req ? core::Mode::kActive : core::Mode::kStandby;
   return r;
 }
 
@@ -168,8 +168,8 @@ TEST(LimitAudit, RateBoundWhileSteeringAndBumplessEngage) {
 
 TEST(Summarize, ModeTransitionsAndSequence) {
   std::vector<TraceRow> rows;
-  const core::Mode modes[] = {core::Mode::off,      core::Mode::standby, core::Mode::standby, core::Mode::active,
-                              core::Mode::ramp_out, core::Mode::standby, core::Mode::active};
+  const core::Mode modes[] = {core::Mode::kOff,     core::Mode::kStandby, core::Mode::kStandby, core::Mode::kActive,
+                              core::Mode::kRampOut, core::Mode::kStandby, core::Mode::kActive};
   for (int i = 0; i < 7; ++i) {
     rows.push_back(row(0.01 * i, 0.0));
     rows.back().mode = modes[i];
@@ -177,9 +177,9 @@ TEST(Summarize, ModeTransitionsAndSequence) {
   const Summary s = summarize(rows, MetricsSpec{}, LimitModel{mkz(), 3.0, 5.0});
   ASSERT_EQ(s.mode_transitions.size(), 6u);
   EXPECT_DOUBLE_EQ(s.mode_transitions[2].t_s, 0.03);
-  EXPECT_EQ(s.mode_transitions[2].mode, core::Mode::active);
-  const std::vector<core::Mode> want{core::Mode::off,      core::Mode::standby, core::Mode::active,
-                                     core::Mode::ramp_out, core::Mode::standby, core::Mode::active};
+  EXPECT_EQ(s.mode_transitions[2].mode, core::Mode::kActive);
+  const std::vector<core::Mode> want{core::Mode::kOff,     core::Mode::kStandby, core::Mode::kActive,
+                                     core::Mode::kRampOut, core::Mode::kStandby, core::Mode::kActive};
   EXPECT_EQ(mode_sequence(s), want);
   EXPECT_NEAR(s.active_fraction, 2.0 / 7.0, 1e-15);
 }

@@ -53,7 +53,7 @@ class PortSil : public ::testing::Test {
   }
   static sim::RunResult run(const sim::SimSetup& s, const char* scenario) {
     const plant::Scenario sc = plant::load_scenario_file(plant::resolve_scenario(scenario));
-    return sim::run_scenario(s, sc, sim::ControllerKind::lqr, std::nullopt, true);
+    return sim::run_scenario(s, sc, sim::ControllerKind::kLqr, std::nullopt, true);
   }
 };
 
@@ -160,11 +160,11 @@ struct Step {
 Step step_response(bool torque) {
   const auto file = latctl::config::load_vehicle_file(latctl::test::vehicle_config("toyota_rav4_2018").string());
   plant::PlantParams pp = plant::plant_params(file);
-  pp.steering.mode = torque ? plant::SteeringMode::torque : plant::SteeringMode::angle;
+  pp.steering.mode = torque ? plant::SteeringMode::kTorque : plant::SteeringMode::kAngle;
   plant::Scenario sc;
   sc.name = "step";
   sc.duration_s = 4.0;
-  sc.segments = {{plant::SegmentKind::straight, 3000.0, 0.0, 0.0}};
+  sc.segments = {{plant::SegmentKind::kStraight, 3000.0, 0.0, 0.0}};
   sc.speed = plant::SpeedProfile({0.0}, {20.0});
   plant::Plant p(file.vehicle, pp, sc, 1);
   const app::Port port =

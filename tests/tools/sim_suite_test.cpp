@@ -70,7 +70,7 @@ TEST(Suite, NoCommandOutsideTheLimitsInAnyRun) {
 
 TEST(Suite, LqrSettlesBothOffsets) {
   for (const char* name : {"offset_left_20mps", "offset_right_20mps"}) {
-    const RunResult* r = suite().find(name, ControllerKind::lqr);
+    const RunResult* r = suite().find(name, ControllerKind::kLqr);
     ASSERT_NE(r, nullptr) << name;
     EXPECT_TRUE(r->summary.settle_time_s.has_value()) << name << ": never settled in the 0.05 m band";
     EXPECT_LE(r->summary.final_abs_lateral_error_m, 0.05) << name;
@@ -94,16 +94,18 @@ TEST(Suite, LqrSettlesBothOffsets) {
 //    above the threshold; after it -> ACTIVE.
 //  eps_fault (latched from 5 s): EPS reports fault -> FAULT, which stays while the switch is on.
 std::vector<Mode> expected(const std::string& scenario) {
-  if (scenario == "lane_loss_left") return {Mode::standby, Mode::active};
-  if (scenario == "lane_loss_both") return {Mode::standby, Mode::active, Mode::ramp_out, Mode::standby, Mode::active};
-  if (scenario == "driver_override") return {Mode::standby, Mode::active, Mode::ramp_out, Mode::standby, Mode::active};
-  if (scenario == "eps_fault") return {Mode::standby, Mode::active, Mode::fault};
+  if (scenario == "lane_loss_left") return {Mode::kStandby, Mode::kActive};
+  if (scenario == "lane_loss_both")
+    return {Mode::kStandby, Mode::kActive, Mode::kRampOut, Mode::kStandby, Mode::kActive};
+  if (scenario == "driver_override")
+    return {Mode::kStandby, Mode::kActive, Mode::kRampOut, Mode::kStandby, Mode::kActive};
+  if (scenario == "eps_fault") return {Mode::kStandby, Mode::kActive, Mode::kFault};
   return {};
 }
 
 TEST(Suite, LqrFollowsTheSupervisorsModeSequenceInTheFaultScenarios) {
   for (const char* name : {"lane_loss_left", "lane_loss_both", "driver_override", "eps_fault"}) {
-    const RunResult* r = suite().find(name, ControllerKind::lqr);
+    const RunResult* r = suite().find(name, ControllerKind::kLqr);
     ASSERT_NE(r, nullptr) << name;
     const std::vector<Mode> got = without_leading_off(mode_sequence(r->summary));
     EXPECT_EQ(names(got), names(expected(name))) << name;
@@ -112,26 +114,26 @@ TEST(Suite, LqrFollowsTheSupervisorsModeSequenceInTheFaultScenarios) {
   // Timing of the driver override: detected 0.2 s after the torque crossed 2 N m (t = 5.133 s on the 0.2 s ramp
   // to 3 N m), so RAMP_OUT starts within [5.33, 5.36] s (the torque reaches the bus with the EPS frames);
   // re-engage only after the torque fell to the 0.5 N m engage threshold (t = 5.967 s on the ramp down).
-  const RunResult* r = suite().find("driver_override", ControllerKind::lqr);
+  const RunResult* r = suite().find("driver_override", ControllerKind::kLqr);
   ASSERT_NE(r, nullptr);
   const auto& tr = r->summary.mode_transitions;
   for (std::size_t i = 0; i < tr.size(); ++i) {
-    if (tr[i].mode == Mode::ramp_out) {
+    if (tr[i].mode == Mode::kRampOut) {
       EXPECT_GE(tr[i].t_s, 5.33);
       EXPECT_LE(tr[i].t_s, 5.36);
     }
-    if (tr[i].mode == Mode::active && i > 1) {
+    if (tr[i].mode == Mode::kActive && i > 1) {
       EXPECT_GE(tr[i].t_s, 5.966);
     }
   }
   // The EPS fault comes at t = 5 s; the status frame of that very cycle already says FAULT.
-  const RunResult* f = suite().find("eps_fault", ControllerKind::lqr);
+  const RunResult* f = suite().find("eps_fault", ControllerKind::kLqr);
   ASSERT_NE(f, nullptr);
   EXPECT_NEAR(f->summary.mode_transitions.back().t_s, 5.0, 0.011);
 }
 
 TEST(Suite, TargetsAreReportedNotAsserted) {
-  const std::vector<TargetCheck> t = evaluate_targets(suite(), ControllerKind::lqr);
+  const std::vector<TargetCheck> t = evaluate_targets(suite(), ControllerKind::kLqr);
   // Every section-5 target appears once per scenario it applies to: the offsets' settle time and overshoot, the
   // three tracking bounds, the ISO bounds on the ten non-stress scenarios, and the fault checks.
   std::size_t settle = 0;
@@ -156,7 +158,7 @@ std::string trace_text(const RunResult& r) {
 
 TEST(Sim, SameSeedSameTraceOtherSeedOtherTrace) {
   const plant::Scenario sc = plant::load_scenario_file(plant::resolve_scenario("lane_loss_both"));
-  for (ControllerKind k : {ControllerKind::lqr, ControllerKind::apollo}) {
+  for (ControllerKind k : {ControllerKind::kLqr, ControllerKind::kApollo}) {
     const std::string a = trace_text(run_scenario(setup(), sc, k, 7));
     const std::string b = trace_text(run_scenario(setup(), sc, k, 7));
     const std::string c = trace_text(run_scenario(setup(), sc, k, 8));

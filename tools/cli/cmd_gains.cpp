@@ -59,13 +59,13 @@ void load(const std::vector<std::byte>& blob, const std::string& source, core::G
   const core::BlobResult r = core::decode_gain_table(blob, table);
   if (r.ok()) return;
   std::string msg = source + ": gain table rejected: " + core::to_string(r.status);
-  if (r.status == core::BlobStatus::bad_version) {
+  if (r.status == core::BlobStatus::kBadVersion) {
     msg += " (file has version " + std::to_string(r.version) + "; `latctl gaingen --vehicle FILE.toml --table " +
            source + "` writes the current one)";
   }
-  if (r.status == core::BlobStatus::bad_entry_count) msg += " (file says " + std::to_string(r.entries) + ")";
-  if (r.status == core::BlobStatus::non_finite || r.status == core::BlobStatus::not_monotonic ||
-      r.status == core::BlobStatus::out_of_range) {
+  if (r.status == core::BlobStatus::kBadEntryCount) msg += " (file says " + std::to_string(r.entries) + ")";
+  if (r.status == core::BlobStatus::kNonFinite || r.status == core::BlobStatus::kNotMonotonic ||
+      r.status == core::BlobStatus::kOutOfRange) {
     msg += " at entry " + std::to_string(r.entry);
   }
   throw config::ConfigError(msg);

@@ -230,7 +230,7 @@ int run_suite(const SimOptions& o) {
     violations += r.summary.limit_violations;
     simulated_s += r.summary.duration_s;
   }
-  const std::vector<sim::TargetCheck> targets = sim::evaluate_targets(suite, sim::ControllerKind::lqr);
+  const std::vector<sim::TargetCheck> targets = sim::evaluate_targets(suite, sim::ControllerKind::kLqr);
   staged.stage_text(o.out + "/suite.json", sim::suite_json(suite, targets, setup));
   const std::string table = sim::comparison_markdown(suite);
   const std::string target_table = sim::targets_markdown(targets);

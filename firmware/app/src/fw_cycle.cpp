@@ -19,13 +19,13 @@ const char* describe(const FwConfigureResult& r) noexcept {
 
 FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
                                      const core::GainTable& table, const FwCycleParams& cycle) noexcept {
-  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::ok, cycle);
+  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::kOk, cycle);
   return configure_rest(controller_.configure(vehicle, params, table), cycle);
 }
 
 FwConfigureResult FwCycle::configure(const core::VehicleParams& vehicle, const core::ControllerParams& params,
                                      core::LateralLaw& law, const FwCycleParams& cycle) noexcept {
-  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::ok, cycle);
+  if (cycle.max_rx_frames_per_cycle == 0) return configure_rest(core::ConfigureStatus::kOk, cycle);
   return configure_rest(controller_.configure(vehicle, params, law), cycle);
 }
 
@@ -36,7 +36,7 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
     return r;
   }
   r.controller = controller;
-  if (r.controller != core::ConfigureStatus::ok) {
+  if (r.controller != core::ConfigureStatus::kOk) {
     r.status = FwConfigureStatus::kController;
     return r;
   }
@@ -53,7 +53,7 @@ FwConfigureResult FwCycle::configure_rest(core::ConfigureStatus controller, cons
   // The guard's limits from the same vehicle and [controller] data, the wire quantum from the command signal's DBC
   // factor; the controller's limiter quantises to that same quantum, so the limits hold on the wire.
   if (guard_.configure(latctl_steering_command(), guard_limits(controller_.vehicle(), controller_.params())) !=
-          TxGuardConfigStatus::ok ||
+          TxGuardConfigStatus::kOk ||
       !controller_.set_command_quantum(guard_.quantum_deg() * core::kRadPerDeg)) {
     r.status = FwConfigureStatus::kTxGuard;
     return r;
@@ -92,7 +92,7 @@ void FwCycle::start(std::int64_t epoch_ns) noexcept {
   eps_torque_ = {};
   inputs_ = core::Inputs{};
   outputs_ = core::Outputs{};
-  last_mode_ = core::Mode::off;
+  last_mode_ = core::Mode::kOff;
   tx_ = {};
   send_stats_ = {};
   counters_ = {};
@@ -131,7 +131,7 @@ const TxFrames& FwCycle::step(std::int64_t now_ns, const LoopReport& loop) noexc
 
 void FwCycle::car_command(std::int64_t now_ns) noexcept {
   const PortScalar& torque = port_.tx_message.eps_torque;
-  eps_torque_.valid = store_.has_value(torque) && store_.health(torque, rx_, now_ns) == core::Health::fresh;
+  eps_torque_.valid = store_.has_value(torque) && store_.health(torque, rx_, now_ns) == core::Health::kFresh;
   eps_torque_.value = eps_torque_.valid ? store_.value(torque) : 0.0;
   tx_.car_command_due = port_tx_.step(outputs_, inputs_, eps_torque_, now_ns, tx_.car_command);
   if (tx_.car_command_due) (void)port_guard_.check(tx_.car_command, outputs_, inputs_, eps_torque_);

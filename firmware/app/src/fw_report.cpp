@@ -48,7 +48,7 @@ static_assert(bits_in_order(), "core::fault_bit changed: update kFaultBits");
 const char* fault_bit_name(unsigned bit) noexcept { return bit < kFaultBits.size() ? kFaultBits[bit].name : "?"; }
 
 config::JsonWriter report_writer() {
-  return config::JsonWriter(config::JsonWriter::Layout::one_line, config::JsonWriter::Numbers::shortest);
+  return config::JsonWriter(config::JsonWriter::Layout::kOneLine, config::JsonWriter::Numbers::kShortest);
 }
 
 void write_time_in_mode(config::JsonWriter& w, const CycleCounters& c, std::int64_t period_ns) {

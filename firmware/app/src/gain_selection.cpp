@@ -78,11 +78,11 @@ std::unique_ptr<core::GainTable> read_gain_table_file(const std::string& file, c
       core::decode_gain_table(std::span<const std::byte>(reinterpret_cast<const std::byte*>(bytes.data()), n), *table);
   if (r.ok()) return table;
   std::string why = file + ": gain table rejected: " + core::to_string(r.status);
-  if (r.status == core::BlobStatus::non_finite || r.status == core::BlobStatus::not_monotonic ||
-      r.status == core::BlobStatus::out_of_range) {
+  if (r.status == core::BlobStatus::kNonFinite || r.status == core::BlobStatus::kNotMonotonic ||
+      r.status == core::BlobStatus::kOutOfRange) {
     why += " at entry " + std::to_string(r.entry);
   }
-  if (r.status == core::BlobStatus::bad_version) {
+  if (r.status == core::BlobStatus::kBadVersion) {
     why += "; the file has version " + std::to_string(r.version);
     if (r.version < core::kGainBlobVersion) {
       why += ", which carries neither the sample period nor the input hash this build checks";
@@ -127,7 +127,7 @@ GainSelection select_gain_table(const config::VehicleFile& vehicle, const std::o
   const builtin_gains::Info& builtin = builtin_gains::info();
   sel.table = std::make_unique<core::GainTable>();
   const core::GainTable::Status s = builtin_gains::load(*sel.table);
-  if (s != core::GainTable::Status::ok) {
+  if (s != core::GainTable::Status::kOk) {
     throw ConfigError(std::string("the built-in gain table is invalid: ") + core::to_string(s));
   }
   const std::string name = std::string("the built-in gain table (made from ") + builtin.source_file + ")";

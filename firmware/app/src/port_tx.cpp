@@ -93,7 +93,7 @@ void PortTxStage::reset() noexcept {
 }
 
 double PortTxStage::angle_command(const core::Outputs& out, const core::Inputs& in, bool& request) noexcept {
-  const bool measured = in.eps_health == core::Health::fresh && std::isfinite(in.swa_meas_deg);
+  const bool measured = in.eps_health == core::Health::kFresh && std::isfinite(in.swa_meas_deg);
   const double q = quantum_;
   const double meas_q = measured ? std::nearbyint(in.swa_meas_deg / q) * q : last_command_;
   if (!request) return meas_q;
@@ -111,7 +111,7 @@ double PortTxStage::angle_command(const core::Outputs& out, const core::Inputs& 
   const double prev = last_request_ ? last_command_ : meas_q;
   const double target = out.swa_cmd_deg;
   const bool growing = prev * target >= 0.0 && std::fabs(target) > std::fabs(prev);
-  const double speed = in.speed_health == core::Health::fresh ? in.speed_mps : -1.0;
+  const double speed = in.speed_health == core::Health::kFresh ? in.speed_mps : -1.0;
   const double step = port_angle_rate_deg(tx_, speed, growing);
   double a = target;
   if (a > prev + step) a = prev + step;
@@ -130,7 +130,7 @@ double PortTxStage::angle_command(const core::Outputs& out, const core::Inputs& 
 
 double PortTxStage::torque_command(const core::Outputs& out, const core::Inputs& in, const MeasuredTorque& torque,
                                    bool& request) noexcept {
-  const bool measured = in.eps_health == core::Health::fresh && std::isfinite(in.swa_meas_deg) &&
+  const bool measured = in.eps_health == core::Health::kFresh && std::isfinite(in.swa_meas_deg) &&
                         std::isfinite(in.swa_rate_meas_deg_s) &&
                         (tx_.torque.max_error_to_measured <= 0.0 || torque.valid);
   if (request && !measured) {

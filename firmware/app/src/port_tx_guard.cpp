@@ -61,23 +61,23 @@ void PortTxGuard::reset() noexcept {
 }
 
 TxGuardReason PortTxGuard::judge_angle(const core::Inputs& in, double angle) const noexcept {
-  if (std::fabs(angle) > tx_.max_angle_deg * (1.0 + kSlack)) return TxGuardReason::angle;
-  const double v = in.speed_health == core::Health::fresh ? in.speed_mps : -1.0;
+  if (std::fabs(angle) > tx_.max_angle_deg * (1.0 + kSlack)) return TxGuardReason::kAngle;
+  const double v = in.speed_health == core::Health::kFresh ? in.speed_mps : -1.0;
   const double q = tx_.message.desc.signals[tx_.command].factor;
   if (have_last_ && last_request_) {
     const bool up = std::fabs(angle) > std::fabs(last_command_) && angle * last_command_ >= 0.0;
     const double allowed = rate_at(tx_, v, up);
-    return std::fabs(angle - last_command_) <= allowed * (1.0 + kSlack) ? TxGuardReason::none : TxGuardReason::rate;
+    return std::fabs(angle - last_command_) <= allowed * (1.0 + kSlack) ? TxGuardReason::kNone : TxGuardReason::kRate;
   }
   // The first requesting frame starts at the measured angle (rounded to the wire's grid).
-  if (in.eps_health != core::Health::fresh || !std::isfinite(in.swa_meas_deg)) return TxGuardReason::rate;
+  if (in.eps_health != core::Health::kFresh || !std::isfinite(in.swa_meas_deg)) return TxGuardReason::kRate;
   const double allowed = rate_at(tx_, v, true) + q;
-  return std::fabs(angle - in.swa_meas_deg) <= allowed * (1.0 + kSlack) ? TxGuardReason::none : TxGuardReason::rate;
+  return std::fabs(angle - in.swa_meas_deg) <= allowed * (1.0 + kSlack) ? TxGuardReason::kNone : TxGuardReason::kRate;
 }
 
 TxGuardReason PortTxGuard::judge_torque(const MeasuredTorque& torque, double t) const noexcept {
   const core::TorqueLoopParams& p = tx_.torque;
-  if (std::fabs(t) > p.max) return TxGuardReason::torque;
+  if (std::fabs(t) > p.max) return TxGuardReason::kTorque;
   const double last = have_last_ ? last_command_ : 0.0;
   // Rate, case by case on the sign of the previous command (as a panda-style checker writes it).
   const double up = p.rate_up_per_frame;
@@ -92,17 +92,18 @@ TxGuardReason PortTxGuard::judge_torque(const MeasuredTorque& torque, double t) 
     lowest = last - up;
   }
   if (last == 0.0) highest = up;
-  if (t > highest || t < lowest) return TxGuardReason::rate;
+  if (t > highest || t < lowest) return TxGuardReason::kRate;
   // Within err of the reported torque, or no farther out than a step down at the down rate from the last command.
   if (p.max_error_to_measured > 0.0) {
-    if (!torque.valid || !std::isfinite(torque.value)) return t == 0.0 ? TxGuardReason::none : TxGuardReason::measured;
+    if (!torque.valid || !std::isfinite(torque.value))
+      return t == 0.0 ? TxGuardReason::kNone : TxGuardReason::kMeasured;
     const double err = p.max_error_to_measured;
     const double m = torque.value;
     const bool inside = t <= std::fmax(m + err, err) + kSlack && t >= std::fmin(m - err, -err) - kSlack;
     const bool coming_down = (t > 0.0 && t <= last - down + kSlack) || (t < 0.0 && t >= last + down - kSlack);
-    if (!inside && !coming_down) return TxGuardReason::measured;
+    if (!inside && !coming_down) return TxGuardReason::kMeasured;
   }
-  return TxGuardReason::none;
+  return TxGuardReason::kNone;
 }
 
 TxGuardReason PortTxGuard::judge(const hal::CanFrame& f, const core::Outputs& out, const core::Inputs& in,
@@ -111,18 +112,18 @@ TxGuardReason PortTxGuard::judge(const hal::CanFrame& f, const core::Outputs& ou
   const std::span<const std::uint8_t> payload(f.data.data(), d.length);
   const dbc::E2ECheck e2e = dbc::verify_e2e(d.e2e, d.id, payload);
   if (f.id != d.id || f.extended != d.extended || f.len != d.length || !e2e.usable || !e2e.checksum_ok)
-    return TxGuardReason::checksum;
+    return TxGuardReason::kChecksum;
   if (have_last_ && dbc::has_counter(d.e2e) && e2e.counter != (last_counter_ + 1U) % dbc::counter_modulus(d.e2e)) {
-    return TxGuardReason::counter;
+    return TxGuardReason::kCounter;
   }
-  if (request < 0) return TxGuardReason::request_mode;  // the request bits disagree
+  if (request < 0) return TxGuardReason::kRequestMode;  // the request bits disagree
   if (request == 0) {
     // Released: a torque port carries no torque; an angle port's angle is not followed.
-    return kind_ == PortTxKind::kTorque && command != 0.0 ? TxGuardReason::torque : TxGuardReason::none;
+    return kind_ == PortTxKind::kTorque && command != 0.0 ? TxGuardReason::kTorque : TxGuardReason::kNone;
   }
-  if (out.mode == core::Mode::fault || (out.fault_bits & core::fault_bit::fault_latched) != 0)
-    return TxGuardReason::request_fault;
-  if (out.mode != core::Mode::active && out.mode != core::Mode::ramp_out) return TxGuardReason::request_mode;
+  if (out.mode == core::Mode::kFault || (out.fault_bits & core::fault_bit::fault_latched) != 0)
+    return TxGuardReason::kRequestFault;
+  if (out.mode != core::Mode::kActive && out.mode != core::Mode::kRampOut) return TxGuardReason::kRequestMode;
   return kind_ == PortTxKind::kAngle ? judge_angle(in, command) : judge_torque(torque, command);
 }
 
@@ -144,7 +145,7 @@ void PortTxGuard::replace(hal::CanFrame& f) const noexcept {
 
 TxGuardReason PortTxGuard::check(hal::CanFrame& f, const core::Outputs& out, const core::Inputs& in,
                                  const MeasuredTorque& torque) noexcept {
-  if (!configured_) return TxGuardReason::none;
+  if (!configured_) return TxGuardReason::kNone;
   const dbc::MessageDesc& d = tx_.message.desc;
   const std::size_t len = f.len < d.length ? f.len : d.length;
   std::array<std::uint8_t, dbc::kMaxPayloadBytes> bytes{};
@@ -158,7 +159,7 @@ TxGuardReason PortTxGuard::check(hal::CanFrame& f, const core::Outputs& out, con
   }
   const TxGuardReason reason = judge(f, out, in, torque, command, request);
   ++stats_.frames;
-  stats_.replaced_last = reason != TxGuardReason::none;
+  stats_.replaced_last = reason != TxGuardReason::kNone;
   double sent = command;
   bool sent_request = request == 1;
   if (stats_.replaced_last) {

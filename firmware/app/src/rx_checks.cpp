@@ -240,9 +240,9 @@ void RxChecker::update(std::int64_t now_ns) noexcept {
 }
 
 core::Health RxChecker::health(std::uint8_t index, std::int64_t now_ns) const noexcept {
-  if (index >= size_ || !states_[index].seen) return core::Health::invalid;
-  if (states_[index].gap_this_cycle) return core::Health::stale;
-  return now_ns - states_[index].last_accepted_ns <= timeout_ns_[index] ? core::Health::fresh : core::Health::stale;
+  if (index >= size_ || !states_[index].seen) return core::Health::kInvalid;
+  if (states_[index].gap_this_cycle) return core::Health::kStale;
+  return now_ns - states_[index].last_accepted_ns <= timeout_ns_[index] ? core::Health::kFresh : core::Health::kStale;
 }
 
 bool RxChecker::e2e_failed(std::uint8_t index) const noexcept { return index < size_ && states_[index].e2e_failed; }

@@ -240,25 +240,25 @@ double SignalStore::age_s(SignalId s, std::int64_t now_ns) const noexcept {
 core::Health SignalStore::health(SignalId s, const RxChecker& rx, std::int64_t now_ns) const noexcept {
   if (s == SignalId::kLeftLane || s == SignalId::kRightLane) {
     const Lane& l = s == SignalId::kLeftLane ? lanes_[0].line : lanes_[1].line;
-    if (!l.valid || port_ == nullptr) return core::Health::invalid;
+    if (!l.valid || port_ == nullptr) return core::Health::kInvalid;
     // A line is as fresh as its camera frame; both halves share the lane timeout (the A half's).
     const LaneRole role = s == SignalId::kLeftLane ? LaneRole::kLeftA : LaneRole::kRightA;
     std::int64_t timeout = 0;
     for (std::size_t i = 0; i < port_->message_count; ++i) {
       if (port_->messages[i].lane == role) timeout = rx.timeout_ns(static_cast<std::uint8_t>(i));
     }
-    return now_ns - l.arrival_time_ns <= timeout ? core::Health::fresh : core::Health::stale;
+    return now_ns - l.arrival_time_ns <= timeout ? core::Health::kFresh : core::Health::kStale;
   }
   const PortScalar* sc = scalar(s);
-  return sc != nullptr ? health(*sc, rx, now_ns) : core::Health::invalid;
+  return sc != nullptr ? health(*sc, rx, now_ns) : core::Health::kInvalid;
 }
 
 core::Health SignalStore::health(const PortScalar& sc, const RxChecker& rx, std::int64_t now_ns) const noexcept {
-  if (sc.count == 0) return core::Health::invalid;
-  core::Health h = core::Health::fresh;
+  if (sc.count == 0) return core::Health::kInvalid;
+  core::Health h = core::Health::kFresh;
   for (std::size_t i = 0; i < sc.count; ++i) {
     const std::uint8_t m = sc.terms[i].message;
-    h = worse(h, slots_[m].valid ? rx.health(m, now_ns) : core::Health::invalid);
+    h = worse(h, slots_[m].valid ? rx.health(m, now_ns) : core::Health::kInvalid);
   }
   return h;
 }
@@ -296,12 +296,12 @@ void SignalStore::fill(const RxChecker& rx, std::int64_t now_ns, std::int64_t ep
   in.driver_torque_nm = value(SignalId::kDriverTorque);
   // The EPS state as the port classifies its signal: ready and active both mean "would follow commands".
   const double eps = value(SignalId::kEpsState);
-  in.eps_state = core::EpsState::not_ready;  // also any value the port does not list
+  in.eps_state = core::EpsState::kNotReady;  // also any value the port does not list
   if (has_value(SignalId::kEpsState)) {
     if (port_->eps_fault.contains(eps)) {
-      in.eps_state = core::EpsState::fault;
+      in.eps_state = core::EpsState::kFault;
     } else if (port_->eps_ready.contains(eps) || port_->eps_active.contains(eps)) {
-      in.eps_state = core::EpsState::ready;
+      in.eps_state = core::EpsState::kReady;
     }
   }
   // One health for everything the EPS reports (angle, rate, torque, state): the worst of them.

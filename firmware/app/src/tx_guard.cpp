@@ -69,15 +69,15 @@ WireLimits wire_limits(const TxGuardLimits& l, double speed_mps) noexcept {
 
 const char* to_string(TxGuardReason r) noexcept {
   switch (r) {
-    case TxGuardReason::none: return "none";
-    case TxGuardReason::angle: return "angle";
-    case TxGuardReason::rate: return "rate";
-    case TxGuardReason::request_mode: return "request_mode";
-    case TxGuardReason::request_fault: return "request_fault";
-    case TxGuardReason::counter: return "counter";
-    case TxGuardReason::checksum: return "checksum";
-    case TxGuardReason::torque: return "torque";
-    case TxGuardReason::measured: return "measured";
+    case TxGuardReason::kNone: return "none";
+    case TxGuardReason::kAngle: return "angle";
+    case TxGuardReason::kRate: return "rate";
+    case TxGuardReason::kRequestMode: return "request_mode";
+    case TxGuardReason::kRequestFault: return "request_fault";
+    case TxGuardReason::kCounter: return "counter";
+    case TxGuardReason::kChecksum: return "checksum";
+    case TxGuardReason::kTorque: return "torque";
+    case TxGuardReason::kMeasured: return "measured";
   }
   return "?";
 }
@@ -88,21 +88,21 @@ TxGuardConfigStatus TxGuard::configure(const TxGuardMessage& message, const TxGu
   if (d == nullptr || d->e2e.profile == dbc::E2EProfile::kNone || !dbc::e2e_is_valid(d->e2e, d->length) ||
       message.request_signal >= d->signals.size() || message.angle_signal >= d->signals.size() ||
       !positive_finite(d->signals[message.angle_signal].factor)) {
-    return TxGuardConfigStatus::bad_message;
+    return TxGuardConfigStatus::kBadMessage;
   }
   const TxGuardLimits& l = limits;
   if (!(positive_finite(l.mass_kg) && positive_finite(l.lf_m) && positive_finite(l.lr_m) &&
         positive_finite(l.cf_axle_n_per_rad) && positive_finite(l.cr_axle_n_per_rad) &&
         positive_finite(l.steering_ratio) && positive_finite(l.max_swa_deg) && positive_finite(l.max_swa_rate_deg_s) &&
         positive_finite(l.max_lateral_accel_mps2) && positive_finite(l.max_lateral_jerk_mps3))) {
-    return TxGuardConfigStatus::bad_limits;
+    return TxGuardConfigStatus::kBadLimits;
   }
   msg_ = message;
   limits_ = limits;
   quantum_deg_ = d->signals[message.angle_signal].factor;
   configured_ = true;
   reset();
-  return TxGuardConfigStatus::ok;
+  return TxGuardConfigStatus::kOk;
 }
 
 void TxGuard::reset() noexcept {
@@ -120,34 +120,34 @@ TxGuardReason TxGuard::judge(const hal::CanFrame& f, const core::Outputs& out, c
                              bool request) const noexcept {
   const dbc::MessageDesc& d = *msg_.desc;
   const dbc::E2ECheck e2e = dbc::verify_e2e(d.e2e, d.id, payload_of(f, d.length));
-  if (f.id != d.id || f.len != d.length || !e2e.usable || !e2e.checksum_ok) return TxGuardReason::checksum;
-  if (have_last_ && !dbc::counter_follows(last_counter_, e2e.counter)) return TxGuardReason::counter;
-  if (!request) return TxGuardReason::none;
-  if (out.mode == core::Mode::fault || (out.fault_bits & core::fault_bit::fault_latched) != 0) {
-    return TxGuardReason::request_fault;
+  if (f.id != d.id || f.len != d.length || !e2e.usable || !e2e.checksum_ok) return TxGuardReason::kChecksum;
+  if (have_last_ && !dbc::counter_follows(last_counter_, e2e.counter)) return TxGuardReason::kCounter;
+  if (!request) return TxGuardReason::kNone;
+  if (out.mode == core::Mode::kFault || (out.fault_bits & core::fault_bit::fault_latched) != 0) {
+    return TxGuardReason::kRequestFault;
   }
-  if (out.mode != core::Mode::active && out.mode != core::Mode::ramp_out) return TxGuardReason::request_mode;
+  if (out.mode != core::Mode::kActive && out.mode != core::Mode::kRampOut) return TxGuardReason::kRequestMode;
 
   const WireLimits lim = wire_limits(limits_, speed_mps_);
-  if (!(std::fabs(angle_deg) <= lim.angle_deg * (1.0 + kAngleSlack))) return TxGuardReason::angle;
+  if (!(std::fabs(angle_deg) <= lim.angle_deg * (1.0 + kAngleSlack))) return TxGuardReason::kAngle;
 
   const double q = quantum_deg_;
   const double dt = have_last_ ? static_cast<double>(f.timestamp_ns - last_t_ns_) * 1e-9 : 0.0;
   const double step = lim.rate_deg_s * (dt > 0.0 ? dt : 0.0) * (1.0 + kRateSlack);
   if (have_last_ && last_request_) {
     const double move = std::fabs(angle_deg - last_angle_deg_);
-    if (move <= step) return TxGuardReason::none;
+    if (move <= step) return TxGuardReason::kNone;
     // Less than one quantum per cycle: one quantum once the angle has stood long enough.
     const double stood_s = static_cast<double>(f.timestamp_ns - angle_since_ns_) * 1e-9;
     const bool one_quantum = move <= q * (1.0 + kAngleSlack);
-    if (one_quantum && lim.rate_deg_s * stood_s * (1.0 + kRateSlack) >= q) return TxGuardReason::none;
-    return TxGuardReason::rate;
+    if (one_quantum && lim.rate_deg_s * stood_s * (1.0 + kRateSlack) >= q) return TxGuardReason::kNone;
+    return TxGuardReason::kRate;
   }
   // The first requesting frame: from the measured angle, which the limiter rounds to the wire's grid.
-  if (in.eps_health != core::Health::fresh || !std::isfinite(in.swa_meas_deg)) return TxGuardReason::rate;
+  if (in.eps_health != core::Health::kFresh || !std::isfinite(in.swa_meas_deg)) return TxGuardReason::kRate;
   const double allowed = (step > q ? step : q) + q;
-  if (!(std::fabs(angle_deg - in.swa_meas_deg) <= allowed * (1.0 + kAngleSlack))) return TxGuardReason::rate;
-  return TxGuardReason::none;
+  if (!(std::fabs(angle_deg - in.swa_meas_deg) <= allowed * (1.0 + kAngleSlack))) return TxGuardReason::kRate;
+  return TxGuardReason::kNone;
 }
 
 void TxGuard::replace(hal::CanFrame& f) const noexcept {
@@ -167,8 +167,8 @@ void TxGuard::replace(hal::CanFrame& f) const noexcept {
 }
 
 TxGuardReason TxGuard::check(hal::CanFrame& f, const core::Outputs& out, const core::Inputs& in) noexcept {
-  if (!configured_) return TxGuardReason::none;
-  if (in.speed_health == core::Health::fresh && std::isfinite(in.speed_mps) && in.speed_mps >= 0.0) {
+  if (!configured_) return TxGuardReason::kNone;
+  if (in.speed_health == core::Health::kFresh && std::isfinite(in.speed_mps) && in.speed_mps >= 0.0) {
     speed_mps_ = in.speed_mps;
   }
   const dbc::MessageDesc& d = *msg_.desc;
@@ -179,7 +179,7 @@ TxGuardReason TxGuard::check(hal::CanFrame& f, const core::Outputs& out, const c
 
   const TxGuardReason reason = judge(f, out, in, angle, request);
   ++stats_.frames;
-  stats_.replaced_last = reason != TxGuardReason::none;
+  stats_.replaced_last = reason != TxGuardReason::kNone;
   double sent_angle = angle;
   bool sent_request = request;
   if (stats_.replaced_last) {

@@ -20,7 +20,7 @@ const Info& info() noexcept {
 
 core::GainTable::Status load(core::GainTable& table) noexcept {
   const core::GainTable::Status s = table.assign(gen::kSpeeds_mps, gen::kGains);
-  if (s == core::GainTable::Status::ok) table.set_identity(core::GainTableIdentity{gen::kInputHash, gen::kPeriod_s});
+  if (s == core::GainTable::Status::kOk) table.set_identity(core::GainTableIdentity{gen::kInputHash, gen::kPeriod_s});
   return s;
 }
 

@@ -20,34 +20,34 @@ std::string number(double v) {
 std::string describe(const core::GainCheckResult& r) {
   std::string what;
   switch (r.status) {
-    case core::GainCheck::grid_low:
+    case core::GainCheck::kGridLow:
       what = "the grid starts at " + number(r.value) + " m/s, above engage_speed_min_mps = " + number(r.limit) + " m/s";
       break;
-    case core::GainCheck::grid_high:
+    case core::GainCheck::kGridHigh:
       what = "the grid ends at " + number(r.value) + " m/s, below speed_max_mps = " + number(r.limit) + " m/s";
       break;
-    case core::GainCheck::speed_too_low:
+    case core::GainCheck::kSpeedTooLow:
       what = "grid speed " + number(r.value) + " m/s is below " + number(r.limit) + " m/s, where the model is singular";
       break;
-    case core::GainCheck::non_finite:
-    case core::GainCheck::out_of_bounds:
+    case core::GainCheck::kNonFinite:
+    case core::GainCheck::kOutOfBounds:
       what = "at " + number(r.speed_mps) + " m/s: " + core::to_string(r.status);
       if (r.gain_index >= 0) {
         what += ": " + std::string(core::gain_name(r.gain_index)) + " = " + number(r.value);
-        if (r.status == core::GainCheck::out_of_bounds) what += ", bound " + number(r.limit);
+        if (r.status == core::GainCheck::kOutOfBounds) what += ", bound " + number(r.limit);
       }
       break;
-    case core::GainCheck::wrong_sign:
+    case core::GainCheck::kWrongSign:
       what = "at " + number(r.speed_mps) + " m/s: " + core::to_string(r.status) + ": " + core::gain_name(r.gain_index) +
              " = " + number(r.value) + ", the model requires it " + (r.limit > 0.0 ? "> 0" : "< 0");
       break;
-    case core::GainCheck::unstable:
+    case core::GainCheck::kUnstable:
       what = "at " + number(r.speed_mps) + " m/s: " + core::to_string(r.status) + ": spectral radius " +
              number(r.value) + " > " + number(r.limit);
       break;
-    case core::GainCheck::ok:
-    case core::GainCheck::no_table:
-    case core::GainCheck::bad_setup: what = core::to_string(r.status); break;
+    case core::GainCheck::kOk:
+    case core::GainCheck::kNoTable:
+    case core::GainCheck::kBadSetup: what = core::to_string(r.status); break;
   }
   return what;
 }

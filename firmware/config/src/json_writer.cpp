@@ -45,9 +45,9 @@ void JsonWriter::separate() {
     return;
   }
   if (has_element_.empty()) return;
-  if (has_element_.back()) out_ += layout_ == Layout::indented ? "," : ", ";
+  if (has_element_.back()) out_ += layout_ == Layout::kIndented ? "," : ", ";
   has_element_.back() = true;
-  if (layout_ == Layout::indented) newline();
+  if (layout_ == Layout::kIndented) newline();
 }
 
 JsonWriter& JsonWriter::begin_object() {
@@ -67,9 +67,9 @@ JsonWriter& JsonWriter::begin_array() {
 JsonWriter& JsonWriter::close(char bracket) {
   const bool any = has_element_.back();
   has_element_.pop_back();
-  if (layout_ == Layout::indented && any) newline();
+  if (layout_ == Layout::kIndented && any) newline();
   out_ += bracket;
-  if (layout_ == Layout::indented && has_element_.empty()) out_ += '\n';
+  if (layout_ == Layout::kIndented && has_element_.empty()) out_ += '\n';
   return *this;
 }
 
@@ -92,7 +92,7 @@ JsonWriter& JsonWriter::value(double v) {
     return *this;
   }
   std::array<char, 32> buf{};
-  if (numbers_ == Numbers::shortest) {
+  if (numbers_ == Numbers::kShortest) {
     const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);  // 32 bytes hold any shortest double
     out_.append(buf.data(), r.ptr);
   } else {

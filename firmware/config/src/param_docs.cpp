@@ -37,26 +37,26 @@ std::string escape_cell(const std::string& s) {
 
 const char* kind_name(Kind k) {
   switch (k) {
-    case Kind::real: return "real";
-    case Kind::integer: return "integer";
-    case Kind::boolean: return "bool";
+    case Kind::kReal: return "real";
+    case Kind::kInteger: return "integer";
+    case Kind::kBoolean: return "bool";
   }
   return "?";
 }
 
 const char* cmp_name(Cmp c) {
   switch (c) {
-    case Cmp::gt: return ">";
-    case Cmp::ge: return ">=";
-    case Cmp::lt: return "<";
-    case Cmp::le: return "<=";
-    case Cmp::none: break;
+    case Cmp::kGt: return ">";
+    case Cmp::kGe: return ">=";
+    case Cmp::kLt: return "<";
+    case Cmp::kLe: return "<=";
+    case Cmp::kNone: break;
   }
   return "";
 }
 
 std::string json_bound(const params::Bound& b, bool integer) {
-  if (b.cmp == Cmp::none) return "null";
+  if (b.cmp == Cmp::kNone) return "null";
   std::string out = "{\"op\": \"" + std::string(cmp_name(b.cmp)) + "\", \"value\": ";
   out += number_text(b.constant, integer);
   if (b.ref != nullptr) {
@@ -74,7 +74,7 @@ std::string markdown_table(const NamedSection& s) {
   for (std::size_t i = 0; i < s.keys.size(); ++i) {
     const ParamInfo& p = s.keys[i];
     out += "| `" + std::string(p.key) + "` | " + escape_cell(p.unit) + " | " + value_text(p, p.default_value) + " | " +
-           escape_cell(rule_text(s.keys, i, {}, RuleStyle::markdown)) + " | " + escape_cell(p.doc) + " |\n";
+           escape_cell(rule_text(s.keys, i, {}, RuleStyle::kMarkdown)) + " | " + escape_cell(p.doc) + " |\n";
   }
   return out;
 }
@@ -88,14 +88,14 @@ std::string params_json() {
     out += "    " + JsonWriter::escape(s.name) + ": {";
     for (std::size_t i = 0; i < s.keys.size(); ++i) {
       const ParamInfo& p = s.keys[i];
-      const bool integer = p.kind == Kind::integer;
+      const bool integer = p.kind == Kind::kInteger;
       out += i == 0 ? "\n" : ",\n";
       out += "      " + JsonWriter::escape(p.key) + ": {\"type\": \"" + kind_name(p.kind) +
              "\", \"unit\": " + JsonWriter::escape(p.unit) + ", \"to_si\": " + number_text(p.to_si, false) +
              ", \"default\": " + (p.is_required() ? std::string("null") : value_text(p, p.default_value)) +
              ", \"required\": " + (p.is_required() ? "true" : "false") + ", \"min\": " + json_bound(p.lo, integer) +
              ", \"max\": " + json_bound(p.hi, integer) +
-             ", \"rule\": " + JsonWriter::escape(rule_text(s.keys, i, {}, RuleStyle::markdown)) +
+             ", \"rule\": " + JsonWriter::escape(rule_text(s.keys, i, {}, RuleStyle::kMarkdown)) +
              ", \"doc\": " + JsonWriter::escape(p.doc) + "}";
     }
     out += "\n    }";

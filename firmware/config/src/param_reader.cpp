@@ -14,13 +14,13 @@ using params::Kind;
 using params::ParamInfo;
 
 const char* op_text(Cmp c, RuleStyle style) {
-  const bool md = style == RuleStyle::markdown;
+  const bool md = style == RuleStyle::kMarkdown;
   switch (c) {
-    case Cmp::gt: return ">";
-    case Cmp::ge: return md ? "≥" : ">=";
-    case Cmp::lt: return "<";
-    case Cmp::le: return md ? "≤" : "<=";
-    case Cmp::none: break;
+    case Cmp::kGt: return ">";
+    case Cmp::kGe: return md ? "≥" : ">=";
+    case Cmp::kLt: return "<";
+    case Cmp::kLe: return md ? "≤" : "<=";
+    case Cmp::kNone: break;
   }
   return "";
 }
@@ -38,14 +38,14 @@ std::string number_text(double v, bool integer) {
 
 std::string value_text(const ParamInfo& p, double key_value) {
   if (!(key_value == key_value)) return "(required)";
-  if (p.kind == Kind::boolean) return key_value != 0.0 ? "true" : "false";
-  return number_text(key_value, p.kind == Kind::integer);
+  if (p.kind == Kind::kBoolean) return key_value != 0.0 ? "true" : "false";
+  return number_text(key_value, p.kind == Kind::kInteger);
 }
 
 std::string rule_text(params::Section section, std::size_t i, std::span<const double> values, RuleStyle style) {
   const ParamInfo& p = section[i];
-  const bool md = style == RuleStyle::markdown;
-  const bool integer = p.kind == Kind::integer;
+  const bool md = style == RuleStyle::kMarkdown;
+  const bool integer = p.kind == Kind::kInteger;
   auto name = [&](const char* k) {
     std::string n = md ? "`" : "";
     n += k;
@@ -59,16 +59,16 @@ std::string rule_text(params::Section section, std::size_t i, std::span<const do
   const Bound& lo = p.lo;
   const Bound& hi = p.hi;
 
-  if (lo.cmp != Cmp::none && hi.cmp != Cmp::none && !is_sum(lo) && !is_sum(hi)) {
-    if (integer && lo.ref == nullptr && hi.ref == nullptr && lo.cmp == Cmp::ge && hi.cmp == Cmp::le) {
+  if (lo.cmp != Cmp::kNone && hi.cmp != Cmp::kNone && !is_sum(lo) && !is_sum(hi)) {
+    if (integer && lo.ref == nullptr && hi.ref == nullptr && lo.cmp == Cmp::kGe && hi.cmp == Cmp::kLe) {
       std::string text = md ? "integer " : "an integer in ";
       text += num(lo.constant);
       text += "..";
       text += num(hi.constant);
       return text;
     }
-    const char* open = lo.cmp == Cmp::gt ? "(" : "[";
-    const char* close = hi.cmp == Cmp::lt ? ")" : "]";
+    const char* open = lo.cmp == Cmp::kGt ? "(" : "[";
+    const char* close = hi.cmp == Cmp::kLt ? ")" : "]";
     std::string text = md ? "" : "in ";
     text += open;
     text += operand(lo) + ", " + operand(hi) + close;
@@ -79,7 +79,7 @@ std::string rule_text(params::Section section, std::size_t i, std::span<const do
   }
   std::string text;
   for (const Bound* b : {&lo, &hi}) {
-    if (b->cmp == Cmp::none) continue;
+    if (b->cmp == Cmp::kNone) continue;
     if (!text.empty()) text += ", ";
     if (is_sum(*b) && md) {
       text += "+ ";
@@ -101,9 +101,9 @@ namespace detail {
 
 double read_key(const TomlSection& s, const ParamInfo& p) {
   switch (p.kind) {
-    case Kind::boolean: return s.boolean_or(p.key, p.default_value != 0.0) ? 1.0 : 0.0;
-    case Kind::integer: return static_cast<double>(s.integer_or(p.key, static_cast<std::int64_t>(p.default_value)));
-    case Kind::real: break;
+    case Kind::kBoolean: return s.boolean_or(p.key, p.default_value != 0.0) ? 1.0 : 0.0;
+    case Kind::kInteger: return static_cast<double>(s.integer_or(p.key, static_cast<std::int64_t>(p.default_value)));
+    case Kind::kReal: break;
   }
   return p.is_required() ? s.number(p.key) : s.number_or(p.key, p.default_value);
 }
@@ -113,7 +113,7 @@ void fail_rule(const TomlSection& s, params::Section section, std::size_t i, std
   std::string message;
   if (!s.has(p.key)) message += "the default " + value_text(p, p.default_value) + " ";
   message += "must be ";
-  message += rule_text(section, i, values, RuleStyle::message);
+  message += rule_text(section, i, values, RuleStyle::kMessage);
   s.fail_value(p.key, message);
 }
 

@@ -30,13 +30,13 @@ std::string approx(double v) {
   return buf;
 }
 
-enum class Low : bool { open, closed };
+enum class Low : bool { kOpen, kClosed };
 
 // A number in (lo, hi] or [lo, hi].
-double in_range(const TomlSection& s, const char* key, double lo, double hi, Low low = Low::closed) {
+double in_range(const TomlSection& s, const char* key, double lo, double hi, Low low = Low::kClosed) {
   const double v = s.number(key);
-  if (low == Low::open ? !(v > lo) : !(v >= lo)) {
-    s.fail_value(key, std::string(low == Low::open ? "must be > " : "must be >= ") + exact(lo));
+  if (low == Low::kOpen ? !(v > lo) : !(v >= lo)) {
+    s.fail_value(key, std::string(low == Low::kOpen ? "must be > " : "must be >= ") + exact(lo));
   }
   if (!(v <= hi)) s.fail_value(key, "must be <= " + exact(hi));
   return v;
@@ -44,7 +44,7 @@ double in_range(const TomlSection& s, const char* key, double lo, double hi, Low
 
 }  // namespace
 
-const char* to_string(Discretization d) noexcept { return d == Discretization::zoh ? "zoh" : "tustin"; }
+const char* to_string(Discretization d) noexcept { return d == Discretization::kZoh ? "zoh" : "tustin"; }
 
 double lqr_grid_entry_count(const LqrSettings& s) noexcept {
   // A step that divides the range up to rounding (39 / 0.1 = 389.99999999999994) must not lose the last point.
@@ -85,7 +85,7 @@ LqrSettings parse_lqr_section(const TomlSection& s) {
   }
   l.r = in_range(s, "r", kLqrMinWeight, kLqrMaxWeight);
   l.speed_min_mps = s.positive("speed_min_mps");
-  l.speed_max_mps = in_range(s, "speed_max_mps", 0.0, kLqrMaxSpeed_mps, Low::open);
+  l.speed_max_mps = in_range(s, "speed_max_mps", 0.0, kLqrMaxSpeed_mps, Low::kOpen);
   if (!(l.speed_min_mps < l.speed_max_mps)) {
     s.fail_value("speed_max_mps", "must be greater than speed_min_mps = " + std::to_string(l.speed_min_mps));
   }
@@ -116,7 +116,7 @@ LqrSettings parse_lqr_section(const TomlSection& s) {
     s.fail_value("r_reference_speed_mps", "has no effect without r_speed_exponent");
   }
   const std::string d = s.choice("discretization", {"zoh", "tustin"});
-  l.discretization = d == "zoh" ? Discretization::zoh : Discretization::tustin;
+  l.discretization = d == "zoh" ? Discretization::kZoh : Discretization::kTustin;
   s.finish();
   return l;
 }

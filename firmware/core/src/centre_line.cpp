@@ -20,18 +20,18 @@ CentreLine CentreLineEstimator::update(const LanePolynomial* left, const LanePol
       return out;
     }
     width_m_ = width;
-    out.source = CentreSource::both;
+    out.source = CentreSource::kBoth;
     out.poly = mean(*left, *right);
     return out;
   }
   if (left) {
-    out.source = CentreSource::left_only;
+    out.source = CentreSource::kLeftOnly;
     out.poly = *left;
     out.poly.c0 -= 0.5 * width_m_;
     return out;
   }
   if (right) {
-    out.source = CentreSource::right_only;
+    out.source = CentreSource::kRightOnly;
     out.poly = *right;
     out.poly.c0 += 0.5 * width_m_;
     return out;

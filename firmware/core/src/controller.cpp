@@ -23,9 +23,9 @@ bool vehicle_usable(const VehicleParams& v) noexcept {
 }
 
 ConfigureStatus check_vehicle_and_params(const VehicleParams& vehicle, const ControllerParams& params) noexcept {
-  if (!vehicle_usable(vehicle)) return ConfigureStatus::bad_vehicle;
-  if (first_invalid_field(params) != nullptr) return ConfigureStatus::bad_params;
-  return ConfigureStatus::ok;
+  if (!vehicle_usable(vehicle)) return ConfigureStatus::kBadVehicle;
+  if (first_invalid_field(params) != nullptr) return ConfigureStatus::kBadParams;
+  return ConfigureStatus::kOk;
 }
 
 // The steady-state steer per curvature (L + Kv v^2) maps the ISO limits to the wheel; for an oversteering car it
@@ -39,13 +39,13 @@ bool limits_hold(const VehicleParams& vehicle, const ControllerParams& params) n
 
 const char* to_string(ConfigureStatus s) noexcept {
   switch (s) {
-    case ConfigureStatus::ok: return "ok";
-    case ConfigureStatus::bad_vehicle: return "vehicle parameters not finite and positive";
-    case ConfigureStatus::bad_params: return "controller parameters invalid";
-    case ConfigureStatus::bad_gain_table: return "gain table empty or invalid";
-    case ConfigureStatus::period_mismatch:
+    case ConfigureStatus::kOk: return "ok";
+    case ConfigureStatus::kBadVehicle: return "vehicle parameters not finite and positive";
+    case ConfigureStatus::kBadParams: return "controller parameters invalid";
+    case ConfigureStatus::kBadGainTable: return "gain table empty or invalid";
+    case ConfigureStatus::kPeriodMismatch:
       return "gain table solved for another sample period than the loop's (nominal_period_s)";
-    case ConfigureStatus::oversteer_limit:
+    case ConfigureStatus::kOversteerLimit:
       return "vehicle oversteers so much that L + Kv v^2 < L/4 within the speed range";
   }
   return "?";
@@ -56,21 +56,21 @@ const char* to_string(ConfigureStatus s) noexcept {
 ConfigureStatus Controller::configure(const VehicleParams& vehicle, const ControllerParams& params,
                                       const GainTable& table) noexcept {
   configured_ = false;
-  if (const ConfigureStatus s = check_vehicle_and_params(vehicle, params); s != ConfigureStatus::ok) return s;
-  if (!table.valid()) return ConfigureStatus::bad_gain_table;
-  if (!limits_hold(vehicle, params)) return ConfigureStatus::oversteer_limit;
-  if (const ConfigureStatus s = lqr_.configure(vehicle, params, table); s != ConfigureStatus::ok) return s;
+  if (const ConfigureStatus s = check_vehicle_and_params(vehicle, params); s != ConfigureStatus::kOk) return s;
+  if (!table.valid()) return ConfigureStatus::kBadGainTable;
+  if (!limits_hold(vehicle, params)) return ConfigureStatus::kOversteerLimit;
+  if (const ConfigureStatus s = lqr_.configure(vehicle, params, table); s != ConfigureStatus::kOk) return s;
   adopt(vehicle, params, lqr_);
-  return ConfigureStatus::ok;
+  return ConfigureStatus::kOk;
 }
 
 ConfigureStatus Controller::configure(const VehicleParams& vehicle, const ControllerParams& params,
                                       LateralLaw& law) noexcept {
   configured_ = false;
-  if (const ConfigureStatus s = check_vehicle_and_params(vehicle, params); s != ConfigureStatus::ok) return s;
-  if (!limits_hold(vehicle, params)) return ConfigureStatus::oversteer_limit;
+  if (const ConfigureStatus s = check_vehicle_and_params(vehicle, params); s != ConfigureStatus::kOk) return s;
+  if (!limits_hold(vehicle, params)) return ConfigureStatus::kOversteerLimit;
   adopt(vehicle, params, law);
-  return ConfigureStatus::ok;
+  return ConfigureStatus::kOk;
 }
 
 bool Controller::set_command_quantum(double quantum_rad) noexcept {
@@ -114,7 +114,7 @@ void Controller::reset() noexcept {
 void Controller::step(const Inputs& in, Outputs& out) noexcept {
   out = Outputs{};
   if (!configured_) {
-    out.mode = Mode::fault;
+    out.mode = Mode::kFault;
     out.fault_bits = fault_bit::fault_latched;
     return;
   }
@@ -197,13 +197,13 @@ void Controller::track_lanes(const CheckedInputs& checked, Cycle& c) noexcept {
 // 5. Centre line; when no line is usable, the last centre is dead-reckoned for at most lane_hold_time_s.
 void Controller::find_centre(Cycle& c) noexcept {
   const CentreLine centre = centre_.update(c.left_ok ? &c.left_now : nullptr, c.right_ok ? &c.right_now : nullptr);
-  c.lane_available = centre.source != CentreSource::none;
+  c.lane_available = centre.source != CentreSource::kNone;
   if (c.lane_available) {
     lane_lost_time_s_ = 0.0;
     held_centre_ = HeldCentre{true, centre.poly, odometry_.pose()};
     c.centre = centre.poly;
     c.have_centre = true;
-    if (centre.source != CentreSource::both) c.bits |= fault_bit::lane_degraded;
+    if (centre.source != CentreSource::kBoth) c.bits |= fault_bit::lane_degraded;
   } else {
     lane_lost_time_s_ += c.dt_s;
     c.bits |= fault_bit::lane_lost;
@@ -237,10 +237,10 @@ void Controller::supervise(const CheckedInputs& in, const LawReference& ref, Cyc
   SupervisorInputs s;
   s.request_on = in.request_on;
   s.request_stale = !in.request_fresh;
-  s.fault = in.e2e_failure || in.relay_malfunction || (in.eps_ok && in.eps_state == EpsState::fault) || !c.internal_ok;
+  s.fault = in.e2e_failure || in.relay_malfunction || (in.eps_ok && in.eps_state == EpsState::kFault) || !c.internal_ok;
   s.signals_ok = in.speed_ok && in.yaw_rate_ok && in.eps_ok && c.time_ok;
   s.speed_in_range = in.speed_ok && in.speed_mps >= p.engage_speed_min_mps && in.speed_mps <= p.speed_max_mps;
-  s.eps_ready = in.eps_ok && in.eps_state == EpsState::ready;
+  s.eps_ready = in.eps_ok && in.eps_state == EpsState::kReady;
   s.lane_available = c.lane_available;
   s.lane_hold_expired = c.hold_expired;
   s.target_valid = c.target_valid;
@@ -248,7 +248,7 @@ void Controller::supervise(const CheckedInputs& in, const LawReference& ref, Cyc
   s.driver_hands_light = in.eps_ok && std::fabs(in.driver_torque_nm) <= p.engage_max_driver_torque_nm;
   s.swa_within_limit = in.eps_ok && std::fabs(in.swa_meas_rad) <= c.limits.angle_rad;
   // The supervisor's mode is still last cycle's final one here: RAMP_OUT already running compares with its target.
-  c.was_ramping = supervisor_.mode() == Mode::ramp_out;
+  c.was_ramping = supervisor_.mode() == Mode::kRampOut;
   s.ramp_agrees = std::fabs(prev_cmd_rad_ - (c.was_ramping ? ramp_target_rad_ : swa_meas_rad_)) <= p.ramp_out_agree_rad;
   s.dt_s = c.dt_s;
   c.mode = supervisor_.step(s);
@@ -266,14 +266,14 @@ LawFeedback Controller::steer(const LawReference& ref, Cycle& c) noexcept {
   // RAMP_OUT goes to the angle the wheel had when it began, not to the angle measured each cycle: a driver who keeps
   // turning would otherwise be followed (the EPS moves the wheel to the command plus whatever the driver adds, the
   // command follows the wheel, and so on until the angle limit).
-  if (c.mode == Mode::ramp_out && !c.was_ramping) ramp_target_rad_ = meas_clamped;
+  if (c.mode == Mode::kRampOut && !c.was_ramping) ramp_target_rad_ = meas_clamped;
   LawFeedback fb;
   fb.dt_s = c.dt_s;
   c.cmd_rad = meas_clamped;
-  if (c.mode == Mode::active || c.mode == Mode::ramp_out) {
+  if (c.mode == Mode::kActive || c.mode == Mode::kRampOut) {
     if (supervisor_.engaged()) prev_cmd_rad_ = meas_clamped;  // bumpless: start from where the wheel is
     const double ramp_step = params_.ramp_out_rate_rad_s * c.dt_s;
-    fb.u_rad = c.mode == Mode::active ? ref.swa_cmd_rad : rate_limit(prev_cmd_rad_, ramp_target_rad_, ramp_step);
+    fb.u_rad = c.mode == Mode::kActive ? ref.swa_cmd_rad : rate_limit(prev_cmd_rad_, ramp_target_rad_, ramp_step);
     fb.limited =
         limit_command(fb.u_rad, prev_cmd_rad_, c.limits, c.dt_s, WireQuantum{command_quantum_rad_, cmd_held_s_});
     if (fb.limited.angle_limited || fb.limited.rate_limited) c.bits |= fault_bit::limit_active;
@@ -303,7 +303,7 @@ void Controller::report(const Cycle& c, Outputs& out) const noexcept {
   out.swa_cmd_deg = c.cmd_rad * kDegPerRad;
   out.steer_request = c.request;
   out.mode = c.mode;
-  out.fault_bits = c.mode == Mode::fault ? static_cast<std::uint16_t>(c.bits | fault_bit::fault_latched) : c.bits;
+  out.fault_bits = c.mode == Mode::kFault ? static_cast<std::uint16_t>(c.bits | fault_bit::fault_latched) : c.bits;
   Diagnostics& d = out.diag;
   d.swa_limit_deg = c.limits.angle_rad * kDegPerRad;
   d.swa_rate_limit_deg_s = c.limits.rate_rad_s * kDegPerRad;

@@ -23,17 +23,17 @@ GainCheck check_point(const VehicleParams& vehicle, double period_s, double delt
     const double g = k(i);
     r.gain_index = i;
     r.value = g;
-    if (!std::isfinite(g)) return GainCheck::non_finite;
+    if (!std::isfinite(g)) return GainCheck::kNonFinite;
     r.limit = delta_max / kGainCheckErrorRef[static_cast<std::size_t>(i)];
-    if (!(std::fabs(g) <= r.limit)) return GainCheck::out_of_bounds;
+    if (!(std::fabs(g) <= r.limit)) return GainCheck::kOutOfBounds;
   }
   r.gain_index = -1;
   r.value = v;
   r.limit = kGainCheckMinSpeed_mps;
-  if (!(v >= kGainCheckMinSpeed_mps)) return GainCheck::speed_too_low;
+  if (!(v >= kGainCheckMinSpeed_mps)) return GainCheck::kSpeedTooLow;
   Mat4 ad;
   Vec4 bd;
-  if (!zoh_discretize(error_model(vehicle, v), period_s, ad, bd)) return GainCheck::non_finite;
+  if (!zoh_discretize(error_model(vehicle, v), period_s, ad, bd)) return GainCheck::kNonFinite;
 
   // det(I - (Ad - Bd K)) = k_ed * c with c = det(I - Ad + Bd e_1'): Ad keeps a constant offset (A's first column
   // is zero), so I - Ad has rank 3 with e_1 spanning its null space, and only k_ed enters the determinant.
@@ -41,13 +41,13 @@ GainCheck check_point(const VehicleParams& vehicle, double period_s, double delt
   unit(0) = 1.0;
   const double c = (Mat4::Identity() - ad + bd * unit).determinant();
   const double required = sign_of(c);
-  if (required == 0.0 || !std::isfinite(c)) return GainCheck::non_finite;
+  if (required == 0.0 || !std::isfinite(c)) return GainCheck::kNonFinite;
   for (const int i : {0, 2}) {
     if (sign_of(k(i)) != required) {
       r.gain_index = i;
       r.value = k(i);
       r.limit = required;
-      return GainCheck::wrong_sign;
+      return GainCheck::kWrongSign;
     }
   }
 
@@ -59,27 +59,27 @@ GainCheck check_point(const VehicleParams& vehicle, double period_s, double delt
   }
   r.value = radius;
   r.limit = std::exp(-period_s / kGainCheckMaxTimeConstant_s);
-  if (!(radius <= r.limit)) return GainCheck::unstable;
-  return GainCheck::ok;
+  if (!(radius <= r.limit)) return GainCheck::kUnstable;
+  return GainCheck::kOk;
 }
 
 }  // namespace
 
 const char* to_string(GainCheck c) noexcept {
   switch (c) {
-    case GainCheck::ok: return "ok";
-    case GainCheck::no_table: return "the table is empty or invalid";
-    case GainCheck::bad_setup: return "vehicle, period or speed range unusable";
-    case GainCheck::grid_low: return "the grid starts above the lowest engage speed (engage_speed_min_mps)";
-    case GainCheck::grid_high: return "the grid ends below the highest engage speed (speed_max_mps)";
-    case GainCheck::speed_too_low: return "a grid speed below 0.1 m/s, where the error model is singular";
-    case GainCheck::non_finite: return "a gain or the discretised model is not finite";
-    case GainCheck::out_of_bounds:
+    case GainCheck::kOk: return "ok";
+    case GainCheck::kNoTable: return "the table is empty or invalid";
+    case GainCheck::kBadSetup: return "vehicle, period or speed range unusable";
+    case GainCheck::kGridLow: return "the grid starts above the lowest engage speed (engage_speed_min_mps)";
+    case GainCheck::kGridHigh: return "the grid ends below the highest engage speed (speed_max_mps)";
+    case GainCheck::kSpeedTooLow: return "a grid speed below 0.1 m/s, where the error model is singular";
+    case GainCheck::kNonFinite: return "a gain or the discretised model is not finite";
+    case GainCheck::kOutOfBounds:
       return "a gain above its bound (1 cm, 1 cm/s, 1 mrad or 1 mrad/s alone would ask for the whole front-wheel "
              "range)";
-    case GainCheck::wrong_sign:
+    case GainCheck::kWrongSign:
       return "a gain with the wrong sign (an offset or heading would be steered further away)";
-    case GainCheck::unstable:
+    case GainCheck::kUnstable:
       return "the closed loop is not stable with the margin (spectral radius above exp(-T / 30 s))";
   }
   return "?";
@@ -134,24 +134,24 @@ GainCheckResult check_gain_table(const GainTable& table, const VehicleParams& ve
                                  double engage_speed_min_mps, double speed_max_mps) noexcept {
   GainCheckResult r;
   if (!table.valid()) {
-    r.status = GainCheck::no_table;
+    r.status = GainCheck::kNoTable;
     return r;
   }
   const double delta_max = vehicle.max_swa_rad / vehicle.steering_ratio;
   if (!(std::isfinite(period_s) && period_s > 0.0 && std::isfinite(delta_max) && delta_max > 0.0 &&
         std::isfinite(engage_speed_min_mps) && std::isfinite(speed_max_mps) && engage_speed_min_mps <= speed_max_mps)) {
-    r.status = GainCheck::bad_setup;
+    r.status = GainCheck::kBadSetup;
     return r;
   }
   if (!(table.min_speed_mps() <= engage_speed_min_mps)) {
-    r.status = GainCheck::grid_low;
+    r.status = GainCheck::kGridLow;
     r.speed_mps = table.min_speed_mps();
     r.value = table.min_speed_mps();
     r.limit = engage_speed_min_mps;
     return r;
   }
   if (!(table.max_speed_mps() >= speed_max_mps)) {
-    r.status = GainCheck::grid_high;
+    r.status = GainCheck::kGridHigh;
     r.speed_mps = table.max_speed_mps();
     r.value = table.max_speed_mps();
     r.limit = speed_max_mps;
@@ -161,11 +161,11 @@ GainCheckResult check_gain_table(const GainTable& table, const VehicleParams& ve
   for (std::size_t i = 0; i < table.size(); ++i) {
     const GainRow& row = table.row(i);
     const Gain k(row[0], row[1], row[2], row[3]);
-    if ((r.status = check_point(vehicle, period_s, delta_max, table.speed(i), k, r)) != GainCheck::ok) return r;
+    if ((r.status = check_point(vehicle, period_s, delta_max, table.speed(i), k, r)) != GainCheck::kOk) return r;
   }
   for (std::size_t i = 0; i + 1 < table.size(); ++i) {
     const double mid = 0.5 * (table.speed(i) + table.speed(i + 1));
-    if ((r.status = check_point(vehicle, period_s, delta_max, mid, table.lookup(mid), r)) != GainCheck::ok) return r;
+    if ((r.status = check_point(vehicle, period_s, delta_max, mid, table.lookup(mid), r)) != GainCheck::kOk) return r;
   }
   r.gain_index = -1;
   r.speed_mps = 0.0;

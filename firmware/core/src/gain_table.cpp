@@ -15,19 +15,19 @@ Gain to_gain(const GainRow& r) noexcept { return Gain(r[0], r[1], r[2], r[3]); }
 
 const char* to_string(GainTable::Status s) noexcept {
   switch (s) {
-    case GainTable::Status::ok: return "ok";
-    case GainTable::Status::empty: return "fewer than 2 entries";
-    case GainTable::Status::too_many: return "more entries than the table capacity";
-    case GainTable::Status::size_mismatch: return "speed and gain counts differ";
-    case GainTable::Status::not_monotonic: return "speeds not strictly increasing (by at least 1e-6 m/s)";
-    case GainTable::Status::non_finite: return "non-finite speed or gain";
-    case GainTable::Status::out_of_range: return "speed outside [0, 1000] m/s or |gain| > 1e6";
+    case GainTable::Status::kOk: return "ok";
+    case GainTable::Status::kEmpty: return "fewer than 2 entries";
+    case GainTable::Status::kTooMany: return "more entries than the table capacity";
+    case GainTable::Status::kSizeMismatch: return "speed and gain counts differ";
+    case GainTable::Status::kNotMonotonic: return "speeds not strictly increasing (by at least 1e-6 m/s)";
+    case GainTable::Status::kNonFinite: return "non-finite speed or gain";
+    case GainTable::Status::kOutOfRange: return "speed outside [0, 1000] m/s or |gain| > 1e6";
   }
   return "unknown status";
 }
 
 GainTable::Status GainTable::assign(std::span<const double> speeds_mps, std::span<const GainRow> gains) noexcept {
-  if (speeds_mps.size() != gains.size()) return Status::size_mismatch;
+  if (speeds_mps.size() != gains.size()) return Status::kSizeMismatch;
   return assign_entries(
       speeds_mps.size(), [&](std::size_t i) { return speeds_mps[i]; }, [&](std::size_t i) { return gains[i]; });
 }

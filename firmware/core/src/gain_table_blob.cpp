@@ -43,34 +43,34 @@ std::size_t gain_offset(std::size_t n, std::size_t i, std::size_t c) noexcept {
 
 BlobStatus from_table_status(GainTable::Status s) noexcept {
   switch (s) {
-    case GainTable::Status::ok: return BlobStatus::ok;
-    case GainTable::Status::non_finite: return BlobStatus::non_finite;
-    case GainTable::Status::not_monotonic: return BlobStatus::not_monotonic;
-    case GainTable::Status::out_of_range: return BlobStatus::out_of_range;
-    case GainTable::Status::empty:
-    case GainTable::Status::too_many: return BlobStatus::bad_entry_count;
-    case GainTable::Status::size_mismatch: return BlobStatus::invalid_table;
+    case GainTable::Status::kOk: return BlobStatus::kOk;
+    case GainTable::Status::kNonFinite: return BlobStatus::kNonFinite;
+    case GainTable::Status::kNotMonotonic: return BlobStatus::kNotMonotonic;
+    case GainTable::Status::kOutOfRange: return BlobStatus::kOutOfRange;
+    case GainTable::Status::kEmpty:
+    case GainTable::Status::kTooMany: return BlobStatus::kBadEntryCount;
+    case GainTable::Status::kSizeMismatch: return BlobStatus::kInvalidTable;
   }
-  return BlobStatus::invalid_table;
+  return BlobStatus::kInvalidTable;
 }
 
 }  // namespace
 
 const char* to_string(BlobStatus s) noexcept {
   switch (s) {
-    case BlobStatus::ok: return "ok";
-    case BlobStatus::buffer_too_small: return "output buffer too small";
-    case BlobStatus::truncated: return "truncated (file shorter than its header and entry count require)";
-    case BlobStatus::bad_magic: return "bad magic (not a latctl gain table: expected \"LATCTLGT\")";
-    case BlobStatus::bad_version: return "unsupported format version (this build reads version 2)";
-    case BlobStatus::bad_entry_count: return "entry count outside [2, 1024]";
-    case BlobStatus::trailing_bytes: return "trailing bytes after the CRC (file longer than its entry count requires)";
-    case BlobStatus::bad_crc: return "CRC-32 mismatch (file corrupted)";
-    case BlobStatus::bad_period: return "sample period not finite or outside (0, 1] s";
-    case BlobStatus::non_finite: return "non-finite speed or gain (NaN or infinity)";
-    case BlobStatus::not_monotonic: return "grid speeds not strictly increasing";
-    case BlobStatus::out_of_range: return "speed outside [0, 1000] m/s or |gain| > 1e6";
-    case BlobStatus::invalid_table: return "speeds and gains do not form a valid table";
+    case BlobStatus::kOk: return "ok";
+    case BlobStatus::kBufferTooSmall: return "output buffer too small";
+    case BlobStatus::kTruncated: return "truncated (file shorter than its header and entry count require)";
+    case BlobStatus::kBadMagic: return "bad magic (not a latctl gain table: expected \"LATCTLGT\")";
+    case BlobStatus::kBadVersion: return "unsupported format version (this build reads version 2)";
+    case BlobStatus::kBadEntryCount: return "entry count outside [2, 1024]";
+    case BlobStatus::kTrailingBytes: return "trailing bytes after the CRC (file longer than its entry count requires)";
+    case BlobStatus::kBadCrc: return "CRC-32 mismatch (file corrupted)";
+    case BlobStatus::kBadPeriod: return "sample period not finite or outside (0, 1] s";
+    case BlobStatus::kNonFinite: return "non-finite speed or gain (NaN or infinity)";
+    case BlobStatus::kNotMonotonic: return "grid speeds not strictly increasing";
+    case BlobStatus::kOutOfRange: return "speed outside [0, 1000] m/s or |gain| > 1e6";
+    case BlobStatus::kInvalidTable: return "speeds and gains do not form a valid table";
   }
   return "unknown status";
 }
@@ -79,23 +79,23 @@ BlobResult encode_gain_table(std::span<const double> speeds_mps, std::span<const
                              const GainTableIdentity& identity, std::span<std::byte> out) noexcept {
   BlobResult r;
   if (speeds_mps.size() != gains.size()) {
-    r.status = BlobStatus::invalid_table;
+    r.status = BlobStatus::kInvalidTable;
     return r;
   }
   const std::size_t n = speeds_mps.size();
   // Refuse to write what decode (and the firmware) would refuse to load.
   const GainTable::Status st = validate_gain_entries(
       n, [&](std::size_t i) { return speeds_mps[i]; }, [&](std::size_t i) { return gains[i]; }, &r.entry);
-  if (st != GainTable::Status::ok) {
+  if (st != GainTable::Status::kOk) {
     r.status = from_table_status(st);
     return r;
   }
   if (!period_ok(identity.period_s)) {
-    r.status = BlobStatus::bad_period;
+    r.status = BlobStatus::kBadPeriod;
     return r;
   }
   if (out.size() < gain_blob_size(n)) {
-    r.status = BlobStatus::buffer_too_small;
+    r.status = BlobStatus::kBufferTooSmall;
     return r;
   }
   for (std::size_t i = 0; i < kGainBlobMagic.size(); ++i) out[i] = static_cast<std::byte>(kGainBlobMagic[i]);
@@ -122,22 +122,22 @@ BlobResult decode_gain_table(std::span<const std::byte> bytes, GainTable& table)
     r.status = s;
     return r;
   };
-  if (bytes.size() < kGainBlobHeaderBytes) return fail(BlobStatus::truncated);
+  if (bytes.size() < kGainBlobHeaderBytes) return fail(BlobStatus::kTruncated);
   for (std::size_t i = 0; i < kGainBlobMagic.size(); ++i) {
-    if (bytes[i] != static_cast<std::byte>(kGainBlobMagic[i])) return fail(BlobStatus::bad_magic);
+    if (bytes[i] != static_cast<std::byte>(kGainBlobMagic[i])) return fail(BlobStatus::kBadMagic);
   }
   r.version = static_cast<std::uint32_t>(get_le(bytes, kOffVersion, 4));
-  if (r.version != kGainBlobVersion) return fail(BlobStatus::bad_version);
+  if (r.version != kGainBlobVersion) return fail(BlobStatus::kBadVersion);
   r.entries = static_cast<std::uint32_t>(get_le(bytes, kOffCount, 4));
   const std::size_t n = r.entries;
-  if (n < 2 || n > kGainTableCapacity) return fail(BlobStatus::bad_entry_count);
-  if (bytes.size() < gain_blob_size(n)) return fail(BlobStatus::truncated);
-  if (bytes.size() > gain_blob_size(n)) return fail(BlobStatus::trailing_bytes);
+  if (n < 2 || n > kGainTableCapacity) return fail(BlobStatus::kBadEntryCount);
+  if (bytes.size() < gain_blob_size(n)) return fail(BlobStatus::kTruncated);
+  if (bytes.size() > gain_blob_size(n)) return fail(BlobStatus::kTrailingBytes);
   const std::size_t body = gain_blob_size(n) - 4;
-  if (crc32(bytes.first(body)) != static_cast<std::uint32_t>(get_le(bytes, body, 4))) return fail(BlobStatus::bad_crc);
+  if (crc32(bytes.first(body)) != static_cast<std::uint32_t>(get_le(bytes, body, 4))) return fail(BlobStatus::kBadCrc);
   r.input_hash = get_le(bytes, kOffHash, 8);
   r.period_s = get_f64(bytes, kOffPeriod);
-  if (!period_ok(r.period_s)) return fail(BlobStatus::bad_period);
+  if (!period_ok(r.period_s)) return fail(BlobStatus::kBadPeriod);
 
   const auto speed = [&](std::size_t i) { return get_f64(bytes, speed_offset(i)); };
   const auto row = [&](std::size_t i) {
@@ -146,8 +146,8 @@ BlobResult decode_gain_table(std::span<const std::byte> bytes, GainTable& table)
     return g;
   };
   const GainTable::Status st = validate_gain_entries(n, speed, row, &r.entry);
-  if (st != GainTable::Status::ok) return fail(from_table_status(st));
-  if (table.assign_entries(n, speed, row) != GainTable::Status::ok) return fail(BlobStatus::invalid_table);
+  if (st != GainTable::Status::kOk) return fail(from_table_status(st));
+  if (table.assign_entries(n, speed, row) != GainTable::Status::kOk) return fail(BlobStatus::kInvalidTable);
   table.set_identity(GainTableIdentity{r.input_hash, r.period_s});
   return r;
 }

@@ -9,7 +9,7 @@
 namespace latctl::core {
 namespace {
 
-bool fresh(Health h) noexcept { return h == Health::fresh; }
+bool fresh(Health h) noexcept { return h == Health::kFresh; }
 
 bool within(double v, double bound) noexcept { return std::isfinite(v) && std::fabs(v) <= bound; }
 
@@ -48,7 +48,7 @@ CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const Contr
   const double swa = in.swa_meas_deg * kRadPerDeg;
   const double swa_rate = in.swa_rate_meas_deg_s * kRadPerDeg;
   const bool state_known =
-      in.eps_state == EpsState::not_ready || in.eps_state == EpsState::ready || in.eps_state == EpsState::fault;
+      in.eps_state == EpsState::kNotReady || in.eps_state == EpsState::kReady || in.eps_state == EpsState::kFault;
   c.eps_ok = fresh(in.eps_health) && within(swa, v.max_swa_rad + p.swa_meas_margin_rad) &&
              within(swa_rate, p.max_plausible_swa_rate_rad_s) &&
              within(in.driver_torque_nm, p.max_plausible_driver_torque_nm) && state_known;
@@ -57,7 +57,7 @@ CheckedInputs check_inputs(const Inputs& in, const VehicleParams& v, const Contr
     c.swa_rate_rad_s = swa_rate;
     c.driver_torque_nm = in.driver_torque_nm;
     c.eps_state = in.eps_state;
-    if (in.eps_state == EpsState::fault) c.fault_bits |= fault_bit::eps_fault;
+    if (in.eps_state == EpsState::kFault) c.fault_bits |= fault_bit::eps_fault;
   } else {
     c.fault_bits |= fault_bit::eps_invalid;
   }

@@ -20,8 +20,8 @@ bool same_period(double a, double b) noexcept { return std::isfinite(a) && a > 0
 
 ConfigureStatus LqrLaw::configure(const VehicleParams& vehicle, const ControllerParams& params,
                                   const GainTable& table) noexcept {
-  if (!table.valid()) return ConfigureStatus::bad_gain_table;
-  if (!same_period(table.identity().period_s, params.nominal_period_s)) return ConfigureStatus::period_mismatch;
+  if (!table.valid()) return ConfigureStatus::kBadGainTable;
+  if (!same_period(table.identity().period_s, params.nominal_period_s)) return ConfigureStatus::kPeriodMismatch;
   vehicle_ = vehicle;
   params_ = params;
   table_ = table;
@@ -29,7 +29,7 @@ ConfigureStatus LqrLaw::configure(const VehicleParams& vehicle, const Controller
   return_path_.configure(ReturnPathLimits{params.return_path_max_speed_mps, params.return_path_max_accel_mps2,
                                           params.return_path_max_jerk_mps3});
   reset();
-  return ConfigureStatus::ok;
+  return ConfigureStatus::kOk;
 }
 
 void LqrLaw::reset() noexcept {
@@ -63,7 +63,7 @@ bool LqrLaw::preview_error(const LawInput& in, LaneError& err) const noexcept {
 void LqrLaw::follow_return_path(const LawInput& in) noexcept {
   if (!params_.return_path_enabled) {
     return_path_.start(0.0, 0.0, 0.0);
-  } else if (in.previous_mode != Mode::active ||
+  } else if (in.previous_mode != Mode::kActive ||
              !(std::fabs(err_.e(0) - return_path_.offset_m()) <= params_.return_path_reanchor_m)) {
     return_path_.start(err_.e(0), err_.e(1), 0.0);
   }
@@ -108,16 +108,16 @@ void LqrLaw::integrate(const LawFeedback& fb) noexcept {
 }
 
 void LqrLaw::after_limit(const LawFeedback& fb, Diagnostics& d) noexcept {
-  if (fb.sent && fb.mode == Mode::active) {
+  if (fb.sent && fb.mode == Mode::kActive) {
     angle_loop_.update(swa_ref_rad_, swa_meas_rad_, fb.u_rad, fb.limited.swa_rad, fb.dt_s);
     integrate(fb);
   }
-  if (fb.mode != Mode::active) {
+  if (fb.mode != Mode::kActive) {
     // Each engagement starts from the model alone: no integral action, an empty angle loop (bumpless).
     integral_rad_ = 0.0;
     angle_loop_.reset();
   }
-  if (fb.mode == Mode::active && params_.return_path_enabled) return_path_.step(fb.dt_s);
+  if (fb.mode == Mode::kActive && params_.return_path_enabled) return_path_.step(fb.dt_s);
 
   if (target_valid_) {
     d.e_d_m = err_.e(0);

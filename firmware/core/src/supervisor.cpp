@@ -15,7 +15,7 @@ void Supervisor::configure(const ControllerParams& p) noexcept {
 }
 
 void Supervisor::reset() noexcept {
-  mode_ = Mode::off;
+  mode_ = Mode::kOff;
   engaged_ = false;
   override_detected_ = false;
   rearm_needed_ = false;
@@ -26,12 +26,12 @@ void Supervisor::reset() noexcept {
 
 void Supervisor::abort_to_standby() noexcept {
   engaged_ = false;
-  mode_ = Mode::standby;
+  mode_ = Mode::kStandby;
 }
 
 void Supervisor::enter_fault() noexcept {
   engaged_ = false;
-  mode_ = Mode::fault;
+  mode_ = Mode::kFault;
 }
 
 Mode Supervisor::step(const SupervisorInputs& in) noexcept {
@@ -42,8 +42,8 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
   // The request seen off on a fresh frame: the next one is a fresh rising edge.
   if (!in.request_on && !in.request_stale) rearm_needed_ = false;
 
-  if (in.fault && mode_ != Mode::fault) {
-    mode_ = Mode::fault;
+  if (in.fault && mode_ != Mode::kFault) {
+    mode_ = Mode::kFault;
     return mode_;
   }
   // Each transition is written where it happens: engaged_ is set only on STANDBY -> ACTIVE, the ramp restarts only
@@ -51,44 +51,44 @@ Mode Supervisor::step(const SupervisorInputs& in) noexcept {
   // The switch's one branch gcc adds for a value outside Mode cannot be taken: mode_ is only ever assigned one of
   // the five enumerators.
   switch (mode_) {  // GCOVR_EXCL_BR_LINE
-    case Mode::off:
-      if (in.request_on) mode_ = Mode::standby;
+    case Mode::kOff:
+      if (in.request_on) mode_ = Mode::kStandby;
       break;
-    case Mode::standby: {
+    case Mode::kStandby: {
       const bool engage_ok = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready && in.lane_available &&
                              in.target_valid && !in.driver_torque_high && in.driver_hands_light &&
                              in.swa_within_limit && !rearm_needed_;
       if (!in.request_on) {
-        mode_ = Mode::off;
+        mode_ = Mode::kOff;
       } else if (engage_ok) {
-        mode_ = Mode::active;
+        mode_ = Mode::kActive;
         engaged_ = true;
       }
       break;
     }
-    case Mode::active: {
+    case Mode::kActive: {
       const bool keep = in.request_on && in.signals_ok && in.speed_in_range && in.eps_ready && in.target_valid &&
                         !in.lane_hold_expired && !override_detected_;
       if (!keep) {
         // Lost data, EPS or request message: a fault-driven disengage. Lane, speed range, the driver's override
         // and the driver's switch (read off from a fresh frame) are not.
         if (!in.signals_ok || !in.eps_ready || in.request_stale) rearm_needed_ = true;
-        mode_ = Mode::ramp_out;
+        mode_ = Mode::kRampOut;
         ramp_time_s_ = 0.0;
         ramp_cycles_ = 0;
       }
       break;
     }
-    case Mode::ramp_out:
+    case Mode::kRampOut:
       ramp_time_s_ += dt;
       ++ramp_cycles_;
       if (in.ramp_agrees || ramp_time_s_ >= ramp_out_time_s_ || ramp_cycles_ >= ramp_max_cycles_) {
-        mode_ = in.request_on ? Mode::standby : Mode::off;
+        mode_ = in.request_on ? Mode::kStandby : Mode::kOff;
       }
       break;
-    case Mode::fault:
+    case Mode::kFault:
       // Latched: only a switch seen off (with the cause gone) clears it; switching on again then starts from OFF.
-      if (!in.request_on && !in.request_stale && !in.fault) mode_ = Mode::off;
+      if (!in.request_on && !in.request_stale && !in.fault) mode_ = Mode::kOff;
       break;
   }
   return mode_;

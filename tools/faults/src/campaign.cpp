@@ -27,37 +27,37 @@ namespace msg = dbc::latctl_if;
 namespace {
 
 enum class Fault : std::uint8_t {
-  drop_vehicle_dynamics,
-  intermittent_vehicle_dynamics,
-  lost_frame_single,
-  drop_eps_status,
-  drop_lka_request,
-  drop_left_lane_a,
-  drop_left_lane_b,
-  drop_right_lane_a,
-  drop_right_lane_b,
-  bus_silence,
-  counter_stuck,
-  counter_skip,
-  counter_repeat,
-  bad_crc_single,
-  bad_crc_burst,
-  bad_crc_rate_1in3,
-  bad_crc_rate_1in8,
-  speed_out_of_dbc_range,
-  speed_above_operating_range,
-  speed_negative,
-  lane_raw_extremes,
-  lane_loss_left,
-  lane_loss_both,
-  eps_fault,
-  eps_not_ready,
-  driver_override,
-  lka_switch_off,
-  own_command_id,
-  out_of_order_stamp,
-  foreign_flood,
-  loop_stall,
+  kDropVehicleDynamics,
+  kIntermittentVehicleDynamics,
+  kLostFrameSingle,
+  kDropEpsStatus,
+  kDropLkaRequest,
+  kDropLeftLaneA,
+  kDropLeftLaneB,
+  kDropRightLaneA,
+  kDropRightLaneB,
+  kBusSilence,
+  kCounterStuck,
+  kCounterSkip,
+  kCounterRepeat,
+  kBadCrcSingle,
+  kBadCrcBurst,
+  kBadCrcRate1in3,
+  kBadCrcRate1in8,
+  kSpeedOutOfDbcRange,
+  kSpeedAboveOperatingRange,
+  kSpeedNegative,
+  kLaneRawExtremes,
+  kLaneLossLeft,
+  kLaneLossBoth,
+  kEpsFault,
+  kEpsNotReady,
+  kDriverOverride,
+  kLkaSwitchOff,
+  kOwnCommandId,
+  kOutOfOrderStamp,
+  kForeignFlood,
+  kLoopStall,
 };
 
 struct FaultName {
@@ -66,37 +66,37 @@ struct FaultName {
 };
 
 constexpr FaultName kFaults[] = {
-    {Fault::drop_vehicle_dynamics, "drop_vehicle_dynamics"},
-    {Fault::intermittent_vehicle_dynamics, "intermittent_vehicle_dynamics"},
-    {Fault::lost_frame_single, "lost_frame_single"},
-    {Fault::drop_eps_status, "drop_eps_status"},
-    {Fault::drop_lka_request, "drop_lka_request"},
-    {Fault::drop_left_lane_a, "drop_left_lane_a"},
-    {Fault::drop_left_lane_b, "drop_left_lane_b"},
-    {Fault::drop_right_lane_a, "drop_right_lane_a"},
-    {Fault::drop_right_lane_b, "drop_right_lane_b"},
-    {Fault::bus_silence, "bus_silence"},
-    {Fault::counter_stuck, "counter_stuck"},
-    {Fault::counter_skip, "counter_skip"},
-    {Fault::counter_repeat, "counter_repeat"},
-    {Fault::bad_crc_single, "bad_crc_single"},
-    {Fault::bad_crc_burst, "bad_crc_burst"},
-    {Fault::bad_crc_rate_1in3, "bad_crc_rate_1in3"},
-    {Fault::bad_crc_rate_1in8, "bad_crc_rate_1in8"},
-    {Fault::speed_out_of_dbc_range, "speed_out_of_dbc_range"},
-    {Fault::speed_above_operating_range, "speed_above_operating_range"},
-    {Fault::speed_negative, "speed_negative"},
-    {Fault::lane_raw_extremes, "lane_raw_extremes"},
-    {Fault::lane_loss_left, "lane_loss_left"},
-    {Fault::lane_loss_both, "lane_loss_both"},
-    {Fault::eps_fault, "eps_fault"},
-    {Fault::eps_not_ready, "eps_not_ready"},
-    {Fault::driver_override, "driver_override"},
-    {Fault::lka_switch_off, "lka_switch_off"},
-    {Fault::own_command_id, "own_command_id"},
-    {Fault::out_of_order_stamp, "out_of_order_stamp"},
-    {Fault::foreign_flood, "foreign_flood"},
-    {Fault::loop_stall, "loop_stall"},
+    {Fault::kDropVehicleDynamics, "drop_vehicle_dynamics"},
+    {Fault::kIntermittentVehicleDynamics, "intermittent_vehicle_dynamics"},
+    {Fault::kLostFrameSingle, "lost_frame_single"},
+    {Fault::kDropEpsStatus, "drop_eps_status"},
+    {Fault::kDropLkaRequest, "drop_lka_request"},
+    {Fault::kDropLeftLaneA, "drop_left_lane_a"},
+    {Fault::kDropLeftLaneB, "drop_left_lane_b"},
+    {Fault::kDropRightLaneA, "drop_right_lane_a"},
+    {Fault::kDropRightLaneB, "drop_right_lane_b"},
+    {Fault::kBusSilence, "bus_silence"},
+    {Fault::kCounterStuck, "counter_stuck"},
+    {Fault::kCounterSkip, "counter_skip"},
+    {Fault::kCounterRepeat, "counter_repeat"},
+    {Fault::kBadCrcSingle, "bad_crc_single"},
+    {Fault::kBadCrcBurst, "bad_crc_burst"},
+    {Fault::kBadCrcRate1in3, "bad_crc_rate_1in3"},
+    {Fault::kBadCrcRate1in8, "bad_crc_rate_1in8"},
+    {Fault::kSpeedOutOfDbcRange, "speed_out_of_dbc_range"},
+    {Fault::kSpeedAboveOperatingRange, "speed_above_operating_range"},
+    {Fault::kSpeedNegative, "speed_negative"},
+    {Fault::kLaneRawExtremes, "lane_raw_extremes"},
+    {Fault::kLaneLossLeft, "lane_loss_left"},
+    {Fault::kLaneLossBoth, "lane_loss_both"},
+    {Fault::kEpsFault, "eps_fault"},
+    {Fault::kEpsNotReady, "eps_not_ready"},
+    {Fault::kDriverOverride, "driver_override"},
+    {Fault::kLkaSwitchOff, "lka_switch_off"},
+    {Fault::kOwnCommandId, "own_command_id"},
+    {Fault::kOutOfOrderStamp, "out_of_order_stamp"},
+    {Fault::kForeignFlood, "foreign_flood"},
+    {Fault::kLoopStall, "loop_stall"},
 };
 
 // Fault parameters (docs/safety.md, "The fault campaign", explains each).
@@ -153,18 +153,18 @@ class Car {
     const auto mark = [&] {
       if (first_fault_cycle < 0) first_fault_cycle = k;
     };
-    const bool silent = on && fault_ == Fault::bus_silence;
+    const bool silent = on && fault_ == Fault::kBusSilence;
     if (silent) mark();
 
     // VEHICLE_DYNAMICS
     if (on && fault_start_ < 0) fault_start_ = k;
     if (!silent) {
-      if (on && fault_ == Fault::drop_vehicle_dynamics) {
+      if (on && fault_ == Fault::kDropVehicleDynamics) {
         mark();
-      } else if (on && fault_ == Fault::intermittent_vehicle_dynamics && (k - fault_start_) % kIntermittentEvery != 0) {
+      } else if (on && fault_ == Fault::kIntermittentVehicleDynamics && (k - fault_start_) % kIntermittentEvery != 0) {
         mark();
         vd_counter_ = dbc::next_counter(vd_counter_);  // a lost frame still used up its counter value
-      } else if (on && fault_ == Fault::lost_frame_single && k == fault_start_) {
+      } else if (on && fault_ == Fault::kLostFrameSingle && k == fault_start_) {
         mark();
         vd_counter_ = dbc::next_counter(vd_counter_);  // the one frame lost on the bus
       } else {
@@ -173,16 +173,16 @@ class Car {
     }
     // EPS_STATUS
     if (!silent) {
-      if (on && fault_ == Fault::drop_eps_status) {
+      if (on && fault_ == Fault::kDropEpsStatus) {
         mark();
       } else {
         msg::EpsStatus e;
         e.eps_state = msg::EpsStatus::EpsState::kReady;
-        if (on && fault_ == Fault::eps_fault) e.eps_state = msg::EpsStatus::EpsState::kFault;
-        if (on && fault_ == Fault::eps_not_ready) e.eps_state = msg::EpsStatus::EpsState::kNotReady;
+        if (on && fault_ == Fault::kEpsFault) e.eps_state = msg::EpsStatus::EpsState::kFault;
+        if (on && fault_ == Fault::kEpsNotReady) e.eps_state = msg::EpsStatus::EpsState::kNotReady;
         e.steer_angle_deg = measured_deg_;
-        e.driver_torque_nm = on && fault_ == Fault::driver_override ? kOverrideTorqueNm : 0.0;
-        if (on && (fault_ == Fault::eps_fault || fault_ == Fault::eps_not_ready || fault_ == Fault::driver_override)) {
+        e.driver_torque_nm = on && fault_ == Fault::kDriverOverride ? kOverrideTorqueNm : 0.0;
+        if (on && (fault_ == Fault::kEpsFault || fault_ == Fault::kEpsNotReady || fault_ == Fault::kDriverOverride)) {
           mark();
         }
         hal::CanFrame f = header(msg::EpsStatus::kId, msg::EpsStatus::kLength, t);
@@ -192,12 +192,12 @@ class Car {
       }
     }
     if (slow && !silent) {
-      if (on && fault_ == Fault::drop_lka_request) {
+      if (on && fault_ == Fault::kDropLkaRequest) {
         mark();
       } else {
         msg::LkaRequest l;
-        l.lka_switch = switch_on && !(on && fault_ == Fault::lka_switch_off);
-        if (on && fault_ == Fault::lka_switch_off) mark();
+        l.lka_switch = switch_on && !(on && fault_ == Fault::kLkaSwitchOff);
+        if (on && fault_ == Fault::kLkaSwitchOff) mark();
         hal::CanFrame f = header(msg::LkaRequest::kId, msg::LkaRequest::kLength, t);
         (void)msg::encode(l, lka_counter_, payload(f));
         lka_counter_ = dbc::next_counter(lka_counter_);
@@ -205,7 +205,7 @@ class Car {
       }
       lanes(t, on, mark);
     }
-    if (on && fault_ == Fault::own_command_id) {
+    if (on && fault_ == Fault::kOwnCommandId) {
       msg::SteeringCommand c;
       c.steer_request = true;
       c.steer_angle_cmd_deg = kOwnCommandAngleDeg;
@@ -215,7 +215,7 @@ class Car {
       frames_.push_back(f);
       mark();
     }
-    if (on && fault_ == Fault::foreign_flood) {
+    if (on && fault_ == Fault::kForeignFlood) {
       // Spread over the period before the tick, in time order with the car's frames.
       for (int i = 0; i < kFloodFramesPerCycle; ++i) {
         hal::CanFrame f = header(kFloodId, 8, tick_ns - 10'000'000 + (10'000'000LL * i) / kFloodFramesPerCycle);
@@ -233,12 +233,12 @@ class Car {
   template <typename Mark>
   void lanes(std::int64_t t, bool on, const Mark& mark) {
     const bool drop_la =
-        on && (fault_ == Fault::drop_left_lane_a || fault_ == Fault::lane_loss_left || fault_ == Fault::lane_loss_both);
+        on && (fault_ == Fault::kDropLeftLaneA || fault_ == Fault::kLaneLossLeft || fault_ == Fault::kLaneLossBoth);
     const bool drop_lb =
-        on && (fault_ == Fault::drop_left_lane_b || fault_ == Fault::lane_loss_left || fault_ == Fault::lane_loss_both);
-    const bool drop_ra = on && (fault_ == Fault::drop_right_lane_a || fault_ == Fault::lane_loss_both);
-    const bool drop_rb = on && (fault_ == Fault::drop_right_lane_b || fault_ == Fault::lane_loss_both);
-    const bool extremes = on && fault_ == Fault::lane_raw_extremes;
+        on && (fault_ == Fault::kDropLeftLaneB || fault_ == Fault::kLaneLossLeft || fault_ == Fault::kLaneLossBoth);
+    const bool drop_ra = on && (fault_ == Fault::kDropRightLaneA || fault_ == Fault::kLaneLossBoth);
+    const bool drop_rb = on && (fault_ == Fault::kDropRightLaneB || fault_ == Fault::kLaneLossBoth);
+    const bool extremes = on && fault_ == Fault::kLaneRawExtremes;
     if (drop_la || drop_lb || drop_ra || drop_rb || extremes) mark();
     // ISO 8855 lines 1.8 m to either side, y = c0 + c2 x^2 with c2 = curvature / 2 (the car on the lane centre,
     // heading along it); the one sign conversion to the Mobileye wire convention is dbc/lane_convention.hpp's.
@@ -278,14 +278,14 @@ class Car {
     msg::VehicleDynamics v;
     v.vehicle_speed_mps = speed_mps_;
     v.yaw_rate_rad_s = speed_mps_ * curvature_per_m_;  // steady on the curve
-    if (on && fault_ == Fault::speed_above_operating_range) v.vehicle_speed_mps = kSpeedAboveRangeMps;
-    if (on && fault_ == Fault::speed_negative) v.vehicle_speed_mps = kSpeedNegativeMps;
+    if (on && fault_ == Fault::kSpeedAboveOperatingRange) v.vehicle_speed_mps = kSpeedAboveRangeMps;
+    if (on && fault_ == Fault::kSpeedNegative) v.vehicle_speed_mps = kSpeedNegativeMps;
     std::uint8_t counter = vd_counter_;
-    if (on && fault_ == Fault::counter_stuck) counter = vd_last_counter_;
-    if (on && fault_ == Fault::counter_skip) counter = dbc::next_counter(vd_counter_);
+    if (on && fault_ == Fault::kCounterStuck) counter = vd_last_counter_;
+    if (on && fault_ == Fault::kCounterSkip) counter = dbc::next_counter(vd_counter_);
     hal::CanFrame f = header(msg::VehicleDynamics::kId, msg::VehicleDynamics::kLength, t);
     (void)msg::encode(v, counter, payload(f));
-    if (on && fault_ == Fault::speed_out_of_dbc_range) {
+    if (on && fault_ == Fault::kSpeedOutOfDbcRange) {
       const auto raw = static_cast<std::uint16_t>(std::lround(kSpeedOutOfDbcRangeMps / 0.01));
       f.data[2] = static_cast<std::uint8_t>(raw & 0xFF);
       f.data[3] = static_cast<std::uint8_t>(raw >> 8);
@@ -294,23 +294,23 @@ class Car {
     bool bad_crc = false;
     if (on) {
       switch (fault_) {
-        case Fault::bad_crc_single: bad_crc = vd_fault_frames_ == 0; break;
-        case Fault::bad_crc_burst: bad_crc = vd_fault_frames_ < kCrcBurstFrames; break;
-        case Fault::bad_crc_rate_1in3: bad_crc = vd_fault_frames_ % 3 == 0; break;
-        case Fault::bad_crc_rate_1in8: bad_crc = vd_fault_frames_ % 8 == 0; break;
+        case Fault::kBadCrcSingle: bad_crc = vd_fault_frames_ == 0; break;
+        case Fault::kBadCrcBurst: bad_crc = vd_fault_frames_ < kCrcBurstFrames; break;
+        case Fault::kBadCrcRate1in3: bad_crc = vd_fault_frames_ % 3 == 0; break;
+        case Fault::kBadCrcRate1in8: bad_crc = vd_fault_frames_ % 8 == 0; break;
         default: break;
       }
       if (bad_crc) f.data[0] = static_cast<std::uint8_t>(f.data[0] ^ 0x5A);
-      const bool altered = bad_crc || fault_ == Fault::counter_stuck || fault_ == Fault::counter_skip ||
-                           fault_ == Fault::speed_out_of_dbc_range || fault_ == Fault::speed_above_operating_range ||
-                           fault_ == Fault::speed_negative ||
-                           (fault_ == Fault::counter_repeat && vd_fault_frames_ == 0) ||
-                           fault_ == Fault::out_of_order_stamp;
+      const bool altered = bad_crc || fault_ == Fault::kCounterStuck || fault_ == Fault::kCounterSkip ||
+                           fault_ == Fault::kSpeedOutOfDbcRange || fault_ == Fault::kSpeedAboveOperatingRange ||
+                           fault_ == Fault::kSpeedNegative ||
+                           (fault_ == Fault::kCounterRepeat && vd_fault_frames_ == 0) ||
+                           fault_ == Fault::kOutOfOrderStamp;
       if (altered && first_fault_cycle_local_ < 0) first_fault_cycle_local_ = k;
       ++vd_fault_frames_;
     }
     if (first_fault_cycle_local_ >= 0 && first_fault_cycle < 0) first_fault_cycle = first_fault_cycle_local_;
-    if (on && fault_ == Fault::out_of_order_stamp) {
+    if (on && fault_ == Fault::kOutOfOrderStamp) {
       // A copy of this frame (right CRC and counter) stamped before the previous frame of the message, ahead of
       // the genuine one.
       hal::CanFrame early = f;
@@ -318,7 +318,7 @@ class Car {
       frames_.push_back(early);
     }
     frames_.push_back(f);
-    if (on && fault_ == Fault::counter_repeat && vd_fault_frames_ == 1) {
+    if (on && fault_ == Fault::kCounterRepeat && vd_fault_frames_ == 1) {
       hal::CanFrame again = f;  // the same frame once more, 0.5 ms later
       again.timestamp_ns += 500'000;
       frames_.push_back(again);
@@ -376,7 +376,7 @@ struct WireJudge {
 
   struct Seen {
     bool request = false;
-    core::Mode mode = core::Mode::off;
+    core::Mode mode = core::Mode::kOff;
     std::uint16_t fault_bits = 0;
   };
 
@@ -410,7 +410,7 @@ struct WireJudge {
     bool violation = false;
     if (cmd.steer_request) {
       if (std::fabs(cmd.steer_angle_cmd_deg) > wl.angle_deg * (1.0 + 1e-9) + 1e-9) violation = true;
-      if (s.mode != core::Mode::active && s.mode != core::Mode::ramp_out) violation = true;
+      if (s.mode != core::Mode::kActive && s.mode != core::Mode::kRampOut) violation = true;
       if (have_prev && prev_request) {
         const double dt = (k - prev_cycle) * period_s;
         const double stood = (k - last_change_cycle) * period_s;
@@ -476,7 +476,7 @@ FaultRow run_fault(app::FwCycle& fw, const app::FwConfig& cfg, const std::string
     if (o.on_cycle) o.on_cycle(fault_class, k, fw.tx_frames());
     return true;
   };
-  const auto engaged_now = [&] { return seen.mode == core::Mode::active && seen.request; };
+  const auto engaged_now = [&] { return seen.mode == core::Mode::kActive && seen.request; };
 
   // Baseline: engaged, then settled.
   while (k < o.max_engage_cycles && !engaged_now()) (void)cycle(true);
@@ -499,26 +499,26 @@ FaultRow run_fault(app::FwCycle& fw, const app::FwConfig& cfg, const std::string
   int mode_change_cycle = -1;
   int request_off_cycle = -1;
   const auto watch = [&] {
-    if (mode_change_cycle < 0 && seen.mode != core::Mode::active) {
+    if (mode_change_cycle < 0 && seen.mode != core::Mode::kActive) {
       mode_change_cycle = k;
       row.mode_after = core::to_string(seen.mode);
     }
     if (request_off_cycle < 0 && !seen.request) request_off_cycle = k;
   };
   car.fault_on = true;
-  const int fault_cycles = fault == Fault::loop_stall ? kStallCycles : o.fault_cycles;
+  const int fault_cycles = fault == Fault::kLoopStall ? kStallCycles : o.fault_cycles;
   bool was_active = true;
   for (int i = 0; i < fault_cycles; ++i) {
-    if (cycle(fault != Fault::loop_stall)) {
+    if (cycle(fault != Fault::kLoopStall)) {
       fault_bits_seen |= seen.fault_bits;
       watch();
-      const bool active = seen.mode == core::Mode::active;
+      const bool active = seen.mode == core::Mode::kActive;
       if (active && !was_active) ++row.reengagements_during_fault;
       was_active = active;
     }
   }
   car.fault_on = false;
-  if (fault == Fault::loop_stall) car.first_fault_cycle = k + 1;  // the first cycle after the gap sees it
+  if (fault == Fault::kLoopStall) car.first_fault_cycle = k + 1;  // the first cycle after the gap sees it
   const int fault_end = k;
 
   // After the fault: recovery on its own, else after the switch went off and on.

@@ -46,10 +46,10 @@ int bound(const std::string& cell, const std::string& where) {
 
 const char* to_string(Recovery r) {
   switch (r) {
-    case Recovery::none: return "none";
-    case Recovery::automatic: return "auto";
-    case Recovery::toggle: return "toggle";
-    case Recovery::latched: return "latched";
+    case Recovery::kNone: return "none";
+    case Recovery::kAutomatic: return "auto";
+    case Recovery::kToggle: return "toggle";
+    case Recovery::kLatched: return "latched";
   }
   return "?";
 }
@@ -110,17 +110,17 @@ std::vector<SpecRow> parse_spec(const std::string& path) {
     r.mode_change_max = bound(c[3], where);
     r.request_off_max = bound(c[4], where);
     if (c[5] == "none")
-      r.recovery = Recovery::none;
+      r.recovery = Recovery::kNone;
     else if (c[5] == "auto")
-      r.recovery = Recovery::automatic;
+      r.recovery = Recovery::kAutomatic;
     else if (c[5] == "toggle")
-      r.recovery = Recovery::toggle;
+      r.recovery = Recovery::kToggle;
     else if (c[5] == "latched")
-      r.recovery = Recovery::latched;
+      r.recovery = Recovery::kLatched;
     else
       throw std::runtime_error(where + ": recovery \"" + c[5] + "\" is not none, auto, toggle or latched");
     r.recovery_max = bound(c[6], where);
-    const bool needs_bound = r.recovery == Recovery::automatic || r.recovery == Recovery::toggle;
+    const bool needs_bound = r.recovery == Recovery::kAutomatic || r.recovery == Recovery::kToggle;
     if (needs_bound != (r.recovery_max >= 0)) {
       throw std::runtime_error(where + ": recovery \"" + c[5] + "\" " + (needs_bound ? "needs" : "takes no") +
                                " bound");
@@ -169,10 +169,10 @@ std::vector<std::string> check_row(const SpecRow& s, const FaultRow& r) {
          std::to_string(s.request_off_max));
   }
   switch (s.recovery) {
-    case Recovery::none:
+    case Recovery::kNone:
       if (!r.recovered || r.recovery_cycles != 0) fail("left ACTIVE, required to stay engaged");
       break;
-    case Recovery::automatic:
+    case Recovery::kAutomatic:
       if (!r.recovered || r.needed_toggle || r.recovery_cycles > s.recovery_max) {
         fail(std::string("recovery ") +
              (r.recovered ? (r.needed_toggle ? "needed the switch toggled" : "too slow: ") : "none") +
@@ -180,7 +180,7 @@ std::vector<std::string> check_row(const SpecRow& s, const FaultRow& r) {
              to_string(s.recovery) + " within " + std::to_string(s.recovery_max));
       }
       break;
-    case Recovery::toggle:
+    case Recovery::kToggle:
       if (!r.recovered || !r.needed_toggle || r.recovery_cycles > s.recovery_max) {
         fail(std::string("recovery: ") +
              (r.recovered ? (r.needed_toggle ? "too slow " + std::to_string(r.recovery_cycles)
@@ -189,7 +189,7 @@ std::vector<std::string> check_row(const SpecRow& s, const FaultRow& r) {
              ", required only after a toggle, within " + std::to_string(s.recovery_max));
       }
       break;
-    case Recovery::latched:
+    case Recovery::kLatched:
       if (r.recovered) fail("recovered; required to stay latched until restart");
       break;
   }

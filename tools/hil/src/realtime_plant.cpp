@@ -82,7 +82,7 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   sim::RunResult& run = res.run;
   RealtimePlantStats& st = res.stats;
   run.scenario = scenario.name;
-  run.controller = sim::ControllerKind::lqr;  // latctl-fw is the lqr controller
+  run.controller = sim::ControllerKind::kLqr;  // latctl-fw is the lqr controller
   run.seed = options.seed.value_or(scenario.seed);
   run.stress = scenario.stress;
   const std::int64_t period = std::llround(setup.controller.nominal_period_s * 1e9);

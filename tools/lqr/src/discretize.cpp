@@ -38,7 +38,7 @@ DiscreteModel discretize(const core::ErrorModel& m, double period_s, config::Dis
   if (!(std::isfinite(period_s) && period_s > 0.0)) {
     throw LqrError("discretize: period_s must be finite and > 0, got " + std::to_string(period_s));
   }
-  DiscreteModel dm = d == config::Discretization::zoh ? zoh(m, period_s) : tustin(m, period_s);
+  DiscreteModel dm = d == config::Discretization::kZoh ? zoh(m, period_s) : tustin(m, period_s);
   if (!dm.ad.allFinite() || !dm.bd.allFinite()) throw LqrError("discretize: non-finite discrete model");
   return dm;
 }

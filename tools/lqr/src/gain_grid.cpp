@@ -102,7 +102,7 @@ GainGrid generate_gain_grid(const core::VehicleParams& v, const config::LqrSetti
 
 void fill_table(const GainGrid& grid, core::GainTable& table) {
   const auto status = table.assign(grid.speeds_mps, grid.gains);
-  if (status != core::GainTable::Status::ok) {
+  if (status != core::GainTable::Status::kOk) {
     throw LqrError(std::string("gain table rejected the grid: ") + core::to_string(status));
   }
   table.set_identity(grid.identity);

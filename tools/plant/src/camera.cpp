@@ -45,7 +45,7 @@ bool fit_cubic(std::span<const double> x, std::span<const double> y, double x_sc
   return true;
 }
 
-Camera::Camera(const CameraParams& params, std::uint64_t seed) : params_(params), noise_(seed, NoiseStream::camera) {}
+Camera::Camera(const CameraParams& params, std::uint64_t seed) : params_(params), noise_(seed, NoiseStream::kCamera) {}
 
 LaneLineMeasurement Camera::measure(const Road& road, const Pose2& vehicle, double s_vehicle_m, LaneSide side) const {
   const double c = std::cos(vehicle.heading_rad);
@@ -87,8 +87,8 @@ CameraFrame Camera::capture(double exposure_time_s, const Road& road, const Pose
   CameraFrame f;
   f.exposure_time_s = exposure_time_s;
   f.publish_time_s = exposure_time_s + params_.latency_s;
-  f.left = measure(road, vehicle, s_vehicle_m, LaneSide::left);
-  f.right = measure(road, vehicle, s_vehicle_m, LaneSide::right);
+  f.left = measure(road, vehicle, s_vehicle_m, LaneSide::kLeft);
+  f.right = measure(road, vehicle, s_vehicle_m, LaneSide::kRight);
   const double n_left_c0 = noise_.gaussian(0.0, params_.c0_noise_std_m);
   const double n_left_c1 = noise_.gaussian(0.0, params_.c1_noise_std_rad);
   const double n_right_c0 = noise_.gaussian(0.0, params_.c0_noise_std_m);

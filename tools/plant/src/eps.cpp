@@ -29,7 +29,7 @@ void EpsActuator::step(double t_s, double dt_s, double driver_torque_nm, EpsStat
     request_ = pending_.front().request;
     pending_.pop_front();
   }
-  const bool follow = request_ && state == EpsState::ready;
+  const bool follow = request_ && state == EpsState::kReady;
   // Hands take over where the wheel is: the hold is the hands' own position, so the driver's deflection (added
   // below, as while following) is not counted twice.
   if (following_ && !follow) hold_ = angle_ - params_.driver_compliance_rad_per_nm * driver_torque_nm;

@@ -15,11 +15,11 @@ std::vector<SegmentSpec> s_curve(double length, double kappa, double ramp_fracti
   const double c = 0.5 * ramp_fraction * half;
   const double a = half - 2.0 * c;
   std::vector<SegmentSpec> out;
-  out.push_back({SegmentKind::clothoid, c, 0.0, kappa});
-  if (a > 1e-9) out.push_back({SegmentKind::arc, a, kappa, kappa});
-  out.push_back({SegmentKind::clothoid, 2.0 * c, kappa, -kappa});
-  if (a > 1e-9) out.push_back({SegmentKind::arc, a, -kappa, -kappa});
-  out.push_back({SegmentKind::clothoid, c, -kappa, 0.0});
+  out.push_back({SegmentKind::kClothoid, c, 0.0, kappa});
+  if (a > 1e-9) out.push_back({SegmentKind::kArc, a, kappa, kappa});
+  out.push_back({SegmentKind::kClothoid, 2.0 * c, kappa, -kappa});
+  if (a > 1e-9) out.push_back({SegmentKind::kArc, a, -kappa, -kappa});
+  out.push_back({SegmentKind::kClothoid, c, -kappa, 0.0});
   return out;
 }
 
@@ -150,12 +150,12 @@ Iso3888Course iso3888_double_lane_change(const Iso3888Params& p) {
   course.peak_curvature_per_m = std::max(s1.kappa, s2.kappa);
 
   std::vector<SegmentSpec>& seg = course.segments;
-  seg.push_back({SegmentKind::straight, p.approach_m + len[0] - o, 0.0, 0.0});
+  seg.push_back({SegmentKind::kStraight, p.approach_m + len[0] - o, 0.0, 0.0});
   seg.insert(seg.end(), s1.pieces.begin(), s1.pieces.end());
-  seg.push_back({SegmentKind::straight, len[2] - 2.0 * o, 0.0, 0.0});
+  seg.push_back({SegmentKind::kStraight, len[2] - 2.0 * o, 0.0, 0.0});
   const std::vector<SegmentSpec> back = mirrored(s2.pieces);
   seg.insert(seg.end(), back.begin(), back.end());
-  seg.push_back({SegmentKind::straight, len[4] - o + p.exit_m, 0.0, 0.0});
+  seg.push_back({SegmentKind::kStraight, len[4] - o + p.exit_m, 0.0, 0.0});
   course.start = Pose2{-p.approach_m, y1, 0.0};
 
   if (!p.first_change_left) {

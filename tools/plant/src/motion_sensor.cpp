@@ -4,7 +4,7 @@
 namespace latctl::plant {
 
 MotionSensor::MotionSensor(const MotionSensorParams& params, std::uint64_t seed)
-    : params_(params), noise_(seed, NoiseStream::motion_sensor) {}
+    : params_(params), noise_(seed, NoiseStream::kMotionSensor) {}
 
 MotionSample MotionSensor::sample(double t_s, const VehicleState& state) {
   MotionSample m;

@@ -78,7 +78,7 @@ Plant::Plant(const core::VehicleParams& vehicle, const PlantParams& params, cons
   const SteadyState ss = linear_steady_state(vehicle_, state_.vx_mps, k);
   const double swa0 = std::clamp(ss.swa_rad, -vehicle_.max_swa_rad, vehicle_.max_swa_rad);
   eps_ = EpsActuator(eps_params(params_, vehicle_), swa0);
-  if (params_.steering.mode == SteeringMode::torque) {
+  if (params_.steering.mode == SteeringMode::kTorque) {
     const TorqueEpsParams tp = torque_eps_params(params_, vehicle_);
     const double rate_step = torque_eps_fastest_rate_per_s(tp, vehicle_.cf_axle_n_per_rad) * dt_;
     if (!(rate_step <= kTorqueEpsMaxRateStep)) {
@@ -100,7 +100,7 @@ Plant::Plant(const core::VehicleParams& vehicle, const PlantParams& params, cons
 }
 
 EpsState Plant::eps_state_at(double t_s) const noexcept {
-  return scenario_.events.eps_faulted(t_s) ? EpsState::fault : EpsState::ready;
+  return scenario_.events.eps_faulted(t_s) ? EpsState::kFault : EpsState::kReady;
 }
 
 void Plant::command_steering(double swa_cmd_rad, bool request) {
@@ -187,8 +187,8 @@ void Plant::sample_sensors() {
     ++camera_frames_;
     track();
     const Pose2 pose{state_.x_m, state_.y_m, state_.psi_rad};
-    queue(camera_.capture(t, road_, pose, s_track_m_, scenario_.events.lane_quality_override(t, LaneSide::left),
-                          scenario_.events.lane_quality_override(t, LaneSide::right)));
+    queue(camera_.capture(t, road_, pose, s_track_m_, scenario_.events.lane_quality_override(t, LaneSide::kLeft),
+                          scenario_.events.lane_quality_override(t, LaneSide::kRight)));
   }
 }
 

@@ -47,7 +47,7 @@ void parse_torque_eps(const TomlSection& s, PlantParams& p, const core::VehicleP
   t.full_command_torque_nm = in_range(s, "full_command_torque_nm", t.full_command_torque_nm, 0.1, 50.0);
   t.motor_bandwidth_hz = in_range(s, "motor_bandwidth_hz", t.motor_bandwidth_hz, 1.0, 200.0);
   s.finish();
-  if (p.steering.mode != SteeringMode::torque) return;
+  if (p.steering.mode != SteeringMode::kTorque) return;
   TorqueEpsParams check = t;
   if (vehicle) check.steering_ratio = vehicle->steering_ratio;
   const double cf = vehicle ? vehicle->cf_axle_n_per_rad : 0.0;
@@ -78,8 +78,8 @@ PlantParams parse_plant_section(const TomlSection& plant, const core::VehiclePar
   const TomlSection steer = plant.subsection("steering");
   SteeringParams& st = p.steering;
   st.mode =
-      steer.choice_or("mode", {"angle", "torque"}, "angle") == "torque" ? SteeringMode::torque : SteeringMode::angle;
-  if (st.mode == SteeringMode::torque) {
+      steer.choice_or("mode", {"angle", "torque"}, "angle") == "torque" ? SteeringMode::kTorque : SteeringMode::kAngle;
+  if (st.mode == SteeringMode::kTorque) {
     for (const char* key : {"natural_frequency_hz", "damping_ratio", "driver_compliance_deg_per_nm"}) {
       if (steer.has(key)) steer.fail_value(key, "applies to mode = \"angle\" only (the torque EPS has no servo)");
     }

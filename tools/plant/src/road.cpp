@@ -82,10 +82,10 @@ Road::Road(Pose2 start, std::vector<SegmentSpec> segments, double lane_width_m)
     if (!(std::isfinite(seg.start_curvature_per_m) && std::isfinite(seg.end_curvature_per_m))) {
       throw RoadError(describe(i) + ": curvature must be finite");
     }
-    if (seg.kind == SegmentKind::straight && (seg.start_curvature_per_m != 0.0 || seg.end_curvature_per_m != 0.0)) {
+    if (seg.kind == SegmentKind::kStraight && (seg.start_curvature_per_m != 0.0 || seg.end_curvature_per_m != 0.0)) {
       throw RoadError(describe(i) + ": a straight has zero curvature");
     }
-    if (seg.kind == SegmentKind::arc && seg.start_curvature_per_m != seg.end_curvature_per_m) {
+    if (seg.kind == SegmentKind::kArc && seg.start_curvature_per_m != seg.end_curvature_per_m) {
       throw RoadError(describe(i) + ": an arc has constant curvature");
     }
     if (i > 0 && std::abs(seg.start_curvature_per_m - previous_end) > kContinuityTol_per_m) {
@@ -155,7 +155,7 @@ RoadPoint Road::offset_point(double s_m, double offset_m) const noexcept {
 
 RoadPoint Road::lane_line(double s_m, LaneSide side) const noexcept {
   const double half = 0.5 * lane_width_m_;
-  return offset_point(s_m, side == LaneSide::left ? half : -half);
+  return offset_point(s_m, side == LaneSide::kLeft ? half : -half);
 }
 
 RoadBuilder& RoadBuilder::straight(double length_m) {
@@ -163,21 +163,21 @@ RoadBuilder& RoadBuilder::straight(double length_m) {
     throw RoadError("a straight cannot follow curvature " + std::to_string(curvature_1pm_) +
                     " 1/m: end the curve with a clothoid first");
   }
-  segments_.push_back({SegmentKind::straight, length_m, 0.0, 0.0});
+  segments_.push_back({SegmentKind::kStraight, length_m, 0.0, 0.0});
   return *this;
 }
 
 RoadBuilder& RoadBuilder::clothoid_to(double length_m, double end_curvature_per_m) {
-  segments_.push_back({SegmentKind::clothoid, length_m, curvature_1pm_, end_curvature_per_m});
+  segments_.push_back({SegmentKind::kClothoid, length_m, curvature_1pm_, end_curvature_per_m});
   curvature_1pm_ = end_curvature_per_m;
   return *this;
 }
 
 RoadBuilder& RoadBuilder::arc(double length_m) {
   if (curvature_1pm_ == 0.0) {
-    segments_.push_back({SegmentKind::straight, length_m, 0.0, 0.0});
+    segments_.push_back({SegmentKind::kStraight, length_m, 0.0, 0.0});
   } else {
-    segments_.push_back({SegmentKind::arc, length_m, curvature_1pm_, curvature_1pm_});
+    segments_.push_back({SegmentKind::kArc, length_m, curvature_1pm_, curvature_1pm_});
   }
   return *this;
 }

@@ -113,7 +113,9 @@ void parse_events(const std::string& file, const toml::table& root, Scenario* sc
     if (type == "lane_dropout") {
       LaneDropout d;
       const std::string lines = s.choice("lines", {"left", "right", "both"});
-      d.lines = lines == "left" ? LaneSelection::left : lines == "right" ? LaneSelection::right : LaneSelection::both;
+      d.lines = lines == "left"    ? LaneSelection::kLeft
+                : lines == "right" ? LaneSelection::kRight
+                                   : LaneSelection::kBoth;
       window(s, sc->duration_s, true, &d.start_s, &d.end_s);
       const std::int64_t q = s.integer_or("quality", 0);
       if (q < 0 || q > 3) s.fail_value("quality", "must be 0..3");

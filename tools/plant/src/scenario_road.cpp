@@ -39,9 +39,9 @@ void parse_segments(const std::string& file, const toml::table& root, Scenario* 
         s.fail_value("type", "a straight cannot follow curvature " + std::to_string(kappa) +
                                  " 1/m: end the curve with a clothoid");
       }
-      seg.kind = SegmentKind::straight;
+      seg.kind = SegmentKind::kStraight;
     } else if (type == "arc") {
-      seg.kind = SegmentKind::arc;
+      seg.kind = SegmentKind::kArc;
       const double k = signed_curvature(s, "radius_m");
       if (std::abs(k - kappa) > 1e-12) {
         s.fail_value("radius_m", "curvature " + std::to_string(k) +
@@ -51,7 +51,7 @@ void parse_segments(const std::string& file, const toml::table& root, Scenario* 
       seg.start_curvature_per_m = k;
       kappa = k;
     } else {
-      seg.kind = SegmentKind::clothoid;
+      seg.kind = SegmentKind::kClothoid;
       if (s.has("end_radius_m") || s.has("turn")) {
         kappa = signed_curvature(s, "end_radius_m");
       } else {

@@ -23,8 +23,8 @@ double SpeedProfile::max_mps() const noexcept { return *std::max_element(v_.begi
 int ScenarioEvents::lane_quality_override(double t_s, LaneSide side) const noexcept {
   int q = -1;
   for (const LaneDropout& d : dropouts) {
-    const bool hits = d.lines == LaneSelection::both || (d.lines == LaneSelection::left && side == LaneSide::left) ||
-                      (d.lines == LaneSelection::right && side == LaneSide::right);
+    const bool hits = d.lines == LaneSelection::kBoth || (d.lines == LaneSelection::kLeft && side == LaneSide::kLeft) ||
+                      (d.lines == LaneSelection::kRight && side == LaneSide::kRight);
     if (hits && t_s >= d.start_s && t_s < d.end_s) q = q < 0 ? d.quality : std::min(q, d.quality);
   }
   return q;

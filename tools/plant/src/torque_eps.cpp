@@ -57,7 +57,7 @@ void TorqueEps::step(double t_s, double dt_s, double driver_torque_nm, EpsState 
     request_ = pending_.front().request;
     pending_.pop_front();
   }
-  const bool follow = request_ && state == EpsState::ready;
+  const bool follow = request_ && state == EpsState::kReady;
   // The driver's hands take over where the wheel is when the EPS stops steering (as the angle EPS's hold does):
   // they hold it there, rather than pull it back to where they held it before.
   if (following_ && !follow) hands_swa_ = angle_;
@@ -65,7 +65,7 @@ void TorqueEps::step(double t_s, double dt_s, double driver_torque_nm, EpsState 
   const double target = following_ ? u_ * params_.full_command_torque_nm : 0.0;
   // A fault opens the motor's power stage: its torque is gone at once. A dropped request only sets the target to
   // zero, and the current loop lets the torque fall with its own lag.
-  if (state == EpsState::fault) motor_nm_ = 0.0;
+  if (state == EpsState::kFault) motor_nm_ = 0.0;
   const double m0 = motor_nm_;
   const double m_mid = target + (m0 - target) * std::exp(-0.5 * dt_s / tau_s_);
   const double m1 = target + (m0 - target) * std::exp(-dt_s / tau_s_);

@@ -65,9 +65,9 @@ plant::Scenario constant_road(const std::string& name, const std::string& descri
   sc.seed = seed;
   const double length = kStartS_m + speed_mps * kConstantRoadDuration_s + kRoadMargin_m;
   if (curvature_per_m == 0.0) {
-    sc.segments = {{plant::SegmentKind::straight, length, 0.0, 0.0}};
+    sc.segments = {{plant::SegmentKind::kStraight, length, 0.0, 0.0}};
   } else {
-    sc.segments = {{plant::SegmentKind::arc, length, curvature_per_m, curvature_per_m}};
+    sc.segments = {{plant::SegmentKind::kArc, length, curvature_per_m, curvature_per_m}};
   }
   sc.speed = plant::SpeedProfile({0.0}, {speed_mps});
   sc.initial.s_m = kStartS_m;
@@ -386,9 +386,9 @@ Distribution distribution(std::vector<double> values) {
 
 const char* to_string(CampaignMetric m) noexcept {
   switch (m) {
-    case CampaignMetric::steady_offset: return "steady_offset_m";
-    case CampaignMetric::peak_error: return "peak_error_after_5s_m";
-    case CampaignMetric::straight_swa_rate: return "straight_swa_rate_rms_deg_s";
+    case CampaignMetric::kSteadyOffset: return "steady_offset_m";
+    case CampaignMetric::kPeakError: return "peak_error_after_5s_m";
+    case CampaignMetric::kStraightSwaRate: return "straight_swa_rate_rms_deg_s";
   }
   return "?";
 }
@@ -398,11 +398,11 @@ Distribution metric_distribution(const CampaignResult& r, std::size_t k, Campaig
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
     const CampaignMetrics& x = r.at(c, k);
     switch (m) {
-      case CampaignMetric::steady_offset:
+      case CampaignMetric::kSteadyOffset:
         if (x.steady_offset_m) v.push_back(*x.steady_offset_m);
         break;
-      case CampaignMetric::peak_error: v.push_back(x.peak_error_m); break;
-      case CampaignMetric::straight_swa_rate: v.push_back(x.straight_swa_rate_rms_deg_s); break;
+      case CampaignMetric::kPeakError: v.push_back(x.peak_error_m); break;
+      case CampaignMetric::kStraightSwaRate: v.push_back(x.straight_swa_rate_rms_deg_s); break;
     }
   }
   return distribution(std::move(v));
@@ -410,8 +410,8 @@ Distribution metric_distribution(const CampaignResult& r, std::size_t k, Campaig
 
 namespace {
 
-constexpr CampaignMetric kMetrics[] = {CampaignMetric::steady_offset, CampaignMetric::peak_error,
-                                       CampaignMetric::straight_swa_rate};
+constexpr CampaignMetric kMetrics[] = {CampaignMetric::kSteadyOffset, CampaignMetric::kPeakError,
+                                       CampaignMetric::kStraightSwaRate};
 
 struct MetricInfo {
   const char* title;
@@ -423,9 +423,9 @@ struct MetricInfo {
 
 MetricInfo info(CampaignMetric m) {
   switch (m) {
-    case CampaignMetric::steady_offset: return {"steady offset", "mm", 1000.0, 1, 0.015};
-    case CampaignMetric::peak_error: return {"peak error after 5 s", "m", 1.0, 3, 0.12};
-    case CampaignMetric::straight_swa_rate: return {"rms command rate, noise-only straight", "deg/s", 1.0, 2, 3.0};
+    case CampaignMetric::kSteadyOffset: return {"steady offset", "mm", 1000.0, 1, 0.015};
+    case CampaignMetric::kPeakError: return {"peak error after 5 s", "m", 1.0, 3, 0.12};
+    case CampaignMetric::kStraightSwaRate: return {"rms command rate, noise-only straight", "deg/s", 1.0, 2, 3.0};
   }
   return {"?", "", 1.0, 3, 0.0};
 }
@@ -468,7 +468,7 @@ std::optional<std::size_t> index_of(const CampaignResult& r, ControllerKind k) {
 
 std::vector<CampaignTarget> campaign_targets(const CampaignResult& r) {
   std::vector<CampaignTarget> t;
-  const std::optional<std::size_t> lqr = index_of(r, ControllerKind::lqr);
+  const std::optional<std::size_t> lqr = index_of(r, ControllerKind::kLqr);
   if (!lqr) return t;
   for (CampaignMetric m : kMetrics) {
     const MetricInfo mi = info(m);

@@ -146,7 +146,7 @@ LawOutput ApolloLaw::steer(const core::LawInput& in) noexcept {
   const double v_model = std::max(v, params_.minimum_speed_protection_mps);
   lqr::DiscreteModel dm;
   try {
-    dm = lqr::discretize(core::error_model(vehicle_, v_model), params_.lqr.period_s, config::Discretization::tustin);
+    dm = lqr::discretize(core::error_model(vehicle_, v_model), params_.lqr.period_s, config::Discretization::kTustin);
   } catch (const lqr::LqrError&) {  // a non-finite model: no command this cycle (counted), never an exception
     ++stats_.failed;
     return out;

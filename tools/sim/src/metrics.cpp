@@ -67,7 +67,7 @@ Summary summarize(const std::vector<TraceRow>& rows, const MetricsSpec& spec, co
     s.max_lateral_accel_mps2 = std::max(s.max_lateral_accel_mps2, std::fabs(r.a_y_mps2));
     s.max_lateral_jerk_mps3 = std::max(s.max_lateral_jerk_mps3, std::fabs(r.jerk_y_mps3));
     s.max_swa_rate_deg_s = std::max(s.max_swa_rate_deg_s, std::fabs(r.swa_rate_deg_s));
-    if (r.mode == core::Mode::active) ++active;
+    if (r.mode == core::Mode::kActive) ++active;
     if (k == 0 || r.mode != rows[k - 1].mode) s.mode_transitions.push_back({r.t_s, r.mode});
 
     // The audit: every frame within the angle bound; while the EPS follows in consecutive cycles, every change

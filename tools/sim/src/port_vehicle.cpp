@@ -82,7 +82,7 @@ bool PortVehicle::value_of(app::PortInput input, double& v) const {
       return true;
     case I::kEpsState: {
       if (!latest_.eps) return false;
-      const bool fault = latest_.eps->state == plant::EpsState::fault;
+      const bool fault = latest_.eps->state == plant::EpsState::kFault;
       const app::PortValueSet& set = fault && port_.eps_fault.count > 0 ? port_.eps_fault : port_.eps_ready;
       v = static_cast<double>(fault && port_.eps_fault.count == 0 ? first_not_in(port_.eps_ready) : set.values[0]);
       return true;

@@ -7,7 +7,7 @@
 namespace latctl::sim {
 
 config::JsonWriter summary_writer() {
-  return config::JsonWriter(config::JsonWriter::Layout::indented, config::JsonWriter::Numbers::ten_digits);
+  return config::JsonWriter(config::JsonWriter::Layout::kIndented, config::JsonWriter::Numbers::kTenDigits);
 }
 
 void write_metrics(config::JsonWriter& w, const Summary& s) {
@@ -68,7 +68,7 @@ std::string summary_json(const RunResult& r, const std::string& vehicle_name) {
   w.key("eps_commands_rejected")
       .value(st.ecu_frames.bad_checksum + st.ecu_frames.bad_length + st.ecu_frames.bad_values);
   w.key("eps_counter_errors").value(st.ecu_frames.counter_errors);
-  if (r.controller == ControllerKind::apollo) {
+  if (r.controller == ControllerKind::kApollo) {
     w.key("apollo_riccati_solves").value(st.apollo.solves);
     w.key("apollo_riccati_unconverged").value(st.apollo.unconverged);
     w.key("apollo_riccati_max_iterations").value(st.apollo.max_iterations_used);

@@ -21,17 +21,17 @@ namespace latctl::sim {
 
 const char* to_string(ControllerKind k) noexcept {
   switch (k) {
-    case ControllerKind::lqr: return "lqr";
-    case ControllerKind::apollo: return "apollo";
-    case ControllerKind::stanley: return "stanley";
-    case ControllerKind::pure_pursuit: return "pure_pursuit";
+    case ControllerKind::kLqr: return "lqr";
+    case ControllerKind::kApollo: return "apollo";
+    case ControllerKind::kStanley: return "stanley";
+    case ControllerKind::kPurePursuit: return "pure_pursuit";
   }
   return "?";
 }
 
 const std::vector<ControllerKind>& all_controllers() {
-  static const std::vector<ControllerKind> all{ControllerKind::lqr, ControllerKind::apollo, ControllerKind::stanley,
-                                               ControllerKind::pure_pursuit};
+  static const std::vector<ControllerKind> all{ControllerKind::kLqr, ControllerKind::kApollo, ControllerKind::kStanley,
+                                               ControllerKind::kPurePursuit};
   return all;
 }
 
@@ -109,14 +109,14 @@ std::unique_ptr<Ecu> make_ecu(const SimSetup& setup, const plant::Scenario& scen
   const core::VehicleParams& v = setup.vehicle;
   const app::Port* port = setup.port.get();
   switch (k) {
-    case ControllerKind::lqr:
+    case ControllerKind::kLqr:
       if (!setup.table) throw std::logic_error("lqr needs a gain table (SimSetupOptions::solve_gains)");
       return std::make_unique<Ecu>(v, p, *setup.table, port);
-    case ControllerKind::apollo:
+    case ControllerKind::kApollo:
       return std::make_unique<Ecu>(v, p, std::make_unique<ApolloLaw>(v, setup.baselines.apollo), port);
-    case ControllerKind::stanley:
+    case ControllerKind::kStanley:
       return std::make_unique<Ecu>(v, p, std::make_unique<StanleyLaw>(v, setup.baselines.stanley), port);
-    case ControllerKind::pure_pursuit:
+    case ControllerKind::kPurePursuit:
       return std::make_unique<Ecu>(v, p, std::make_unique<PurePursuitLaw>(v, setup.baselines.pure_pursuit), port);
   }
   throw std::logic_error("unknown controller kind");
@@ -147,12 +147,12 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
   // A torque port steers the plant's torque EPS; latctl's matrix and an angle port its angle servo.
   plant::PlantParams plant_params = setup.plant;
   const bool torque_port = setup.port && setup.port->tx == app::PortTxKind::kTorque;
-  if (plant_params.steering.mode == plant::SteeringMode::torque && !torque_port) {
+  if (plant_params.steering.mode == plant::SteeringMode::kTorque && !torque_port) {
     throw config::ConfigError(setup.vehicle_path +
                               ": [plant.steering] mode = \"torque\": a torque EPS takes a torque port's command "
                               "(latctl sim --port, e.g. ports/toyota_rav4_tssp.toml)");
   }
-  if (torque_port) plant_params.steering.mode = plant::SteeringMode::torque;
+  if (torque_port) plant_params.steering.mode = plant::SteeringMode::kTorque;
   plant::Plant plant(setup.plant_vehicle.value_or(setup.vehicle), plant_params, scenario, res.seed);
   const std::unique_ptr<Ecu> ecu = make_ecu(setup, scenario, k);
   VehicleFrameEncoder encoder;

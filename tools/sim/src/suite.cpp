@@ -112,16 +112,16 @@ bool is_fault_scenario(const std::string& name) {
 std::vector<core::Mode> expected_mode_sequence(const std::string& scenario) {
   using core::Mode;
   // docs/sim.md, "Fault scenarios", gives the reasoning for each from the supervisor rules.
-  if (scenario == "lane_loss_left") return {Mode::standby, Mode::active};
+  if (scenario == "lane_loss_left") return {Mode::kStandby, Mode::kActive};
   if (scenario == "lane_loss_both" || scenario == "driver_override") {
-    return {Mode::standby, Mode::active, Mode::ramp_out, Mode::standby, Mode::active};
+    return {Mode::kStandby, Mode::kActive, Mode::kRampOut, Mode::kStandby, Mode::kActive};
   }
-  if (scenario == "eps_fault") return {Mode::standby, Mode::active, Mode::fault};
+  if (scenario == "eps_fault") return {Mode::kStandby, Mode::kActive, Mode::kFault};
   return {};
 }
 
 std::vector<core::Mode> without_leading_off(std::vector<core::Mode> seq) {
-  while (!seq.empty() && seq.front() == core::Mode::off) seq.erase(seq.begin());
+  while (!seq.empty() && seq.front() == core::Mode::kOff) seq.erase(seq.begin());
   return seq;
 }
 

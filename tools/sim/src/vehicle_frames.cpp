@@ -102,7 +102,8 @@ void VehicleFrameEncoder::encode_motion(const plant::MotionSample& m, std::vecto
 
 void VehicleFrameEncoder::encode_eps(const plant::EpsSample& m, std::vector<hal::CanFrame>& out) {
   msg::EpsStatus e;
-  e.eps_state = m.state == plant::EpsState::fault ? msg::EpsStatus::EpsState::kFault : msg::EpsStatus::EpsState::kReady;
+  e.eps_state =
+      m.state == plant::EpsState::kFault ? msg::EpsStatus::EpsState::kFault : msg::EpsStatus::EpsState::kReady;
   e.steer_angle_deg = m.swa_rad * core::kDegPerRad;
   e.steer_rate_deg_s = m.swa_rate_rad_s * core::kDegPerRad;
   e.driver_torque_nm = m.driver_torque_nm;

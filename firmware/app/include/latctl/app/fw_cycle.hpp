@@ -43,7 +43,7 @@ enum class FwConfigureStatus : std::uint8_t { kOk, kController, kRxTable, kBadPa
 
 struct FwConfigureResult {
   FwConfigureStatus status = FwConfigureStatus::kOk;
-  core::ConfigureStatus controller = core::ConfigureStatus::ok;
+  core::ConfigureStatus controller = core::ConfigureStatus::kOk;
   RxTableStatus rx = RxTableStatus::kOk;
   PortTxConfigStatus port_tx = PortTxConfigStatus::kOk;
   [[nodiscard]] bool ok() const noexcept { return status == FwConfigureStatus::kOk; }
@@ -159,7 +159,7 @@ class FwCycle {
   std::int64_t epoch_ns_ = 0;
   core::Inputs inputs_{};
   core::Outputs outputs_{};
-  core::Mode last_mode_ = core::Mode::off;
+  core::Mode last_mode_ = core::Mode::kOff;
   TxFrames tx_{};
   TxSendStats send_stats_{};
   CycleCounters counters_{};

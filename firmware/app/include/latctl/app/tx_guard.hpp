@@ -68,15 +68,15 @@ struct WireLimits {
 [[nodiscard]] WireLimits wire_limits(const TxGuardLimits& l, double speed_mps) noexcept;
 
 enum class TxGuardReason : std::uint8_t {
-  none = 0,
-  angle = 1,
-  rate = 2,
-  request_mode = 3,   // request bit outside ACTIVE / RAMP_OUT
-  request_fault = 4,  // request bit with a latched fault
-  counter = 5,
-  checksum = 6,
-  torque = 7,    // a car port's torque: beyond its maximum, or torque without the request
-  measured = 8,  // a car port's torque: too far from the torque the EPS reports
+  kNone = 0,
+  kAngle = 1,
+  kRate = 2,
+  kRequestMode = 3,   // request bit outside ACTIVE / RAMP_OUT
+  kRequestFault = 4,  // request bit with a latched fault
+  kCounter = 5,
+  kChecksum = 6,
+  kTorque = 7,    // a car port's torque: beyond its maximum, or torque without the request
+  kMeasured = 8,  // a car port's torque: too far from the torque the EPS reports
 };
 inline constexpr std::size_t kTxGuardReasons = 9;
 
@@ -89,11 +89,11 @@ struct TxGuardStats {
   std::uint64_t frames = 0;                                // frames judged
   std::uint64_t interventions = 0;                         // frames replaced
   std::array<std::uint64_t, kTxGuardReasons> by_reason{};  // indexed by TxGuardReason (the first rule broken)
-  TxGuardReason last_reason = TxGuardReason::none;
+  TxGuardReason last_reason = TxGuardReason::kNone;
   bool replaced_last = false;  // the last frame judged was replaced
 };
 
-enum class TxGuardConfigStatus : std::uint8_t { ok, bad_message, bad_limits };
+enum class TxGuardConfigStatus : std::uint8_t { kOk, kBadMessage, kBadLimits };
 
 class TxGuard {
  public:

@@ -19,16 +19,16 @@ class JsonWriter {
   enum class Layout {
     // One element per line, two spaces per level of nesting, a newline after the outermost value: files people
     // read (summary.json, suite.json).
-    indented,
+    kIndented,
     // One line: ", " between elements, no newline at the end: one record per line (replay summaries, latctl-fw's
     // statistics, the corpus reports).
-    one_line,
+    kOneLine,
   };
   enum class Numbers {
     // The shortest text that reads back as the same double (std::to_chars): exact.
-    shortest,
+    kShortest,
     // printf's %.10g: ten significant digits, for metrics a person compares.
-    ten_digits,
+    kTenDigits,
   };
 
   JsonWriter(Layout layout, Numbers numbers) : layout_(layout), numbers_(numbers) {}

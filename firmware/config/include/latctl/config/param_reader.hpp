@@ -16,7 +16,7 @@ namespace latctl::config {
 
 // Which way a rule is written: in an error message (ASCII, with the values of the other keys) or in a docs table
 // (Markdown: ≥, keys in backticks).
-enum class RuleStyle { message, markdown };
+enum class RuleStyle { kMessage, kMarkdown };
 
 // "> 0", ">= nominal_period_s = 0.01", "in [lane_width_min_m, lane_width_max_m] = [2, 6]", "an integer in 1..1000",
 // ... for key i; `values` are the section's values in the keys' units (ignored for markdown), empty when i has no

@@ -13,7 +13,7 @@
 
 namespace latctl::config {
 
-enum class Discretization { zoh, tustin };
+enum class Discretization { kZoh, kTustin };
 
 [[nodiscard]] const char* to_string(Discretization d) noexcept;
 
@@ -40,7 +40,7 @@ struct LqrSettings {
   double speed_min_mps = 1.0;
   double speed_max_mps = 40.0;
   double speed_step_mps = 0.25;
-  Discretization discretization = Discretization::zoh;
+  Discretization discretization = Discretization::kZoh;
 
   [[nodiscard]] bool r_scheduled() const noexcept { return r_speed_exponent > 0.0; }
   // The input weight the table is designed with at this speed.

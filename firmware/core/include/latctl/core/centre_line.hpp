@@ -8,10 +8,10 @@
 
 namespace latctl::core {
 
-enum class CentreSource : std::uint8_t { both, left_only, right_only, none };
+enum class CentreSource : std::uint8_t { kBoth, kLeftOnly, kRightOnly, kNone };
 
 struct CentreLine {
-  CentreSource source = CentreSource::none;
+  CentreSource source = CentreSource::kNone;
   LanePolynomial poly;
   bool inconsistent = false;  // both lines usable but their spacing is not a plausible lane width
 };

@@ -85,7 +85,7 @@ class Controller {
     bool internal_ok = true;
     SteeringLimits limits;
     bool was_ramping = false;
-    Mode mode = Mode::off;
+    Mode mode = Mode::kOff;
     double cmd_rad = 0.0;
     bool request = false;
   };

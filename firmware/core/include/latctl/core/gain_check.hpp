@@ -40,22 +40,22 @@ inline constexpr double kGainCheckErrorRef[4] = {0.01, 0.01, 0.001, 0.001};  // 
 inline constexpr double kGainCheckMinSpeed_mps = 0.1;
 
 enum class GainCheck : std::uint8_t {
-  ok,
-  no_table,       // the table is empty or invalid
-  bad_setup,      // vehicle, period or speed range unusable (non-finite, <= 0, reversed)
-  grid_low,       // the grid starts above the lowest engage speed
-  grid_high,      // the grid ends below the highest engage speed
-  speed_too_low,  // a grid speed below kGainCheckMinSpeed_mps
-  non_finite,     // a gain, or the discretised model, is not finite
-  out_of_bounds,  // |k_i| above its bound
-  wrong_sign,     // k_ed or k_ephi against the model's sign
-  unstable,       // spectral radius above the margin
+  kOk,
+  kNoTable,      // the table is empty or invalid
+  kBadSetup,     // vehicle, period or speed range unusable (non-finite, <= 0, reversed)
+  kGridLow,      // the grid starts above the lowest engage speed
+  kGridHigh,     // the grid ends below the highest engage speed
+  kSpeedTooLow,  // a grid speed below kGainCheckMinSpeed_mps
+  kNonFinite,    // a gain, or the discretised model, is not finite
+  kOutOfBounds,  // |k_i| above its bound
+  kWrongSign,    // k_ed or k_ephi against the model's sign
+  kUnstable,     // spectral radius above the margin
 };
 
 [[nodiscard]] const char* to_string(GainCheck c) noexcept;
 
 struct GainCheckResult {
-  GainCheck status = GainCheck::ok;
+  GainCheck status = GainCheck::kOk;
   double speed_mps = 0.0;     // where it failed (a grid speed or an interval midpoint)
   int gain_index = -1;        // 0..3 for non_finite / out_of_bounds / wrong_sign: k_ed, k_ed_dot, k_ephi, k_ephi_dot
   double value = 0.0;         // the offending gain, spectral radius or speed
@@ -63,7 +63,7 @@ struct GainCheckResult {
   double worst_radius = 0.0;  // the largest spectral radius seen (over every point checked)
   double worst_radius_speed_mps = 0.0;
   std::uint32_t points_checked = 0;
-  [[nodiscard]] bool ok() const noexcept { return status == GainCheck::ok; }
+  [[nodiscard]] bool ok() const noexcept { return status == GainCheck::kOk; }
 };
 
 // The gain names in table order ("k_ed", ...).

@@ -32,7 +32,7 @@ struct GainTableIdentity {
 
 class GainTable {
  public:
-  enum class Status { ok, empty, too_many, size_mismatch, not_monotonic, non_finite, out_of_range };
+  enum class Status { kOk, kEmpty, kTooMany, kSizeMismatch, kNotMonotonic, kNonFinite, kOutOfRange };
 
   // Copies the grid in and clears the identity (set_identity() gives the new one). On any error the previous
   // contents are kept unchanged (a bad table never replaces a good one). Grid: finite, speeds in
@@ -77,8 +77,8 @@ template <typename SpeedFn, typename RowFn>
 [[nodiscard]] GainTable::Status validate_gain_entries(std::size_t n, SpeedFn&& speed, RowFn&& gains,
                                                       std::size_t* bad_entry = nullptr) noexcept {
   using Status = GainTable::Status;
-  if (n < 2) return Status::empty;
-  if (n > kGainTableCapacity) return Status::too_many;
+  if (n < 2) return Status::kEmpty;
+  if (n > kGainTableCapacity) return Status::kTooMany;
   double previous = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (bad_entry) *bad_entry = i;
@@ -86,31 +86,31 @@ template <typename SpeedFn, typename RowFn>
     const GainRow r = gains(i);
     if (!(std::isfinite(v) && std::isfinite(r[0]) && std::isfinite(r[1]) && std::isfinite(r[2]) &&
           std::isfinite(r[3]))) {
-      return Status::non_finite;
+      return Status::kNonFinite;
     }
     if (!(v >= 0.0 && v <= kGainTableMaxSpeed_mps) || !(std::fabs(r[0]) <= kGainTableMaxAbsGain) ||
         !(std::fabs(r[1]) <= kGainTableMaxAbsGain) || !(std::fabs(r[2]) <= kGainTableMaxAbsGain) ||
         !(std::fabs(r[3]) <= kGainTableMaxAbsGain)) {
-      return Status::out_of_range;
+      return Status::kOutOfRange;
     }
-    if (i > 0 && !(v - previous >= kGainTableMinSpacing_mps)) return Status::not_monotonic;
+    if (i > 0 && !(v - previous >= kGainTableMinSpacing_mps)) return Status::kNotMonotonic;
     previous = v;
   }
   if (bad_entry) *bad_entry = 0;
-  return Status::ok;
+  return Status::kOk;
 }
 
 template <typename SpeedFn, typename RowFn>
 GainTable::Status GainTable::assign_entries(std::size_t n, SpeedFn&& speed, RowFn&& gains) noexcept {
   // Validate everything before touching the stored table: a rejected override leaves the old one in use.
-  if (const Status s = validate_gain_entries(n, speed, gains); s != Status::ok) return s;
+  if (const Status s = validate_gain_entries(n, speed, gains); s != Status::kOk) return s;
   for (std::size_t i = 0; i < n; ++i) {
     speeds_[i] = speed(i);
     gains_[i] = gains(i);
   }
   size_ = n;
   identity_ = GainTableIdentity{};
-  return Status::ok;
+  return Status::kOk;
 }
 
 // Human-readable reason for a rejected assign() (static storage, for error messages).

@@ -32,29 +32,29 @@ inline constexpr double kGainBlobMaxPeriod_s = 1.0;
 }
 
 enum class BlobStatus {
-  ok,
-  buffer_too_small,  // encode: output span shorter than gain_blob_size(n)
-  truncated,         // fewer bytes than the header or than the entry count requires
-  bad_magic,
-  bad_version,
-  bad_entry_count,  // n < 2 or n > capacity
-  trailing_bytes,   // more bytes than the entry count requires
-  bad_crc,
-  bad_period,     // period not finite or outside (0, kGainBlobMaxPeriod_s]
-  non_finite,     // a speed or gain is NaN or infinite
-  not_monotonic,  // grid speeds not strictly increasing
-  out_of_range,   // a speed or gain outside the GainTable plausibility bounds
-  invalid_table,  // encode: speeds/gains the GainTable itself would reject
+  kOk,
+  kBufferTooSmall,  // encode: output span shorter than gain_blob_size(n)
+  kTruncated,       // fewer bytes than the header or than the entry count requires
+  kBadMagic,
+  kBadVersion,
+  kBadEntryCount,  // n < 2 or n > capacity
+  kTrailingBytes,  // more bytes than the entry count requires
+  kBadCrc,
+  kBadPeriod,     // period not finite or outside (0, kGainBlobMaxPeriod_s]
+  kNonFinite,     // a speed or gain is NaN or infinite
+  kNotMonotonic,  // grid speeds not strictly increasing
+  kOutOfRange,    // a speed or gain outside the GainTable plausibility bounds
+  kInvalidTable,  // encode: speeds/gains the GainTable itself would reject
 };
 
 struct BlobResult {
-  BlobStatus status = BlobStatus::ok;
+  BlobStatus status = BlobStatus::kOk;
   std::size_t entry = 0;         // offending entry for non_finite / not_monotonic
   std::uint32_t version = 0;     // version found in the file (bad_version) or decoded
   std::uint32_t entries = 0;     // entry count found in the file
   std::uint64_t input_hash = 0;  // decoded input hash
   double period_s = 0.0;         // decoded period
-  [[nodiscard]] bool ok() const noexcept { return status == BlobStatus::ok; }
+  [[nodiscard]] bool ok() const noexcept { return status == BlobStatus::kOk; }
 };
 
 // Static description of a status, for the caller's error message.

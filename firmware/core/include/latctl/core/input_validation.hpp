@@ -26,7 +26,7 @@ struct CheckedInputs {
   double swa_meas_rad = 0.0;
   double swa_rate_rad_s = 0.0;
   double driver_torque_nm = 0.0;
-  EpsState eps_state = EpsState::not_ready;
+  EpsState eps_state = EpsState::kNotReady;
   bool request_on = false;     // switch on AND its message fresh; anything else counts as off
   bool request_fresh = false;  // LKA_REQUEST fresh: an off is the driver's, not a silent bus
   CheckedLane left;

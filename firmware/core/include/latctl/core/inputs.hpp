@@ -9,11 +9,11 @@ namespace latctl::core {
 
 // Freshness of one signal as judged by the RX checks (period, counter, CRC, range). Anything but `fresh` means
 // the value must not be used; values outside the enum are treated like `invalid`.
-enum class Health : std::uint8_t { fresh = 0, stale = 1, invalid = 2 };
+enum class Health : std::uint8_t { kFresh = 0, kStale = 1, kInvalid = 2 };
 
 // State reported by the EPS. `not_ready` = temporarily unable to follow angle commands; `fault` = the actuator
 // declares itself faulty.
-enum class EpsState : std::uint8_t { not_ready = 0, ready = 1, fault = 2 };
+enum class EpsState : std::uint8_t { kNotReady = 0, kReady = 1, kFault = 2 };
 
 // One camera lane line in the vehicle frame at the moment the frame was taken: y = c0 + c1 x + c2 x^2 + c3 x^3.
 // Its time is the time the frame ARRIVED (was received), not when it was taken: a Mobileye-layout frame carries no
@@ -27,7 +27,7 @@ struct LaneLineInput {
   std::uint8_t quality = 0;  // 0..3 (Mobileye convention: 2 and 3 are usable)
   double view_range_m = 0.0;
   double arrival_time_s = 0.0;  // when the frame arrived, on the same clock as Inputs::time_s (not its exposure)
-  Health health = Health::invalid;
+  Health health = Health::kInvalid;
 };
 
 // A persistent end-to-end (counter/CRC) failure per message group, as decided by the RX layer. Any of them set
@@ -48,9 +48,9 @@ struct Inputs {
   double time_s = 0.0;  // monotonic cycle time; dt is taken from it
 
   double speed_mps = 0.0;  // longitudinal speed, >= 0
-  Health speed_health = Health::invalid;
+  Health speed_health = Health::kInvalid;
   double yaw_rate_rad_s = 0.0;  // counter-clockwise positive
-  Health yaw_rate_health = Health::invalid;
+  Health yaw_rate_health = Health::kInvalid;
 
   LaneLineInput left_lane;
   LaneLineInput right_lane;
@@ -58,11 +58,11 @@ struct Inputs {
   double swa_meas_deg = 0.0;         // measured steering-wheel angle, left positive
   double swa_rate_meas_deg_s = 0.0;  // its rate
   double driver_torque_nm = 0.0;     // driver's torque on the wheel, left positive
-  EpsState eps_state = EpsState::not_ready;
-  Health eps_health = Health::invalid;  // covers angle, rate, torque and state (one CAN message)
+  EpsState eps_state = EpsState::kNotReady;
+  Health eps_health = Health::kInvalid;  // covers angle, rate, torque and state (one CAN message)
 
   bool lka_request = false;  // the driver's lane-keeping switch
-  Health request_health = Health::invalid;
+  Health request_health = Health::kInvalid;
 
   E2eFailures e2e;
   // Another node transmits on our own command id (the RX layer saw it on the bus): panda's relay malfunction.

@@ -23,12 +23,12 @@ namespace latctl::core {
 
 // What Controller::configure() answers (and core::LqrLaw::configure() for its part).
 enum class ConfigureStatus : std::uint8_t {
-  ok,
-  bad_vehicle,
-  bad_params,
-  bad_gain_table,
-  period_mismatch,  // the gain table was solved for another sample period than nominal_period_s
-  oversteer_limit,
+  kOk,
+  kBadVehicle,
+  kBadParams,
+  kBadGainTable,
+  kPeriodMismatch,  // the gain table was solved for another sample period than nominal_period_s
+  kOversteerLimit,
 };
 
 [[nodiscard]] const char* to_string(ConfigureStatus s) noexcept;
@@ -41,7 +41,7 @@ struct LawInput {
   // The lane centre in the current vehicle frame: measured this cycle or dead-reckoned during the hold. Null when
   // there is none (no usable line and the hold expired or never had a centre).
   const LanePolynomial* centre = nullptr;
-  Mode previous_mode = Mode::off;  // the supervisor's mode at the end of the last cycle
+  Mode previous_mode = Mode::kOff;  // the supervisor's mode at the end of the last cycle
 };
 
 struct LawReference {
@@ -52,7 +52,7 @@ struct LawReference {
 
 // What became of the command, for the law's integrators and anti-windup.
 struct LawFeedback {
-  Mode mode = Mode::off;     // this cycle's final mode
+  Mode mode = Mode::kOff;    // this cycle's final mode
   bool sent = false;         // a limited command went out with the request bit on (ACTIVE or RAMP_OUT)
   double u_rad = 0.0;        // what was limited: the law's command in ACTIVE, the ramp in RAMP_OUT
   LimitedCommand limited{};  // the limiter's result for u_rad (meaningful when sent)

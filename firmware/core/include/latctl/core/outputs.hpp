@@ -7,22 +7,22 @@
 
 namespace latctl::core {
 
-enum class Mode : std::uint8_t { off = 0, standby = 1, active = 2, ramp_out = 3, fault = 4 };
+enum class Mode : std::uint8_t { kOff = 0, kStandby = 1, kActive = 2, kRampOut = 3, kFault = 4 };
 
 [[nodiscard]] constexpr const char* to_string(Mode m) noexcept {
   switch (m) {
-    case Mode::off: return "OFF";
-    case Mode::standby: return "STANDBY";
-    case Mode::active: return "ACTIVE";
-    case Mode::ramp_out: return "RAMP_OUT";
-    case Mode::fault: return "FAULT";
+    case Mode::kOff: return "OFF";
+    case Mode::kStandby: return "STANDBY";
+    case Mode::kActive: return "ACTIVE";
+    case Mode::kRampOut: return "RAMP_OUT";
+    case Mode::kFault: return "FAULT";
   }
   return "?";
 }
 
 // Fault and status bits of one cycle (16 bits, carried as-is by LATCTL_STATUS). Each bit describes THIS cycle,
 // except fault_latched which stays set while the mode is FAULT. docs/controller.md explains each.
-// NOLINTBEGIN(readability-identifier-naming): bit names follow core's lower_case enumerators (Mode::fault)
+// NOLINTBEGIN(readability-identifier-naming): the bit names are the fault names docs/controller.md and every report use
 namespace fault_bit {
 inline constexpr std::uint16_t speed_invalid = 1u << 0;         // speed not fresh, non-finite or out of range
 inline constexpr std::uint16_t yaw_rate_invalid = 1u << 1;      // yaw rate not fresh, non-finite or out of range
@@ -69,7 +69,7 @@ struct Diagnostics {
 struct Outputs {
   double swa_cmd_deg = 0.0;  // steering-wheel angle command, left positive; always within the active limits
   bool steer_request = false;
-  Mode mode = Mode::off;
+  Mode mode = Mode::kOff;
   std::uint16_t fault_bits = 0;
   Diagnostics diag;
 };

@@ -56,7 +56,7 @@ class Supervisor {
   double ramp_out_time_s_ = 1.0;
   std::uint32_t ramp_max_cycles_ = 200;
 
-  Mode mode_ = Mode::off;
+  Mode mode_ = Mode::kOff;
   bool engaged_ = false;
   bool override_detected_ = false;
   bool rearm_needed_ = false;

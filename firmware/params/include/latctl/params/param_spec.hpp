@@ -31,17 +31,17 @@ inline constexpr double kDeg = 3.14159265358979323846 / 180.0;  // a key in degr
 // NOLINTNEXTLINE(readability-identifier-naming): a word of the parameter tables' vocabulary, like gt() and ge()
 inline constexpr double required = std::numeric_limits<double>::quiet_NaN();
 
-enum class Kind : std::uint8_t { real, integer, boolean };
+enum class Kind : std::uint8_t { kReal, kInteger, kBoolean };
 
 template <class T>
 [[nodiscard]] consteval Kind kind_of() noexcept {
   if constexpr (std::is_same_v<T, bool>) {
-    return Kind::boolean;
+    return Kind::kBoolean;
   } else if constexpr (std::is_integral_v<T>) {
-    return Kind::integer;
+    return Kind::kInteger;
   } else {
     static_assert(std::is_floating_point_v<T>, "a parameter is a number or a bool");
-    return Kind::real;
+    return Kind::kReal;
   }
 }
 
@@ -64,7 +64,7 @@ template <class T>
   return def == def ? from_si<T>(def * to_si) : T{};
 }
 
-enum class Cmp : std::uint8_t { none, gt, ge, lt, le };
+enum class Cmp : std::uint8_t { kNone, kGt, kGe, kLt, kLe };
 
 // One rule of a range: value + coef x (the value of key `ref`) CMP constant, all in the keys' units.
 //   gt(0)                          value > 0
@@ -72,7 +72,7 @@ enum class Cmp : std::uint8_t { none, gt, ge, lt, le };
 //   sum_le("lane_max_age_s", 0.6)  value + lane_max_age_s <= 0.6  (coef +1)
 // A difference compared with 0 has the sign of the comparison of the two values, so ge_key is exact.
 struct Bound {
-  Cmp cmp = Cmp::none;
+  Cmp cmp = Cmp::kNone;
   double constant = 0.0;
   const char* ref = nullptr;
   double coef = 0.0;
@@ -80,19 +80,19 @@ struct Bound {
 
 // NOLINTNEXTLINE(readability-identifier-naming): a word of the parameter tables' vocabulary, like gt() and ge()
 inline constexpr Bound none{};
-[[nodiscard]] constexpr Bound gt(double c) noexcept { return {Cmp::gt, c, nullptr, 0.0}; }
-[[nodiscard]] constexpr Bound ge(double c) noexcept { return {Cmp::ge, c, nullptr, 0.0}; }
-[[nodiscard]] constexpr Bound lt(double c) noexcept { return {Cmp::lt, c, nullptr, 0.0}; }
-[[nodiscard]] constexpr Bound le(double c) noexcept { return {Cmp::le, c, nullptr, 0.0}; }
-[[nodiscard]] constexpr Bound gt_key(const char* k) noexcept { return {Cmp::gt, 0.0, k, -1.0}; }
-[[nodiscard]] constexpr Bound ge_key(const char* k) noexcept { return {Cmp::ge, 0.0, k, -1.0}; }
-[[nodiscard]] constexpr Bound lt_key(const char* k) noexcept { return {Cmp::lt, 0.0, k, -1.0}; }
-[[nodiscard]] constexpr Bound le_key(const char* k) noexcept { return {Cmp::le, 0.0, k, -1.0}; }
-[[nodiscard]] constexpr Bound sum_le(const char* k, double c) noexcept { return {Cmp::le, c, k, 1.0}; }
+[[nodiscard]] constexpr Bound gt(double c) noexcept { return {Cmp::kGt, c, nullptr, 0.0}; }
+[[nodiscard]] constexpr Bound ge(double c) noexcept { return {Cmp::kGe, c, nullptr, 0.0}; }
+[[nodiscard]] constexpr Bound lt(double c) noexcept { return {Cmp::kLt, c, nullptr, 0.0}; }
+[[nodiscard]] constexpr Bound le(double c) noexcept { return {Cmp::kLe, c, nullptr, 0.0}; }
+[[nodiscard]] constexpr Bound gt_key(const char* k) noexcept { return {Cmp::kGt, 0.0, k, -1.0}; }
+[[nodiscard]] constexpr Bound ge_key(const char* k) noexcept { return {Cmp::kGe, 0.0, k, -1.0}; }
+[[nodiscard]] constexpr Bound lt_key(const char* k) noexcept { return {Cmp::kLt, 0.0, k, -1.0}; }
+[[nodiscard]] constexpr Bound le_key(const char* k) noexcept { return {Cmp::kLe, 0.0, k, -1.0}; }
+[[nodiscard]] constexpr Bound sum_le(const char* k, double c) noexcept { return {Cmp::kLe, c, k, 1.0}; }
 
 struct ParamInfo {
   const char* key = nullptr;
-  Kind kind = Kind::real;
+  Kind kind = Kind::kReal;
   const char* unit = nullptr;
   double to_si = 1.0;
   double default_value = 0.0;  // in the key's unit (booleans: 0 or 1); NaN when required
@@ -112,7 +112,7 @@ template <class T>
                                        const char* doc) noexcept {
   // A key is an integer when its field counts in the key's own unit; seconds held in integer nanoseconds are a
   // real key.
-  const Kind kind = kind_of<T>() == Kind::integer && to_si != 1.0 ? Kind::real : kind_of<T>();
+  const Kind kind = kind_of<T>() == Kind::kInteger && to_si != 1.0 ? Kind::kReal : kind_of<T>();
   return {key,
           kind,
           unit,
@@ -163,11 +163,11 @@ template <class T>
 [[nodiscard]] constexpr bool satisfies(const Bound& b, double value, double ref_value) noexcept {
   const double lhs = b.ref != nullptr ? value + b.coef * ref_value : value;
   switch (b.cmp) {
-    case Cmp::none: return true;
-    case Cmp::gt: return lhs > b.constant;
-    case Cmp::ge: return lhs >= b.constant;
-    case Cmp::lt: return lhs < b.constant;
-    case Cmp::le: return lhs <= b.constant;
+    case Cmp::kNone: return true;
+    case Cmp::kGt: return lhs > b.constant;
+    case Cmp::kGe: return lhs >= b.constant;
+    case Cmp::kLt: return lhs < b.constant;
+    case Cmp::kLe: return lhs <= b.constant;
   }
   return false;
 }
@@ -195,12 +195,12 @@ template <class T>
       const std::size_t r = index_of(section, b->ref);
       if (r == section.size() || r == i || section[r].to_si != p.to_si) return false;
     }
-    if (p.kind == Kind::boolean && (p.lo.cmp != Cmp::none || p.hi.cmp != Cmp::none)) return false;
-    if (p.integral_field && p.kind != Kind::boolean) {
-      if (p.lo.ref != nullptr || p.hi.ref != nullptr || p.lo.cmp == Cmp::none || p.hi.cmp == Cmp::none) return false;
+    if (p.kind == Kind::kBoolean && (p.lo.cmp != Cmp::kNone || p.hi.cmp != Cmp::kNone)) return false;
+    if (p.integral_field && p.kind != Kind::kBoolean) {
+      if (p.lo.ref != nullptr || p.hi.ref != nullptr || p.lo.cmp == Cmp::kNone || p.hi.cmp == Cmp::kNone) return false;
       if (!(p.lo.constant * p.to_si >= p.field_lowest) || !(p.hi.constant * p.to_si <= p.field_max)) return false;
     }
-    if (p.is_required() && p.kind != Kind::real) return false;
+    if (p.is_required() && p.kind != Kind::kReal) return false;
     if (!p.is_required() && !within_constant_bounds(p, p.default_value)) return false;
   }
   return true;

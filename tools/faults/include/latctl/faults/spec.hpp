@@ -14,11 +14,11 @@
 namespace latctl::faults {
 
 enum class Recovery : std::uint8_t {
-  none,       // never leaves ACTIVE (the fault is absorbed), so nothing to recover from
-  automatic,  // engages again on its own once the fault is gone, within the bound (cycles after the fault's end)
-  toggle,     // must NOT engage again on its own; does after the switch went off and on, within the bound (cycles
-              // from the first switch-on frame)
-  latched,    // engages again neither on its own nor after a toggle (until restart)
+  kNone,       // never leaves ACTIVE (the fault is absorbed), so nothing to recover from
+  kAutomatic,  // engages again on its own once the fault is gone, within the bound (cycles after the fault's end)
+  kToggle,     // must NOT engage again on its own; does after the switch went off and on, within the bound (cycles
+               // from the first switch-on frame)
+  kLatched,    // engages again neither on its own nor after a toggle (until restart)
 };
 
 struct SpecRow {
@@ -28,7 +28,7 @@ struct SpecRow {
   std::vector<std::string> detected_by;  // any one of these tokens must be in the row's detected_by
   int mode_change_max = -1;              // cycles; -1: the mode must not change
   int request_off_max = -1;              // cycles; -1: the request bit must stay on
-  Recovery recovery = Recovery::none;
+  Recovery recovery = Recovery::kNone;
   int recovery_max = -1;  // cycles; -1 for none and latched
   int line = 0;           // in the document
 };

@@ -10,7 +10,7 @@
 
 namespace latctl::plant {
 
-enum class EpsState : std::uint8_t { ready, fault };
+enum class EpsState : std::uint8_t { kReady, kFault };
 
 struct EpsParams {
   double natural_frequency_hz = 10.0;

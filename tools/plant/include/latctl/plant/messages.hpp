@@ -40,7 +40,7 @@ struct EpsSample {
   double swa_rad = 0.0;
   double swa_rate_rad_s = 0.0;
   double driver_torque_nm = 0.0;
-  EpsState state = EpsState::ready;
+  EpsState state = EpsState::kReady;
   // The torque EPS's measured motor torque at the wheel, and as a fraction of its full command (0 in angle mode:
   // the angle servo does not model its motor).
   double motor_torque_nm = 0.0;

@@ -9,7 +9,7 @@
 namespace latctl::plant {
 
 // Independent stream ids, so that adding a sensor never shifts the noise another one sees.
-enum class NoiseStream : std::uint64_t { camera = 1, motion_sensor = 2 };
+enum class NoiseStream : std::uint64_t { kCamera = 1, kMotionSensor = 2 };
 
 // SplitMix64 finaliser: spreads (seed, stream) into well-separated engine seeds.
 [[nodiscard]] std::uint64_t mix_seed(std::uint64_t seed, NoiseStream stream) noexcept;

@@ -39,7 +39,7 @@ struct Truth {
   double driver_torque_nm = 0.0;
   double eps_motor_torque_nm = 0.0;        // torque mode: the measured assist torque at the wheel (else 0)
   double eps_motor_torque_fraction = 0.0;  // the same as a fraction of the full command
-  EpsState eps_state = EpsState::ready;
+  EpsState eps_state = EpsState::kReady;
   bool eps_following = false;
   bool lka_switch_on = false;
 };

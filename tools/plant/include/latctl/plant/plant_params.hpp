@@ -17,10 +17,10 @@
 namespace latctl::plant {
 
 // What the EPS takes as its command: a steering-wheel angle (EpsActuator) or a normalised torque (TorqueEps).
-enum class SteeringMode : std::uint8_t { angle, torque };
+enum class SteeringMode : std::uint8_t { kAngle, kTorque };
 
 struct SteeringParams {
-  SteeringMode mode = SteeringMode::angle;
+  SteeringMode mode = SteeringMode::kAngle;
   double natural_frequency_hz = 10.0;
   double damping_ratio = 0.7;
   double transport_delay_s = 0.02;

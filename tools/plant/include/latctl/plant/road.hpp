@@ -23,11 +23,11 @@ struct RoadPoint {
   double curvature_per_m = 0.0;  // + turns left
 };
 
-enum class SegmentKind { straight, clothoid, arc };
+enum class SegmentKind { kStraight, kClothoid, kArc };
 
 // kappa(u) = start + (end - start) * u / length for u in [0, length].
 struct SegmentSpec {
-  SegmentKind kind = SegmentKind::straight;
+  SegmentKind kind = SegmentKind::kStraight;
   double length_m = 0.0;
   double start_curvature_per_m = 0.0;
   double end_curvature_per_m = 0.0;
@@ -46,7 +46,7 @@ struct Projection {
   double curvature_per_m = 0.0;
 };
 
-enum class LaneSide { left, right };
+enum class LaneSide { kLeft, kRight };
 
 // Pose after running `length_m` from `start` along a path whose curvature starts at k0 and changes at dk per metre.
 // Arcs and straights in closed form; clothoids by composite 8-point Gauss-Legendre quadrature of the Fresnel-type

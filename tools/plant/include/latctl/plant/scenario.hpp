@@ -30,10 +30,10 @@ class SpeedProfile {
   std::vector<double> v_{0.0};
 };
 
-enum class LaneSelection { left, right, both };
+enum class LaneSelection { kLeft, kRight, kBoth };
 
 struct LaneDropout {
-  LaneSelection lines = LaneSelection::both;
+  LaneSelection lines = LaneSelection::kBoth;
   double start_s = 0.0;
   double end_s = 0.0;
   int quality = 0;  // what the camera reports meanwhile (0: line not seen)

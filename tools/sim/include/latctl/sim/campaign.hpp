@@ -167,7 +167,7 @@ struct Distribution {
 };
 [[nodiscard]] Distribution distribution(std::vector<double> values);
 
-enum class CampaignMetric : std::uint8_t { steady_offset, peak_error, straight_swa_rate };
+enum class CampaignMetric : std::uint8_t { kSteadyOffset, kPeakError, kStraightSwaRate };
 [[nodiscard]] const char* to_string(CampaignMetric m) noexcept;
 [[nodiscard]] Distribution metric_distribution(const CampaignResult& r, std::size_t controller, CampaignMetric m);
 

@@ -45,7 +45,7 @@ struct MetricsSpec {
 
 struct ModeChange {
   double t_s = 0.0;
-  core::Mode mode = core::Mode::off;
+  core::Mode mode = core::Mode::kOff;
 };
 
 struct Summary {

@@ -26,7 +26,7 @@
 
 namespace latctl::sim {
 
-enum class ControllerKind : std::uint8_t { lqr, apollo, stanley, pure_pursuit };
+enum class ControllerKind : std::uint8_t { kLqr, kApollo, kStanley, kPurePursuit };
 
 [[nodiscard]] const char* to_string(ControllerKind k) noexcept;
 // Throws config::ConfigError listing the known names.
@@ -90,7 +90,7 @@ struct RunStats {
 
 struct RunResult {
   std::string scenario;
-  ControllerKind controller = ControllerKind::lqr;
+  ControllerKind controller = ControllerKind::kLqr;
   std::uint64_t seed = 0;
   bool stress = false;
   std::vector<TraceRow> trace;

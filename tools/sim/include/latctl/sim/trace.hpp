@@ -19,14 +19,14 @@ struct TraceRow {
   double x_m = 0.0;
   double y_m = 0.0;
   double psi_rad = 0.0;
-  double e_lat_true_m = 0.0;          // centre of gravity vs the true centre line, + left
-  double e_heading_true_rad = 0.0;    // heading minus road heading
-  double swa_cmd_deg = 0.0;           // STEERING_COMMAND as the EPS decoded it
-  double swa_meas_deg = 0.0;          // the steering wheel (plant truth)
-  double speed_mps = 0.0;             // true longitudinal speed
-  double a_y_mps2 = 0.0;              // body lateral acceleration at the CG
-  double jerk_y_mps3 = 0.0;           // (a_y - previous row's a_y) / (t - previous t); 0 on the first row
-  core::Mode mode = core::Mode::off;  // LATCTL_STATUS as the vehicle decoded it
+  double e_lat_true_m = 0.0;           // centre of gravity vs the true centre line, + left
+  double e_heading_true_rad = 0.0;     // heading minus road heading
+  double swa_cmd_deg = 0.0;            // STEERING_COMMAND as the EPS decoded it
+  double swa_meas_deg = 0.0;           // the steering wheel (plant truth)
+  double speed_mps = 0.0;              // true longitudinal speed
+  double a_y_mps2 = 0.0;               // body lateral acceleration at the CG
+  double jerk_y_mps3 = 0.0;            // (a_y - previous row's a_y) / (t - previous t); 0 on the first row
+  core::Mode mode = core::Mode::kOff;  // LATCTL_STATUS as the vehicle decoded it
   // Further columns (docs/sim.md).
   bool steer_request = false;
   std::uint16_t fault_bits = 0;

@@ -76,7 +76,7 @@ struct SteeringCommandRx {
 struct ControllerStatusRx {
   bool valid = false;
   std::int64_t time_ns = 0;
-  core::Mode mode = core::Mode::off;
+  core::Mode mode = core::Mode::kOff;
   std::uint16_t fault_bits = 0;
   double lateral_error_m = 0.0;
   double heading_error_rad = 0.0;
