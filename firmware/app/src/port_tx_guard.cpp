@@ -138,8 +138,7 @@ void PortTxGuard::replace(hal::CanFrame& f) const noexcept {
     (void)dbc::encode_signal(d.signals[tx_.while_request[i].signal], 0.0, payload);
   const double command = kind_ == PortTxKind::kAngle && have_last_ ? last_command_ : 0.0;
   (void)dbc::encode_signal(d.signals[tx_.command], command, payload);
-  const std::uint8_t counter =
-      have_last_ ? static_cast<std::uint8_t>((last_counter_ + 1U) % dbc::counter_modulus(d.e2e)) : 0;
+  const auto counter = static_cast<std::uint8_t>(have_last_ ? (last_counter_ + 1U) % dbc::counter_modulus(d.e2e) : 0U);
   (void)dbc::fill_e2e(d.e2e, d.id, counter, payload);
 }
 
