@@ -16,6 +16,7 @@ add_library(latctl_core STATIC
   src/feedforward.cpp
   src/input_validation.cpp
   src/lane_error.cpp
+  src/lane_estimator.cpp
   src/lane_polynomial.cpp
   src/lane_track.cpp
   src/lqr_law.cpp

@@ -5,7 +5,7 @@ latctl_add_gtest(latctl_controller_unit_tests LABEL core
   SOURCES angle_test.cpp lane_polynomial_test.cpp centre_line_test.cpp odometry_test.cpp dead_reckoning_test.cpp
           lane_error_test.cpp feedforward_test.cpp steering_chain_test.cpp input_validation_test.cpp
           supervisor_test.cpp controller_test.cpp return_path_test.cpp property_test.cpp lqr_law_test.cpp
-          law_seam_test.cpp wire_quantum_test.cpp
+          law_seam_test.cpp wire_quantum_test.cpp lane_estimator_test.cpp
   LIBS latctl::core)
 
 # Model and gain table: error model vs single-track physics, GainTable, binary format, allocations.

@@ -73,11 +73,13 @@ Inputs scenario(int k, double swa_meas_deg) {
   return in;
 }
 
-TEST(ControllerAllocations, TenThousandStepsAfterConfigureAllocateNothing) {
-  static Controller ctl;  // static: ~45 KB is not for the test's stack
+void ten_thousand_steps_allocate_nothing(bool kalman) {
+  static Controller ctl;  // static: ~120 KB (the gain table and the estimator's history) is not for the stack
   static GainTable table = constant_table();
+  ControllerParams params;
+  params.estimator_kalman = kalman;
   const long before_configure = allocations_so_far();
-  ASSERT_EQ(ctl.configure(mkz(), ControllerParams{}, table), ConfigureStatus::kOk);
+  ASSERT_EQ(ctl.configure(mkz(), params, table), ConfigureStatus::kOk);
   EXPECT_EQ(allocations_so_far() - before_configure, 0) << "configure() allocates too";
 
   Outputs out;
@@ -93,6 +95,13 @@ TEST(ControllerAllocations, TenThousandStepsAfterConfigureAllocateNothing) {
   EXPECT_EQ(allocations, 0);
   // Every mode was visited, so every path ran.
   for (int m = 0; m < 5; ++m) EXPECT_GT(modes[m], 0) << to_string(static_cast<Mode>(m));
+}
+
+TEST(ControllerAllocations, TenThousandStepsAfterConfigureAllocateNothing) { ten_thousand_steps_allocate_nothing(false); }
+
+// The Kalman estimator (its history, its replay from a frame's exposure, the matrix exponential) as well.
+TEST(ControllerAllocations, TenThousandStepsWithTheKalmanEstimatorAllocateNothing) {
+  ten_thousand_steps_allocate_nothing(true);
 }
 
 }  // namespace

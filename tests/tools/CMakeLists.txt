@@ -2,7 +2,7 @@
 
 # Offline LQR and gain-table tooling.
 latctl_add_gtest(latctl_lqr_tests LABEL tools
-  SOURCES lqr_test.cpp lqr_scipy_test.cpp gain_accuracy_test.cpp builtin_gains_test.cpp
+  SOURCES lqr_test.cpp lqr_scipy_test.cpp gain_accuracy_test.cpp builtin_gains_test.cpp estimator_scipy_test.cpp
   LIBS latctl::lqr latctl::builtin_gains)
 target_compile_definitions(latctl_lqr_tests PRIVATE LATCTL_TEST_DEFAULT_VEHICLE="${LATCTL_DEFAULT_VEHICLE}")
 latctl_add_gtest(latctl_gaingen_cli_tests LABEL tools
@@ -21,7 +21,7 @@ latctl_add_gtest(latctl_plant_tests LABEL tools
 # and the CLI.
 latctl_add_gtest(latctl_sim_tests LABEL tools
   SOURCES sim_frames_test.cpp sim_metrics_test.cpp sim_laws_test.cpp sim_ecu_test.cpp sim_suite_test.cpp
-          sim_gains_test.cpp sim_campaign_test.cpp sim_can_log_test.cpp
+          sim_gains_test.cpp sim_campaign_test.cpp sim_can_log_test.cpp sim_estimator_test.cpp
   LIBS latctl::sim latctl::lqr latctl::fwcycle)
 add_dependencies(latctl_sim_tests latctl)
 

@@ -16,6 +16,28 @@ namespace {
 
 bool positive(double v) noexcept { return std::isfinite(v) && v > 0.0; }
 
+EstimatorParams estimator_params(const ControllerParams& p) noexcept {
+  EstimatorParams e;
+  EstimatorNoise& n = e.noise;
+  n.gyro_noise_rad_s = p.estimator_gyro_noise_rad_s;
+  n.gyro_bias_rad_s = p.estimator_gyro_bias_rad_s;
+  n.gyro_bias_drift_rad_s = p.estimator_gyro_bias_drift_rad_s;
+  n.swa_noise_rad = p.estimator_swa_noise_rad;
+  n.swa_offset_rad = p.estimator_swa_offset_rad;
+  n.swa_offset_drift_rad = p.estimator_swa_offset_drift_rad;
+  n.lateral_accel_noise_mps2 = p.estimator_lateral_accel_noise_mps2;
+  n.yaw_accel_noise_rad_s2 = p.estimator_yaw_accel_noise_rad_s2;
+  n.lane_offset_noise_m = p.estimator_lane_offset_noise_m;
+  n.lane_heading_noise_rad = p.estimator_lane_heading_noise_rad;
+  n.curvature_noise_per_m = p.estimator_curvature_noise_per_m;
+  n.curvature_rate_noise_per_m2 = p.estimator_curvature_rate_noise_per_m2;
+  n.camera = {p.estimator_camera_c0_noise_m, p.estimator_camera_c1_noise_rad, p.estimator_camera_c2_noise_per_m,
+              p.estimator_camera_c3_noise_per_m2};
+  n.lane_width_m = p.estimator_lane_width_noise_m;
+  e.reset_m = p.lane_filter_reset_m;
+  return e;
+}
+
 bool vehicle_usable(const VehicleParams& v) noexcept {
   return positive(v.mass_kg) && positive(v.yaw_inertia_kgm2) && positive(v.lf_m) && positive(v.lr_m) &&
          positive(v.cf_axle_n_per_rad) && positive(v.cr_axle_n_per_rad) && positive(v.steering_ratio) &&
@@ -85,6 +107,7 @@ void Controller::adopt(const VehicleParams& vehicle, const ControllerParams& par
   params_ = params;
   law_ = &law;
   centre_ = CentreLineEstimator(params.lane_width_default_m, params.lane_width_min_m, params.lane_width_max_m);
+  estimator_.configure(vehicle, estimator_params(params));
   supervisor_.configure(params);
   configured_ = true;
   reset();
@@ -98,6 +121,12 @@ void Controller::reset() noexcept {
   right_track_.reset();
   centre_.reset();
   held_centre_ = HeldCentre{};
+  estimator_.reset();
+  left_exposure_s_ = 0.0;
+  right_exposure_s_ = 0.0;
+  have_left_exposure_ = false;
+  have_right_exposure_ = false;
+  frame_pair_inconsistent_ = false;
   lane_lost_time_s_ = 0.0;
   speed_mps_ = 0.0;
   yaw_rate_rps_ = 0.0;
@@ -123,8 +152,12 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   if (!c.time_ok) c.bits |= fault_bit::time_invalid;
   const CheckedInputs checked = validate(in, c);
   dead_reckon(in, c);
-  track_lanes(checked, c);
-  find_centre(c);
+  if (params_.estimator_kalman) {
+    estimate(in, checked, c);
+  } else {
+    track_lanes(checked, c);
+    find_centre(c);
+  }
   const LawReference ref = run_law(c);
   supervise(checked, ref, c);
   const LawFeedback feedback = steer(ref, c);
@@ -161,6 +194,9 @@ double Controller::update_time(double time_s, bool& time_ok) noexcept {
     odometry_.clear_history();
     left_track_.reset();
     right_track_.reset();
+    estimator_.reset();
+    have_left_exposure_ = false;
+    have_right_exposure_ = false;
   }
   return 0.0;
 }
@@ -215,6 +251,60 @@ void Controller::find_centre(Cycle& c) noexcept {
   c.hold_expired = !c.lane_available && lane_lost_time_s_ > params_.lane_hold_time_s;
 }
 
+// 3-5 with the Kalman estimator: predict over the cycle, correct with each new camera frame at its exposure, and
+// the centre line is the estimate's. The lane counts as available while a usable line arrives; without one the
+// estimate is predicted on for at most lane_hold_time_s and then dropped.
+void Controller::estimate(const Inputs& in, const CheckedInputs& checked, Cycle& c) noexcept {
+  estimator_.predict(in.time_s, c.dt_s, speed_mps_, swa_meas_rad_, checked.yaw_rate_ok, checked.yaw_rate_rad_s);
+  c.left_ok = checked.left.ok;
+  c.right_ok = checked.right.ok;
+  if (!c.left_ok) c.bits |= fault_bit::lane_left_invalid;
+  if (!c.right_ok) c.bits |= fault_bit::lane_right_invalid;
+  const CheckedLane& l = checked.left;
+  const CheckedLane& r = checked.right;
+  const bool new_left = l.ok && (!have_left_exposure_ || l.exposure_time_s > left_exposure_s_);
+  const bool new_right = r.ok && (!have_right_exposure_ || r.exposure_time_s > right_exposure_s_);
+  if (new_left && new_right && std::fabs(l.exposure_time_s - r.exposure_time_s) <= 1e-6) {
+    take_frame(&l.poly, &r.poly, l.exposure_time_s);
+  } else if (new_left && new_right && r.exposure_time_s < l.exposure_time_s) {
+    take_frame(nullptr, &r.poly, r.exposure_time_s);
+    take_frame(&l.poly, nullptr, l.exposure_time_s);
+  } else {
+    if (new_left) take_frame(&l.poly, nullptr, l.exposure_time_s);
+    if (new_right) take_frame(nullptr, &r.poly, r.exposure_time_s);
+  }
+  if (new_left) {
+    left_exposure_s_ = l.exposure_time_s;
+    have_left_exposure_ = true;
+  }
+  if (new_right) {
+    right_exposure_s_ = r.exposure_time_s;
+    have_right_exposure_ = true;
+  }
+
+  c.lane_available = (c.left_ok || c.right_ok) && !(c.left_ok && c.right_ok && frame_pair_inconsistent_) &&
+                     estimator_.initialised();
+  if (c.lane_available) {
+    lane_lost_time_s_ = 0.0;
+    if (!(c.left_ok && c.right_ok)) c.bits |= fault_bit::lane_degraded;
+  } else {
+    lane_lost_time_s_ += c.dt_s;
+    c.bits |= fault_bit::lane_lost;
+  }
+  c.hold_expired = !c.lane_available && lane_lost_time_s_ > params_.lane_hold_time_s;
+  if (c.hold_expired) estimator_.drop_lane();
+  c.have_centre = estimator_.initialised() && (c.lane_available || !c.hold_expired);
+  if (c.have_centre) c.centre = estimator_.centre();
+}
+
+// One camera frame (one line or both, taken at the same time) into the estimator, as a centre line.
+void Controller::take_frame(const LanePolynomial* left, const LanePolynomial* right, double exposure_time_s) noexcept {
+  const CentreLine centre = centre_.update(left, right);
+  if (left != nullptr && right != nullptr) frame_pair_inconsistent_ = centre.inconsistent;
+  if (centre.source == CentreSource::kNone) return;
+  (void)estimator_.correct(CentreMeasurement{centre.poly, exposure_time_s, centre.source == CentreSource::kBoth});
+}
+
 // 6. The law: its reference for this cycle, and whether it could make one.
 LawReference Controller::run_law(const Cycle& c) noexcept {
   LawInput li;
@@ -222,6 +312,13 @@ LawReference Controller::run_law(const Cycle& c) noexcept {
   li.speed_mps = speed_mps_;
   li.yaw_rate_rad_s = yaw_rate_rps_;
   li.swa_meas_rad = swa_meas_rad_;
+  if (params_.estimator_kalman && estimator_.initialised()) {
+    const EstVec& x = estimator_.state();
+    li.estimated = true;
+    li.yaw_rate_rad_s = x(est::kYawRate);
+    li.vy_mps = x(est::kVy);
+    li.swa_offset_rad = x(est::kSwaOffset);
+  }
   li.centre = c.have_centre ? &c.centre : nullptr;
   li.previous_mode = supervisor_.mode();
   return law_->compute(li);  // a virtual call: measured free (docs/controller.md, "The law seam")

@@ -54,7 +54,8 @@ bool LqrLaw::preview_error(const LawInput& in, LaneError& err) const noexcept {
   const double v_ref = std::max(in.speed_mps, 1.0);
   const double kappa_followed =
       in.centre->curvature(in.speed_mps * params_.preview_time_s) + return_path_.accel_mps2() / (v_ref * v_ref);
-  const double vy = steady_state_lateral_velocity_mps(vehicle_, kappa_followed, in.speed_mps);
+  const double vy =
+      in.estimated ? in.vy_mps : steady_state_lateral_velocity_mps(vehicle_, kappa_followed, in.speed_mps);
   return compute_lane_error(*in.centre, in.speed_mps, vy, in.yaw_rate_rad_s, params_.preview_time_s, err);
 }
 
@@ -92,6 +93,8 @@ LawReference LqrLaw::compute(const LawInput& in) noexcept {
   }
   finite_ = std::isfinite(delta_fb_rad_) && std::isfinite(delta_ff_rad_) && k_.allFinite();
   swa_ref_rad_ = (delta_fb_rad_ + delta_ff_rad_ + (target_valid_ ? integral_rad_ : 0.0)) * vehicle_.steering_ratio;
+  // The sensor reads the wheel's angle plus its offset: the angle loop must aim that much further.
+  if (target_valid_ && in.estimated && params_.estimator_offset_feedforward) swa_ref_rad_ += in.swa_offset_rad;
   swa_meas_rad_ = in.swa_meas_rad;
   return LawReference{target_valid_, finite_, angle_loop_.command(swa_ref_rad_, swa_meas_rad_)};
 }

@@ -12,6 +12,7 @@
 #include "latctl/core/gain_table.hpp"
 #include "latctl/core/input_validation.hpp"
 #include "latctl/core/inputs.hpp"
+#include "latctl/core/lane_estimator.hpp"
 #include "latctl/core/lane_track.hpp"
 #include "latctl/core/lateral_law.hpp"
 #include "latctl/core/lqr_law.hpp"
@@ -60,6 +61,8 @@ class Controller {
   [[nodiscard]] const ControllerParams& params() const noexcept { return params_; }
   // The law in use (latctl's LQR law unless another was configured).
   [[nodiscard]] const LateralLaw& law() const noexcept { return *law_; }
+  // The Kalman estimator (in use when params().estimator_kalman).
+  [[nodiscard]] const LaneEstimator& estimator() const noexcept { return estimator_; }
 
  private:
   struct HeldCentre {
@@ -98,6 +101,9 @@ class Controller {
   void dead_reckon(const Inputs& in, const Cycle& c) noexcept;
   void track_lanes(const CheckedInputs& checked, Cycle& c) noexcept;
   void find_centre(Cycle& c) noexcept;
+  // In place of the three above when the Kalman estimator is configured (estimator_kalman).
+  void estimate(const Inputs& in, const CheckedInputs& checked, Cycle& c) noexcept;
+  void take_frame(const LanePolynomial* left, const LanePolynomial* right, double exposure_time_s) noexcept;
   [[nodiscard]] LawReference run_law(const Cycle& c) noexcept;
   void supervise(const CheckedInputs& in, const LawReference& ref, Cycle& c) noexcept;
   [[nodiscard]] LawFeedback steer(const LawReference& ref, Cycle& c) noexcept;
@@ -118,6 +124,12 @@ class Controller {
   LaneTrack right_track_;
   CentreLineEstimator centre_;
   HeldCentre held_centre_;
+  LaneEstimator estimator_;
+  double left_exposure_s_ = 0.0;  // the newest frame of each line the estimator took
+  double right_exposure_s_ = 0.0;
+  bool have_left_exposure_ = false;
+  bool have_right_exposure_ = false;
+  bool frame_pair_inconsistent_ = false;  // the last frame with both lines had no plausible lane width
   double lane_lost_time_s_ = 0.0;
   double speed_mps_ = 0.0;  // last valid values
   double yaw_rate_rps_ = 0.0;

@@ -36,8 +36,13 @@ enum class ConfigureStatus : std::uint8_t {
 struct LawInput {
   double dt_s = 0.0;            // this cycle's time step (0 on the first cycle and after a time fault)
   double speed_mps = 0.0;       // last valid speed (the limits are taken at the same speed)
-  double yaw_rate_rad_s = 0.0;  // last valid yaw rate
+  double yaw_rate_rad_s = 0.0;  // last valid yaw rate (the estimator's, bias removed, when `estimated`)
   double swa_meas_rad = 0.0;    // last valid measured steering-wheel angle
+  // The Kalman estimator's states (when configured and holding a lane): the body's lateral velocity and the angle
+  // sensor's offset (which also takes up a steady side force as the steering angle that balances it).
+  bool estimated = false;
+  double vy_mps = 0.0;
+  double swa_offset_rad = 0.0;
   // The lane centre in the current vehicle frame: measured this cycle or dead-reckoned during the hold. Null when
   // there is none (no usable line and the hold expired or never had a centre).
   const LanePolynomial* centre = nullptr;
