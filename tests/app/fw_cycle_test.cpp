@@ -27,7 +27,12 @@ class CycleTest : public ::testing::Test {
     auto table = std::make_unique<latctl::core::GainTable>();
     ASSERT_EQ(latctl::builtin_gains::load(*table), latctl::core::GainTable::Status::kOk);
     fw = std::make_unique<app::FwCycle>();
-    const auto r = fw->configure(file.vehicle, latctl::core::ControllerParams{}, *table);
+    // The scripted car's lines stand still whatever the car steers: on dead reckoning the error is the frames'
+    // geometry exactly, which is what these tests check the encoding against (the Kalman estimator's model would
+    // see the car move and drift from them).
+    latctl::core::ControllerParams params;
+    params.estimator_kalman = false;
+    const auto r = fw->configure(file.vehicle, params, *table);
     ASSERT_TRUE(r.ok()) << app::describe(r);
     endpoint = bus.connect("fw");
     ASSERT_TRUE(endpoint->open());

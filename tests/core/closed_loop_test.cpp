@@ -234,7 +234,9 @@ struct CurveCase {
   // has small-angle ones, and (with preview) reads the curvature of a cubic lane model 2.5 m ahead. Both leave a steady
   // offset of second order in the curvature: the heading-rate term -v kappa beta^2 / 2 (~8e-7 rad/s at R 500, 25 m/s,
   // through k4 / k1 ~ 2e-6 m) and the cubic's curvature error ~ kappa^3 Dx^2 at the preview point
-  // (~1.5e-5 m at R 500). Both shrink as kappa^3: at R 1000 without preview the offset is below 1e-6 m.
+  // (~1.5e-5 m at R 500). Both shrink as kappa^3: at R 1000 without preview the offset is below 1e-6 m on dead
+  // reckoning. The Kalman estimator's lane rows are first order in the slope (ċ1 = 2 v c2 - r drops r c1^2, about
+  // 3e-6 m here through the gains): 5e-6 m.
   double tolerance_m;
 };
 
@@ -279,6 +281,7 @@ TEST(IntegralAction, RemovesTheOffsetASteeringMisalignmentLeaves) {
     ASSERT_GT(std::fabs(expected), 0.01) << name;  // the case must be one the LQR alone visibly loses
 
     ControllerParams p;
+    p.estimator_kalman = false;  // the estimator takes the misalignment up on its own (test below)
     p.integral_time_s = 0.0;
     LinearLanePlant without(veh.file.vehicle, speed, 0.0, kT);
     without.steer_bias_rad = bias;
@@ -305,6 +308,7 @@ TEST(IntegralAction, IsClampedSoABiasBeyondItsLimitStaysPartlyUncorrected) {
   const Mat4 acl = m.a - m.b1 * veh.table.lookup(speed);
   const double expected = acl.fullPivLu().solve(-(m.b1 * (bias_deg - 0.5) * kRadPerDeg))(0);
   ControllerParams p;
+  p.estimator_kalman = false;  // the estimator's offset would take up the rest
   p.integral_band_m = 10.0;  // integrate whatever the offset, to reach the clamp
   LinearLanePlant plant(veh.file.vehicle, speed, 0.0, kT);
   plant.steer_bias_rad = bias_deg * kRadPerDeg;
@@ -313,13 +317,35 @@ TEST(IntegralAction, IsClampedSoABiasBeyondItsLimitStaysPartlyUncorrected) {
   EXPECT_NEAR(r.final_e1, expected, 0.02 * std::fabs(expected));
 }
 
+// With the Kalman estimator the misalignment needs no integral action: the steering-angle offset in its state takes
+// it up (as the angle the sensor reads that the wheel does not have) and the law aims past it. Without either the
+// LQR alone would sit at the equilibrium offset (0.23 m at 25 m/s, the test above).
+TEST(KalmanEstimator, RemovesTheOffsetASteeringMisalignmentLeavesWithoutIntegralAction) {
+  for (const char* name : {"lincoln_mkz", "rajamani_sedan"}) {
+    const Vehicle& veh = vehicle(name);
+    const double speed = 25.0;
+    const double bias = 0.2 * kRadPerDeg;
+    const ErrorModel m = error_model(veh.file.vehicle, speed);
+    const Mat4 acl = m.a - m.b1 * veh.table.lookup(speed);
+    const double lqr_alone = acl.fullPivLu().solve(-(m.b1 * bias))(0);
+    ControllerParams p;
+    p.estimator_kalman = true;
+    p.integral_time_s = 0.0;
+    LinearLanePlant plant(veh.file.vehicle, speed, 0.0, kT);
+    plant.steer_bias_rad = bias;
+    const LoopResult r = run_loop(plant, veh.file.vehicle, p, veh.table, 60.0, 5.0);
+    EXPECT_FALSE(r.left_active);
+    EXPECT_LT(std::fabs(r.final_e1), 0.05 * std::fabs(lqr_alone)) << name << " final e1 " << r.final_e1;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(ClosedLoop, Feedforward,
                          ::testing::Values(CurveCase{"lincoln_mkz", 25.0, 1.0 / 500.0, 0.1, 5e-5},
-                                           CurveCase{"lincoln_mkz", 25.0, -1.0 / 1000.0, 0.0, 1e-6},
+                                           CurveCase{"lincoln_mkz", 25.0, -1.0 / 1000.0, 0.0, 5e-6},
                                            CurveCase{"lincoln_mkz", 15.0, 1.0 / 250.0, 0.1, 5e-5},
                                            CurveCase{"rajamani_sedan", 25.0, 1.0 / 500.0, 0.1, 5e-5},
                                            CurveCase{"rajamani_sedan", 20.0, -1.0 / 300.0, 0.1, 5e-5},
-                                           CurveCase{"rajamani_sedan", 25.0, 1.0 / 1000.0, 0.0, 1e-6}),
+                                           CurveCase{"rajamani_sedan", 25.0, 1.0 / 1000.0, 0.0, 5e-6}),
                          [](const ::testing::TestParamInfo<CurveCase>& info) {
                            const CurveCase& c = info.param;
                            return std::string(c.vehicle) + "_" + std::to_string(static_cast<int>(c.speed_mps)) +

@@ -20,7 +20,10 @@ constexpr double kDt = 0.01;
 class ControllerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    // Lane steps in these tests are the point: each frame is taken as it is (the filter has its own tests).
+    // Lane steps in these tests are the point: each frame is taken as it is (the filter has its own tests), so
+    // these run on dead reckoning; the Kalman estimator's stages are tested in ControllerKalman below and in
+    // lane_estimator_test.cpp.
+    params.estimator_kalman = false;
     params.lane_filter_gain = 1.0;
     params.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
     ASSERT_EQ(ctl.configure(mkz(), params, constant_table()), ConfigureStatus::kOk);
@@ -351,6 +354,7 @@ TEST_F(ControllerTest, InternalNonFiniteFaultsWithFiniteOutputs) {
   ControllerParams p;
   p.return_path_enabled = false;
   p.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
+  p.estimator_kalman = false;  // the steady-state lateral velocity is dead reckoning's
   Controller c;
   ASSERT_EQ(c.configure(v, p, constant_table({0.1, 1e6, 0.5, 0.03})), ConfigureStatus::kOk);
   Outputs o;
@@ -405,6 +409,93 @@ TEST_F(ControllerTest, ResetForgetsEverything) {
   ctl.step(straight_inputs(t, 20.0, 0.0, 0.0), out);
   EXPECT_EQ(out.mode, Mode::kStandby);
   EXPECT_EQ(out.diag.dt_s, 0.0);
+}
+
+}  // namespace
+}  // namespace latctl::core
+
+namespace latctl::core {
+namespace {
+
+// The same stages on the Kalman estimator (the default): the lane's availability, the degraded one-line centre, the
+// hold on prediction alone and its end. The frames here stand still while the car's model moves, so the geometry is
+// checked to the centimetre, not to the nanometre.
+class ControllerKalman : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    params.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
+    ASSERT_TRUE(params.estimator_kalman);
+    ASSERT_EQ(ctl.configure(testing::mkz(), params, constant_table()), ConfigureStatus::kOk);
+  }
+  template <typename Make>
+  void run(int n, Make make) {
+    for (int i = 0; i < n; ++i) {
+      Inputs in = make(t);
+      in.swa_meas_deg = 0.0;  // the wheel stays straight: the frames (which do not move) stay right
+      ctl.step(in, out);
+      t += kDt;
+    }
+  }
+  ControllerParams params{};
+  Controller ctl;
+  Outputs out;
+  double t = 100.0;
+};
+
+TEST_F(ControllerKalman, EngagesOnTheEstimatedCentreAndOneLineKeepsSteeringDegraded) {
+  run(3, [&](double tt) { return testing::straight_inputs(tt, 20.0, 0.2, 0.0); });
+  ASSERT_EQ(out.mode, Mode::kActive);
+  EXPECT_TRUE(ctl.estimator().initialised());
+  EXPECT_NEAR(out.diag.e_d_m, 0.2, 0.01);
+  run(50, [&](double tt) {
+    Inputs in = testing::straight_inputs(tt, 20.0, 0.2, 0.0);
+    in.right_lane.health = Health::kStale;
+    return in;
+  });
+  EXPECT_EQ(out.mode, Mode::kActive);
+  EXPECT_TRUE(out.fault_bits & fault_bit::lane_degraded);
+  EXPECT_TRUE(out.fault_bits & fault_bit::lane_right_invalid);
+  EXPECT_NEAR(out.diag.e_d_m, 0.2, 0.01);  // left line 1.6 m, minus half the remembered 3.6 m
+}
+
+TEST_F(ControllerKalman, LaneLossHoldsOnThePredictionThenRampsOutAndDropsTheLane) {
+  run(3, [&](double tt) { return testing::straight_inputs(tt, 20.0, 0.2, 0.0); });
+  ASSERT_EQ(out.mode, Mode::kActive);
+  auto lost = [&](double tt) {
+    Inputs in = testing::straight_inputs(tt, 20.0, 0.2, 0.0);
+    in.left_lane.health = Health::kInvalid;
+    in.right_lane.health = Health::kInvalid;
+    return in;
+  };
+  run(99, lost);  // lane_hold_time_s = 1 s
+  EXPECT_EQ(out.mode, Mode::kActive);
+  EXPECT_TRUE(out.fault_bits & fault_bit::lane_lost);
+  EXPECT_TRUE(out.diag.target_valid);
+  EXPECT_NEAR(out.diag.e_d_m, 0.2, 0.02) << "straight on, wheel straight: the predicted centre stays 0.2 m right";
+  run(1, lost);
+  EXPECT_EQ(out.mode, Mode::kRampOut);
+  EXPECT_FALSE(ctl.estimator().initialised()) << "after the hold the lane is dropped, not predicted on";
+  // The lines come back: the next frame starts the lane again and the controller can engage from STANDBY.
+  run(20, [&](double tt) { return testing::straight_inputs(tt, 20.0, 0.2, 0.0); });
+  EXPECT_TRUE(ctl.estimator().initialised());
+  EXPECT_NEAR(out.diag.e_d_m, 0.2, 0.01);
+}
+
+TEST_F(ControllerKalman, ANonFiniteEstimateStartsTheLaneOverAndNothingNonFiniteComesOut) {
+  // An absurd but accepted vehicle (both axles at 1e308 N/rad: the model's Cf + Cr overflows) makes the prediction
+  // non-finite.
+  VehicleParams v = testing::mkz();
+  v.cf_axle_n_per_rad = 1e308;
+  v.cr_axle_n_per_rad = 1e308;
+  Controller c;
+  ASSERT_EQ(c.configure(v, params, constant_table()), ConfigureStatus::kOk);
+  Outputs o;
+  for (int i = 0; i < 20; ++i) {
+    c.step(testing::straight_inputs(10.0 + i * kDt, 20.0, 0.0, 0.0), o);
+    EXPECT_TRUE(std::isfinite(o.swa_cmd_deg));
+    EXPECT_TRUE(std::isfinite(o.diag.e_d_m));
+  }
+  EXPECT_GT(c.estimator().non_finite(), 0u);
 }
 
 }  // namespace

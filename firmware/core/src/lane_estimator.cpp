@@ -93,6 +93,18 @@ void LaneEstimator::configure(const VehicleParams& v, const EstimatorParams& p) 
 
 void LaneEstimator::reset() noexcept {
   have_time_ = false;
+  start_over();
+  cached_vx_ = -1.0;
+  cached_dt_ = -1.0;
+  last_nis_ = 0.0;
+  frames_ = 0;
+  resets_ = 0;
+  outliers_ = 0;
+  non_finite_ = 0;
+  last_reset_ = false;
+}
+
+void LaneEstimator::start_over() noexcept {
   lane_valid_ = false;
   x_ = EstVec::Zero();
   p_ = EstMat::Zero();
@@ -105,13 +117,6 @@ void LaneEstimator::reset() noexcept {
   p_(est::kSwaOffset, est::kSwaOffset) = n.swa_offset_rad * n.swa_offset_rad;
   head_ = 0;
   count_ = 0;
-  cached_vx_ = -1.0;
-  cached_dt_ = -1.0;
-  last_nis_ = 0.0;
-  frames_ = 0;
-  resets_ = 0;
-  outliers_ = 0;
-  last_reset_ = false;
 }
 
 const Discrete& LaneEstimator::discrete_for(double vx, double dt) noexcept {
@@ -166,6 +171,12 @@ void LaneEstimator::predict(double time_s, double dt_s, double vx_mps, double sw
     if (r.gyro_ok) x_(est::kYawRate) = r.gyro;
   }
   step(r, x_, p_);
+  if (!x_.allFinite() || !p_.allFinite()) {
+    // Only absurd inputs or parameters get here: nothing of it is kept, the next frame starts the lane again.
+    ++non_finite_;
+    start_over();
+    return;
+  }
   r.x = x_;
   r.p = p_;
   head_ = (head_ + 1) % kHistory;

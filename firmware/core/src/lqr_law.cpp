@@ -94,7 +94,10 @@ LawReference LqrLaw::compute(const LawInput& in) noexcept {
   finite_ = std::isfinite(delta_fb_rad_) && std::isfinite(delta_ff_rad_) && k_.allFinite();
   swa_ref_rad_ = (delta_fb_rad_ + delta_ff_rad_ + (target_valid_ ? integral_rad_ : 0.0)) * vehicle_.steering_ratio;
   // The sensor reads the wheel's angle plus its offset: the angle loop must aim that much further.
-  if (target_valid_ && in.estimated && params_.estimator_offset_feedforward) swa_ref_rad_ += in.swa_offset_rad;
+  // Bounded like the integral: an estimate beyond estimator_offset_limit_deg is not believed that far.
+  if (target_valid_ && in.estimated && params_.estimator_offset_feedforward) {
+    swa_ref_rad_ += std::clamp(in.swa_offset_rad, -params_.estimator_offset_limit_rad, params_.estimator_offset_limit_rad);
+  }
   swa_meas_rad_ = in.swa_meas_rad;
   return LawReference{target_valid_, finite_, angle_loop_.command(swa_ref_rad_, swa_meas_rad_)};
 }

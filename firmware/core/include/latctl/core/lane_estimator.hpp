@@ -31,8 +31,8 @@ inline constexpr int kC3 = 3;         // a sixth of its curvature rate [1/m^2]
 inline constexpr int kVy = 4;         // lateral velocity of the body, left positive [m/s]
 inline constexpr int kYawRate = 5;    // yaw rate [rad/s]
 inline constexpr int kGyroBias = 6;   // the gyro reads yaw rate + this [rad/s]
-inline constexpr int kSwaOffset = 7;  // the angle sensor reads the steering-wheel angle + this [rad]; it also takes
-                                      // up a steady side force as the steering angle that would balance it
+inline constexpr int kSwaOffset = 7;  // the angle sensor reads the steering-wheel angle + this [rad]; a steady side
+                                      // force, which has no state of its own, shows partly here and partly in vy
 }  // namespace est
 
 // The noise model, in SI units; the defaults are [controller]'s (controller.def). Sensor noise is per sample (the 100 Hz gyro and angle sensor, one camera frame);
@@ -43,7 +43,7 @@ struct EstimatorNoise {
   double gyro_bias_drift_rad_s = 1e-4;        // per sqrt(s)
   double swa_noise_rad = 0.1 * 3.14159265358979323846 / 180.0;  // angle sensor noise, rms per sample
   double swa_offset_rad = 3.14159265358979323846 / 180.0;       // rms of its offset at start
-  double swa_offset_drift_rad = 1e-3;         // per sqrt(s) (also: how fast a side force may change)
+  double swa_offset_drift_rad = 1e-3;         // per sqrt(s)
   double lateral_accel_noise_mps2 = 0.3;      // model error of the lateral equation, per sqrt(Hz)
   double yaw_accel_noise_rad_s2 = 0.1;        // model error of the yaw equation, per sqrt(Hz)
   double lane_offset_noise_m = 0.01;          // c0 random walk per sqrt(s): what the line model leaves out
@@ -124,6 +124,8 @@ class LaneEstimator {
   [[nodiscard]] std::uint32_t resets() const noexcept { return resets_; }
   [[nodiscard]] std::uint32_t outliers() const noexcept { return outliers_; }
   [[nodiscard]] bool last_frame_reset() const noexcept { return last_reset_; }
+  // Predictions that came out non-finite (the filter then started over).
+  [[nodiscard]] std::uint32_t non_finite() const noexcept { return non_finite_; }
 
  private:
   struct Record {
@@ -138,6 +140,7 @@ class LaneEstimator {
     EstMat p = EstMat::Zero();
   };
 
+  void start_over() noexcept;  // the state and history of reset(), keeping the clock and the counters
   void gyro_update(EstVec& x, EstMat& p, double z) const noexcept;
   void step(const Record& r, EstVec& x, EstMat& p) const noexcept;
   [[nodiscard]] const Discrete& discrete_for(double vx, double dt) noexcept;
@@ -165,6 +168,7 @@ class LaneEstimator {
   std::uint32_t frames_ = 0;
   std::uint32_t resets_ = 0;
   std::uint32_t outliers_ = 0;
+  std::uint32_t non_finite_ = 0;
   bool last_reset_ = false;
 };
 

@@ -39,7 +39,7 @@ struct LawInput {
   double yaw_rate_rad_s = 0.0;  // last valid yaw rate (the estimator's, bias removed, when `estimated`)
   double swa_meas_rad = 0.0;    // last valid measured steering-wheel angle
   // The Kalman estimator's states (when configured and holding a lane): the body's lateral velocity and the angle
-  // sensor's offset (which also takes up a steady side force as the steering angle that balances it).
+  // sensor's offset (in which a steady side force partly shows).
   bool estimated = false;
   double vy_mps = 0.0;
   double swa_offset_rad = 0.0;
