@@ -53,9 +53,11 @@ const GainTable& table() {
   return t;
 }
 
-void run_steps(benchmark::State& state, bool request, bool lanes) {
+void run_steps(benchmark::State& state, bool request, bool lanes, bool kalman = true) {
   static Controller ctl;
-  if (ctl.configure(mkz(), ControllerParams{}, table()) != latctl::core::ConfigureStatus::kOk) {
+  ControllerParams params;
+  params.estimator_kalman = kalman;
+  if (ctl.configure(mkz(), params, table()) != latctl::core::ConfigureStatus::kOk) {
     state.SkipWithError("configure() refused the set-up");
     return;
   }
@@ -81,7 +83,14 @@ void run_steps(benchmark::State& state, bool request, bool lanes) {
 void BM_StepActive(benchmark::State& state) { run_steps(state, true, true); }
 void BM_StepLaneLostHold(benchmark::State& state) { run_steps(state, true, false); }
 void BM_StepPassive(benchmark::State& state) { run_steps(state, false, true); }
+// The same three on dead reckoning and the lane filter (estimator_kalman = false), side by side.
+void BM_StepActiveDeadReckoning(benchmark::State& state) { run_steps(state, true, true, false); }
+void BM_StepLaneLostHoldDeadReckoning(benchmark::State& state) { run_steps(state, true, false, false); }
+void BM_StepPassiveDeadReckoning(benchmark::State& state) { run_steps(state, false, true, false); }
 BENCHMARK(BM_StepActive);
+BENCHMARK(BM_StepActiveDeadReckoning);
+BENCHMARK(BM_StepLaneLostHoldDeadReckoning);
+BENCHMARK(BM_StepPassiveDeadReckoning);
 BENCHMARK(BM_StepLaneLostHold);
 BENCHMARK(BM_StepPassive);
 

@@ -12,13 +12,11 @@ namespace latctl::core {
 namespace {
 
 using AugMat = Eigen::Matrix<double, kEstStates + 1, kEstStates + 1>;
-using Row = Eigen::Matrix<double, 1, kEstStates>;
-using Mat4x8 = Eigen::Matrix<double, 4, kEstStates>;
 using Mat8x4 = Eigen::Matrix<double, kEstStates, 4>;
 using Mat4d = Eigen::Matrix<double, 4, 4>;
 
 // The discretisation is kept while the speed stays within this of the speed it was computed at.
-constexpr double kSpeedTolerance_mps = 0.02;
+constexpr double kSpeedTolerance_mps = 0.1;
 
 void symmetrise(EstMat& p) noexcept { p = (0.5 * (p + p.transpose())).eval(); }
 
@@ -138,12 +136,8 @@ void LaneEstimator::gyro_update(EstVec& x, EstMat& p, double z) const noexcept {
   if (!(s > 0.0)) return;
   const EstVec k = ph / s;
   x += k * (z - x(est::kYawRate) - x(est::kGyroBias));
-  // Joseph form: stays symmetric and positive whatever the rounding.
-  Row h = Row::Zero();
-  h(est::kYawRate) = 1.0;
-  h(est::kGyroBias) = 1.0;
-  const EstMat ikh = EstMat::Identity() - k * h;
-  p = (ikh * p * ikh.transpose() + k * r * k.transpose()).eval();
+  // P - K H P with H P = ph': a rank-one downdate (the caller symmetrises).
+  p -= k * ph.transpose();
 }
 
 void LaneEstimator::step(const Record& r, EstVec& x, EstMat& p) const noexcept {
@@ -224,10 +218,7 @@ bool LaneEstimator::correct(const CentreMeasurement& m) noexcept {
     if (!std::isfinite(nis)) return false;
     const Mat8x4 k = ldlt.solve(p.topRows<4>()).transpose();  // P H' S^-1 (S and P symmetric)
     x += k * innov;
-    Mat4x8 h = Mat4x8::Zero();
-    h.leftCols<4>().setIdentity();
-    const EstMat ikh = EstMat::Identity() - k * h;
-    p = (ikh * p * ikh.transpose() + k * r * k.transpose()).eval();
+    p -= (k * p.topRows<4>()).eval();  // P - K H P, H = [I 0]
     symmetrise(p);
     last_nis_ = nis;
     if (nis > params_.nis_gate) ++outliers_;
