@@ -309,7 +309,7 @@ TEST(IntegralAction, IsClampedSoABiasBeyondItsLimitStaysPartlyUncorrected) {
   const double expected = acl.fullPivLu().solve(-(m.b1 * (bias_deg - 0.5) * kRadPerDeg))(0);
   ControllerParams p;
   p.estimator_kalman = false;  // the estimator's offset would take up the rest
-  p.integral_band_m = 10.0;  // integrate whatever the offset, to reach the clamp
+  p.integral_band_m = 10.0;    // integrate whatever the offset, to reach the clamp
   LinearLanePlant plant(veh.file.vehicle, speed, 0.0, kT);
   plant.steer_bias_rad = bias_deg * kRadPerDeg;
   const LoopResult r = run_loop(plant, veh.file.vehicle, p, veh.table, 90.0, 5.0);

@@ -97,7 +97,9 @@ void ten_thousand_steps_allocate_nothing(bool kalman) {
   for (int m = 0; m < 5; ++m) EXPECT_GT(modes[m], 0) << to_string(static_cast<Mode>(m));
 }
 
-TEST(ControllerAllocations, TenThousandStepsAfterConfigureAllocateNothing) { ten_thousand_steps_allocate_nothing(false); }
+TEST(ControllerAllocations, TenThousandStepsAfterConfigureAllocateNothing) {
+  ten_thousand_steps_allocate_nothing(false);
+}
 
 // The Kalman estimator (its history, its replay from a frame's exposure, the matrix exponential) as well.
 TEST(ControllerAllocations, TenThousandStepsWithTheKalmanEstimatorAllocateNothing) {

@@ -353,7 +353,7 @@ TEST_F(ControllerTest, InternalNonFiniteFaultsWithFiniteOutputs) {
   v.mass_kg = 2.6e305;
   ControllerParams p;
   p.return_path_enabled = false;
-  p.camera_latency_s = 0.0;  // the hand-made frames arrive the moment they are taken
+  p.camera_latency_s = 0.0;    // the hand-made frames arrive the moment they are taken
   p.estimator_kalman = false;  // the steady-state lateral velocity is dead reckoning's
   Controller c;
   ASSERT_EQ(c.configure(v, p, constant_table({0.1, 1e6, 0.5, 0.03})), ConfigureStatus::kOk);

@@ -282,8 +282,8 @@ void Controller::estimate(const Inputs& in, const CheckedInputs& checked, Cycle&
     have_right_exposure_ = true;
   }
 
-  c.lane_available = (c.left_ok || c.right_ok) && !(c.left_ok && c.right_ok && frame_pair_inconsistent_) &&
-                     estimator_.initialised();
+  c.lane_available =
+      (c.left_ok || c.right_ok) && !(c.left_ok && c.right_ok && frame_pair_inconsistent_) && estimator_.initialised();
   if (c.lane_available) {
     lane_lost_time_s_ = 0.0;
     if (!(c.left_ok && c.right_ok)) c.bits |= fault_bit::lane_degraded;

@@ -96,7 +96,8 @@ LawReference LqrLaw::compute(const LawInput& in) noexcept {
   // The sensor reads the wheel's angle plus its offset: the angle loop must aim that much further.
   // Bounded like the integral: an estimate beyond estimator_offset_limit_deg is not believed that far.
   if (target_valid_ && in.estimated && params_.estimator_offset_feedforward) {
-    swa_ref_rad_ += std::clamp(in.swa_offset_rad, -params_.estimator_offset_limit_rad, params_.estimator_offset_limit_rad);
+    swa_ref_rad_ +=
+        std::clamp(in.swa_offset_rad, -params_.estimator_offset_limit_rad, params_.estimator_offset_limit_rad);
   }
   swa_meas_rad_ = in.swa_meas_rad;
   return LawReference{target_valid_, finite_, angle_loop_.command(swa_ref_rad_, swa_meas_rad_)};

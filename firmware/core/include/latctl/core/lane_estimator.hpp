@@ -35,23 +35,24 @@ inline constexpr int kSwaOffset = 7;  // the angle sensor reads the steering-whe
                                       // force, which has no state of its own, shows partly here and partly in vy
 }  // namespace est
 
-// The noise model, in SI units; the defaults are [controller]'s (controller.def). Sensor noise is per sample (the 100 Hz gyro and angle sensor, one camera frame);
-// the process terms are spectral densities of random walks (units per square root of a second).
+// The noise model, in SI units; the defaults are [controller]'s (controller.def). Sensor noise is per sample (the 100
+// Hz gyro and angle sensor, one camera frame); the process terms are spectral densities of random walks (units per
+// square root of a second).
 struct EstimatorNoise {
-  double gyro_noise_rad_s = 1.5e-3;           // gyro white noise, rms per sample
-  double gyro_bias_rad_s = 0.01;              // rms of the gyro bias at start
-  double gyro_bias_drift_rad_s = 1e-4;        // per sqrt(s)
+  double gyro_noise_rad_s = 1.5e-3;                             // gyro white noise, rms per sample
+  double gyro_bias_rad_s = 0.01;                                // rms of the gyro bias at start
+  double gyro_bias_drift_rad_s = 1e-4;                          // per sqrt(s)
   double swa_noise_rad = 0.1 * 3.14159265358979323846 / 180.0;  // angle sensor noise, rms per sample
   double swa_offset_rad = 3.14159265358979323846 / 180.0;       // rms of its offset at start
-  double swa_offset_drift_rad = 1e-3;         // per sqrt(s)
-  double lateral_accel_noise_mps2 = 0.3;      // model error of the lateral equation, per sqrt(Hz)
-  double yaw_accel_noise_rad_s2 = 0.1;        // model error of the yaw equation, per sqrt(Hz)
+  double swa_offset_drift_rad = 1e-3;                           // per sqrt(s)
+  double lateral_accel_noise_mps2 = 0.3;                        // model error of the lateral equation, per sqrt(Hz)
+  double yaw_accel_noise_rad_s2 = 0.1;                          // model error of the yaw equation, per sqrt(Hz)
   double lane_offset_noise_m = 0.01;          // c0 random walk per sqrt(s): what the line model leaves out
   double lane_heading_noise_rad = 0.002;      // c1 random walk per sqrt(s)
   double curvature_noise_per_m = 1e-3;        // c2 random walk per sqrt(s): curvature changing between clothoids
   double curvature_rate_noise_per_m2 = 2e-5;  // c3 random walk per sqrt(s)
   std::array<double, 4> camera = {0.02, 1e-3, 2e-5, 2e-7};  // one line's c0..c3 noise, rms per frame
-  double lane_width_m = 0.05;                 // rms error of the remembered width (a centre from one line)
+  double lane_width_m = 0.05;  // rms error of the remembered width (a centre from one line)
 };
 
 // The continuous-time model at speed vx: dx/dt = a x + b swa_meas + w, E[w w'] = q dt (q: the random walks'
