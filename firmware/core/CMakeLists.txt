@@ -33,3 +33,9 @@ target_link_libraries(latctl_core PUBLIC Eigen3::Eigen latctl::params PRIVATE la
 # EIGEN_NO_MALLOC turns any Eigen heap allocation inside the core into an assertion failure.
 target_compile_definitions(latctl_core PRIVATE EIGEN_NO_MALLOC)
 target_compile_options(latctl_core PRIVATE -fno-exceptions)
+# Under the sanitizers (the dev preset) the core is built with -O1, as ASan's documentation advises: at -O0 every
+# Eigen expression is a chain of uninlined calls. The property test's 2 million steps through the Kalman estimator
+# took over 15 minutes at -O0 and 9 at -O1 (10 s in release). ASan and UBSan check -O1 code as fully as -O0 code.
+if(LATCTL_SANITIZE)
+  target_compile_options(latctl_core PRIVATE -O1)
+endif()

@@ -174,6 +174,16 @@ struct Checker {
   }
 };
 
+// 10 000 sequences; under ASan + UBSan (the dev stage) 2 000, with the coverage floors scaled alike: the sanitizers
+// look for memory and undefined behaviour, which the first 2 000 sequences exercise as the rest do, and the full
+// count through the Kalman estimator takes 9 minutes there (10 s in release).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kSequences = 2000;
+#else
+constexpr int kSequences = 10000;
+#endif
+constexpr long kScale = kSequences / 2000;  // the floors below are for 2 000 sequences, times this
+
 TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage) {
   const VehicleParams vehicles[] = {mkz(), rajamani()};
   const GainTable tables[] = {constant_table(), constant_table({1.0, 0.5, 5.0, 0.5})};
@@ -182,7 +192,7 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
   Outputs out;
   long total_steps = 0, total_requested = 0, total_engagements = 0, total_limited = 0, total_ramp = 0, total_faults = 0,
        total_conflicts = 0;
-  for (int seq = 0; seq < 10000; ++seq) {
+  for (int seq = 0; seq < kSequences; ++seq) {
     Garbage g(0x5eed0000ull + static_cast<std::uint64_t>(seq));
     const VehicleParams& veh = vehicles[seq % 2];
     ASSERT_EQ(ctl.configure(veh, params, tables[(seq / 2) % 2]), ConfigureStatus::kOk);
@@ -268,11 +278,11 @@ TEST(ControllerProperty, InvariantsHoldOverTenThousandRandomSequencesWithGarbage
   // the next engagement, and only such an off clears FAULT; the random switch, toggling about once a second, gives
   // that less often: 5 % of the steps request, 0.35 % ramp out.)
   EXPECT_GT(total_requested, total_steps / 20);
-  EXPECT_GT(total_engagements, 5000);
+  EXPECT_GT(total_engagements, 1000 * kScale);
   EXPECT_GT(total_limited, total_requested / 10);
-  EXPECT_GT(total_ramp, 5000);
-  EXPECT_GT(total_faults, 10000);
-  EXPECT_GT(total_conflicts, 10);
+  EXPECT_GT(total_ramp, 1000 * kScale);
+  EXPECT_GT(total_faults, 2000 * kScale);
+  EXPECT_GT(total_conflicts, 2 * kScale);
 }
 
 }  // namespace

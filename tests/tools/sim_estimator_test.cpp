@@ -51,3 +51,21 @@ TEST(EstimatorClosedLoop, ASteadySideForceLeavesNoOffsetOnTheDesignModelWithPerf
 }
 
 }  // namespace
+
+namespace {
+
+// The estimator's consistency is reported per run (summary.json "estimator_frames", "estimator_mean_nis"): every
+// frame of the 20 Hz camera from 2 s on is counted. On the suite's plant the filter is conservative (mean NIS
+// 1.5-2.1 against the 4 of a consistent one; docs/controller.md, "The estimator").
+TEST(EstimatorClosedLoop, EachRunReportsTheFramesItCorrectedWithAndTheirMeanNis) {
+  const sim::SimSetup s = sim::load_sim_setup(latctl::test::vehicle_config("lincoln_mkz").string());
+  ASSERT_TRUE(s.controller.estimator_kalman);
+  const plant::Scenario sc = plant::load_scenario_file(plant::resolve_scenario("arc_r500_25mps"));
+  const sim::RunResult r = sim::run_scenario(s, sc, sim::ControllerKind::kLqr);
+  // 30 s at 20 Hz, from 2 s on: 560 frames.
+  EXPECT_NEAR(static_cast<double>(r.stats.estimator_frames), 560.0, 1.0);
+  EXPECT_GT(r.stats.estimator_mean_nis, 0.5);
+  EXPECT_LT(r.stats.estimator_mean_nis, 4.0);
+}
+
+}  // namespace

@@ -265,13 +265,13 @@ void Controller::estimate(const Inputs& in, const CheckedInputs& checked, Cycle&
   const bool new_left = l.ok && (!have_left_exposure_ || l.exposure_time_s > left_exposure_s_);
   const bool new_right = r.ok && (!have_right_exposure_ || r.exposure_time_s > right_exposure_s_);
   if (new_left && new_right && std::fabs(l.exposure_time_s - r.exposure_time_s) <= 1e-6) {
-    take_frame(&l.poly, &r.poly, l.exposure_time_s);
+    c.frame_taken = take_frame(&l.poly, &r.poly, l.exposure_time_s);
   } else if (new_left && new_right && r.exposure_time_s < l.exposure_time_s) {
-    take_frame(nullptr, &r.poly, r.exposure_time_s);
-    take_frame(&l.poly, nullptr, l.exposure_time_s);
+    c.frame_taken = take_frame(nullptr, &r.poly, r.exposure_time_s);
+    c.frame_taken = take_frame(&l.poly, nullptr, l.exposure_time_s) || c.frame_taken;
   } else {
-    if (new_left) take_frame(&l.poly, nullptr, l.exposure_time_s);
-    if (new_right) take_frame(nullptr, &r.poly, r.exposure_time_s);
+    if (new_left) c.frame_taken = take_frame(&l.poly, nullptr, l.exposure_time_s);
+    if (new_right) c.frame_taken = take_frame(nullptr, &r.poly, r.exposure_time_s) || c.frame_taken;
   }
   if (new_left) {
     left_exposure_s_ = l.exposure_time_s;
@@ -298,11 +298,11 @@ void Controller::estimate(const Inputs& in, const CheckedInputs& checked, Cycle&
 }
 
 // One camera frame (one line or both, taken at the same time) into the estimator, as a centre line.
-void Controller::take_frame(const LanePolynomial* left, const LanePolynomial* right, double exposure_time_s) noexcept {
+bool Controller::take_frame(const LanePolynomial* left, const LanePolynomial* right, double exposure_time_s) noexcept {
   const CentreLine centre = centre_.update(left, right);
   if (left != nullptr && right != nullptr) frame_pair_inconsistent_ = centre.inconsistent;
-  if (centre.source == CentreSource::kNone) return;
-  (void)estimator_.correct(CentreMeasurement{centre.poly, exposure_time_s, centre.source == CentreSource::kBoth});
+  if (centre.source == CentreSource::kNone) return false;
+  return estimator_.correct(CentreMeasurement{centre.poly, exposure_time_s, centre.source == CentreSource::kBoth});
 }
 
 // 6. The law: its reference for this cycle, and whether it could make one.
@@ -409,6 +409,14 @@ void Controller::report(const Cycle& c, Outputs& out) const noexcept {
   d.lane_width_m = centre_.lane_width_m();
   d.lane_lost_time_s = lane_lost_time_s_;
   d.target_valid = c.target_valid;
+  if (params_.estimator_kalman) {
+    const EstVec& x = estimator_.state();
+    d.est_gyro_bias_rad_s = x(est::kGyroBias);
+    d.est_swa_offset_rad = x(est::kSwaOffset);
+    d.est_vy_mps = x(est::kVy);
+    d.est_frame = c.frame_taken && estimator_.last_frame_corrected();
+    d.est_nis = d.est_frame ? estimator_.last_nis() : 0.0;
+  }
 }
 
 }  // namespace latctl::core

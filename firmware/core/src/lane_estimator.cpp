@@ -100,6 +100,7 @@ void LaneEstimator::reset() noexcept {
   outliers_ = 0;
   non_finite_ = 0;
   last_reset_ = false;
+  last_corrected_ = false;
 }
 
 void LaneEstimator::start_over() noexcept {
@@ -199,6 +200,7 @@ bool LaneEstimator::correct(const CentreMeasurement& m) noexcept {
   if (!m.both_lines) r(0, 0) += 0.25 * n.lane_width_m * n.lane_width_m;
 
   last_reset_ = false;
+  last_corrected_ = false;
   const bool restart = !lane_valid_ || !(std::fabs(z(0) - x(0)) <= params_.reset_m);
   if (restart) {
     // Another line, or the first: the lane states are the frame, uncorrelated with the motion states.
@@ -221,6 +223,7 @@ bool LaneEstimator::correct(const CentreMeasurement& m) noexcept {
     p -= (k * p.topRows<4>()).eval();  // P - K H P, H = [I 0]
     symmetrise(p);
     last_nis_ = nis;
+    last_corrected_ = true;
     if (nis > params_.nis_gate) ++outliers_;
   }
   if (!x.allFinite() || !p.allFinite()) return false;

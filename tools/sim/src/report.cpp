@@ -64,6 +64,8 @@ std::string summary_json(const RunResult& r, const std::string& vehicle_name) {
   w.key("controller_rx_rejected").value(st.ecu_rx.rejected);
   w.key("controller_rx_ignored").value(st.ecu_rx.ignored);
   w.key("controller_rx_backlog_cycles").value(st.ecu_rx.cycles_with_backlog);
+  w.key("estimator_frames").value(st.estimator_frames);
+  w.key("estimator_mean_nis").value(st.estimator_mean_nis);
   w.key("eps_commands_accepted").value(st.ecu_frames.commands);
   w.key("eps_commands_rejected")
       .value(st.ecu_frames.bad_checksum + st.ecu_frames.bad_length + st.ecu_frames.bad_values);

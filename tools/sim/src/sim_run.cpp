@@ -125,6 +125,9 @@ std::unique_ptr<Ecu> make_ecu(const SimSetup& setup, const plant::Scenario& scen
 RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, ControllerKind k,
                        std::optional<std::uint64_t> seed, bool record_bus) {
   const auto wall0 = std::chrono::steady_clock::now();
+  // The estimator's first frames (its covariance still the start's) are left out of the NIS.
+  constexpr double kNisFrom_s = 2.0;
+  double nis_sum = 0.0;
   RunResult res;
   res.scenario = scenario.name;
   res.controller = k;
@@ -232,6 +235,10 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
 
     TraceRow row = make_trace_row(t, plant.truth(), decoder, encoder);
     row.swa_cmd_ctrl_deg = ecu->outputs().swa_cmd_deg;
+    if (ecu->outputs().diag.est_frame && t >= kNisFrom_s) {
+      ++res.stats.estimator_frames;
+      nis_sum += ecu->outputs().diag.est_nis;
+    }
     if (car) {
       // A car's bus carries no LATCTL_STATUS: mode, fault bits and the controller's error come from the firmware.
       // A torque port's wire value is a torque: the angle command column is the controller's.
@@ -253,6 +260,9 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
                              " frames (listener queue full)");
   }
   res.summary = summarize(res.trace, metrics_spec_for(setup, scenario), limit_model_for(setup, scenario));
+  if (res.stats.estimator_frames > 0) {
+    res.stats.estimator_mean_nis = nis_sum / static_cast<double>(res.stats.estimator_frames);
+  }
   res.stats.vehicle_tx = encoder.stats();
   res.stats.ecu_frames = decoder.stats();
   if (car) {

@@ -91,6 +91,7 @@ class Controller {
     Mode mode = Mode::kOff;
     double cmd_rad = 0.0;
     bool request = false;
+    bool frame_taken = false;  // the estimator took a camera frame this cycle
   };
 
   void adopt(const VehicleParams& vehicle, const ControllerParams& params, LateralLaw& law) noexcept;
@@ -103,7 +104,8 @@ class Controller {
   void find_centre(Cycle& c) noexcept;
   // In place of the three above when the Kalman estimator is configured (estimator_kalman).
   void estimate(const Inputs& in, const CheckedInputs& checked, Cycle& c) noexcept;
-  void take_frame(const LanePolynomial* left, const LanePolynomial* right, double exposure_time_s) noexcept;
+  [[nodiscard]] bool take_frame(const LanePolynomial* left, const LanePolynomial* right,
+                                double exposure_time_s) noexcept;
   [[nodiscard]] LawReference run_law(const Cycle& c) noexcept;
   void supervise(const CheckedInputs& in, const LawReference& ref, Cycle& c) noexcept;
   [[nodiscard]] LawFeedback steer(const LawReference& ref, Cycle& c) noexcept;

@@ -125,6 +125,8 @@ class LaneEstimator {
   [[nodiscard]] std::uint32_t resets() const noexcept { return resets_; }
   [[nodiscard]] std::uint32_t outliers() const noexcept { return outliers_; }
   [[nodiscard]] bool last_frame_reset() const noexcept { return last_reset_; }
+  // The last frame went through the update (not a start or restart of the lane): last_nis() is its NIS.
+  [[nodiscard]] bool last_frame_corrected() const noexcept { return last_corrected_; }
   // Predictions that came out non-finite (the filter then started over).
   [[nodiscard]] std::uint32_t non_finite() const noexcept { return non_finite_; }
 
@@ -171,6 +173,7 @@ class LaneEstimator {
   std::uint32_t outliers_ = 0;
   std::uint32_t non_finite_ = 0;
   bool last_reset_ = false;
+  bool last_corrected_ = false;
 };
 
 }  // namespace latctl::core

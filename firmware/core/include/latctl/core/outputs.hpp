@@ -64,6 +64,14 @@ struct Diagnostics {
   double lane_lost_time_s = 0.0;      // how long no line has been usable
   double return_path_offset_m = 0.0;  // reference offset the LQR tracks (0 once back on the centre)
   bool target_valid = false;          // an error could be computed this cycle
+  // The Kalman estimator (estimator_kalman): its sensor-error and sideslip estimates, and the frame it took this
+  // cycle through its update (not a frame that started the lane) with that frame's normalised innovation squared
+  // (chi-square with 4 degrees of freedom when the filter is consistent).
+  double est_gyro_bias_rad_s = 0.0;
+  double est_swa_offset_rad = 0.0;
+  double est_vy_mps = 0.0;
+  bool est_frame = false;
+  double est_nis = 0.0;
 };
 
 struct Outputs {

@@ -85,6 +85,10 @@ struct RunStats {
   std::uint64_t bus_frames = 0;
   std::uint64_t cycles = 0;
   ApolloStats apollo{};  // apollo only
+  // The Kalman estimator's consistency: camera frames it corrected with from 2 s on, and their mean normalised
+  // innovation squared (4 for a consistent filter: chi-square with 4 degrees of freedom).
+  std::uint64_t estimator_frames = 0;
+  double estimator_mean_nis = 0.0;
   double wall_time_s = 0.0;
 };
 
