@@ -7,6 +7,10 @@ latctl_add_gtest(latctl_controller_unit_tests LABEL core
           supervisor_test.cpp controller_test.cpp return_path_test.cpp property_test.cpp lqr_law_test.cpp
           law_seam_test.cpp wire_quantum_test.cpp lane_estimator_test.cpp
   LIBS latctl::core)
+# Cross-built tests run under qemu-user: the property test takes its shorter run there (property_test.cpp).
+if(CMAKE_CROSSCOMPILING)
+  target_compile_definitions(latctl_controller_unit_tests PRIVATE LATCTL_TEST_EMULATED=1)
+endif()
 
 # Model and gain table: error model vs single-track physics, GainTable, binary format, allocations.
 latctl_add_gtest(latctl_gain_table_tests LABEL core

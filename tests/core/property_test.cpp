@@ -174,10 +174,11 @@ struct Checker {
   }
 };
 
-// 10 000 sequences; under ASan + UBSan (the dev stage) 2 000, with the coverage floors scaled alike: the sanitizers
-// look for memory and undefined behaviour, which the first 2 000 sequences exercise as the rest do, and the full
-// count through the Kalman estimator takes 9 minutes there (10 s in release).
-#if defined(__SANITIZE_ADDRESS__)
+// 10 000 sequences; under ASan + UBSan (the dev stage) and under qemu-user (the cross-built aarch64 tests) 2 000,
+// with the coverage floors scaled alike. The sanitizers look for memory and undefined behaviour, and the cross run
+// for the target's arithmetic; the first 2 000 sequences exercise both as the rest do. The full count through the
+// Kalman estimator takes 10 s in release, 9 minutes under the sanitizers and 7 under qemu.
+#if defined(__SANITIZE_ADDRESS__) || defined(LATCTL_TEST_EMULATED)
 constexpr int kSequences = 2000;
 #else
 constexpr int kSequences = 10000;
