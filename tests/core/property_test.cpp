@@ -174,11 +174,12 @@ struct Checker {
   }
 };
 
-// 10 000 sequences; under ASan + UBSan (the dev stage) and under qemu-user (the cross-built aarch64 tests) 2 000,
-// with the coverage floors scaled alike. The sanitizers look for memory and undefined behaviour, and the cross run
-// for the target's arithmetic; the first 2 000 sequences exercise both as the rest do. The full count through the
-// Kalman estimator takes 10 s in release, 9 minutes under the sanitizers and 7 under qemu.
-#if defined(__SANITIZE_ADDRESS__) || defined(LATCTL_TEST_EMULATED)
+// 10 000 sequences in the release build; 2 000 in the unoptimised ones (ASan + UBSan, gcov) and under qemu-user (the
+// cross-built aarch64 tests), with the coverage floors scaled alike. Those runs look for memory errors, undefined
+// behaviour, coverage and the target's arithmetic, which the first 2 000 sequences exercise as the rest do. The full
+// count through the Kalman estimator takes 10 s in release, 9 minutes under the sanitizers, over 11 under gcov and 7
+// under qemu.
+#if !defined(NDEBUG) || defined(__SANITIZE_ADDRESS__) || defined(LATCTL_TEST_EMULATED)
 constexpr int kSequences = 2000;
 #else
 constexpr int kSequences = 10000;
