@@ -151,10 +151,10 @@ void Controller::step(const Inputs& in, Outputs& out) noexcept {
   c.dt_s = update_time(in.time_s, c.time_ok);
   if (!c.time_ok) c.bits |= fault_bit::time_invalid;
   const CheckedInputs checked = validate(in, c);
-  dead_reckon(in, c);
   if (params_.estimator_kalman) {
-    estimate(in, checked, c);
+    estimate(in, checked, c);  // the estimator predicts the pose itself: the odometry is not needed
   } else {
+    dead_reckon(in, c);
     track_lanes(checked, c);
     find_centre(c);
   }
