@@ -200,6 +200,13 @@ double offset_without_feedforward(const VehicleParams& v, const GainTable& t, do
   return ess(0);
 }
 
+// The LQR's equilibrium offset on a straight under a front-wheel misalignment: e_ss = (A - B1 K)^-1 (-B1 bias).
+double offset_under_misalignment(const VehicleParams& v, const GainTable& t, double speed, double bias_rad) {
+  const ErrorModel m = error_model(v, speed);
+  const Mat4 acl = m.a - m.b1 * t.lookup(speed);
+  return acl.fullPivLu().solve(-(m.b1 * bias_rad))(0);
+}
+
 // The feedforward itself, in the loop docs/theory.md, section 5, describes: the linear model, u = -K e + delta_ff with
 // the real LQR gain and the core's feedforward unit, the state measured exactly. Steady-state e1 is zero to machine
 // precision with it, and the model's own equilibrium offset without it.
@@ -275,9 +282,7 @@ TEST(IntegralAction, RemovesTheOffsetASteeringMisalignmentLeaves) {
     const Vehicle& veh = vehicle(name);
     const double speed = 25.0;
     const double bias = 0.2 * kRadPerDeg;
-    const ErrorModel m = error_model(veh.file.vehicle, speed);
-    const Mat4 acl = m.a - m.b1 * veh.table.lookup(speed);
-    const double expected = acl.fullPivLu().solve(-(m.b1 * bias))(0);
+    const double expected = offset_under_misalignment(veh.file.vehicle, veh.table, speed, bias);
     ASSERT_GT(std::fabs(expected), 0.01) << name;  // the case must be one the LQR alone visibly loses
 
     ControllerParams p;
@@ -304,9 +309,7 @@ TEST(IntegralAction, IsClampedSoABiasBeyondItsLimitStaysPartlyUncorrected) {
   const Vehicle& veh = vehicle("lincoln_mkz");
   const double speed = 25.0;
   const double bias_deg = 0.7;
-  const ErrorModel m = error_model(veh.file.vehicle, speed);
-  const Mat4 acl = m.a - m.b1 * veh.table.lookup(speed);
-  const double expected = acl.fullPivLu().solve(-(m.b1 * (bias_deg - 0.5) * kRadPerDeg))(0);
+  const double expected = offset_under_misalignment(veh.file.vehicle, veh.table, speed, (bias_deg - 0.5) * kRadPerDeg);
   ControllerParams p;
   p.estimator_kalman = false;  // the estimator's offset would take up the rest
   p.integral_band_m = 10.0;    // integrate whatever the offset, to reach the clamp
@@ -325,9 +328,7 @@ TEST(KalmanEstimator, RemovesTheOffsetASteeringMisalignmentLeavesWithoutIntegral
     const Vehicle& veh = vehicle(name);
     const double speed = 25.0;
     const double bias = 0.2 * kRadPerDeg;
-    const ErrorModel m = error_model(veh.file.vehicle, speed);
-    const Mat4 acl = m.a - m.b1 * veh.table.lookup(speed);
-    const double lqr_alone = acl.fullPivLu().solve(-(m.b1 * bias))(0);
+    const double lqr_alone = offset_under_misalignment(veh.file.vehicle, veh.table, speed, bias);
     ControllerParams p;
     p.estimator_kalman = true;
     p.integral_time_s = 0.0;

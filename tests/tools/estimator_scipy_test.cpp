@@ -10,23 +10,15 @@
 
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/core/lane_estimator.hpp"
+#include "support/exact_text.hpp"
 #include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 namespace latctl::core {
 namespace {
 
-void put(std::ostringstream& os, double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, " %.17g", x);
-  os << buf;
-}
-
-template <typename M>
-void put_all(std::ostringstream& os, const M& m) {
-  for (int i = 0; i < m.rows(); ++i)
-    for (int j = 0; j < m.cols(); ++j) put(os, m(i, j));
-}
+using test::put;
+using test::put_all;
 
 TEST(EstimatorScipy, SteadyStateCovarianceIsSolveDiscreteAresToOneInABillion) {
   const auto file = config::load_vehicle_file(test::vehicle_config("lincoln_mkz"));

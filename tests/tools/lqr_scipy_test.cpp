@@ -9,16 +9,13 @@
 #include "latctl/config/vehicle_file.hpp"
 #include "latctl/lqr/lqr.hpp"
 #include "lqr_test_util.hpp"
+#include "support/exact_text.hpp"
 #include "support/test_paths.hpp"
 
 namespace latctl::lqr {
 namespace {
 
-void put(std::ostringstream& os, double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, " %.17g", x);
-  os << buf;
-}
+using test::put;
 
 TEST(LqrScipy, GainsMatchSolveDiscreteAreToOneInABillion) {
   // Dense at low speed, where the gains change fastest and the closed loop is slowest.
