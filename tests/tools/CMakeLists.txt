@@ -41,6 +41,7 @@ add_dependencies(latctl_limits_golden_tools_tests latctl_params_json)
 latctl_add_gtest(latctl_hil_tests LABEL tools
   SOURCES hil_plant_test.cpp
   LIBS latctl::hil latctl::dbc_latctl)
+add_dependencies(latctl_hil_tests latctl)
 
 # Corpus replay: the manifest, per-trace outputs through the CLI, sharding, the report and the diff.
 latctl_add_gtest(latctl_fleet_tests LABEL tools

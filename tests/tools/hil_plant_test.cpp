@@ -2,24 +2,33 @@
 // controller's LATCTL_STATUS is seen; what came before is not part of the run), the scenario grid (one row per
 // 10 ms from t = 0), the frames it sends (exactly those the SIL vehicle encoder makes from the same plant, byte for
 // byte, in order), and a command acting from the instant the bus stamped it (the trace's truth equals an offline
-// plant commanded at that instant). The loop runs in real time for a fraction of a second; nothing here depends on
-// how late it wakes up.
+// plant commanded at that instant). The same on a car port (the RAV4's STEERING_LKA torque port, with opendbc's DBC
+// from the shared CAN data): the car's command message starts the run, the frames are those of the SIL car side
+// (sim::PortVehicle) with their bus indices, and a torque command steers the torque EPS from its stamp. The loop
+// runs in real time for a fraction of a second; nothing here depends on how late it wakes up.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
 #include <span>
 #include <sstream>
 #include <vector>
 
 #include "latctl/core/types.hpp"
+#include "latctl/dbc/codec.hpp"
+#include "latctl/dbc/e2e.hpp"
 #include "latctl/dbc/latctl_messages.hpp"
 #include "latctl/hal/can_bus.hpp"
 #include "latctl/hal/clock.hpp"
 #include "latctl/hil/realtime_plant.hpp"
 #include "latctl/plant/plant.hpp"
 #include "latctl/plant/scenario.hpp"
+#include "latctl/sim/port_vehicle.hpp"
 #include "latctl/sim/sim_run.hpp"
 #include "latctl/sim/vehicle_frames.hpp"
+#include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
 namespace latctl::hil {
@@ -185,6 +194,147 @@ TEST(RealtimePlant, ACommandActsFromTheInstantTheBusStampedIt) {
   ASSERT_TRUE(commanded);
   // And the wheel did move towards the command (the EPS follows after its transport delay).
   EXPECT_LT(r.run.trace.back().swa_meas_deg, -1.0);
+}
+
+// ---- On a car port ----
+
+class RealtimePlantPort : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto data = test::can_data_dir();
+    if (!data) GTEST_SKIP() << test::can_data_missing_message();
+    ASSERT_EQ(::setenv("LATCTL_DBC_PATH", (*data / "opendbc").c_str(), 1), 0);
+    setup = sim::load_sim_setup(test::vehicle_config("toyota_rav4_2018").string());
+    (void)sim::attach_car_port(setup, (test::source_dir() / "firmware/config/ports/toyota_rav4_tssp.toml").string());
+  }
+  // The car's command message (STEERING_LKA) as the firmware would send it: request bit, torque, Toyota's sum.
+  [[nodiscard]] hal::CanFrame lka(bool request, double torque, std::uint8_t counter) const {
+    const app::PortTx& tx = setup.port->tx_message;
+    const dbc::MessageDesc& d = tx.message.desc;
+    hal::CanFrame f;
+    f.id = d.id;
+    f.len = d.length;
+    const std::span<std::uint8_t> payload(f.data.data(), d.length);
+    EXPECT_TRUE(dbc::encode_signal(d.signals[tx.request[0]], request ? 1.0 : 0.0, payload).ok());
+    EXPECT_TRUE(dbc::encode_signal(d.signals[tx.command], torque, payload).ok());
+    EXPECT_TRUE(dbc::fill_e2e(d.e2e, d.id, counter, payload));
+    return f;
+  }
+  sim::SimSetup setup;
+  plant::Scenario scenario = plant::load_scenario_file(plant::resolve_scenario("offset_left_20mps"));
+};
+
+TEST_F(RealtimePlantPort, StartsOnTheCarsCommandMessageAndSendsWhatTheSilCarSends) {
+  ScriptedBus bus;
+  bus.script.push_back({1, status_frame()});      // latctl's status is no sign of life on a car's bus
+  bus.script.push_back({3, lka(false, 0.0, 0)});  // the car's command message is
+  ASSERT_TRUE(bus.open() && bus.activate());
+  RealtimePlantOptions o;
+  o.duration_s = 0.2;
+  std::ostringstream log;
+  const RealtimePlantResult r = run_realtime_plant(setup, scenario, bus, o, nullptr, log);
+  ASSERT_FALSE(r.controller_missing);
+  EXPECT_FALSE(r.stats.controller_seen_before_start);  // not on the first poll, where only the status was
+  EXPECT_EQ(r.stats.frames_discarded_at_start, 2u);
+  ASSERT_EQ(r.run.trace.size(), 21u);
+
+  // The SIL car side, by hand: the same plant (its torque EPS) and sim::PortVehicle on the same grid.
+  plant::Plant p(setup.vehicle, sim::plant_params_for(setup), scenario, scenario.seed);
+  EXPECT_EQ(sim::plant_params_for(setup).steering.mode, plant::SteeringMode::kTorque);
+  sim::PortVehicle car(*setup.port);
+  std::vector<hal::CanFrame> want;
+  for (int k = 0; k <= 20; ++k) {
+    p.advance_to(k * 0.01);
+    for (const plant::SensorMessage& m : p.take_messages()) {
+      car.publish_due(std::llround(plant::publish_time_s(m) * 1e9) - 1, want);
+      car.take(m, want);
+    }
+    car.publish_due(static_cast<std::int64_t>(k) * 10'000'000, want);
+  }
+  ASSERT_GT(want.size(), 40u);
+  bool lanes_on_camera_bus = false;
+  ASSERT_EQ(bus.sent.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(bus.sent[i].id, want[i].id) << "frame " << i;
+    EXPECT_EQ(bus.sent[i].bus, want[i].bus) << "frame " << i;
+    lanes_on_camera_bus = lanes_on_camera_bus || bus.sent[i].bus == 1;
+    ASSERT_EQ(bus.sent[i].len, want[i].len) << "frame " << i;
+    for (std::size_t b = 0; b < want[i].len; ++b) EXPECT_EQ(bus.sent[i].data[b], want[i].data[b]) << "frame " << i;
+  }
+  EXPECT_TRUE(lanes_on_camera_bus);  // the camera's lane frames go to the port's second bus
+  EXPECT_EQ(r.stats.frames_sent, want.size());
+  for (const sim::TraceRow& row : r.run.trace) {
+    EXPECT_FALSE(row.steer_request);
+    EXPECT_TRUE(std::isnan(row.swa_cmd_deg));  // the wire carries a torque
+  }
+}
+
+TEST_F(RealtimePlantPort, ATorqueCommandSteersTheTorqueEpsFromTheInstantTheBusStampedIt) {
+  ScriptedBus bus;
+  bus.script.push_back({1, lka(false, 0.0, 0)});
+  bus.script.push_back({8, lka(true, 600.0, 1)});  // during the run: 600 of 1500 units
+  hal::CanFrame corrupt = lka(true, -1500.0, 2);
+  corrupt.data[1] ^= 0x01;  // the sum no longer holds: the EPS ignores it
+  bus.script.push_back({12, corrupt});
+  ASSERT_TRUE(bus.open() && bus.activate());
+  RealtimePlantOptions o;
+  o.duration_s = 0.3;
+  std::ostringstream log;
+  const RealtimePlantResult r = run_realtime_plant(setup, scenario, bus, o, nullptr, log);
+  ASSERT_FALSE(r.controller_missing);
+  ASSERT_EQ(bus.handed_out_ns.size(), 3u);
+  EXPECT_EQ(r.stats.controller_frames.commands, 1u);
+  EXPECT_EQ(r.stats.controller_frames.bad_checksum, 1u);
+  EXPECT_EQ(r.stats.commands_applied, 1u);
+  const double ta = static_cast<double>(bus.handed_out_ns[1] - r.stats.start_monotonic_ns) * 1e-9;
+  ASSERT_GT(ta, 0.0);
+  ASSERT_LT(ta, 0.25);
+
+  plant::Plant p(setup.vehicle, sim::plant_params_for(setup), scenario, scenario.seed);
+  bool commanded = false;
+  ASSERT_EQ(r.run.trace.size(), 31u);
+  for (std::size_t k = 0; k < r.run.trace.size(); ++k) {
+    const double t = static_cast<double>(k) * 0.01;
+    if (!commanded && ta <= t) {
+      p.advance_to(ta);
+      p.command_steering_torque(600.0 / 1500.0, true);
+      commanded = true;
+    }
+    p.advance_to(t);
+    const plant::Truth truth = p.truth();
+    const sim::TraceRow& row = r.run.trace[k];
+    EXPECT_DOUBLE_EQ(row.swa_meas_deg, truth.swa_rad * core::kDegPerRad) << "t = " << t;
+    EXPECT_DOUBLE_EQ(row.y_m, truth.state.y_m) << "t = " << t;
+    EXPECT_EQ(row.steer_request, commanded) << "t = " << t;
+  }
+  ASSERT_TRUE(commanded);
+  // A positive torque turns the wheel left (ISO 8855: positive angle).
+  EXPECT_GT(r.run.trace.back().swa_meas_deg, r.run.trace.front().swa_meas_deg + 0.5);
+}
+
+// The command line: a car port takes a bus spec for each of its buses, by name; a missing one, an unknown name or
+// several specs without a port are refused before any bus is opened (exit 2); on buses where no controller talks
+// the run does not start and says which message it waited for (exit 1).
+TEST_F(RealtimePlantPort, TheCommandLineTakesABusPerPortBusAndNamesWhatItWaitedFor) {
+  const test::ScratchDir dir;
+  const std::string port = (test::source_dir() / "firmware/config/ports/toyota_rav4_tssp.toml").string();
+  const std::string base = test::program("latctl") + " plant --vehicle " +
+                           test::vehicle_config("toyota_rav4_2018").string() + " --scenario offset_left_20mps --out " +
+                           (dir / "out").string();
+  auto r = test::run_command(base + " --port " + port + " --bus pt=null");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no spec for the port's bus 'camera'"), std::string::npos) << r.output;
+  r = test::run_command(base + " --port " + port + " --bus pt=null --bus radar=null");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("'radar' is not a bus of the port 'toyota_rav4_tssp'"), std::string::npos) << r.output;
+  r = test::run_command(base + " --bus null --bus null");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("several --bus need --port"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "summary.json"));
+
+  r = test::run_command(base + " --port " + port + " --bus pt=null --bus camera=null --wait-controller 0.2");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no STEERING_LKA from a controller on pt=null camera=null"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -88,19 +88,11 @@ sim::SimSetup setup_for(const SimOptions& o) {
   sim::SimSetup setup = sim::load_sim_setup(o.vehicle, so);
   std::fprintf(stderr, "latctl sim: lqr runs on %s\n", setup.table_description.c_str());
   if (!o.port.empty()) {
-    config::refuse_directory("--port", o.port);
-    app::LoadedPort loaded = app::load_port_file(o.port);
-    for (const std::string& w : loaded.warnings) std::fprintf(stderr, "latctl sim: warning: %s\n", w.c_str());
-    if (!loaded.port.car_command()) {
-      throw config::ConfigError(o.port + ": the port " + std::string(loaded.port.port_name()) +
-                                " sends no car command message ([port] transmit = \"angle\" or \"torque\"): "
-                                "there is nothing for the simulated EPS to follow");
-    }
-    setup.port = std::make_shared<const app::Port>(loaded.port);
-    setup.port_path = o.port;
-    std::fprintf(stderr, "latctl sim: on the port %s (%s, %s)\n", std::string(loaded.port.port_name()).c_str(),
-                 loaded.port.tx_message.message.name.data(),
-                 loaded.port.tx == app::PortTxKind::kTorque ? "torque EPS" : "angle EPS");
+    for (const std::string& w : sim::attach_car_port(setup, o.port))
+      std::fprintf(stderr, "latctl sim: warning: %s\n", w.c_str());
+    std::fprintf(stderr, "latctl sim: on the port %s (%s, %s)\n", std::string(setup.port->port_name()).c_str(),
+                 setup.port->tx_message.message.name.data(),
+                 setup.port->tx == app::PortTxKind::kTorque ? "torque EPS" : "angle EPS");
   }
   sim::ApolloParams apollo = o.baselines.apollo;  // Apollo's own Q, R, schedule and look-ahead; T from [lqr]
   apollo.lqr = setup.baselines.apollo.lqr;

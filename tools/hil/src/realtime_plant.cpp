@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <ostream>
 #include <span>
 
@@ -14,6 +15,7 @@
 #include "latctl/hal/periodic_timer.hpp"
 #include "latctl/plant/plant.hpp"
 #include "latctl/sim/metrics.hpp"
+#include "latctl/sim/port_vehicle.hpp"
 #include "latctl/sim/trace.hpp"
 #include "latctl/sim/trace_row.hpp"
 
@@ -54,6 +56,11 @@ void drain(hal::CanBus& bus, std::vector<Received>& out) {
 
 bool stopping(const volatile std::sig_atomic_t* stop) { return stop != nullptr && *stop != 0; }
 
+bool is_port_command(const app::Port& port, const hal::CanFrame& f) noexcept {
+  const dbc::MessageDesc& d = port.tx_message.message.desc;
+  return f.bus == 0 && f.id == d.id && f.extended == d.extended && !f.remote && !f.error;
+}
+
 }  // namespace
 
 TimeDistribution distribution_us(std::vector<std::int64_t> samples_ns) {
@@ -93,6 +100,9 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   pending.reserve(1024);
 
   // ---- Startup: scenario time starts once the controller is known to be on the bus. ----
+  const app::Port* port = setup.port.get();
+  const bool torque_port = port != nullptr && port->tx == app::PortTxKind::kTorque;
+  const std::string awaited = port != nullptr ? std::string(port->tx_message.message.name.data()) : "LATCTL_STATUS";
   const std::int64_t open_ns = hal::monotonic_now_ns();
   if (options.wait_controller_s > 0.0) {
     sim::EcuFrameDecoder probe;
@@ -100,14 +110,19 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
     poll.start();
     bool seen = false;
     bool first_poll = true;
-    log << "latctl plant: waiting up to " << options.wait_controller_s << " s for the controller's LATCTL_STATUS on "
-        << bus.name() << "\n"
+    log << "latctl plant: waiting up to " << options.wait_controller_s << " s for the controller's " << awaited
+        << " on " << bus.name() << "\n"
         << std::flush;
     while (!seen) {
       pending.clear();
       drain(bus, pending);
       for (const Received& r : pending) {
-        if (probe.decode(r.frame) == sim::EcuFrameDecoder::Kind::kStatus) seen = true;
+        // On a car's bus the controller's sign of life is its command message (sent every period, requesting or
+        // not); on latctl's own, LATCTL_STATUS.
+        if (port != nullptr ? is_port_command(*port, r.frame)
+                            : probe.decode(r.frame) == sim::EcuFrameDecoder::Kind::kStatus) {
+          seen = true;
+        }
       }
       st.frames_discarded_at_start += pending.size();
       if (seen) {
@@ -138,9 +153,11 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   pending.clear();
 
   // ---- The run. ----
-  plant::Plant plant(setup.vehicle, setup.plant, scenario, run.seed);
+  plant::Plant plant(setup.vehicle, sim::plant_params_for(setup), scenario, run.seed);
   sim::VehicleFrameEncoder encoder;
   sim::EcuFrameDecoder decoder;
+  std::optional<sim::PortVehicle> car;  // a car port: the vehicle side speaks that car's matrix
+  if (port != nullptr) car.emplace(*port);
   std::vector<hal::CanFrame> frames;
   const auto ticks = static_cast<std::int64_t>(std::floor(duration / period_s + 1e-9)) + 1;  // rows of the SIL run
   run.trace.reserve(static_cast<std::size_t>(ticks));
@@ -150,6 +167,17 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   lateness_ns.reserve(static_cast<std::size_t>(ticks) * 8);
   std::int64_t last_command_ns = -1;
   std::int64_t max_gap_ns = 0;
+  const auto send = [&](const hal::CanFrame& f, std::int64_t publish_ns) {
+    const hal::SendResult sr = bus.send(f);
+    if (sr == hal::SendResult::kSent) {
+      ++st.frames_sent;
+    } else if (sr == hal::SendResult::kDropped) {
+      ++st.frames_send_dropped;
+    } else {
+      ++st.frames_send_failed;
+    }
+    lateness_ns.push_back(hal::monotonic_now_ns() - publish_ns);
+  };
 
   hal::PeriodicTimer timer(period);
   const std::int64_t t0 = hal::monotonic_now_ns() + period;
@@ -174,12 +202,24 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
       std::size_t used = 0;
       for (; used < pending.size() && pending[used].arrival_mono_ns <= tick_ns; ++used) {
         const Received& r = pending[used];
-        if (decoder.decode(r.frame) != sim::EcuFrameDecoder::Kind::kCommand) continue;
+        if (car) {
+          const std::uint64_t before = car->stats().commands;
+          car->read(r.frame);
+          if (car->stats().commands == before) continue;
+        } else if (decoder.decode(r.frame) != sim::EcuFrameDecoder::Kind::kCommand) {
+          continue;
+        }
         const double ta = static_cast<double>(r.arrival_mono_ns - t0) * 1e-9;
         if (ta < plant.time_s() - 0.5 * plant.step_s()) ++st.commands_applied_late;
         plant.advance_to(ta);
-        const sim::SteeringCommandRx& cmd = decoder.command();
-        plant.command_steering(cmd.swa_cmd_deg * core::kRadPerDeg, cmd.request);
+        if (!car) {
+          const sim::SteeringCommandRx& cmd = decoder.command();
+          plant.command_steering(cmd.swa_cmd_deg * core::kRadPerDeg, cmd.request);
+        } else if (torque_port) {
+          plant.command_steering_torque(car->command().fraction, car->command().request);
+        } else {
+          plant.command_steering(car->command().value * core::kRadPerDeg, car->command().request);
+        }
         ++st.commands_applied;
         if (st.first_command_s < 0.0) st.first_command_s = ta;
         if (last_command_ns >= 0) max_gap_ns = std::max(max_gap_ns, r.arrival_mono_ns - last_command_ns);
@@ -190,21 +230,25 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
       plant.advance_to(t);
       for (const plant::SensorMessage& m : plant.take_messages()) {
         frames.clear();
-        encoder.encode(m, frames);
-        const std::int64_t publish_ns = t0 + std::llround(plant::publish_time_s(m) * 1e9);
-        for (const hal::CanFrame& f : frames) {
-          const hal::SendResult sr = bus.send(f);
-          if (sr == hal::SendResult::kSent) {
-            ++st.frames_sent;
-          } else if (sr == hal::SendResult::kDropped) {
-            ++st.frames_send_dropped;
-          } else {
-            ++st.frames_send_failed;
-          }
-          lateness_ns.push_back(hal::monotonic_now_ns() - publish_ns);
+        const std::int64_t publish_rel_ns = std::llround(plant::publish_time_s(m) * 1e9);
+        if (car) {
+          // The car's messages go out at their own periods, each from the values published before it was due
+          // (as in `latctl sim --port`); each frame is stamped with its due time.
+          car->publish_due(publish_rel_ns - 1, frames);
+          car->take(m, frames);
+          for (const hal::CanFrame& f : frames) send(f, t0 + f.timestamp_ns);
+        } else {
+          encoder.encode(m, frames);
+          for (const hal::CanFrame& f : frames) send(f, t0 + publish_rel_ns);
         }
       }
+      if (car) {
+        frames.clear();
+        car->publish_due(tick_ns - t0, frames);
+        for (const hal::CanFrame& f : frames) send(f, t0 + f.timestamp_ns);
+      }
       sim::TraceRow row = sim::make_trace_row(t, plant.truth(), decoder, encoder);
+      if (car) sim::fill_port_columns(*car, torque_port, row);
       sim::fill_jerk(run.trace.empty() ? nullptr : &run.trace.back(), row);
       run.trace.push_back(row);
     }
@@ -218,6 +262,14 @@ RealtimePlantResult run_realtime_plant(const sim::SimSetup& setup, const plant::
   st.send_lateness = distribution_us(std::move(lateness_ns));
   st.frames_encoded = encoder.stats();
   st.controller_frames = decoder.stats();
+  if (car) {
+    st.frames_encoded = car->lane_stats();
+    st.frames_encoded.frames = car->stats().frames;
+    st.controller_frames.commands = car->stats().commands;
+    st.controller_frames.bad_checksum = car->stats().bad_commands;
+    st.controller_frames.counter_errors = car->stats().counter_errors;
+    st.controller_frames.ignored = car->stats().ignored;
+  }
   st.max_command_gap_ms = static_cast<double>(max_gap_ns) * 1e-6;
   run.summary =
       sim::summarize(run.trace, sim::metrics_spec_for(setup, scenario), sim::limit_model_for(setup, scenario));

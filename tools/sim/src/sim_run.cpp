@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "latctl/app/gain_selection.hpp"
+#include "latctl/app/port_file.hpp"
+#include "latctl/config/file_checks.hpp"
 #include "latctl/config/gain_identity.hpp"
 #include "latctl/config/toml_section.hpp"
 #include "latctl/core/types.hpp"
@@ -91,6 +93,31 @@ LimitModel limit_model_for(const SimSetup& setup, const plant::Scenario& scenari
   return LimitModel{setup.vehicle, p.max_lateral_accel_mps2, p.max_lateral_jerk_mps3};
 }
 
+std::vector<std::string> attach_car_port(SimSetup& setup, const std::string& port_path) {
+  config::refuse_directory("--port", port_path);
+  app::LoadedPort loaded = app::load_port_file(port_path);
+  if (!loaded.port.car_command()) {
+    throw config::ConfigError(port_path + ": the port " + std::string(loaded.port.port_name()) +
+                              " sends no car command message ([port] transmit = \"angle\" or \"torque\"): "
+                              "there is nothing for the simulated EPS to follow");
+  }
+  setup.port = std::make_shared<const app::Port>(loaded.port);
+  setup.port_path = port_path;
+  return loaded.warnings;
+}
+
+plant::PlantParams plant_params_for(const SimSetup& setup) {
+  plant::PlantParams p = setup.plant;
+  const bool torque_port = setup.port && setup.port->tx == app::PortTxKind::kTorque;
+  if (p.steering.mode == plant::SteeringMode::kTorque && !torque_port) {
+    throw config::ConfigError(setup.vehicle_path +
+                              ": [plant.steering] mode = \"torque\": a torque EPS takes a torque port's command "
+                              "(--port, e.g. ports/toyota_rav4_tssp.toml)");
+  }
+  if (torque_port) p.steering.mode = plant::SteeringMode::kTorque;
+  return p;
+}
+
 MetricsSpec metrics_spec_for(const SimSetup& setup, const plant::Scenario& scenario) {
   MetricsSpec m;
   m.period_s = setup.controller.nominal_period_s;
@@ -147,16 +174,8 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
     }
   }
 
-  // A torque port steers the plant's torque EPS; latctl's matrix and an angle port its angle servo.
-  plant::PlantParams plant_params = setup.plant;
   const bool torque_port = setup.port && setup.port->tx == app::PortTxKind::kTorque;
-  if (plant_params.steering.mode == plant::SteeringMode::kTorque && !torque_port) {
-    throw config::ConfigError(setup.vehicle_path +
-                              ": [plant.steering] mode = \"torque\": a torque EPS takes a torque port's command "
-                              "(latctl sim --port, e.g. ports/toyota_rav4_tssp.toml)");
-  }
-  if (torque_port) plant_params.steering.mode = plant::SteeringMode::kTorque;
-  plant::Plant plant(setup.plant_vehicle.value_or(setup.vehicle), plant_params, scenario, res.seed);
+  plant::Plant plant(setup.plant_vehicle.value_or(setup.vehicle), plant_params_for(setup), scenario, res.seed);
   const std::unique_ptr<Ecu> ecu = make_ecu(setup, scenario, k);
   VehicleFrameEncoder encoder;
   EcuFrameDecoder decoder;
@@ -243,13 +262,12 @@ RunResult run_scenario(const SimSetup& setup, const plant::Scenario& scenario, C
       // A car's bus carries no LATCTL_STATUS: mode, fault bits and the controller's error come from the firmware.
       // A torque port's wire value is a torque: the angle command column is the controller's.
       const core::Outputs& o = ecu->outputs();
-      row.swa_cmd_deg = torque_port ? o.swa_cmd_deg : car->command().value;
-      row.steer_request = car->command().request;
+      fill_port_columns(*car, torque_port, row);
+      if (torque_port) row.swa_cmd_deg = o.swa_cmd_deg;
+      row.swa_cmd_ctrl_deg = o.swa_cmd_deg;
       row.mode = o.mode;
       row.fault_bits = o.fault_bits;
       row.e_lat_ctrl_m = o.diag.e_d_m;
-      row.speed_bus_mps = car->sent_speed_mps();
-      row.swa_meas_bus_deg = car->sent_swa_deg();
     }
     fill_jerk(res.trace.empty() ? nullptr : &res.trace.back(), row);
     res.trace.push_back(row);

@@ -1,6 +1,8 @@
 // Trace rows from the truth and the bus (docs/sim.md defines each column).
 #include "latctl/sim/trace_row.hpp"
 
+#include <limits>
+
 #include "latctl/core/types.hpp"
 
 namespace latctl::sim {
@@ -30,6 +32,15 @@ TraceRow make_trace_row(double t_s, const plant::Truth& truth, const EcuFrameDec
   row.e_lat_ctrl_m = decoder.status().lateral_error_m;
   row.swa_cmd_ctrl_deg = cmd.swa_cmd_deg;  // the SIL loop puts the controller's own value here
   return row;
+}
+
+void fill_port_columns(const PortVehicle& car, bool torque_port, TraceRow& row) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  row.swa_cmd_deg = torque_port ? nan : car.command().value;
+  row.swa_cmd_ctrl_deg = row.swa_cmd_deg;
+  row.steer_request = car.command().request;
+  row.speed_bus_mps = car.sent_speed_mps();
+  row.swa_meas_bus_deg = car.sent_swa_deg();
 }
 
 }  // namespace latctl::sim

@@ -13,6 +13,7 @@
 
 #include "fw_stats.hpp"
 #include "latctl/app/latctl_rx.hpp"
+#include "latctl/app/port_file.hpp"
 #include "latctl/config/file_checks.hpp"
 #include "latctl/config/printable.hpp"
 #include "latctl/config/staged_files.hpp"
@@ -76,39 +77,12 @@ std::vector<hal::socketcan::RxId> rx_ids(const Port& port, std::uint8_t bus) {
   return ids;
 }
 
-// "NAME=SPEC" when the text before the first '=' is a bus name (a spec's own '=' follows a ':' or ',').
-bool named_spec(const std::string& text, std::string& name, std::string& spec) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) return false;
-  const std::string head = text.substr(0, eq);
-  if (head.find_first_of(":,") != std::string::npos) return false;
-  name = head;
-  spec = text.substr(eq + 1);
-  return true;
-}
-
 // The spec of each of the port's buses: --bus (one SPEC, or NAME=SPEC per bus) over [firmware] bus / buses.
 std::vector<std::string> bus_specs(const std::vector<std::string>& cli, const FwConfig& cfg, const Port& port) {
   const std::string name(port.port_name());
   std::vector<std::string> out(port.bus_count);
   if (!cli.empty()) {
-    for (const std::string& t : cli) {
-      std::string bus_name;
-      std::string spec;
-      if (!named_spec(t, bus_name, spec)) {
-        if (cli.size() != 1 || port.bus_count != 1) {
-          throw std::runtime_error("--bus '" + t + "': the port '" + name + "' has " + std::to_string(port.bus_count) +
-                                   " buses: give --bus NAME=SPEC for each");
-        }
-        return {t};
-      }
-      const std::uint8_t b = port.find_bus(bus_name);
-      if (b == Port::kNoIndex)
-        throw std::runtime_error("--bus '" + t + "': '" + bus_name + "' is not a bus of the port '" + name + "'");
-      if (!out[b].empty()) throw std::runtime_error("--bus '" + t + "': the bus '" + bus_name + "' is given twice");
-      if (spec.empty()) throw std::runtime_error("--bus '" + t + "': no spec after '='");
-      out[b] = spec;
-    }
+    out = port_bus_options(cli, port, "--bus");
   } else if (!cfg.buses.empty()) {
     out = cfg.buses;
   } else if (!cfg.bus.empty() && port.bus_count == 1) {

@@ -4,7 +4,13 @@
 // encoder and EPS-side decoder), the trace rows and their CSV, and the metrics.
 //
 // What crosses the bus is all the two processes share: the plant sends the sensor frames and reads only
-// STEERING_COMMAND and LATCTL_STATUS, as the EPS and the vehicle gateway of a real car would.
+// STEERING_COMMAND and LATCTL_STATUS, as the EPS and the vehicle gateway of a real car would. On a car port
+// (SimSetup::port, `latctl plant --port`) the plant is that car as `latctl sim --port` simulates it (port_vehicle.hpp):
+// the car's own messages at their periods with its checksums, the camera's lane frames on the port's lane bus, each
+// frame on the bus its `bus` field names (a hal::MultiBus for a port with several buses), and the car's command
+// message read back as its EPS reads it (a torque port steers the plant's torque EPS). A car's bus carries no
+// LATCTL_STATUS, so the trace's mode, fault_bits and e_lat_ctrl_m stay OFF, 0, 0 there, and a torque port's
+// swa_cmd_deg is NaN (the wire carries a torque): the firmware's own statistics hold its modes.
 //
 // Time. Scenario time t = 0 is an absolute CLOCK_MONOTONIC instant; tick k is due at t0 + k * period (the loop
 // period, [controller] nominal_period_s of the vehicle file: the grid `latctl sim` and latctl-fw run on)
@@ -17,7 +23,8 @@
 //
 // Startup. The controller may start before or after the plant: the plant opens the bus and waits (up to
 // wait_controller_s) for the controller's first LATCTL_STATUS before scenario time starts, so every run starts
-// from the same state as the SIL run of the same scenario. End: the plant ends the scenario; stopping the
+// from the same state as the SIL run of the same scenario. On a car port the controller's sign of life is its
+// command message, which it sends every period, requesting or not. End: the plant ends the scenario; stopping the
 // controller is the harness's job.
 #pragma once
 

@@ -72,11 +72,21 @@ struct SimSetupOptions {
 // the file and the problem.
 [[nodiscard]] SimSetup load_sim_setup(const std::string& vehicle_path, const SimSetupOptions& options = {});
 
+// Loads a car port file into the setup for a closed loop on that car's matrix (`latctl sim --port`, `latctl plant
+// --port`). Returns the DBC parser's warnings ("file:line: message") for the caller to print. Throws
+// config::ConfigError naming the file: a directory, a port file or DBC that does not load, or a port that sends no
+// car command message (nothing for the simulated EPS to follow).
+std::vector<std::string> attach_car_port(SimSetup& setup, const std::string& port_path);
+
 // The controller parameters a scenario runs with: the setup's, with a stress case's relaxed limits.
 [[nodiscard]] core::ControllerParams controller_params_for(const SimSetup& setup, const plant::Scenario& scenario);
 // The limits the audit holds that run to (the same numbers as the controller's, its own formula).
 [[nodiscard]] LimitModel limit_model_for(const SimSetup& setup, const plant::Scenario& scenario);
 [[nodiscard]] MetricsSpec metrics_spec_for(const SimSetup& setup, const plant::Scenario& scenario);
+// The plant's parameters for the setup: a torque port steers the plant's torque EPS, latctl's matrix and an angle
+// port its angle servo. Throws config::ConfigError for a vehicle file whose [plant.steering] asks for a torque EPS
+// without a torque port.
+[[nodiscard]] plant::PlantParams plant_params_for(const SimSetup& setup);
 
 struct RunStats {
   VehicleTxStats vehicle_tx{};
