@@ -74,6 +74,23 @@ case "$host_bin_dir" in /*) ;; *) host_bin_dir="$PWD/$host_bin_dir" ;; esac
 [ ${#checks[@]} -gt 0 ] || mapfile -t checks < <(hil_registry_all)
 [ ${#checks[@]} -gt 0 ] || die2 "no checks in $HIL_REGISTRY_DIR"
 for n in "${checks[@]}"; do hil_registry_file "$n" >/dev/null || exit 2; done
+# A check that reads the shared real CAN data ('# hil-can-data:' paths under LATCTL_CAN_DATA, e.g. opendbc's DBCs)
+# is skipped, and says so, where that folder lacks them, as the ctests that read it are.
+can_data="$(cd "$LATCTL_CAN_DATA" 2>/dev/null && pwd || true)"
+kept=()
+for n in "${checks[@]}"; do
+  missing=""
+  for x in $(hil_registry_meta "$(hil_registry_file "$n")" can-data); do
+    [ -n "$can_data" ] && [ -e "$can_data/$x" ] || missing="$LATCTL_CAN_DATA/$x"
+  done
+  if [ -n "$missing" ]; then
+    echo "hil-vm: check '$n' skipped: it needs $missing (the shared CAN data, LATCTL_CAN_DATA), which is absent"
+  else
+    kept+=("$n")
+  fi
+done
+checks=(${kept[@]+"${kept[@]}"})
+[ ${#checks[@]} -gt 0 ] || die2 "no check left to run"
 
 echo "== hil-vm: packages"
 # The host side always needs the host's own can-utils, rt-tests, iproute2 (an arm64 guest gets the same programs,
@@ -114,6 +131,7 @@ for n in "${checks[@]}"; do
     command -v "$x" >/dev/null || die2 "check '$n' needs the tool '$x', which is not installed"
     tools+=("$x")
   done
+  for x in $(hil_registry_meta "$f" can-data); do data+=("$can_data/$x"); done
   for d in $(hil_registry_meta "$f" data); do
     case "$d" in /*) p="$d" ;; *) p="$root/$d" ;; esac
     [ -e "$p" ] || die2 "check '$n' needs the project data '$p', which does not exist"
@@ -181,6 +199,7 @@ vm_ir_add_file "$root/scripts/lib/vm/init" /init 0755
   echo "VM_BIN='$bin_dir'"
   echo "VM_CHECKS='${checks[*]}'"
   echo "export HIL_IN_VM=1"
+  [ -z "$can_data" ] || echo "export LATCTL_CAN_DATA='$can_data'"
   for e in ${envs[@]+"${envs[@]}"}; do echo "export ${e%%=*}='${e#*=}'"; done
 } >"$work/latctl-vm.conf"
 vm_ir_add_file "$work/latctl-vm.conf" /etc/latctl-vm.conf

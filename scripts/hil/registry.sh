@@ -12,6 +12,8 @@
 #   # hil-bin: latctl-fw latctl          project binaries, looked up in --bin-dir
 #   # hil-tools: candump cangen          host programs the VM must contain (with their shared libraries)
 #   # hil-data: firmware/config          paths the bus part reads (relative to the repository root, or absolute)
+#   # hil-can-data: opendbc/x.dbc        paths under the shared CAN data ($LATCTL_CAN_DATA, exported to the check):
+#                                        where they are absent hil-vm.sh skips the check and says so
 #   # hil-modules: sch_tbf               kernel modules beyond the CAN stack (the VM loads them with dependencies)
 #   # hil-timeout: 60                    seconds the bus part may take (default 60); exceeded = failure
 #   # hil-host-reference: yes            hil-vm.sh also runs this check on the host, to compare host and VM
