@@ -4,14 +4,22 @@
 // TX guard replacing frames that break a rule. The Toyota ports read opendbc's DBCs from the shared CAN data.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "latctl/app/port_file.hpp"
 #include "latctl/app/port_tx.hpp"
 #include "latctl/app/port_tx_guard.hpp"
+#include "latctl/config/toml_section.hpp"
 #include "latctl/core/torque_loop.hpp"
 #include "support/test_paths.hpp"
 
@@ -351,6 +359,85 @@ TEST_F(ToyotaTx, TheLkaStageAndGuardHoldToyotasTorqueLimits) {
   f.data[4] = static_cast<std::uint8_t>(toyota_sum(f));
   EXPECT_EQ(guard.check(f, steering(30.0), in, idle), TxGuardReason::kRate);
   EXPECT_EQ(guard.stats().by_reason[static_cast<std::size_t>(TxGuardReason::kTorque)], 1U);
+}
+
+// panda's real-time torque check, as the RAV4 port states it (450 per 250 ms), and the loader's refusal of limits
+// under which the stage's own growth would break it (15 per frame over the 26 frames of a window is 390).
+TEST_F(ToyotaTx, TheRealTimeLimitLoadsAndAPortWhoseRateWouldBreakItIsRefused) {
+  const app::Port port = load("toyota_rav4_tssp");
+  EXPECT_EQ(port.tx_message.rt_max_delta, 450.0);
+  EXPECT_EQ(port.tx_message.rt_interval_ms, 250U);
+  const fs::path shipped = latctl::test::source_dir() / "firmware/config/ports/toyota_rav4_tssp.toml";
+  std::ifstream in(shipped);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string original = text.str();
+  const fs::path dir = fs::temp_directory_path() / ("latctl_rt_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto refused = [&](const std::string& from, const std::string& to, const std::vector<std::string>& expect) {
+    std::string s = original;
+    const auto at = s.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    s.replace(at, from.size(), to);
+    const fs::path file = dir / "p.toml";
+    std::ofstream(file) << s;
+    try {
+      (void)app::load_port_file(file.string());
+      ADD_FAILURE() << to << ": loaded";
+    } catch (const latctl::config::ConfigError& e) {
+      const std::string what = e.what();
+      for (const std::string& x : expect) EXPECT_NE(what.find(x), std::string::npos) << what;
+    }
+  };
+  refused("rt_max_delta = 450\n", "rt_max_delta = 300\n", {"tx.limits.rt_max_delta", "26 frames"});
+  refused("rt_max_delta = 450\n", "rt_max_delta = 450.5\n", {"tx.limits.rt_max_delta", "whole number"});
+  refused("rt_max_delta = 450\n", "", {"tx.limits.rt_interval_ms", "rt_max_delta is 0"});
+  refused("rt_interval_ms = 250\n", "", {"tx.limits", "rt_interval_ms"});
+  fs::remove_all(dir);
+}
+
+// The guard holds the real-time window on its own: a stage that grows the torque by 40 per frame (within a per-frame
+// rate of 40, as a port without the loader's check could have it) reaches 425 in 100 ms and is refused at 465, the
+// 12th frame of the first window; Toyota's own 15 per frame runs for 3 s without a refusal, the windows restarting
+// every 260 ms at the torque reached.
+TEST_F(ToyotaTx, ThePortGuardHoldsPandasRealTimeWindow) {
+  app::Port fast = load("toyota_rav4_tssp");
+  fast.tx_message.torque.rate_up_per_frame = 40.0;
+  fast.tx_message.torque.max_error_to_measured = 0.0;
+  app::PortTxStage stage;
+  ASSERT_EQ(stage.configure(fast, 10'000'000), app::PortTxConfigStatus::kOk);
+  app::PortTxGuard guard;
+  ASSERT_TRUE(guard.configure(fast));
+  const core::Inputs in = at_speed(20.0, 0.0);
+  latctl::hal::CanFrame f;
+  int refused_at = -1;
+  for (int k = 0; k < 20 && refused_at < 0; ++k) {
+    ASSERT_TRUE(stage.step(steering(30.0), in, {}, k * 10'000'000LL, f));
+    const int t = static_cast<std::int16_t>(static_cast<std::uint16_t>((f.data[1] << 8) | f.data[2]));
+    const TxGuardReason r = guard.check(f, steering(30.0), in, {});
+    if (r != TxGuardReason::kNone) {
+      EXPECT_EQ(r, TxGuardReason::kRate);
+      EXPECT_EQ(t, 465);
+      refused_at = k;
+    } else {
+      EXPECT_EQ(t, 25 + 40 * k) << k;  // the first step from 0 is the loop's min(up, down)
+    }
+  }
+  EXPECT_EQ(refused_at, 11);
+  EXPECT_EQ(f.data[0] & 1U, 0U);  // replaced by a release
+
+  const app::Port rav4 = load("toyota_rav4_tssp");
+  app::PortTxStage stock;
+  ASSERT_EQ(stock.configure(rav4, 10'000'000), app::PortTxConfigStatus::kOk);
+  app::PortTxGuard stock_guard;
+  ASSERT_TRUE(stock_guard.configure(rav4));
+  for (int k = 0; k < 300; ++k) {
+    // The motor follows the command, so only the rates bind: 15 per frame up to the maximum.
+    const app::MeasuredTorque motor{true, std::min(15.0 * k, 1500.0)};
+    ASSERT_TRUE(stock.step(steering(90.0), in, motor, k * 10'000'000LL, f));
+    ASSERT_EQ(stock_guard.check(f, steering(90.0), in, motor), TxGuardReason::kNone) << k;
+  }
+  EXPECT_EQ(static_cast<std::int16_t>(static_cast<std::uint16_t>((f.data[1] << 8) | f.data[2])), 1500);
 }
 
 }  // namespace

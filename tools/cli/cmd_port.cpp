@@ -55,8 +55,12 @@ int run_check(const std::string& path) {
       std::printf("\n");
     } else {
       const auto& t = tx.torque;
-      std::printf("tx limits: |torque| <= %.10g; per frame up %.10g down %.10g; within %.10g of the measured torque\n",
+      std::printf("tx limits: |torque| <= %.10g; per frame up %.10g down %.10g; within %.10g of the measured torque",
                   t.max, t.rate_up_per_frame, t.rate_down_per_frame, t.max_error_to_measured);
+      if (tx.rt_max_delta > 0.0) {
+        std::printf("; at most %.10g per %u ms (real time)", tx.rt_max_delta, static_cast<unsigned>(tx.rt_interval_ms));
+      }
+      std::printf("\n");
       std::printf("tx torque loop: kp %.10g /deg, ki %.10g /(deg s), kd %.10g s/deg, integral <= %.10g\n", t.kp_per_deg,
                   t.ki_per_deg_s, t.kd_per_deg_s, t.integral_max);
     }

@@ -567,6 +567,24 @@ class PortBuilder {
       } else if (lim.has("measured_torque") || lim.has("measured_scale")) {
         lim.fail_value("measured_torque", "given, but max_error_to_measured is 0 (no rule uses it)");
       }
+      tx.rt_max_delta = non_negative(lim, "rt_max_delta", 0.0);
+      if (tx.rt_max_delta != std::floor(tx.rt_max_delta))
+        lim.fail_value("rt_max_delta", "must be a whole number of command units");
+      if (tx.rt_max_delta > 0.0) {
+        const double interval = positive(lim, "rt_interval_ms");
+        if (interval != std::floor(interval) || interval > 60'000.0)
+          lim.fail_value("rt_interval_ms", "must be a whole number of milliseconds up to 60000");
+        tx.rt_interval_ms = static_cast<std::uint32_t>(interval);
+        // The stage grows the torque by at most rate_up per frame; the real-time check must not refuse that: the
+        // frames of one window (one more than fit in it, as the window ends after its interval has passed).
+        const double frames = std::floor(interval / static_cast<double>(tx.period_ms)) + 1.0;
+        if (p.rate_up_per_frame * frames > tx.rt_max_delta)
+          lim.fail_value("rt_max_delta", "rate_up_per_frame x " + std::to_string(static_cast<int>(frames)) +
+                                             " frames of rt_interval_ms exceeds it: the stage's own growth would be "
+                                             "refused");
+      } else if (lim.has("rt_interval_ms")) {
+        lim.fail_value("rt_interval_ms", "given, but rt_max_delta is 0 (no rule uses it)");
+      }
       const TomlSection g = s.subsection("torque_loop");
       if (!g.present()) s.fail_missing("torque_loop");
       p.kp_per_deg = non_negative(g, "kp_per_deg", 0.0);

@@ -117,6 +117,10 @@ struct PortTx {
   // Torque: the inner loop's gains and the car's limits (max, rates, error to the measured torque), command units.
   core::TorqueLoopParams torque{};
   PortScalar eps_torque{};  // the torque the EPS reports, in command units (count 0: none)
+  // Torque, a panda-style real-time check (0: none): within every rt_interval_ms the torque stays within
+  // rt_max_delta of the torque at the window's start (toward zero: of 0).
+  double rt_max_delta = 0.0;
+  std::uint32_t rt_interval_ms = 0;
 };
 
 // The port's data; Port adds the one thing a plain copy gets wrong (each message's descriptor views its own

@@ -9,7 +9,11 @@
 //     one rate step and one quantum of the measured angle;
 //   - torque: no torque without the request; |torque| <= max; the change against the previous frame within the
 //     up / down rates (up for growth away from zero, down toward it, and past zero at most up); and the command
-//     within max_error_to_measured of the EPS's reported torque, unless it is coming down toward it at the down rate.
+//     within max_error_to_measured of the EPS's reported torque, unless it is coming down toward it at the down rate;
+//     and, when the port gives rt_max_delta, panda's real-time check: within each rt_interval_ms window the torque
+//     stays within [min(r, 0) - rt_max_delta, max(r, 0) + rt_max_delta], r the torque the window started from
+//     (the first frame and a release start one at 0; a requesting frame after the interval has passed starts the
+//     next one at its own torque). A frame it refuses counts as a rate violation.
 // A frame that breaks a rule is replaced by a release (request off; angle: the previous frame's angle; torque: 0;
 // the expected counter, a right checksum) and counted by reason. Real-time safe: noexcept, no heap.
 #pragma once
@@ -44,7 +48,8 @@ class PortTxGuard {
   [[nodiscard]] TxGuardReason judge(const hal::CanFrame& f, const core::Outputs& out, const core::Inputs& in,
                                     const MeasuredTorque& torque, double command, int request) const noexcept;
   [[nodiscard]] TxGuardReason judge_angle(const core::Inputs& in, double angle) const noexcept;
-  [[nodiscard]] TxGuardReason judge_torque(const MeasuredTorque& torque, double value) const noexcept;
+  [[nodiscard]] TxGuardReason judge_torque(const MeasuredTorque& torque, double value,
+                                           std::int64_t t_ns) const noexcept;
   void replace(hal::CanFrame& f) const noexcept;
 
   PortTx tx_{};
@@ -54,6 +59,9 @@ class PortTxGuard {
   bool last_request_ = false;
   double last_command_ = 0.0;
   std::uint8_t last_counter_ = 0;
+  bool have_rt_ = false;          // a real-time window is open
+  double rt_torque_ = 0.0;        // the torque it started from
+  std::int64_t rt_start_ns_ = 0;  // the frame time it started at
   TxGuardStats stats_{};
 };
 
