@@ -184,6 +184,26 @@ TEST_F(GuardAtTheLimit, OneQuantumPassesOnceTheAngleHasStoodExactlyLongEnough) {
   EXPECT_EQ(send(true, 0.2), TxGuardReason::kRate);  // stood 10 ms: 0.05 deg is not a quantum
 }
 
+// The first requesting frame of a fresh guard (no previous frame, so no time for a rate step) may start two quanta
+// from the measured angle, exactly: 0.2 deg passes, 0.3 deg does not.
+TEST_F(GuardAtTheLimit, AFirstFrameExactlyTwoQuantaFromTheWheelPasses) {
+  EXPECT_EQ(send(true, 0.2), TxGuardReason::kNone);
+  app::TxGuard fresh;
+  ASSERT_EQ(fresh.configure(app::latctl_steering_command(), app::guard_limits(mkz_file().vehicle, {})),
+            app::TxGuardConfigStatus::kOk);
+  latctl::hal::CanFrame f = frame(true, 0.3, 0);
+  EXPECT_EQ(fresh.check(f, out, in), TxGuardReason::kRate);
+}
+
+// A fresh speed of exactly 0 m/s is a speed like any other: below 0.1 m/s the actuator's caps apply, so an angle
+// beyond the 20 m/s limit (19.5594 deg) passes at standstill.
+TEST_F(Guard, AStandstillSpeedIsTakenAndGivesTheActuatorCaps) {
+  in.swa_meas_deg = 19.5;
+  EXPECT_EQ(send(true, 19.5), TxGuardReason::kNone);
+  in.speed_mps = 0.0;
+  EXPECT_EQ(send(true, 19.6), TxGuardReason::kNone);
+}
+
 TEST_F(Guard, BelowOneStepPerCycleOneStepWaitsUntilTheRateCoversIt) {
   in.speed_mps = 40.0;    // 8.1497 deg/s: 0.0815 deg per cycle
   in.swa_meas_deg = 2.0;  // (the angle limit at 40 m/s is 4.89 deg)
@@ -252,6 +272,24 @@ TEST_F(Guard, BadConfigurationIsRefused) {
   app::TxGuardMessage bad_index = app::latctl_steering_command();
   bad_index.angle_signal = 9;
   EXPECT_EQ(g.configure(bad_index, l), app::TxGuardConfigStatus::kBadMessage);
+  // A signal index one past the message's last signal, for the request and for the angle.
+  app::TxGuardMessage past = app::latctl_steering_command();
+  past.request_signal = past.desc->signals.size();
+  EXPECT_EQ(g.configure(past, l), app::TxGuardConfigStatus::kBadMessage);
+  past = app::latctl_steering_command();
+  past.angle_signal = past.desc->signals.size();
+  EXPECT_EQ(g.configure(past, l), app::TxGuardConfigStatus::kBadMessage);
+  ASSERT_EQ(g.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::kOk);
+  // Every limit must be finite and above zero: 0, a negative value, infinity and NaN are each refused.
+  for (double app::TxGuardLimits::*field :
+       {&app::TxGuardLimits::mass_kg, &app::TxGuardLimits::lf_m, &app::TxGuardLimits::steering_ratio,
+        &app::TxGuardLimits::max_lateral_jerk_mps3}) {
+    for (double bad : {0.0, -1.0, static_cast<double>(INFINITY), static_cast<double>(NAN)}) {
+      app::TxGuardLimits b = l;
+      b.*field = bad;
+      EXPECT_EQ(g.configure(app::latctl_steering_command(), b), app::TxGuardConfigStatus::kBadLimits) << bad;
+    }
+  }
   l.max_lateral_jerk_mps3 = NAN;
   EXPECT_EQ(g.configure(app::latctl_steering_command(), l), app::TxGuardConfigStatus::kBadLimits);
   // Unconfigured: judges nothing.

@@ -105,6 +105,31 @@ TEST(WireQuantum, AHeldCommandStepsOnceTheRateCoversOneQuantumAndNeverWithoutTim
   EXPECT_EQ(limit_command(-1.0, 0.0, lim, 0.0625, {q, 0.0625}).swa_rad, -q);
 }
 
+// The flags at their boundaries, with binary-exact numbers (q = 0.125 rad, angle limit 1 rad = 8 quanta, rate 1 rad/s
+// over 0.25 s = 2 quanta): a target exactly at the limit is not angle-limited, a move of exactly one step is not
+// rate-limited, and a command exactly at the limit, on either side, is no conflict.
+TEST(WireQuantum, ExactlyAtTheLimitOrExactlyOneStepNothingIsFlagged) {
+  const SteeringLimits lim{1.0, 1.0};
+  const WireQuantum w{0.125, 0.0};
+  const LimitedCommand at = limit_command(1.0, 1.0, lim, 0.25, w);
+  EXPECT_EQ(at.swa_rad, 1.0);
+  EXPECT_FALSE(at.angle_limited);
+  EXPECT_FALSE(at.conflict);
+  const LimitedCommand beyond = limit_command(1.0 + 0.125, 1.0, lim, 0.25, w);
+  EXPECT_EQ(beyond.swa_rad, 1.0);
+  EXPECT_TRUE(beyond.angle_limited);
+  const LimitedCommand neg = limit_command(-1.0, -1.0, lim, 0.25, w);
+  EXPECT_EQ(neg.swa_rad, -1.0);
+  EXPECT_FALSE(neg.angle_limited);
+  EXPECT_FALSE(neg.conflict);
+  const LimitedCommand step = limit_command(0.25, 0.0, lim, 0.25, w);
+  EXPECT_EQ(step.swa_rad, 0.25);
+  EXPECT_FALSE(step.rate_limited);
+  const LimitedCommand more = limit_command(0.375, 0.0, lim, 0.25, w);
+  EXPECT_EQ(more.swa_rad, 0.25);
+  EXPECT_TRUE(more.rate_limited);
+}
+
 TEST(WireQuantum, QuantizeTowardZeroNeverGrows) {
   EXPECT_EQ(quanta(quantize_toward_zero(6.69 * kRadPerDeg, kQ)), 66);
   EXPECT_EQ(quanta(quantize_toward_zero(-6.69 * kRadPerDeg, kQ)), -66);

@@ -202,6 +202,41 @@ TEST(E2EProfiles, OnlyTheLatctlProfileAndAToyotaCounterAreCounted) {
   const E2EDesc two_bits{E2EProfile::kToyotaSum, 7, SignalLayout{0, 2, ByteOrder::kIntel, false, ValueType::kInteger}};
   EXPECT_TRUE(has_counter(two_bits));
   EXPECT_EQ(counter_modulus(two_bits), 4U);
+  // The edges of a Toyota counter's width: one bit toggles (modulus 2), a whole byte wraps at 256.
+  const E2EDesc one_bit{E2EProfile::kToyotaSum, 7, SignalLayout{0, 1, ByteOrder::kIntel, false, ValueType::kInteger}};
+  EXPECT_TRUE(has_counter(one_bit));
+  EXPECT_EQ(counter_modulus(one_bit), 2U);
+  const E2EDesc eight_bits{E2EProfile::kToyotaSum, 7,
+                           SignalLayout{0, 8, ByteOrder::kIntel, false, ValueType::kInteger}};
+  EXPECT_TRUE(has_counter(eight_bits));
+  EXPECT_EQ(counter_modulus(eight_bits), 256U);
+  EXPECT_TRUE(e2e_is_valid(eight_bits, 8));
+}
+
+// A counter that reaches into the checksum byte is refused whichever of its bits does: only its higher bits (an
+// Intel counter at bits 52..59 of an 8-byte message, its low half in byte 6), or only its lowest (a Motorola counter
+// from bit 48, byte 6 bit 0, down to byte 7 bit 7).
+TEST(E2EProfiles, ACounterOverlappingTheChecksumByteInAnyBitIsRefused) {
+  const E2EDesc high{E2EProfile::kToyotaSum, 7, SignalLayout{52, 8, ByteOrder::kIntel, false, ValueType::kInteger}};
+  EXPECT_FALSE(e2e_is_valid(high, 8));
+  const E2EDesc low{E2EProfile::kToyotaSum, 7, SignalLayout{48, 2, ByteOrder::kMotorola, false, ValueType::kInteger}};
+  EXPECT_FALSE(e2e_is_valid(low, 8));
+  // Each one bit further away fits.
+  const E2EDesc high_ok{E2EProfile::kToyotaSum, 7, SignalLayout{48, 8, ByteOrder::kIntel, false, ValueType::kInteger}};
+  EXPECT_TRUE(e2e_is_valid(high_ok, 8));
+  const E2EDesc low_ok{E2EProfile::kToyotaSum, 7,
+                       SignalLayout{49, 2, ByteOrder::kMotorola, false, ValueType::kInteger}};
+  EXPECT_TRUE(e2e_is_valid(low_ok, 8));
+}
+
+// The latctl checksum over a message whose checksum byte is not the first: the CRC covers the id, then every other
+// byte in order, byte 0 included.
+TEST(LatctlChecksum, AChecksumByteElsewhereLeavesEveryOtherByteInTheCrc) {
+  const std::vector<std::uint8_t> payload{0x5A, 0x15, 0x85, 0x00, 0x3C};
+  EXPECT_EQ(latctl_checksum(0x123, payload, 3), test::reference_crc8_j1850({0x23, 0x01, 0x5A, 0x15, 0x85, 0x3C}));
+  std::vector<std::uint8_t> other = payload;
+  other[0] ^= 0x01;
+  EXPECT_NE(latctl_checksum(0x123, other, 3), latctl_checksum(0x123, payload, 3));
 }
 
 }  // namespace

@@ -161,9 +161,8 @@ RxResult RxChecker::judge(std::size_t index, const hal::CanFrame& frame, std::in
       score_e2e(s, true);
       return RxResult::kBadChecksum;
     }
-    if (!dbc::has_counter(d.e2e)) {
-      s.bad_crc_run = 0;
-    } else {
+    // Without a counter there is no sequence: the run of corrupt frames stays 0 (modulus 1 leaves no room above).
+    if (dbc::has_counter(d.e2e)) {
       const auto ahead = static_cast<unsigned>((e.counter + modulus - s.last_counter) % modulus);
       // Next in sequence: one step per corrupt frame since the last good one, plus up to e2e_max_lost_frames
       // frames lost on the bus; never a whole turn of the counter (ahead 0 is a repeat).
