@@ -28,31 +28,13 @@ Prints one markdown row and the reasons for any failure; exit 0 pass, 1 fail, 2 
 
 import argparse
 import csv
-import json
 import os
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import command_audit  # noqa: E402
-
-
-def load(path):
-    try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
-    except (OSError, json.JSONDecodeError) as e:
-        sys.exit(f"judge: cannot read {path}: {e}")
-
-
-def run_env(path):
-    env = {}
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            k, sep, v = line.strip().partition("=")
-            if sep:
-                env[k] = v
-    return env
+from judge_lib import add_common_arguments, load, ratio, report, run_env  # noqa: E402
 
 
 def sil_summary(latctl, vehicle, scenario, seed, out):
@@ -108,14 +90,6 @@ def first_disengage(latctl, dbc, tx_log, out_csv, t0_s, wall_s):
                             "fault_bits": bits, "faults": bit_names(bits)}
                 prev = mode
     return None
-
-
-def ratio(hil, sil):
-    if sil is None or hil is None:
-        return None
-    if sil == 0:
-        return 0.0 if hil == 0 else float("inf")
-    return hil / sil
 
 
 def judge(args):
@@ -241,28 +215,14 @@ def disengage_line(r):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("run_dir")
-    ap.add_argument("--latctl", required=True)
-    ap.add_argument("--vehicle", required=True)
+    add_common_arguments(ap)
     ap.add_argument("--dbc", required=True)
-    ap.add_argument("--max-factor", type=float, default=2.0)
-    ap.add_argument("--max-missed-fraction", type=float, help="default 0.01, in the VM 0.05")
-    ap.add_argument("--json", help="write the verdict here")
-    ap.add_argument("--header", action="store_true", help="print the table header first")
     ap.add_argument("--void", action="store_true", help="judge an attempt the bus part repeated (see above)")
     args = ap.parse_args()
     rc, result = judge(args)
     if result is None:
         return rc
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as f:
-            json.dump(result, f, indent=2)
-            f.write("\n")
-    if args.header:
-        print(ROW_HEAD)
-    print(row(result))
-    for p in result["problems"]:
-        print(f"  FAIL {result['scenario']}: {p}")
+    report(args, result, ROW_HEAD, row)
     line = disengage_line(result)
     if line and (result["problems"] or result["void"]):
         print(f"  {result['scenario']}: {line}")

@@ -24,32 +24,16 @@ Prints one markdown row and the reasons for any failure; exit 0 pass, 1 fail, 2 
 """
 
 import argparse
-import json
 import os
 import subprocess
 import sys
 import tomllib
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from judge_lib import add_common_arguments, load, ratio, report, run_env  # noqa: E402
+
 LKA_ID = 0x2E4
 LKA_LEN = 5
-
-
-def load(path):
-    try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
-    except (OSError, json.JSONDecodeError) as e:
-        sys.exit(f"judge: cannot read {path}: {e}")
-
-
-def run_env(path):
-    env = {}
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            k, sep, v = line.strip().partition("=")
-            if sep:
-                env[k] = v
-    return env
 
 
 def port_limits(port_path):
@@ -130,12 +114,6 @@ def sil_summary(latctl, vehicle, port, scenario, seed, out):
     if p.returncode not in (0, 1):  # 1: the SIL run itself broke a limit; still a reference, reported below
         sys.exit(f"judge: {' '.join(cmd)} exited {p.returncode}: {p.stderr.strip()}")
     return load(os.path.join(out, "summary.json"))
-
-
-def ratio(hil, sil):
-    if sil == 0:
-        return 0.0 if hil == 0 else float("inf")
-    return hil / sil
 
 
 def judge(args):
@@ -219,27 +197,13 @@ def row(r):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("run_dir")
-    ap.add_argument("--latctl", required=True)
-    ap.add_argument("--vehicle", required=True)
+    add_common_arguments(ap)
     ap.add_argument("--port", required=True)
-    ap.add_argument("--max-factor", type=float, default=2.0)
-    ap.add_argument("--max-missed-fraction", type=float, help="default 0.01, in the VM 0.05")
-    ap.add_argument("--json", help="write the verdict here")
-    ap.add_argument("--header", action="store_true", help="print the table header first")
     args = ap.parse_args()
     rc, result = judge(args)
     if result is None:
         return rc
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as f:
-            json.dump(result, f, indent=2)
-            f.write("\n")
-    if args.header:
-        print(ROW_HEAD)
-    print(row(result))
-    for p in result["problems"]:
-        print(f"  FAIL {result['scenario']}: {p}")
+    report(args, result, ROW_HEAD, row)
     return rc
 
 

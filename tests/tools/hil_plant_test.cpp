@@ -96,6 +96,28 @@ hal::CanFrame command_frame(double swa_deg, std::uint8_t counter) {
   return f;
 }
 
+// The trace of a run in which one command arrived at ta: row by row the truth of `p` stepped on the same 10 ms grid
+// and commanded by `command` at ta (the wheel angle and the lateral position exact), the request bit set from then on.
+template <typename Command>
+void expect_trace_of_plant_commanded_at(const std::vector<sim::TraceRow>& trace, plant::Plant& p, double ta,
+                                        Command command) {
+  bool commanded = false;
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    const double t = static_cast<double>(k) * 0.01;
+    if (!commanded && ta <= t) {
+      p.advance_to(ta);
+      command(p);
+      commanded = true;
+    }
+    p.advance_to(t);
+    const plant::Truth truth = p.truth();
+    EXPECT_DOUBLE_EQ(trace[k].swa_meas_deg, truth.swa_rad * core::kDegPerRad) << "t = " << t;
+    EXPECT_DOUBLE_EQ(trace[k].y_m, truth.state.y_m) << "t = " << t;
+    EXPECT_EQ(trace[k].steer_request, commanded) << "t = " << t;
+  }
+  EXPECT_TRUE(commanded);
+}
+
 struct Fixture {
   sim::SimSetup setup = sim::load_sim_setup(test::vehicle_config("lincoln_mkz").string());
   plant::Scenario scenario = plant::load_scenario_file(plant::resolve_scenario("offset_left_20mps"));
@@ -174,24 +196,10 @@ TEST(RealtimePlant, ACommandActsFromTheInstantTheBusStampedIt) {
 
   // Offline: the same plant commanded at ta; the trace's truth must be this plant's at every row.
   plant::Plant p(fx.setup.vehicle, fx.setup.plant, fx.scenario, fx.scenario.seed);
-  bool commanded = false;
   ASSERT_EQ(r.run.trace.size(), 31u);
-  for (std::size_t k = 0; k < r.run.trace.size(); ++k) {
-    const double t = static_cast<double>(k) * 0.01;
-    if (!commanded && ta <= t) {
-      p.advance_to(ta);
-      p.command_steering(-15.0 * core::kRadPerDeg, true);
-      commanded = true;
-    }
-    p.advance_to(t);
-    const plant::Truth truth = p.truth();
-    const sim::TraceRow& row = r.run.trace[k];
-    EXPECT_DOUBLE_EQ(row.swa_meas_deg, truth.swa_rad * core::kDegPerRad) << "t = " << t;
-    EXPECT_DOUBLE_EQ(row.y_m, truth.state.y_m) << "t = " << t;
-    EXPECT_EQ(row.steer_request, commanded) << "t = " << t;
-    EXPECT_DOUBLE_EQ(row.swa_cmd_deg, commanded ? -15.0 : 0.0) << "t = " << t;
-  }
-  ASSERT_TRUE(commanded);
+  expect_trace_of_plant_commanded_at(r.run.trace, p, ta,
+                                     [](plant::Plant& q) { q.command_steering(-15.0 * core::kRadPerDeg, true); });
+  for (const sim::TraceRow& row : r.run.trace) EXPECT_DOUBLE_EQ(row.swa_cmd_deg, row.steer_request ? -15.0 : 0.0);
   // And the wheel did move towards the command (the EPS follows after its transport delay).
   EXPECT_LT(r.run.trace.back().swa_meas_deg, -1.0);
 }
@@ -291,23 +299,9 @@ TEST_F(RealtimePlantPort, ATorqueCommandSteersTheTorqueEpsFromTheInstantTheBusSt
   ASSERT_LT(ta, 0.25);
 
   plant::Plant p(setup.vehicle, sim::plant_params_for(setup), scenario, scenario.seed);
-  bool commanded = false;
   ASSERT_EQ(r.run.trace.size(), 31u);
-  for (std::size_t k = 0; k < r.run.trace.size(); ++k) {
-    const double t = static_cast<double>(k) * 0.01;
-    if (!commanded && ta <= t) {
-      p.advance_to(ta);
-      p.command_steering_torque(600.0 / 1500.0, true);
-      commanded = true;
-    }
-    p.advance_to(t);
-    const plant::Truth truth = p.truth();
-    const sim::TraceRow& row = r.run.trace[k];
-    EXPECT_DOUBLE_EQ(row.swa_meas_deg, truth.swa_rad * core::kDegPerRad) << "t = " << t;
-    EXPECT_DOUBLE_EQ(row.y_m, truth.state.y_m) << "t = " << t;
-    EXPECT_EQ(row.steer_request, commanded) << "t = " << t;
-  }
-  ASSERT_TRUE(commanded);
+  expect_trace_of_plant_commanded_at(r.run.trace, p, ta,
+                                     [](plant::Plant& q) { q.command_steering_torque(600.0 / 1500.0, true); });
   // A positive torque turns the wheel left (ISO 8855: positive angle).
   EXPECT_GT(r.run.trace.back().swa_meas_deg, r.run.trace.front().swa_meas_deg + 0.5);
 }
