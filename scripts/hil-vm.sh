@@ -77,19 +77,7 @@ for n in "${checks[@]}"; do hil_registry_file "$n" >/dev/null || exit 2; done
 # A check that reads the shared real CAN data ('# hil-can-data:' paths under LATCTL_CAN_DATA, e.g. opendbc's DBCs)
 # is skipped, and says so, where that folder lacks them, as the ctests that read it are.
 can_data="$(cd "$LATCTL_CAN_DATA" 2>/dev/null && pwd || true)"
-kept=()
-for n in "${checks[@]}"; do
-  missing=""
-  for x in $(hil_registry_meta "$(hil_registry_file "$n")" can-data); do
-    [ -n "$can_data" ] && [ -e "$can_data/$x" ] || missing="$LATCTL_CAN_DATA/$x"
-  done
-  if [ -n "$missing" ]; then
-    echo "hil-vm: check '$n' skipped: it needs $missing (the shared CAN data, LATCTL_CAN_DATA), which is absent"
-  else
-    kept+=("$n")
-  fi
-done
-checks=(${kept[@]+"${kept[@]}"})
+mapfile -t checks < <(hil_registry_keep_with_can_data "$can_data" "${checks[@]}")
 [ ${#checks[@]} -gt 0 ] || die2 "no check left to run"
 
 echo "== hil-vm: packages"

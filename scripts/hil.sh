@@ -47,6 +47,12 @@ fi
 [ ${#checks[@]} -gt 0 ] || mapfile -t checks < <(hil_registry_all)
 for n in "${checks[@]}"; do hil_registry_file "$n" >/dev/null || exit 2; done
 mapfile -t checks < <(printf '%s\n' "${checks[@]}" | awk '!seen[$0]++')
+# Checks that read the shared real CAN data (opendbc's DBCs) get its folder, and are skipped, saying so, without it.
+export LATCTL_CAN_DATA="${LATCTL_CAN_DATA:-$root/../shared/data/can}"
+can_data="$(cd "$LATCTL_CAN_DATA" 2>/dev/null && pwd || true)"
+mapfile -t checks < <(hil_registry_keep_with_can_data "$can_data" "${checks[@]}")
+[ -z "$can_data" ] || LATCTL_CAN_DATA="$can_data"
+[ ${#checks[@]} -gt 0 ] || die "no check left to run"
 
 sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"

@@ -63,3 +63,20 @@ hil_registry_timeout() {
     *) echo "$t" ;;
   esac
 }
+
+# hil_registry_keep_with_can_data DIR NAME...: prints the NAMEs whose '# hil-can-data:' paths all exist under DIR
+# (the shared CAN data folder; an empty DIR has none), one per line, and says on stderr which it skips and why.
+hil_registry_keep_with_can_data() {
+  local dir="$1" n x missing; shift
+  for n in "$@"; do
+    missing=""
+    for x in $(hil_registry_meta "$(hil_registry_file "$n")" can-data); do
+      [ -n "$dir" ] && [ -e "$dir/$x" ] || missing="${dir:-${LATCTL_CAN_DATA:-LATCTL_CAN_DATA}}/$x"
+    done
+    if [ -n "$missing" ]; then
+      echo "hil: check '$n' skipped: it needs $missing (the shared CAN data, LATCTL_CAN_DATA), which is absent" >&2
+    else
+      echo "$n"
+    fi
+  done
+}
