@@ -398,8 +398,8 @@ TEST_F(ToyotaTx, TheRealTimeLimitLoadsAndAPortWhoseRateWouldBreakItIsRefused) {
 
 // The guard holds the real-time window on its own: a stage that grows the torque by 40 per frame (within a per-frame
 // rate of 40, as a port without the loader's check could have it) reaches 425 in 100 ms and is refused at 465, the
-// 12th frame of the first window; Toyota's own 15 per frame runs for 3 s without a refusal, the windows restarting
-// every 260 ms at the torque reached.
+// 12th frame of the first window, also when that frame is the one that closes the window; Toyota's own 15 per frame
+// runs for 3 s without a refusal, the windows restarting every 260 ms at the torque reached.
 TEST_F(ToyotaTx, ThePortGuardHoldsPandasRealTimeWindow) {
   app::Port fast = load("toyota_rav4_tssp");
   fast.tx_message.torque.rate_up_per_frame = 40.0;
@@ -425,6 +425,20 @@ TEST_F(ToyotaTx, ThePortGuardHoldsPandasRealTimeWindow) {
   }
   EXPECT_EQ(refused_at, 11);
   EXPECT_EQ(f.data[0] & 1U, 0U);  // replaced by a release
+
+  // The frame that closes a window is judged against it (as panda does) before it starts the next one: with a
+  // 100 ms window the same ramp is refused on the same frame, 110 ms after the window began at 0.
+  fast.tx_message.rt_interval_ms = 100;
+  app::PortTxStage stage100;
+  ASSERT_EQ(stage100.configure(fast, 10'000'000), app::PortTxConfigStatus::kOk);
+  app::PortTxGuard guard100;
+  ASSERT_TRUE(guard100.configure(fast));
+  refused_at = -1;
+  for (int k = 0; k < 20 && refused_at < 0; ++k) {
+    ASSERT_TRUE(stage100.step(steering(30.0), in, {}, k * 10'000'000LL, f));
+    if (guard100.check(f, steering(30.0), in, {}) != TxGuardReason::kNone) refused_at = k;
+  }
+  EXPECT_EQ(refused_at, 11);
 
   const app::Port rav4 = load("toyota_rav4_tssp");
   app::PortTxStage stock;

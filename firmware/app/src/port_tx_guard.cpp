@@ -78,14 +78,14 @@ TxGuardReason PortTxGuard::judge_angle(const core::Inputs& in, double angle) con
   return std::fabs(angle - in.swa_meas_deg) <= allowed * (1.0 + kSlack) ? TxGuardReason::kNone : TxGuardReason::kRate;
 }
 
-TxGuardReason PortTxGuard::judge_torque(const MeasuredTorque& torque, double t, std::int64_t t_ns) const noexcept {
+TxGuardReason PortTxGuard::judge_torque(const MeasuredTorque& torque, double t) const noexcept {
   const core::TorqueLoopParams& p = tx_.torque;
   if (std::fabs(t) > p.max) return TxGuardReason::kTorque;
-  // The real-time window: against the torque it started from (a window past its interval is replaced by this frame).
+  // The real-time window: against the torque it started from, the frame that closes it included (panda checks, then
+  // starts the next window once the interval has passed).
   if (tx_.rt_max_delta > 0.0 && have_rt_ &&
-      t_ns - rt_start_ns_ <= static_cast<std::int64_t>(tx_.rt_interval_ms) * 1'000'000) {
-    if (t > std::fmax(rt_torque_, 0.0) + tx_.rt_max_delta || t < std::fmin(rt_torque_, 0.0) - tx_.rt_max_delta)
-      return TxGuardReason::kRate;
+      (t > std::fmax(rt_torque_, 0.0) + tx_.rt_max_delta || t < std::fmin(rt_torque_, 0.0) - tx_.rt_max_delta)) {
+    return TxGuardReason::kRate;
   }
   const double last = have_last_ ? last_command_ : 0.0;
   // Rate, case by case on the sign of the previous command (as a panda-style checker writes it).
@@ -133,7 +133,7 @@ TxGuardReason PortTxGuard::judge(const hal::CanFrame& f, const core::Outputs& ou
   if (out.mode == core::Mode::kFault || (out.fault_bits & core::fault_bit::fault_latched) != 0)
     return TxGuardReason::kRequestFault;
   if (out.mode != core::Mode::kActive && out.mode != core::Mode::kRampOut) return TxGuardReason::kRequestMode;
-  return kind_ == PortTxKind::kAngle ? judge_angle(in, command) : judge_torque(torque, command, f.timestamp_ns);
+  return kind_ == PortTxKind::kAngle ? judge_angle(in, command) : judge_torque(torque, command);
 }
 
 void PortTxGuard::replace(hal::CanFrame& f) const noexcept {
@@ -183,8 +183,8 @@ TxGuardReason PortTxGuard::check(hal::CanFrame& f, const core::Outputs& out, con
   last_request_ = sent_request;
   last_command_ = sent;
   last_counter_ = e.counter;
-  // The real-time window (panda): a release, or the first frame, starts one at 0; a requesting frame after the
-  // window's interval has passed starts the next one at its own torque.
+  // The real-time window (panda): a release, or the first frame, starts one at 0; a requesting frame once the
+  // window's interval has passed (judged against it first) starts the next one at its own torque.
   const std::int64_t interval_ns = static_cast<std::int64_t>(tx_.rt_interval_ms) * 1'000'000;
   if (!sent_request || !have_rt_) {
     have_rt_ = true;

@@ -12,8 +12,8 @@
 //     within max_error_to_measured of the EPS's reported torque, unless it is coming down toward it at the down rate;
 //     and, when the port gives rt_max_delta, panda's real-time check: within each rt_interval_ms window the torque
 //     stays within [min(r, 0) - rt_max_delta, max(r, 0) + rt_max_delta], r the torque the window started from
-//     (the first frame and a release start one at 0; a requesting frame after the interval has passed starts the
-//     next one at its own torque). A frame it refuses counts as a rate violation.
+//     (the first frame and a release start one at 0; the first requesting frame after the interval has passed is
+//     judged against it and then starts the next one at its own torque). A refusal counts as a rate violation.
 // A frame that breaks a rule is replaced by a release (request off; angle: the previous frame's angle; torque: 0;
 // the expected counter, a right checksum) and counted by reason. Real-time safe: noexcept, no heap.
 #pragma once
@@ -48,8 +48,7 @@ class PortTxGuard {
   [[nodiscard]] TxGuardReason judge(const hal::CanFrame& f, const core::Outputs& out, const core::Inputs& in,
                                     const MeasuredTorque& torque, double command, int request) const noexcept;
   [[nodiscard]] TxGuardReason judge_angle(const core::Inputs& in, double angle) const noexcept;
-  [[nodiscard]] TxGuardReason judge_torque(const MeasuredTorque& torque, double value,
-                                           std::int64_t t_ns) const noexcept;
+  [[nodiscard]] TxGuardReason judge_torque(const MeasuredTorque& torque, double value) const noexcept;
   void replace(hal::CanFrame& f) const noexcept;
 
   PortTx tx_{};
