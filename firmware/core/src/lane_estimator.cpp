@@ -17,6 +17,12 @@ using Mat4d = Eigen::Matrix<double, 4, 4>;
 
 // The discretisation is kept while the speed stays within this of the speed it was computed at.
 constexpr double kSpeedTolerance_mps = 0.1;
+// ... and it is computed for the step rounded to this (steps of 1 ms and more). The loop's wake-up jitter, tens of
+// microseconds, then leaves it unchanged: the estimate does not depend on it or on how the cycle times round in
+// floating point, so a run replayed on the exact 10 ms grid computes what the live loop did. A 10 ms step is off by
+// at most 0.5 % of its own change.
+constexpr double kStepQuantum_s = 1e-4;
+constexpr double kQuantisedFrom_s = 1e-3;
 
 void symmetrise(EstMat& p) noexcept { p = (0.5 * (p + p.transpose())).eval(); }
 
@@ -119,12 +125,13 @@ void LaneEstimator::start_over() noexcept {
 }
 
 const Discrete& LaneEstimator::discrete_for(double vx, double dt) noexcept {
+  const double step = dt >= kQuantisedFrom_s ? std::round(dt / kStepQuantum_s) * kStepQuantum_s : dt;
   const bool same_side = (vx >= kMinModelSpeed_mps) == (cached_vx_ >= kMinModelSpeed_mps);
-  if (!(dt == cached_dt_ && same_side && std::fabs(vx - cached_vx_) <= kSpeedTolerance_mps)) {
+  if (!(step == cached_dt_ && same_side && std::fabs(vx - cached_vx_) <= kSpeedTolerance_mps)) {
     cached_model_ = estimator_model(vehicle_, params_.noise, vx);
-    cached_ = discretise(cached_model_, dt);
+    cached_ = discretise(cached_model_, step);
     cached_vx_ = vx;
-    cached_dt_ = dt;
+    cached_dt_ = step;
   }
   return cached_;
 }
