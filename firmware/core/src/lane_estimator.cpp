@@ -16,7 +16,7 @@ using Mat8x4 = Eigen::Matrix<double, kEstStates, 4>;
 using Mat4d = Eigen::Matrix<double, 4, 4>;
 
 // The discretisation is kept while the speed stays within this of the speed it was computed at.
-constexpr double kSpeedTolerance_mps = 0.1;
+constexpr double kSpeedTolerance_mps = 0.02;
 // ... and it is computed for the step rounded to this (steps of 1 ms and more). The loop's wake-up jitter, tens of
 // microseconds, then leaves it unchanged: the estimate does not depend on it or on how the cycle times round in
 // floating point, so a run replayed on the exact 10 ms grid computes what the live loop did. A 10 ms step is off by
