@@ -68,7 +68,16 @@ new_main_pid() { local p; p="$(main_pid)"; [ "$p" != 0 ] && [ "$p" != "$1" ] && 
 status_has() { [[ "$(prop StatusText)" == *"$1"* ]]; }
 journal_since() { journalctl --no-pager -o cat --since "@$1" "${@:2}"; }
 # A /proc/PID/status field.
-status_field() { local k v; while read -r k v; do [ "$k" = "$2:" ] && { echo "$v"; return 0; }; done <"/proc/$1/status"; return 1; }
+# One snapshot per call, taken by cat. Bash's read builtin, on a seekable file, reads ahead and seeks back to the
+# end of the line it took, so each line of a `while read` loop is a fresh read at an offset. /proc/PID/status is
+# regenerated at every read: a field before the offset that changed length meanwhile (VmRSS, the context-switch
+# counts) shifts the text under it and the next line comes out cut. CapEff once read as missing that way.
+status_field() {
+  local snap k v
+  snap="$(cat "/proc/$1/status")" || return 1
+  while read -r k v; do [ "$k" = "$2:" ] && { echo "$v"; return 0; }; done <<<"$snap"
+  return 1
+}
 latctl_fw_pids() {  # every latctl-fw process, by its executable's name
   local d c
   for d in /proc/[0-9]*; do
