@@ -15,6 +15,7 @@
 
 #include <unistd.h>
 
+#include "latctl/core/outputs.hpp"
 #include "latctl/plant/road.hpp"
 #include "latctl/sim/campaign.hpp"
 #include "support/test_paths.hpp"
@@ -220,7 +221,7 @@ std::vector<TraceRow> ramp_rows(double rate_deg_s, double duration_s) {
     TraceRow r;
     r.t_s = 0.01 * i;
     r.swa_cmd_ctrl_deg = rate_deg_s * r.t_s;
-    r.swa_cmd_deg = std::round(10.0 * r.swa_cmd_ctrl_deg) / 10.0;  // the wire's 0.1 deg, which the rate ignores
+    r.swa_cmd_deg = std::round(10.0 * r.swa_cmd_ctrl_deg) / 10.0;  // the wire column: the rate does not read it
     r.steer_request = true;
     r.speed_bus_mps = 20.0;
     rows.push_back(r);
@@ -228,7 +229,7 @@ std::vector<TraceRow> ramp_rows(double rate_deg_s, double duration_s) {
   return rows;
 }
 
-TEST(Campaign, CommandRateIsTheRmsOfTheUnroundedCommandsDifferences) {
+TEST(Campaign, CommandRateIsTheRmsOfTheControllersCommandDifferences) {
   EXPECT_NEAR(command_rate_rms_deg_s(ramp_rows(1.5, 10.0), 5.0), 1.5, 1e-9);
   // A 1 Hz sine of amplitude A: rate amplitude 2 pi A, rms 2 pi A / sqrt 2 (over whole periods; 100 samples each).
   std::vector<TraceRow> rows = ramp_rows(0.0, 15.0);
@@ -256,6 +257,42 @@ TEST(Campaign, TheAngleLimitedShareCountsTheCyclesAtTheLimit) {
   const CampaignMetrics h = campaign_metrics(road, straight, limits);
   EXPECT_NEAR(h.steering_share, 500.0 / 1001.0, 1e-12);
   EXPECT_EQ(h.angle_limited_share, 1.0);
+}
+
+// The firmware's limit_active bit in steering cycles from 5 s on, except those at the angle limit (the angle
+// limiter sets the same bit): the rate limiter's share, for the road run and the noise-only straight separately.
+TEST(Campaign, TheRateLimitedShareCountsLimitActiveCyclesAwayFromTheAngleLimit) {
+  LimitModel limits;
+  limits.vehicle = setup().vehicle;
+  const double limit = limits.angle_deg(20.0);
+  const std::uint16_t active = core::fault_bit::limit_active;
+  std::vector<TraceRow> rows = ramp_rows(0.0, 15.0);  // rows 500 .. 1500 are from 5 s on: 1001 of them
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    TraceRow& r = rows[i];
+    if (i < 500) r.fault_bits = active;                       // before 5 s: not counted
+    if (i >= 500 && i < 800) r.fault_bits = active;           // 300 rate-limited cycles
+    if (i >= 800 && i < 900) r.fault_bits = active | 0x0001;  // 100 more, other bits beside it
+    if (i >= 900 && i < 1000) r.fault_bits = 0x0001;          // other bits alone: not counted
+    if (i >= 1000 && i < 1100) {                              // at the angle limit: the angle limiter's
+      r.fault_bits = active;
+      r.swa_cmd_ctrl_deg = -(limit - 0.1);
+    }
+    if (i >= 1100 && i < 1200) {  // the bit, but the request off: not a steering cycle at all
+      r.fault_bits = active;
+      r.steer_request = false;
+    }
+  }
+  EXPECT_NEAR(rate_limited_share(rows, limits), 400.0 / 901.0, 1e-12);
+
+  RunResult road;
+  road.trace = rows;
+  RunResult straight;
+  straight.trace = ramp_rows(0.0, 15.0);
+  for (std::size_t i = 1000; i < 1250; ++i) straight.trace[i].fault_bits = active;
+  const CampaignMetrics m = campaign_metrics(road, straight, limits);
+  EXPECT_NEAR(m.rate_limited_share, 400.0 / 901.0, 1e-12);
+  EXPECT_NEAR(m.straight_rate_limited_share, 250.0 / 1001.0, 1e-12);
+  EXPECT_EQ(rate_limited_share({}, limits), 0.0);
 }
 
 // The MKZ file is neutral steer (lf = lr, Cf = Cr): +20 % front and -20 % rear stiffness make it oversteer with

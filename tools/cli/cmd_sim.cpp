@@ -289,11 +289,12 @@ int run_campaign(const SimOptions& o) {
       char steady[32] = "-";
       if (m.steady_offset_m) std::snprintf(steady, sizeof steady, "%.1f mm", *m.steady_offset_m * 1000.0);
       std::printf(
-          "case %zu (%s) %s: steady offset %s, peak after 5 s %.3f m, straight command rate %.2f deg/s rms, "
-          "steering %.0f %% of the time (%.0f %% of it at the angle limit), limit violations %llu; wrote %s\n",
+          "case %zu (%s) %s: steady offset %s, peak after 5 s %.3f m, straight command rate %.2f deg/s rms "
+          "(rate-limited %.0f %%), steering %.0f %% of the time (%.0f %% of it at the angle limit, %.0f %% "
+          "rate-limited), limit violations %llu; wrote %s\n",
           index, c.road.c_str(), sim::to_string(k), steady, m.peak_error_m, m.straight_swa_rate_rms_deg_s,
-          100.0 * m.steering_share, 100.0 * m.angle_limited_share, static_cast<unsigned long long>(m.limit_violations),
-          dir.c_str());
+          100.0 * m.straight_rate_limited_share, 100.0 * m.steering_share, 100.0 * m.angle_limited_share,
+          100.0 * m.rate_limited_share, static_cast<unsigned long long>(m.limit_violations), dir.c_str());
       if (o.plot && !run_script("plot_sim.py", "--run " + shell_quote(dir + "/road"))) return kExitFailure;
     }
     return violations == 0 ? kExitOk : kExitFailure;

@@ -12,6 +12,7 @@
 #include <random>
 #include <thread>
 
+#include "latctl/core/outputs.hpp"
 #include "latctl/core/types.hpp"
 #include "latctl/plant/road.hpp"
 #include "latctl/sim/report.hpp"
@@ -253,6 +254,19 @@ double command_rate_rms_deg_s(const std::vector<TraceRow>& rows, double from_s) 
   return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
 }
 
+double rate_limited_share(const std::vector<TraceRow>& rows, const LimitModel& limits) {
+  std::size_t steering = 0;
+  std::size_t limited = 0;
+  for (const TraceRow& r : rows) {
+    if (r.t_s < kCampaignTransient_s - 1e-9 || !r.steer_request) continue;
+    ++steering;
+    const bool at_angle_limit =
+        std::fabs(r.swa_cmd_ctrl_deg) >= limits.angle_deg(r.speed_bus_mps) - kAngleLimitBand_deg;
+    if ((r.fault_bits & core::fault_bit::limit_active) != 0 && !at_angle_limit) ++limited;
+  }
+  return steering > 0 ? static_cast<double>(limited) / static_cast<double>(steering) : 0.0;
+}
+
 CampaignMetrics campaign_metrics(const RunResult& road, const RunResult& straight, const LimitModel& limits) {
   CampaignMetrics m;
   std::size_t rows = 0;
@@ -274,6 +288,8 @@ CampaignMetrics campaign_metrics(const RunResult& road, const RunResult& straigh
     if (r.t_s >= kCampaignTransient_s - 1e-9) m.peak_error_m = std::max(m.peak_error_m, std::fabs(r.e_lat_true_m));
   }
   m.straight_swa_rate_rms_deg_s = command_rate_rms_deg_s(straight.trace, kCampaignTransient_s);
+  m.straight_rate_limited_share = rate_limited_share(straight.trace, limits);
+  m.rate_limited_share = rate_limited_share(road.trace, limits);
   m.limit_violations = road.summary.limit_violations + straight.summary.limit_violations;
   return m;
 }
@@ -389,6 +405,7 @@ const char* to_string(CampaignMetric m) noexcept {
     case CampaignMetric::kSteadyOffset: return "steady_offset_m";
     case CampaignMetric::kPeakError: return "peak_error_after_5s_m";
     case CampaignMetric::kStraightSwaRate: return "straight_swa_rate_rms_deg_s";
+    case CampaignMetric::kStraightRateLimited: return "straight_rate_limited_share";
   }
   return "?";
 }
@@ -403,6 +420,7 @@ Distribution metric_distribution(const CampaignResult& r, std::size_t k, Campaig
         break;
       case CampaignMetric::kPeakError: v.push_back(x.peak_error_m); break;
       case CampaignMetric::kStraightSwaRate: v.push_back(x.straight_swa_rate_rms_deg_s); break;
+      case CampaignMetric::kStraightRateLimited: v.push_back(x.straight_rate_limited_share); break;
     }
   }
   return distribution(std::move(v));
@@ -411,14 +429,14 @@ Distribution metric_distribution(const CampaignResult& r, std::size_t k, Campaig
 namespace {
 
 constexpr CampaignMetric kMetrics[] = {CampaignMetric::kSteadyOffset, CampaignMetric::kPeakError,
-                                       CampaignMetric::kStraightSwaRate};
+                                       CampaignMetric::kStraightSwaRate, CampaignMetric::kStraightRateLimited};
 
 struct MetricInfo {
   const char* title;
   const char* unit;
   double scale;  // for the tables (mm for the offsets)
   int decimals;
-  double target;  // lqr's bound on p95 (in the metric's SI unit)
+  double target;  // lqr's bound on p95 (in the metric's SI unit); NaN: reported without a target
 };
 
 MetricInfo info(CampaignMetric m) {
@@ -426,6 +444,9 @@ MetricInfo info(CampaignMetric m) {
     case CampaignMetric::kSteadyOffset: return {"steady offset", "mm", 1000.0, 1, 0.015};
     case CampaignMetric::kPeakError: return {"peak error after 5 s", "m", 1.0, 3, 0.12};
     case CampaignMetric::kStraightSwaRate: return {"rms command rate, noise-only straight", "deg/s", 1.0, 2, 3.0};
+    case CampaignMetric::kStraightRateLimited:
+      return {"rate limiter active, noise-only straight", "% of steering cycles", 100.0, 1,
+              std::numeric_limits<double>::quiet_NaN()};
   }
   return {"?", "", 1.0, 3, 0.0};
 }
@@ -473,7 +494,7 @@ std::vector<CampaignTarget> campaign_targets(const CampaignResult& r) {
   for (CampaignMetric m : kMetrics) {
     const MetricInfo mi = info(m);
     const Distribution d = metric_distribution(r, *lqr, m);
-    if (d.n == 0) continue;
+    if (d.n == 0 || std::isnan(mi.target)) continue;
     char bound[64];
     std::snprintf(bound, sizeof bound, "%g", mi.target * mi.scale);
     t.push_back({std::string("p95 ") + mi.title + " <= " + bound + " " + mi.unit,
@@ -615,6 +636,8 @@ std::string campaign_json(const CampaignResult& r, const SimSetup& nominal) {
       w.key("limit_violations").value(m.limit_violations);
       w.key("angle_limited_share").value(m.angle_limited_share);
       w.key("steering_share").value(m.steering_share);
+      w.key("rate_limited_share").value(m.rate_limited_share);
+      w.key("straight_rate_limited_share").value(m.straight_rate_limited_share);
       w.end_object();
     }
     w.end_object();

@@ -116,6 +116,12 @@ struct CampaignMetrics {
   // kAngleLimitedShare the controller mostly did not steer: most often because the car's steady angle on the curve
   // (measured wheel angle, offset included) lies beyond the angle limit, so the bumpless engage never happens.
   double steering_share = 0.0;
+  // Shares of the steering cycles from kCampaignTransient_s on in which the rate limiter cut the command: the
+  // firmware's limit_active bit set with the command short of the angle band (so not the angle limit). On the
+  // noise-only straight nothing but sensor noise asks for steering, so every such cycle is noise the law let
+  // through and the limiter, not the design, removed; on the road run the share is authority the loop lost.
+  double straight_rate_limited_share = 0.0;
+  double rate_limited_share = 0.0;
 };
 
 inline constexpr double kAngleLimitBand_deg = 0.2;
@@ -134,6 +140,8 @@ struct CampaignCaseRuns {
                                                const LimitModel& limits);
 // rms of the controller's command rate over rows with t >= from_s (deg/s).
 [[nodiscard]] double command_rate_rms_deg_s(const std::vector<TraceRow>& rows, double from_s);
+// CampaignMetrics::rate_limited_share of one run's rows (from kCampaignTransient_s on).
+[[nodiscard]] double rate_limited_share(const std::vector<TraceRow>& rows, const LimitModel& limits);
 
 struct CampaignOptions {
   std::size_t cases = 200;
@@ -167,7 +175,8 @@ struct Distribution {
 };
 [[nodiscard]] Distribution distribution(std::vector<double> values);
 
-enum class CampaignMetric : std::uint8_t { kSteadyOffset, kPeakError, kStraightSwaRate };
+// kStraightRateLimited is reported beside the others and has no target.
+enum class CampaignMetric : std::uint8_t { kSteadyOffset, kPeakError, kStraightSwaRate, kStraightRateLimited };
 [[nodiscard]] const char* to_string(CampaignMetric m) noexcept;
 [[nodiscard]] Distribution metric_distribution(const CampaignResult& r, std::size_t controller, CampaignMetric m);
 
