@@ -53,7 +53,7 @@ const GainTable& table() {
   return t;
 }
 
-void run_steps(benchmark::State& state, bool request, bool lanes, bool kalman = true) {
+void run_steps(benchmark::State& state, bool request, bool lanes, bool kalman = true, double speed_noise_mps = 0.0) {
   static Controller ctl;
   ControllerParams params;
   params.estimator_kalman = kalman;
@@ -61,7 +61,7 @@ void run_steps(benchmark::State& state, bool request, bool lanes, bool kalman = 
     state.SkipWithError("configure() refused the set-up");
     return;
   }
-  latctl::bench::StepInputs inputs(lanes);
+  latctl::bench::StepInputs inputs(lanes, speed_noise_mps);
   Outputs out;
   double swa = 0.0;
   for (int i = 0; i < 300; ++i) {  // warm up into ACTIVE
@@ -81,6 +81,8 @@ void run_steps(benchmark::State& state, bool request, bool lanes, bool kalman = 
 }
 
 void BM_StepActive(benchmark::State& state) { run_steps(state, true, true); }
+// ACTIVE with 0.02 m/s rms of speed noise, about what the plant's wheel-speed signal carries.
+void BM_StepActiveSpeedNoise(benchmark::State& state) { run_steps(state, true, true, true, 0.02); }
 void BM_StepLaneLostHold(benchmark::State& state) { run_steps(state, true, false); }
 void BM_StepPassive(benchmark::State& state) { run_steps(state, false, true); }
 // The same three on dead reckoning and the lane filter (estimator_kalman = false), side by side.
@@ -88,6 +90,7 @@ void BM_StepActiveDeadReckoning(benchmark::State& state) { run_steps(state, true
 void BM_StepLaneLostHoldDeadReckoning(benchmark::State& state) { run_steps(state, true, false, false); }
 void BM_StepPassiveDeadReckoning(benchmark::State& state) { run_steps(state, false, true, false); }
 BENCHMARK(BM_StepActive);
+BENCHMARK(BM_StepActiveSpeedNoise);
 BENCHMARK(BM_StepActiveDeadReckoning);
 BENCHMARK(BM_StepLaneLostHoldDeadReckoning);
 BENCHMARK(BM_StepPassiveDeadReckoning);
@@ -134,6 +137,12 @@ int main(int argc, char** argv) {
   std::printf("\nstep() ratios (CPU time, same run):\n");
   if (active > 0.0 && get("BM_StepPassive") > 0.0) {
     std::printf("  active / passive step          : %.2f\n", active / get("BM_StepPassive"));
+  }
+  if (active > 0.0 && get("BM_StepActiveSpeedNoise") > 0.0) {
+    std::printf("  active with speed noise / active: %.2f\n", get("BM_StepActiveSpeedNoise") / active);
+  }
+  if (active > 0.0 && get("BM_StepActiveDeadReckoning") > 0.0) {
+    std::printf("  active, estimator / dead reckoning: %.2f\n", active / get("BM_StepActiveDeadReckoning"));
   }
   if (active > 0.0 && get("BM_StepLaneLostHold") > 0.0) {
     std::printf("  lane-lost hold / active step   : %.2f\n", get("BM_StepLaneLostHold") / active);

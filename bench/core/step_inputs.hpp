@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "latctl/core/inputs.hpp"
 
@@ -12,13 +13,16 @@ class StepInputs {
  public:
   // lanes_present = false: both lines invalid 80 of every 100 cycles, so the controller mostly runs on the
   // dead-reckoned centre (the 1 s hold never expires) and stays ACTIVE.
-  explicit StepInputs(bool lanes_present = true) : lanes_(lanes_present) {}
+  // speed_noise_mps > 0: the speed carries uniform noise of that rms (a fixed xorshift sequence), as a wheel-speed
+  // signal does; the estimator then recomputes its discretisation whenever the speed leaves its 0.02 m/s band.
+  explicit StepInputs(bool lanes_present = true, double speed_noise_mps = 0.0)
+      : lanes_(lanes_present), speed_noise_mps_(speed_noise_mps) {}
 
   const core::Inputs& next(double swa_meas_deg) {
     const double t = 0.01 * static_cast<double>(k_);
     const double kappa = 0.002 * std::sin(0.05 * t);
     in_.time_s = t;
-    in_.speed_mps = 20.0;
+    in_.speed_mps = 20.0 + speed_noise_mps_ * noise();
     in_.speed_health = core::Health::kFresh;
     in_.yaw_rate_rad_s = 20.0 * kappa;
     in_.yaw_rate_health = core::Health::kFresh;
@@ -45,7 +49,17 @@ class StepInputs {
   }
 
  private:
+  // Uniform on [-sqrt 3, sqrt 3): unit rms.
+  double noise() {
+    rng_ ^= rng_ << 13;
+    rng_ ^= rng_ >> 7;
+    rng_ ^= rng_ << 17;
+    return std::sqrt(3.0) * (2.0 * static_cast<double>(rng_ >> 11) * 0x1.0p-53 - 1.0);
+  }
+
   bool lanes_;
+  double speed_noise_mps_;
+  std::uint64_t rng_ = 0x9E3779B97F4A7C15ULL;
   long k_ = 0;
   core::Inputs in_{};
 };

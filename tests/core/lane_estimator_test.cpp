@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -169,6 +170,64 @@ TEST(LaneEstimator, ASteeringAngleOffsetConverges) {
   EXPECT_NEAR(e.state()(est::kSwaOffset), offset, 0.05 * offset);
   EXPECT_NEAR(e.state()(est::kVy), 0.0, 2e-3);
   EXPECT_NEAR(e.centre().c0, -0.3, 0.005);
+}
+
+// 3 s of prediction at the given speeds (cycled) and steps, with a steering angle and a yaw rate the model has to
+// carry, and the 20 Hz frames of a straight lane 0.3 m to the left (exposed on the 10 ms grid).
+struct Estimate {
+  EstVec x;
+  EstMat p;
+};
+Estimate predicted(const std::vector<double>& speeds, const std::vector<double>& steps, bool frames) {
+  LaneEstimator e;
+  e.configure(testing::mkz(), EstimatorParams{});
+  double t = 0.0;
+  for (int k = 0; k <= 300; ++k) {
+    const double dt = steps[static_cast<std::size_t>(k) % steps.size()];
+    t += k == 0 ? 0.0 : dt;
+    e.predict(t, k == 0 ? 0.0 : dt, speeds[static_cast<std::size_t>(k) % speeds.size()], 0.02, true, 0.01);
+    if (frames && k % 5 == 0) (void)e.correct(CentreMeasurement{straight_lane_seen(0.3, 0.0, 20.0, t), t, true});
+  }
+  return {e.state(), e.covariance()};
+}
+
+// The discretisation is a function of the speed on a 0.02 m/s grid and of the step rounded to 0.1 ms: speeds that
+// wander inside one cell of the grid, and a step with wake-up jitter, give bit for bit the estimate of the cell's
+// own speed and the exact step, whatever speeds came before.
+TEST(LaneEstimator, TheStepDependsOnTheSpeedsGridCellAndTheRoundedStepAlone) {
+  const Estimate exact = predicted({20.0}, {0.01}, true);
+  const Estimate wandering = predicted({20.003, 20.009, 19.991, 19.9901, 20.0099}, {0.01}, true);
+  EXPECT_EQ(wandering.x, exact.x);
+  EXPECT_EQ(wandering.p, exact.p);
+  // The next cell is computed at its own speed, 20.02 m/s, from either end of it.
+  const Estimate next_low = predicted({20.0101}, {0.01}, true);
+  const Estimate next_high = predicted({20.0299}, {0.01}, true);
+  EXPECT_EQ(next_low.x, next_high.x);
+  EXPECT_NE(next_low.x, exact.x);
+  EXPECT_EQ(predicted({20.02}, {0.01}, true).x, next_low.x);
+  // More cells than the cache holds (eight), visited in turn: each is still its own speed's.
+  std::vector<double> many;
+  for (int i = 0; i < 12; ++i) many.push_back(20.0 + 0.02 * i);
+  const Estimate cycled = predicted(many, {0.01}, false);
+  std::vector<double> many_off;
+  for (int i = 0; i < 12; ++i) many_off.push_back(20.0 + 0.02 * i + (i % 2 == 0 ? 0.009 : -0.009));
+  EXPECT_EQ(predicted(many_off, {0.01}, false).x, cycled.x);
+  // Jitter of +-40 us on the step (no frames: their exposure would fall on other cycles).
+  EXPECT_EQ(predicted({20.0}, {0.01 + 4e-5, 0.01 - 4e-5}, false).x, predicted({20.0}, {0.01}, false).x);
+  EXPECT_NE(predicted({20.0}, {0.0102}, false).x, predicted({20.0}, {0.01}, false).x);
+}
+
+// The grid does not carry a speed across kMinModelSpeed_mps, where the model changes: 1.995 m/s rounds to the 2.00
+// cell but is predicted with the slow model, as 1.9999 m/s is; 2.0 and 2.009 m/s are the single-track model's.
+TEST(LaneEstimator, TheSpeedGridKeepsEachSpeedOnItsSideOfTheModelSpeed) {
+  const Estimate slow = predicted({1.995}, {0.01}, false);
+  EXPECT_EQ(predicted({1.9999}, {0.01}, false).x, slow.x);
+  const Estimate fast = predicted({2.0}, {0.01}, false);
+  EXPECT_EQ(predicted({2.009}, {0.01}, false).x, fast.x);
+  EXPECT_NE(slow.x, fast.x);
+  // Alternating across the boundary: each cycle takes its own side's model, as a run on that side alone would.
+  EXPECT_NE(predicted({1.995, 2.005}, {0.01}, false).x, slow.x);
+  EXPECT_NE(predicted({1.995, 2.005}, {0.01}, false).x, fast.x);
 }
 
 TEST(LaneEstimator, FramesOutsideTheHistoryOrNotFiniteAreRefusedAndChangeNothing) {

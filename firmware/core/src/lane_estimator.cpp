@@ -15,14 +15,18 @@ using AugMat = Eigen::Matrix<double, kEstStates + 1, kEstStates + 1>;
 using Mat8x4 = Eigen::Matrix<double, kEstStates, 4>;
 using Mat4d = Eigen::Matrix<double, 4, 4>;
 
-// The discretisation is kept while the speed stays within this of the speed it was computed at.
-constexpr double kSpeedTolerance_mps = 0.02;
-// ... and it is computed for the step rounded to this (steps of 1 ms and more). The loop's wake-up jitter, tens of
-// microseconds, then leaves it unchanged: the estimate does not depend on it or on how the cycle times round in
-// floating point, so a run replayed on the exact 10 ms grid computes what the live loop did. A 10 ms step is off by
-// at most 0.5 % of its own change.
+// The discretisation is computed for the speed rounded to this grid (at most 0.01 m/s off) ...
+constexpr double kSpeedQuantum_mps = 0.02;
+// ... and for the step rounded to this (steps of 1 ms and more). So it is a function of the rounded pair alone, not
+// of the speeds before: the loop's wake-up jitter (tens of microseconds), the rounding of cycle times in floating
+// point and where a replay starts all leave it unchanged, and a run replayed on the exact 10 ms grid computes what
+// the live loop did. A 10 ms step is off by at most 0.5 % of its own change.
 constexpr double kStepQuantum_s = 1e-4;
 constexpr double kQuantisedFrom_s = 1e-3;
+// The step the filter uses, for its discretisation and for the noise a step adds alike.
+double rounded_step(double dt) noexcept {
+  return dt >= kQuantisedFrom_s ? std::round(dt / kStepQuantum_s) * kStepQuantum_s : dt;
+}
 
 void symmetrise(EstMat& p) noexcept { p = (0.5 * (p + p.transpose())).eval(); }
 
@@ -98,8 +102,8 @@ void LaneEstimator::configure(const VehicleParams& v, const EstimatorParams& p) 
 void LaneEstimator::reset() noexcept {
   have_time_ = false;
   start_over();
-  cached_vx_ = -1.0;
-  cached_dt_ = -1.0;
+  for (CachedStep& c : step_cache_) c = CachedStep{};
+  step_cache_next_ = 0;
   last_nis_ = 0.0;
   frames_ = 0;
   resets_ = 0;
@@ -125,15 +129,24 @@ void LaneEstimator::start_over() noexcept {
 }
 
 const Discrete& LaneEstimator::discrete_for(double vx, double dt) noexcept {
-  const double step = dt >= kQuantisedFrom_s ? std::round(dt / kStepQuantum_s) * kStepQuantum_s : dt;
-  const bool same_side = (vx >= kMinModelSpeed_mps) == (cached_vx_ >= kMinModelSpeed_mps);
-  if (!(step == cached_dt_ && same_side && std::fabs(vx - cached_vx_) <= kSpeedTolerance_mps)) {
-    cached_model_ = estimator_model(vehicle_, params_.noise, vx);
-    cached_ = discretise(cached_model_, step);
-    cached_vx_ = vx;
-    cached_dt_ = step;
+  const double step = rounded_step(dt);
+  const bool slow = !(vx >= kMinModelSpeed_mps);
+  const double cell = std::round(vx / kSpeedQuantum_mps);  // a double: no conversion of a huge or NaN speed
+  for (const CachedStep& c : step_cache_) {
+    if (c.dt == step && c.slow == slow && c.cell == cell) return c.d;
   }
-  return cached_;
+  // The grid speed, kept on the side of kMinModelSpeed_mps the speed is on (the model changes there).
+  double grid_vx = cell * kSpeedQuantum_mps;
+  if (slow) grid_vx = std::min(grid_vx, std::nextafter(kMinModelSpeed_mps, 0.0));
+  if (!slow) grid_vx = std::max(grid_vx, kMinModelSpeed_mps);
+  if (!std::isfinite(grid_vx)) grid_vx = vx;
+  CachedStep& c = step_cache_[step_cache_next_];
+  step_cache_next_ = (step_cache_next_ + 1) % kStepCache;
+  c.d = discretise(estimator_model(vehicle_, params_.noise, grid_vx), step);
+  c.cell = cell;
+  c.dt = step;
+  c.slow = slow;
+  return c.d;
 }
 
 // The gyro reads r + bias: a scalar update.
@@ -163,7 +176,7 @@ void LaneEstimator::predict(double time_s, double dt_s, double vx_mps, double sw
   Record r;
   r.t_s = time_s;
   r.vx = std::isfinite(vx_mps) ? std::max(vx_mps, 0.0) : 0.0;
-  r.dt = have_time_ && std::isfinite(dt_s) && dt_s > 0.0 ? dt_s : 0.0;
+  r.dt = have_time_ && std::isfinite(dt_s) && dt_s > 0.0 ? rounded_step(dt_s) : 0.0;
   r.u = std::isfinite(swa_meas_rad) ? swa_meas_rad : 0.0;
   r.gyro_ok = gyro_ok && std::isfinite(gyro_rad_s);
   r.gyro = r.gyro_ok ? gyro_rad_s : 0.0;

@@ -135,7 +135,7 @@ class LaneEstimator {
     double t_s = 0.0;
     Discrete d;       // the step INTO this cycle
     double u = 0.0;   // the angle measured for it
-    double vx = 0.0;  // its speed and dt (step_noise)
+    double vx = 0.0;  // its speed and step (rounded_step of dt: step_noise)
     double dt = 0.0;
     bool gyro_ok = false;
     double gyro = 0.0;
@@ -161,11 +161,17 @@ class LaneEstimator {
   std::size_t head_ = 0;
   std::size_t count_ = 0;
 
-  // The discretisation for the last (speed, dt): recomputed only when either changes.
-  double cached_vx_ = -1.0;
-  double cached_dt_ = -1.0;
-  EstimatorModel cached_model_{};
-  Discrete cached_{};
+  // The discretisations of the last kStepCache (speed cell, rounded dt) pairs met, replaced oldest first: speed
+  // noise of a few hundredths of a m/s moves between four or five cells, which then stay computed.
+  struct CachedStep {
+    double cell = 0.0;  // speed / kSpeedQuantum_mps, rounded
+    double dt = -1.0;   // the rounded step; negative: an empty slot
+    bool slow = false;  // below kMinModelSpeed_mps
+    Discrete d;
+  };
+  static constexpr std::size_t kStepCache = 8;
+  std::array<CachedStep, kStepCache> step_cache_{};
+  std::size_t step_cache_next_ = 0;
 
   double last_nis_ = 0.0;
   std::uint32_t frames_ = 0;
