@@ -29,6 +29,7 @@ add_library(latctl_fwhost STATIC
   src/replay.cpp
   src/inputs_csv.cpp
   src/port_file.cpp
+  src/port_bus_options.cpp
 )
 add_library(latctl::fwhost ALIAS latctl_fwhost)
 target_include_directories(latctl_fwhost PUBLIC include)

@@ -60,6 +60,10 @@ latctl_add_gtest(app_port_test LABEL app
   LIBS latctl::fwhost latctl::hal)
 add_dependencies(app_port_test latctl_shipped_gain_tables latctl)
 
+latctl_add_gtest(app_port_bus_options_test LABEL app
+  SOURCES port_bus_options_test.cpp
+  LIBS latctl::fwhost)
+
 latctl_add_gtest(app_port_tx_test LABEL app
   SOURCES port_tx_test.cpp
   LIBS latctl::fwhost)

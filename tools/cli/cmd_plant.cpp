@@ -15,6 +15,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "latctl/app/port_bus_options.hpp"
 #include "latctl/app/port_file.hpp"
 #include "latctl/config/file_checks.hpp"
 #include "latctl/config/printable.hpp"

@@ -13,6 +13,7 @@
 
 #include "fw_stats.hpp"
 #include "latctl/app/latctl_rx.hpp"
+#include "latctl/app/port_bus_options.hpp"
 #include "latctl/app/port_file.hpp"
 #include "latctl/config/file_checks.hpp"
 #include "latctl/config/printable.hpp"
