@@ -56,7 +56,7 @@ add_dependencies(app_fw_service_test latctl-fw)
 # Vehicle ports: the port files, their checks against the DBC, and the Toyota RAV4 port on the real recording (with
 # the build's shipped gain table of that vehicle).
 latctl_add_gtest(app_port_test LABEL app
-  SOURCES port_test.cpp
+  SOURCES port_file_test.cpp rav4_port_test.cpp
   LIBS latctl::fwhost latctl::hal)
 add_dependencies(app_port_test latctl_shipped_gain_tables latctl)
 
