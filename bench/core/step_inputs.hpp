@@ -14,7 +14,7 @@ class StepInputs {
   // lanes_present = false: both lines invalid 80 of every 100 cycles, so the controller mostly runs on the
   // dead-reckoned centre (the 1 s hold never expires) and stays ACTIVE.
   // speed_noise_mps > 0: the speed carries uniform noise of that rms (a fixed xorshift sequence), as a wheel-speed
-  // signal does; the estimator then recomputes its discretisation whenever the speed leaves its 0.02 m/s band.
+  // signal does; the estimator's discretisation then moves among several of its 0.02 m/s speed cells.
   explicit StepInputs(bool lanes_present = true, double speed_noise_mps = 0.0)
       : lanes_(lanes_present), speed_noise_mps_(speed_noise_mps) {}
 
