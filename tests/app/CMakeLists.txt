@@ -3,7 +3,7 @@
 # Firmware cycle: RX checks, store, TX, the cycle on the memory bus, replay, the gain table's identity check,
 # latctl-fw start-up.
 latctl_add_gtest(app_rx_checks_test LABEL app
-  SOURCES rx_checks_test.cpp rx_checks_edges_test.cpp
+  SOURCES rx_checks_test.cpp rx_table_test.cpp rx_checks_edges_test.cpp
   LIBS latctl::fwcycle)
 
 latctl_add_gtest(app_fw_cycle_test LABEL app
