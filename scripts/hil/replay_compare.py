@@ -17,7 +17,10 @@ Owns the alignment and the verdict:
     commanded angle must agree within one quantisation step (0.1 deg: two computations a hair apart can round to
     neighbouring steps). A cycle beyond that is explained by timing when, within the preceding --memory cycles, the
     live firmware saw a different set of frames than the replay's tick (a frame arrived between the grid tick and
-    the live wake-up) or woke more than --jitter-ms off the grid (the controller integrates over its measured dt).
+    the live wake-up) or woke more than --jitter-ms off the grid (the controller integrates over its measured dt),
+    or when it continues a difference so explained: from an explained cycle until live and replay next agree
+    exactly. A replay of a fixed trace is open loop, so the integrators (the angle loop's, the integral action's)
+    keep a difference once it is there, and it lasts as long as it lasts, not a fixed number of cycles.
     At most --max-unexplained (default 2 %) of the matched cycles may differ without such a sign: the stamps show
     when a frame reached the kernel, not when it reached the firmware's socket, and in the TCG VM a frame stamped
     just before a wake-up is at times delivered after it and consumed a cycle later than its stamp says (seen: 0, 0,
@@ -157,6 +160,7 @@ def main():
         recent.append(k - last <= a.memory)
 
     compared = same = within = beyond_explained = beyond_unexplained = mode_diff = 0
+    carried = False  # an explained difference that live and replay have not yet left (no identical cycle since)
     max_diff = 0.0
     examples = []
     live_modes, rep_modes = [], []
@@ -176,10 +180,12 @@ def main():
         max_diff = max(max_diff, d)
         if d < 1e-9:
             same += 1
+            carried = False
         elif d <= STEP + 1e-9:
             within += 1
-        elif recent[k]:
+        elif recent[k] or carried:
             beyond_explained += 1
+            carried = True
         else:
             beyond_unexplained += 1
             if len(examples) < 5:
