@@ -16,6 +16,7 @@
 #include "latctl/app/port_file.hpp"
 #include "latctl/app/replay.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "port_test_support.hpp"
 #include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
@@ -27,20 +28,7 @@ using latctl::test::write_text;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = latctl::test::process_scratch_dir("latctl_app_port") / name;
-  fs::create_directories(d);
-  return d;
-}
-
-fs::path config_dir() { return latctl::test::source_dir() / "firmware/config"; }
-
-const app::PortMessage* find(const app::Port& p, std::uint32_t id) {
-  for (std::size_t i = 0; i < p.message_count; ++i) {
-    if (p.messages[i].desc.id == id) return &p.messages[i];
-  }
-  return nullptr;
-}
+using hf::config_dir;
 
 void expect_same_signal(const latctl::dbc::SignalDesc& a, const latctl::dbc::SignalDesc& b, const std::string& what) {
   EXPECT_EQ(a.layout.start_bit, b.layout.start_bit) << what;
@@ -62,7 +50,7 @@ TEST(PortFile, TheLatctlPortFileIsTheBuiltInPort) {
   EXPECT_EQ(f.message_count, 7U);  // dbc/latctl.dbc: 3 vehicle messages and the 4 lane frames LATCTL receives
   for (std::size_t i = 0; i < b.message_count; ++i) {
     const app::PortMessage& bm = b.messages[i];
-    const app::PortMessage* fm = find(f, bm.desc.id);
+    const app::PortMessage* fm = hf::find_message(f, bm.desc.id);
     ASSERT_NE(fm, nullptr) << bm.name.data();
     EXPECT_EQ(std::string(fm->name.data()), std::string(bm.name.data()));
     EXPECT_EQ(fm->desc.length, bm.desc.length);
@@ -80,8 +68,8 @@ TEST(PortFile, TheLatctlPortFileIsTheBuiltInPort) {
     }
   }
   // latctl.dbc facts, written here: VEHICLE_DYNAMICS 0x100 every 10 ms, LKA_REQUEST 0x120 every 50 ms.
-  EXPECT_EQ(find(f, 0x100)->desc.cycle_time_ms, 10U);
-  EXPECT_EQ(find(f, 0x120)->desc.cycle_time_ms, 50U);
+  EXPECT_EQ(hf::find_message(f, 0x100)->desc.cycle_time_ms, 10U);
+  EXPECT_EQ(hf::find_message(f, 0x120)->desc.cycle_time_ms, 50U);
   for (std::size_t k = 0; k < app::kPortInputCount; ++k) {
     const auto in = static_cast<app::PortInput>(k);
     const app::PortScalar& fs_ = f.input(in);
@@ -116,7 +104,7 @@ std::string replay_bytes(const fs::path& config, const fs::path& trace, const fs
 }
 
 TEST(PortFile, ReplayWithTheLatctlPortFileIsByteIdenticalToTheBuiltIn) {
-  const fs::path dir = temp_dir("latctl");
+  const fs::path dir = hf::port_temp_dir("latctl");
   hf::write_driving_trace((dir / "in.log").string());
   const std::string vehicle = (config_dir() / "vehicles/lincoln_mkz.toml").string();
   write_text(dir / "builtin.toml", "[firmware]\nvehicle = \"" + vehicle + "\"\n");
@@ -171,7 +159,7 @@ std::string angle_port(const std::string& tx_extra = "", const std::string& limi
 }
 
 TEST(PortFile, AnAnglePortOnLatctlsCommandLoads) {
-  const fs::path dir = temp_dir("angle");
+  const fs::path dir = hf::port_temp_dir("angle");
   write_text(dir / "p.toml", angle_port());
   const app::LoadedPort p = app::load_port_file((dir / "p.toml").string());
   ASSERT_EQ(p.port.tx, app::PortTxKind::kAngle);
@@ -193,7 +181,7 @@ TEST(PortFile, AnAnglePortOnLatctlsCommandLoads) {
 }
 
 TEST(PortFile, AGoodMinimalPortLoads) {
-  const fs::path dir = temp_dir("good");
+  const fs::path dir = hf::port_temp_dir("good");
   write_text(dir / "p.toml", base_port());
   const app::LoadedPort p = app::load_port_file((dir / "p.toml").string());
   EXPECT_EQ(p.port.message_count, 3U);  // no lanes named: no lane frames
@@ -309,7 +297,7 @@ TEST(PortFile, EveryMistakeNamesTheFileTheKeyAndTheDbcItem) {
        replace(base_port() + "[rx.LKA_LEFT_LANE_A]\n", "dbc = ", "lanes = \"can\"\ndbc = "),
        {"[port] lanes", "LKA_LEFT_LANE_A", "clashes"}},
   };
-  const fs::path dir = temp_dir("bad");
+  const fs::path dir = hf::port_temp_dir("bad");
   for (const BadPort& c : cases) {
     const fs::path file = dir / (std::string(c.name) + ".toml");
     write_text(file, c.text);
@@ -336,7 +324,7 @@ TEST(PortFile, PortCheckPrintsTheResolvedMappingOrTheError) {
         "eps_state = EPS_STATUS.EPS_STATE ready [1] active [3] fault [2]", "engage = LKA_REQUEST.LKA_SWITCH on [1]"}) {
     EXPECT_NE(ok.output.find(line), std::string::npos) << line << "\n" << ok.output;
   }
-  const fs::path dir = temp_dir("check");
+  const fs::path dir = hf::port_temp_dir("check");
   write_text(dir / "bad.toml", base_port("bus = \"body\"\n"));
   const auto bad = latctl::test::run_command(latctl::test::program("latctl") + " port check " +
                                              (dir / "bad.toml").string() + " 2>&1");

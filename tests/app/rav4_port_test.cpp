@@ -17,6 +17,7 @@
 #include "latctl/app/port_file.hpp"
 #include "latctl/app/replay.hpp"
 #include "latctl/config/toml_section.hpp"
+#include "port_test_support.hpp"
 #include "support/scratch.hpp"
 #include "support/test_paths.hpp"
 
@@ -28,20 +29,7 @@ using latctl::test::write_text;
 
 namespace {
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = latctl::test::process_scratch_dir("latctl_app_port") / name;
-  fs::create_directories(d);
-  return d;
-}
-
-fs::path config_dir() { return latctl::test::source_dir() / "firmware/config"; }
-
-const app::PortMessage* find(const app::Port& p, std::uint32_t id) {
-  for (std::size_t i = 0; i < p.message_count; ++i) {
-    if (p.messages[i].desc.id == id) return &p.messages[i];
-  }
-  return nullptr;
-}
+using hf::config_dir;
 
 struct LogFrame {
   std::int64_t t_ns = 0;
@@ -211,7 +199,7 @@ TEST_F(Rav4Port, TheTss2PortChecksAgainstTheNodsuMatrix) {
   EXPECT_EQ(fs::path(p.dbc_path).filename(), "toyota_nodsu_pt_generated.dbc");
   // SOURCES.md / opendbc: EPS_STATUS 0x262 is 8 bytes on this matrix (5 on TNGA-K), Toyota's sum in byte 7;
   // LTA_STATE 15|5@0+.
-  const app::PortMessage* eps = find(p.port, 0x262);
+  const app::PortMessage* eps = hf::find_message(p.port, 0x262);
   ASSERT_NE(eps, nullptr);
   EXPECT_EQ(eps->desc.length, 8U);
   EXPECT_EQ(eps->desc.e2e.profile, latctl::dbc::E2EProfile::kToyotaSum);
@@ -337,7 +325,7 @@ TEST_F(Rav4Port, EveryMappedFrameIsAcceptedAndTheInputsAreTheRecordingsTruth) {
 }
 
 TEST_F(Rav4Port, TheCommandLineRunsTheShippedConfiguration) {
-  const fs::path dir = temp_dir("rav4cli");
+  const fs::path dir = hf::port_temp_dir("rav4cli");
   const std::string cmd = "LATCTL_DBC_PATH=" + (*data_ / "opendbc").string() + " " + latctl::test::program("latctl") +
                           " replay --config " + (config_dir() / "toyota_rav4_tssp.toml").string() + " --gain-table " +
                           (latctl::test::bin_dir() / "../share/latctl/toyota_rav4_2018.gains.bin").string() + " --in " +
@@ -385,7 +373,7 @@ fs::path write_rav4_config(const fs::path& dir, const std::string& interfaces) {
 }
 
 TEST_F(Rav4Port, EveryBusOfThePortNeedsItsInterface) {
-  const fs::path dir = temp_dir("rav4ifs");
+  const fs::path dir = hf::port_temp_dir("rav4ifs");
   // One of the two buses named: refused at load, naming the bus left without an interface.
   const fs::path one = write_rav4_config(dir, "interfaces = { pt = \"can0\" }\n");
   try {
@@ -419,7 +407,7 @@ TEST_F(Rav4Port, AManifestReplayFeedsEachInterfaceToItsBus) {
   // The corpus replay takes the interfaces from the configuration exactly as the single replay does: the same
   // 10,656 accepted frames, can1 skipped as not one of the port's buses; a manifest interface beside them fails
   // that trace with the reason.
-  const fs::path dir = temp_dir("rav4fleet");
+  const fs::path dir = hf::port_temp_dir("rav4fleet");
   const fs::path cfg = write_rav4_config(dir, "interfaces = { pt = \"can0\", camera = \"can2\" }\n");
   write_text(dir / "m.csv", "id,trace,config,interface\nbuses," + trace_.string() + "," + cfg.string() +
                                 ",\nfiltered," + trace_.string() + "," + cfg.string() + ",can0\n");
@@ -473,7 +461,7 @@ void write_with_camera_bus(const std::vector<LogFrame>& log, const fs::path& pat
 TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
   // The recording plus a camera bus (write_with_camera_bus).
   const std::vector<LogFrame> log = read_candump_by_hand(trace_);
-  const fs::path dir = temp_dir("rav4cam");
+  const fs::path dir = hf::port_temp_dir("rav4cam");
   write_with_camera_bus(log, dir / "merged.log", log.front().t_ns + 1'000'000, log.back().t_ns);
   const Rav4Run r = run(dir / "merged.log", dir / "out.log");
   EXPECT_EQ(r.summary.frames_rejected, 0U);
@@ -495,7 +483,7 @@ TEST_F(Rav4Port, WithACameraBusMergedTheControllerEngages) {
 // sends STEERING_LKA on the powertrain bus, each frame Toyota's sum, counter and torque rules by hand.
 TEST_F(Rav4Port, LatctlFwDrivesBothBusesOfThePort) {
   const std::vector<LogFrame> log = read_candump_by_hand(trace_);
-  const fs::path dir = temp_dir("rav4fw");
+  const fs::path dir = hf::port_temp_dir("rav4fw");
   const std::int64_t from = log.front().t_ns + 10'000'000'000;
   // Both playbacks start at their own first frame: let the camera's coincide with the powertrain's.
   std::int64_t first_pt = 0;
@@ -522,12 +510,12 @@ TEST_F(Rav4Port, LatctlFwDrivesBothBusesOfThePort) {
   EXPECT_NE(r.output.find("no bus spec for the port's bus 'camera'"), std::string::npos) << r.output;
 
   // The same in the configuration: [firmware] buses, one spec per bus of the port, not beside bus.
-  const fs::path one = write_rav4_config(temp_dir("rav4fw_one"), "buses = { pt = \"null\" }\n");
+  const fs::path one = write_rav4_config(hf::port_temp_dir("rav4fw_one"), "buses = { pt = \"null\" }\n");
   r = latctl::test::run_command(latctl::test::program("latctl-fw") + " --config " + one.string() + " --duration 0.1");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("no spec for the port's bus 'camera'"), std::string::npos) << r.output;
-  const fs::path both =
-      write_rav4_config(temp_dir("rav4fw_both"), "bus = \"null\"\nbuses = { pt = \"null\", camera = \"null\" }\n");
+  const fs::path both = write_rav4_config(hf::port_temp_dir("rav4fw_both"),
+                                          "bus = \"null\"\nbuses = { pt = \"null\", camera = \"null\" }\n");
   r = latctl::test::run_command(latctl::test::program("latctl-fw") + " --config " + both.string() + " --duration 0.1");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("not both"), std::string::npos) << r.output;
