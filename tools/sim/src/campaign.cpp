@@ -254,42 +254,61 @@ double command_rate_rms_deg_s(const std::vector<TraceRow>& rows, double from_s) 
   return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
 }
 
-double rate_limited_share(const std::vector<TraceRow>& rows, const LimitModel& limits) {
-  std::size_t steering = 0;
-  std::size_t limited = 0;
+namespace {
+
+bool at_angle_limit(const TraceRow& r, const LimitModel& limits) {
+  return std::fabs(r.swa_cmd_ctrl_deg) >= limits.angle_deg(r.speed_bus_mps) - kAngleLimitBand_deg;
+}
+
+// What one walk over a run's trace from kCampaignTransient_s on counts.
+struct TraceCounts {
+  std::size_t rows = 0;
+  std::size_t steering = 0;      // cycles with the steering request set
+  std::size_t at_limit = 0;      // of those, with the command in the angle band
+  std::size_t rate_limited = 0;  // of those, with limit_active set and the command short of the angle band
+  double peak_error_m = 0.0;
+};
+
+TraceCounts count_trace(const std::vector<TraceRow>& rows, const LimitModel& limits) {
+  TraceCounts n;
   for (const TraceRow& r : rows) {
-    if (r.t_s < kCampaignTransient_s - 1e-9 || !r.steer_request) continue;
-    ++steering;
-    const bool at_angle_limit =
-        std::fabs(r.swa_cmd_ctrl_deg) >= limits.angle_deg(r.speed_bus_mps) - kAngleLimitBand_deg;
-    if ((r.fault_bits & core::fault_bit::limit_active) != 0 && !at_angle_limit) ++limited;
+    if (r.t_s < kCampaignTransient_s - 1e-9) continue;
+    ++n.rows;
+    n.peak_error_m = std::max(n.peak_error_m, std::fabs(r.e_lat_true_m));
+    if (!r.steer_request) continue;
+    ++n.steering;
+    if (at_angle_limit(r, limits)) {
+      ++n.at_limit;
+    } else if ((r.fault_bits & core::fault_bit::limit_active) != 0) {
+      ++n.rate_limited;
+    }
   }
-  return steering > 0 ? static_cast<double>(limited) / static_cast<double>(steering) : 0.0;
+  return n;
+}
+
+double share(std::size_t part, std::size_t whole) {
+  return whole > 0 ? static_cast<double>(part) / static_cast<double>(whole) : 0.0;
+}
+
+}  // namespace
+
+double rate_limited_share(const std::vector<TraceRow>& rows, const LimitModel& limits) {
+  const TraceCounts n = count_trace(rows, limits);
+  return share(n.rate_limited, n.steering);
 }
 
 CampaignMetrics campaign_metrics(const RunResult& road, const RunResult& straight, const LimitModel& limits) {
   CampaignMetrics m;
-  std::size_t rows = 0;
-  std::size_t steering = 0;
-  std::size_t at_limit = 0;
-  for (const TraceRow& r : road.trace) {
-    if (r.t_s < kCampaignTransient_s - 1e-9) continue;
-    ++rows;
-    if (!r.steer_request) continue;
-    ++steering;
-    if (std::fabs(r.swa_cmd_ctrl_deg) >= limits.angle_deg(r.speed_bus_mps) - kAngleLimitBand_deg) ++at_limit;
-  }
-  m.angle_limited_share = steering > 0 ? static_cast<double>(at_limit) / static_cast<double>(steering) : 0.0;
-  m.steering_share = rows > 0 ? static_cast<double>(steering) / static_cast<double>(rows) : 0.0;
+  const TraceCounts on_road = count_trace(road.trace, limits);
+  m.angle_limited_share = share(on_road.at_limit, on_road.steering);
+  m.steering_share = share(on_road.steering, on_road.rows);
+  m.rate_limited_share = share(on_road.rate_limited, on_road.steering);
+  m.peak_error_m = on_road.peak_error_m;
   if (road.summary.steady_state_mean_lateral_error_m) {
     m.steady_offset_m = std::fabs(*road.summary.steady_state_mean_lateral_error_m);
   }
-  for (const TraceRow& r : road.trace) {
-    if (r.t_s >= kCampaignTransient_s - 1e-9) m.peak_error_m = std::max(m.peak_error_m, std::fabs(r.e_lat_true_m));
-  }
   m.straight_swa_rate_rms_deg_s = command_rate_rms_deg_s(straight.trace, kCampaignTransient_s);
   m.straight_rate_limited_share = rate_limited_share(straight.trace, limits);
-  m.rate_limited_share = rate_limited_share(road.trace, limits);
   m.limit_violations = road.summary.limit_violations + straight.summary.limit_violations;
   return m;
 }
