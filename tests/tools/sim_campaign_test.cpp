@@ -316,6 +316,33 @@ TEST(Campaign, TheCasesCarOversteersWhenItsRearAxleIsTheSofter) {
   EXPECT_FALSE(case_critical_speed_mps(setup().vehicle, c).has_value());
 }
 
+// A case beyond the 0.12 m peak bound is put down to the first cause that applies: the controller mostly not
+// steering, then the angle limit shaping a tenth of its steering cycles, then the car's sign of Kv.
+TEST(Campaign, ACaseBeyondThePeakBoundIsPutDownToTheFirstCauseThatApplies) {
+  CampaignMetrics m;
+  m.steering_share = 1.0;
+  m.peak_error_m = 0.12;
+  EXPECT_EQ(case_outcome(m, -1e-3), CaseOutcome::kHeld);  // the bound itself is held
+  m.steering_share = 0.2;
+  m.angle_limited_share = 1.0;
+  EXPECT_EQ(case_outcome(m, -1e-3), CaseOutcome::kHeld);  // held whatever else happened
+  m.peak_error_m = 0.1201;
+  EXPECT_EQ(case_outcome(m, -1e-3), CaseOutcome::kNotSteering);
+  m.steering_share = 0.5;  // steering half the time is steering
+  EXPECT_EQ(case_outcome(m, -1e-3), CaseOutcome::kAtAngleLimit);
+  m.angle_limited_share = 0.1;
+  EXPECT_EQ(case_outcome(m, 1e-3), CaseOutcome::kAtAngleLimit);
+  m.angle_limited_share = 0.099;
+  EXPECT_EQ(case_outcome(m, -1e-3), CaseOutcome::kOversteer);
+  EXPECT_EQ(case_outcome(m, 1e-3), CaseOutcome::kUndersteer);
+  EXPECT_EQ(case_outcome(m, 0.0), CaseOutcome::kUndersteer);  // neutral steer is not unstable
+  EXPECT_STREQ(to_string(CaseOutcome::kHeld), "held");
+  EXPECT_STREQ(to_string(CaseOutcome::kNotSteering), "not_steering");
+  EXPECT_STREQ(to_string(CaseOutcome::kAtAngleLimit), "at_angle_limit");
+  EXPECT_STREQ(to_string(CaseOutcome::kOversteer), "oversteer");
+  EXPECT_STREQ(to_string(CaseOutcome::kUndersteer), "understeer");
+}
+
 // numpy.percentile's default ("linear"): position q (n - 1) between the order statistics.
 TEST(Campaign, DistributionIsNumpysLinearPercentile) {
   const Distribution d = distribution({10.0, 1.0, 9.0, 2.0, 8.0, 3.0, 7.0, 4.0, 6.0, 5.0});
@@ -348,6 +375,16 @@ TEST(Campaign, SameSeedGivesAByteIdenticalCampaignJsonWithOneOrTwoThreads) {
   EXPECT_EQ(a, campaign_json(two, setup()));
   ASSERT_EQ(one.metrics.size(), 4u * all_controllers().size());
   EXPECT_EQ(a.find("wall"), std::string::npos);
+  // Every run's outcome is its metrics' and its car's, in the JSON per case and counted per controller.
+  for (std::size_t c = 0; c < one.cases.size(); ++c) {
+    for (std::size_t k = 0; k < one.controllers.size(); ++k) {
+      const CampaignMetrics& m = one.at(c, k);
+      EXPECT_EQ(m.outcome, case_outcome(m, case_understeer_gradient(setup().vehicle, one.cases[c])));
+    }
+  }
+  EXPECT_NE(a.find("\"cases_by_outcome\""), std::string::npos);
+  EXPECT_NE(a.find("\"outcome\": \"" + std::string(to_string(one.at(0, 0).outcome)) + "\""), std::string::npos);
+  EXPECT_NE(campaign_markdown(one).find("| peak error after 5 s within 0.12 m | cases |"), std::string::npos);
   o.seed = 6;
   o.cases = 1;
   CampaignOptions p = o;

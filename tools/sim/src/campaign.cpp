@@ -313,6 +313,24 @@ CampaignMetrics campaign_metrics(const RunResult& road, const RunResult& straigh
   return m;
 }
 
+CaseOutcome case_outcome(const CampaignMetrics& m, double understeer_gradient) noexcept {
+  if (m.peak_error_m <= kPeakTarget_m) return CaseOutcome::kHeld;
+  if (m.steering_share < kAngleLimitedShare) return CaseOutcome::kNotSteering;
+  if (m.angle_limited_share >= kLimitShapedShare) return CaseOutcome::kAtAngleLimit;
+  return understeer_gradient < 0.0 ? CaseOutcome::kOversteer : CaseOutcome::kUndersteer;
+}
+
+const char* to_string(CaseOutcome o) noexcept {
+  switch (o) {
+    case CaseOutcome::kHeld: return "held";
+    case CaseOutcome::kNotSteering: return "not_steering";
+    case CaseOutcome::kAtAngleLimit: return "at_angle_limit";
+    case CaseOutcome::kOversteer: return "oversteer";
+    case CaseOutcome::kUndersteer: return "understeer";
+  }
+  return "?";
+}
+
 CampaignCaseRuns run_campaign_case(const SimSetup& nominal, const CampaignCase& c, ControllerKind k) {
   std::optional<plant::Scenario> suite;
   for (const std::string& name : campaign_suite_roads()) {
@@ -379,6 +397,7 @@ CampaignResult run_campaign(const SimSetup& nominal, const CampaignOptions& opti
         const RunResult straight =
             run_scenario(case_setup(nominal, c, false), straight_of[i / nk], k, straight_of[i / nk].seed);
         out.metrics[i] = campaign_metrics(road, straight, limit_model_for(disturbed, road_of[i / nk]));
+        out.metrics[i].outcome = case_outcome(out.metrics[i], case_understeer_gradient(nominal.vehicle, c));
         simulated[i] = road.summary.duration_s + straight.summary.duration_s;
       } catch (const std::exception& e) {
         const std::lock_guard<std::mutex> lock(error_mutex);
@@ -461,7 +480,7 @@ struct MetricInfo {
 MetricInfo info(CampaignMetric m) {
   switch (m) {
     case CampaignMetric::kSteadyOffset: return {"steady offset", "mm", 1000.0, 1, 0.015};
-    case CampaignMetric::kPeakError: return {"peak error after 5 s", "m", 1.0, 3, 0.12};
+    case CampaignMetric::kPeakError: return {"peak error after 5 s", "m", 1.0, 3, kPeakTarget_m};
     case CampaignMetric::kStraightSwaRate: return {"rms command rate, noise-only straight", "deg/s", 1.0, 2, 3.0};
     case CampaignMetric::kStraightRateLimited:
       return {"rate limiter active, noise-only straight", "% of steering cycles", 100.0, 1,
@@ -495,6 +514,28 @@ std::size_t not_steering_cases(const CampaignResult& r, std::size_t k) {
     if (r.at(c, k).steering_share < kAngleLimitedShare) ++n;
   }
   return n;
+}
+
+constexpr CaseOutcome kOutcomes[] = {CaseOutcome::kHeld, CaseOutcome::kNotSteering, CaseOutcome::kAtAngleLimit,
+                                     CaseOutcome::kOversteer, CaseOutcome::kUndersteer};
+
+std::size_t outcome_cases(const CampaignResult& r, std::size_t k, CaseOutcome o) {
+  std::size_t n = 0;
+  for (std::size_t c = 0; c < r.cases.size(); ++c) {
+    if (r.at(c, k).outcome == o) ++n;
+  }
+  return n;
+}
+
+const char* outcome_title(CaseOutcome o) {
+  switch (o) {
+    case CaseOutcome::kHeld: return "peak error after 5 s within 0.12 m";
+    case CaseOutcome::kNotSteering: return "beyond it: steering < 50 % of the time";
+    case CaseOutcome::kAtAngleLimit: return "beyond it: at the angle limit in >= 10 % of steering cycles";
+    case CaseOutcome::kOversteer: return "beyond it: the rest, oversteering cars";
+    case CaseOutcome::kUndersteer: return "beyond it: the rest, understeering cars";
+  }
+  return "?";
 }
 
 std::optional<std::size_t> index_of(const CampaignResult& r, ControllerKind k) {
@@ -596,6 +637,9 @@ std::string campaign_json(const CampaignResult& r, const SimSetup& nominal) {
     w.key("cases_with_limit_violations").value(static_cast<std::uint64_t>(with));
     w.key("cases_held_at_angle_limit").value(static_cast<std::uint64_t>(angle_limited_cases(r, k)));
     w.key("cases_mostly_not_steering").value(static_cast<std::uint64_t>(not_steering_cases(r, k)));
+    w.key("cases_by_outcome").begin_object();
+    for (CaseOutcome o : kOutcomes) w.key(to_string(o)).value(static_cast<std::uint64_t>(outcome_cases(r, k, o)));
+    w.end_object();
     w.end_object();
   }
   w.end_object();
@@ -657,6 +701,7 @@ std::string campaign_json(const CampaignResult& r, const SimSetup& nominal) {
       w.key("steering_share").value(m.steering_share);
       w.key("rate_limited_share").value(m.rate_limited_share);
       w.key("straight_rate_limited_share").value(m.straight_rate_limited_share);
+      w.key("outcome").value(to_string(m.outcome));
       w.end_object();
     }
     w.end_object();
@@ -701,6 +746,11 @@ std::string campaign_markdown(const CampaignResult& r) {
   for (std::size_t k = 0; k < r.controllers.size(); ++k) md += " " + std::to_string(angle_limited_cases(r, k)) + " |";
   md += "\n| steering < 50 % of the time after 5 s | cases |";
   for (std::size_t k = 0; k < r.controllers.size(); ++k) md += " " + std::to_string(not_steering_cases(r, k)) + " |";
+  for (CaseOutcome o : kOutcomes) {
+    md.append("\n| ").append(outcome_title(o)).append(" | cases |");
+    for (std::size_t k = 0; k < r.controllers.size(); ++k)
+      md.append(" ").append(std::to_string(outcome_cases(r, k, o))).append(" |");
+  }
   md += "\n";
   return md;
 }

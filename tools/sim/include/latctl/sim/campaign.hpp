@@ -103,6 +103,8 @@ struct CampaignCase {
 
 inline constexpr double kCampaignTransient_s = 5.0;  // peak error and command rate are taken from here on
 
+enum class CaseOutcome : std::uint8_t { kHeld, kNotSteering, kAtAngleLimit, kOversteer, kUndersteer };
+
 struct CampaignMetrics {
   std::optional<double> steady_offset_m;     // |mean e| over the road's steady-state window (roads that have one)
   double peak_error_m = 0.0;                 // max |e| from kCampaignTransient_s on
@@ -122,10 +124,21 @@ struct CampaignMetrics {
   // through and the limiter, not the design, removed; on the road run the share is authority the loop lost.
   double straight_rate_limited_share = 0.0;
   double rate_limited_share = 0.0;
+  // case_outcome() of these metrics and the case's car, set by run_campaign (campaign_metrics leaves kHeld).
+  CaseOutcome outcome = CaseOutcome::kHeld;
 };
 
 inline constexpr double kAngleLimitBand_deg = 0.2;
 inline constexpr double kAngleLimitedShare = 0.5;
+inline constexpr double kPeakTarget_m = 0.12;  // lqr's bound on the p95 peak error after kCampaignTransient_s
+
+// What happened in a case, for one controller: held (peak error after kCampaignTransient_s within kPeakTarget_m),
+// or, beyond it, the first of these that applies: the controller steered less than kAngleLimitedShare of the time;
+// the angle limit cut at least kLimitShapedShare of its steering cycles; the case's car oversteers (Kv < 0); it
+// understeers (a transient the loop did not hold within the bound).
+inline constexpr double kLimitShapedShare = 0.1;
+[[nodiscard]] CaseOutcome case_outcome(const CampaignMetrics& m, double understeer_gradient) noexcept;
+[[nodiscard]] const char* to_string(CaseOutcome o) noexcept;
 
 // One case for one controller: the road run and the noise-only straight run (traces kept), as run_campaign runs them.
 struct CampaignCaseRuns {
