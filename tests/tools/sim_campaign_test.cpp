@@ -17,6 +17,7 @@
 
 #include "latctl/core/outputs.hpp"
 #include "latctl/plant/road.hpp"
+#include "latctl/plant/single_track.hpp"
 #include "latctl/sim/campaign.hpp"
 #include "support/test_paths.hpp"
 
@@ -341,6 +342,89 @@ TEST(Campaign, ACaseBeyondThePeakBoundIsPutDownToTheFirstCauseThatApplies) {
   EXPECT_STREQ(to_string(CaseOutcome::kAtAngleLimit), "at_angle_limit");
   EXPECT_STREQ(to_string(CaseOutcome::kOversteer), "oversteer");
   EXPECT_STREQ(to_string(CaseOutcome::kUndersteer), "understeer");
+}
+
+// The steady demand of a constant road, checked against the plant's own forward equations: at the demanded wheel
+// angle (the command less the sensor's offset, over the ratio), the lateral velocity it reports and r = v kappa,
+// the plant's vy' and r' vanish. And against the linear single-track's steady state where the tyres are linear.
+TEST(Campaign, TheSteadyDemandIsWhereThePlantsEquationsComeToRest) {
+  CampaignCase c;
+  c.road = "curve";
+  c.speed_mps = 22.0;
+  c.radius_m = -240.0;
+  c.mass_scale = 1.15;
+  c.yaw_inertia_scale = 0.9;
+  c.cf_scale = 0.8;
+  c.cr_scale = 1.1;
+  c.friction = 0.7;
+  c.tyre_shape_c = 1.4;
+  c.tyre_curvature_e = -0.3;
+  c.swa_offset_deg = 0.7;
+  c.crosswind_force_n = 450.0;
+  c.crosswind_arm_m = 0.3;
+  c.bank_percent = -3.0;
+  const SteadyDemand d = steady_demand(setup(), c);
+  ASSERT_TRUE(d.constant_road);
+  ASSERT_FALSE(d.beyond_friction);
+  const SimSetup s = case_setup(setup(), c, true);
+  const core::VehicleParams car = *s.plant_vehicle;
+  plant::SingleTrackOptions o;
+  o.friction_coefficient = c.friction;
+  o.shape = s.plant.tyre;
+  o.side_load = s.plant.side_load;
+  const plant::SingleTrack plant_car(car, o);
+  plant::VehicleState x;
+  x.vx_mps = c.speed_mps;
+  x.vy_mps = d.vy_mps;
+  x.r_rad_s = c.speed_mps / c.radius_m;
+  const double delta = (d.swa_cmd_deg - c.swa_offset_deg) * kPi / 180.0 / car.steering_ratio;
+  const plant::VehicleState dx = plant_car.derivative(x, delta, 0.0);
+  EXPECT_NEAR(dx.vy_mps, 0.0, 1e-6);
+  EXPECT_NEAR(dx.r_rad_s, 0.0, 1e-6);
+  EXPECT_LT(d.swa_cmd_deg, 0.0);  // a right-hand curve
+  EXPECT_NEAR(d.angle_limit_deg, limit_model_for(s, case_scenario(c, nullptr)).angle_deg(c.speed_mps), 1e-12);
+
+  // R 2000 m at 20 m/s (0.2 m/s^2), no side load, no offset: linear tyres, delta = L kappa + Kv ay.
+  CampaignCase lin;
+  lin.road = "curve";
+  lin.speed_mps = 20.0;
+  lin.radius_m = 2000.0;
+  lin.cf_scale = 1.2;
+  lin.cr_scale = 0.9;
+  const SteadyDemand e = steady_demand(setup(), lin);
+  const core::VehicleParams& v = setup().vehicle;
+  const double m = v.mass_kg;
+  const double l = v.lf_m + v.lr_m;
+  const double kv = m / l * (v.lr_m / (1.2 * v.cf_axle_n_per_rad) - v.lf_m / (0.9 * v.cr_axle_n_per_rad));
+  const double linear_deg = (l / 2000.0 + kv * 400.0 / 2000.0) * v.steering_ratio * 180.0 / kPi;
+  EXPECT_NEAR(e.swa_cmd_deg, linear_deg, 1e-3 * linear_deg);
+  EXPECT_FALSE(e.beyond_limits());
+
+  // 4.8 m/s^2 on mu 0.4: no slip angle gives the force (beyond friction, so beyond the limits).
+  lin.speed_mps = 22.0;
+  lin.radius_m = 100.0;
+  lin.friction = 0.4;
+  const SteadyDemand f = steady_demand(setup(), lin);
+  EXPECT_TRUE(f.beyond_friction);
+  EXPECT_TRUE(f.beyond_limits());
+  // The same curve on a dry road: L kappa alone is 26.1 deg of steering wheel, and the ISO 3 m/s^2 limit at 22 m/s
+  // is 16.2 deg (L a / v^2 through the ratio; the MKZ file is neutral steer).
+  lin.friction = 1.0;
+  lin.cf_scale = 1.0;
+  lin.cr_scale = 1.0;
+  const SteadyDemand g = steady_demand(setup(), lin);
+  EXPECT_FALSE(g.beyond_friction);
+  EXPECT_GT(g.swa_cmd_deg, l / 100.0 * v.steering_ratio * 180.0 / kPi);
+  EXPECT_NEAR(g.angle_limit_deg, l * 3.0 / (22.0 * 22.0) * v.steering_ratio * 180.0 / kPi, 1e-9);
+  EXPECT_NEAR(g.angle_limit_deg, 16.2, 0.05);
+  EXPECT_TRUE(g.beyond_limits());
+  // R 400 m at 22 m/s asks 6.5 deg: within.
+  lin.radius_m = 400.0;
+  EXPECT_FALSE(steady_demand(setup(), lin).beyond_limits());
+  // Roads without one steady state.
+  lin.road = "lane_change";
+  EXPECT_FALSE(steady_demand(setup(), lin).constant_road);
+  EXPECT_FALSE(steady_demand(setup(), lin).beyond_limits());
 }
 
 // numpy.percentile's default ("linear"): position q (n - 1) between the order statistics.

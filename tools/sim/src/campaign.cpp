@@ -15,6 +15,7 @@
 #include "latctl/core/outputs.hpp"
 #include "latctl/core/types.hpp"
 #include "latctl/plant/road.hpp"
+#include "latctl/plant/tyre.hpp"
 #include "latctl/sim/report.hpp"
 
 namespace latctl::sim {
@@ -172,6 +173,79 @@ std::optional<double> case_critical_speed_mps(const core::VehicleParams& nominal
   const double kv = car.understeer_gradient();
   if (!(kv < 0.0)) return std::nullopt;
   return std::sqrt(car.wheelbase_m() / -kv);
+}
+
+namespace {
+
+// The slip angle at which the tyre gives `force_n`, on the curve's rising side; empty beyond its peak force.
+std::optional<double> slip_for_force(const plant::AxleTyre& tyre, double force_n) {
+  const double f = std::fabs(force_n);
+  // The peak, to the scan's 0.5 mrad: the force rises monotonically up to it, so a bisection below it is exact.
+  double peak_slip = 0.0;
+  double peak_force = 0.0;
+  for (int i = 1; i <= 2000; ++i) {
+    const double a = 1e-3 * i * 0.5;  // up to 1 rad
+    const double fa = tyre.force_n(a);
+    if (fa > peak_force) {
+      peak_force = fa;
+      peak_slip = a;
+    }
+  }
+  if (!(f <= peak_force)) return std::nullopt;
+  double lo = 0.0;
+  double hi = peak_slip;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (tyre.force_n(mid) < f ? lo : hi) = mid;
+  }
+  return std::copysign(0.5 * (lo + hi), force_n);
+}
+
+}  // namespace
+
+SteadyDemand steady_demand(const SimSetup& nominal, const CampaignCase& c) {
+  SteadyDemand d;
+  if (c.road != "curve" && c.road != "straight") return d;
+  d.constant_road = true;
+  const SimSetup s = case_setup(nominal, c, true);
+  const core::VehicleParams car = s.plant_vehicle.value_or(s.vehicle);
+  const double v = c.speed_mps;
+  const double kappa = c.road == "curve" ? 1.0 / c.radius_m : 0.0;
+  const double r = v * kappa;
+  const double l = car.wheelbase_m();
+  const double weight = car.mass_kg * core::kGravity_mps2;
+  const plant::AxleTyre front(car.cf_axle_n_per_rad, weight * car.lr_m / l, c.friction, s.plant.tyre);
+  const plant::AxleTyre rear(car.cr_axle_n_per_rad, weight * car.lf_m / l, c.friction, s.plant.tyre);
+  // Steady state of the plant's equations (single_track.cpp) with vy' = r' = 0: the axle forces that balance the
+  // centripetal force, the side wind and the bank's gravity, and the yaw moments.
+  const plant::SideLoad& load = s.plant.side_load;
+  const double lateral_n = car.mass_kg * (v * r - load.gravity_lateral_mps2()) - load.crosswind_force_n;
+  const double front_lateral_n = (car.lr_m * lateral_n - load.crosswind_arm_m * load.crosswind_force_n) / l;
+  const double rear_n = (car.lf_m * lateral_n + load.crosswind_arm_m * load.crosswind_force_n) / l;
+  const std::optional<double> rear_slip = slip_for_force(rear, rear_n);
+  if (!rear_slip) {
+    d.beyond_friction = true;
+  } else {
+    // rear slip = -atan((vy - lr r) / v); front slip = delta - atan((vy + lf r) / v); the front force's lateral
+    // part is F cos(delta), so three passes settle delta (cos delta differs from 1 by < 1e-3 here).
+    const double vy = car.lr_m * r - v * std::tan(*rear_slip);
+    d.vy_mps = vy;
+    double delta = 0.0;
+    for (int pass = 0; pass < 3 && !d.beyond_friction; ++pass) {
+      const std::optional<double> front_slip = slip_for_force(front, front_lateral_n / std::cos(delta));
+      if (!front_slip) {
+        d.beyond_friction = true;
+      } else {
+        delta = *front_slip + std::atan((vy + car.lf_m * r) / v);
+      }
+    }
+    if (!d.beyond_friction) {
+      d.swa_cmd_deg = (delta * car.steering_ratio + s.plant.steering.angle_sensor_offset_rad) * core::kDegPerRad;
+    }
+  }
+  const plant::Scenario road = case_scenario(c, nullptr);
+  d.angle_limit_deg = limit_model_for(s, road).angle_deg(v);
+  return d;
 }
 
 SimSetup case_setup(const SimSetup& nominal, const CampaignCase& c, bool with_disturbances) {
@@ -367,6 +441,8 @@ CampaignResult run_campaign(const SimSetup& nominal, const CampaignOptions& opti
     }
     return nullptr;
   };
+  out.demand.reserve(out.cases.size());
+  for (const CampaignCase& c : out.cases) out.demand.push_back(steady_demand(nominal, c));
   std::vector<plant::Scenario> road_of(out.cases.size());
   std::vector<plant::Scenario> straight_of(out.cases.size());
   for (std::size_t i = 0; i < out.cases.size(); ++i) {
@@ -538,6 +614,15 @@ const char* outcome_title(CaseOutcome o) {
   return "?";
 }
 
+// Cases on a constant road; with beyond_limits, those of them no law can hold within the limits.
+std::size_t constant_roads(const CampaignResult& r, bool beyond_limits) {
+  std::size_t n = 0;
+  for (const SteadyDemand& d : r.demand) {
+    if (d.constant_road && (!beyond_limits || d.beyond_limits())) ++n;
+  }
+  return n;
+}
+
 std::optional<std::size_t> index_of(const CampaignResult& r, ControllerKind k) {
   for (std::size_t i = 0; i < r.controllers.size(); ++i) {
     if (r.controllers[i] == k) return i;
@@ -619,6 +704,8 @@ std::string campaign_json(const CampaignResult& r, const SimSetup& nominal) {
   range("lane_change_accel_mps2", g.lane_change_accel_mps2);
   w.end_object();
 
+  w.key("constant_roads").value(static_cast<std::uint64_t>(constant_roads(r, false)));
+  w.key("constant_roads_beyond_limits").value(static_cast<std::uint64_t>(constant_roads(r, true)));
   w.key("summary").begin_object();
   for (std::size_t k = 0; k < r.controllers.size(); ++k) {
     w.key(to_string(r.controllers[k])).begin_object();
@@ -689,6 +776,15 @@ std::string campaign_json(const CampaignResult& r, const SimSetup& nominal) {
     w.key("straight_speed_mps").value(x.straight_speed_mps);
     w.key("understeer_gradient_rad_per_mps2").value(case_understeer_gradient(nominal.vehicle, x));
     w.key("critical_speed_mps").value(case_critical_speed_mps(nominal.vehicle, x));
+    if (c < r.demand.size() && r.demand[c].constant_road) {
+      const SteadyDemand& dm = r.demand[c];
+      w.key("steady_demand").begin_object();
+      w.key("swa_cmd_deg").value(dm.beyond_friction ? std::optional<double>() : std::optional<double>(dm.swa_cmd_deg));
+      w.key("angle_limit_deg").value(dm.angle_limit_deg);
+      w.key("beyond_friction").value(dm.beyond_friction);
+      w.key("beyond_limits").value(dm.beyond_limits());
+      w.end_object();
+    }
     w.key("results").begin_object();
     for (std::size_t k = 0; k < r.controllers.size(); ++k) {
       const CampaignMetrics& m = r.at(c, k);
@@ -746,6 +842,11 @@ std::string campaign_markdown(const CampaignResult& r) {
   for (std::size_t k = 0; k < r.controllers.size(); ++k) md += " " + std::to_string(angle_limited_cases(r, k)) + " |";
   md += "\n| steering < 50 % of the time after 5 s | cases |";
   for (std::size_t k = 0; k < r.controllers.size(); ++k) md += " " + std::to_string(not_steering_cases(r, k)) + " |";
+  md.append("\n| constant roads whose steady state lies beyond the angle limit or friction (of ")
+      .append(std::to_string(constant_roads(r, false)))
+      .append(") | cases |");
+  for (std::size_t k = 0; k < r.controllers.size(); ++k)
+    md.append(" ").append(std::to_string(constant_roads(r, true))).append(" |");
   for (CaseOutcome o : kOutcomes) {
     md.append("\n| ").append(outcome_title(o)).append(" | cases |");
     for (std::size_t k = 0; k < r.controllers.size(); ++k)

@@ -10,7 +10,9 @@
 // A case depends only on (seed, its index): the first 50 cases of a 200-case campaign are the 50 of a 50-case one.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -93,6 +95,24 @@ struct CampaignCase {
 [[nodiscard]] std::optional<double> case_critical_speed_mps(const core::VehicleParams& nominal,
                                                             const CampaignCase& c) noexcept;
 
+// What a constant road (a straight or a constant curve) asks of the case's car in steady state: the
+// steering-wheel command that holds the road's curvature at its speed, from the plant's own tyres (the Pacejka
+// curves inverted on their rising side), the case's side wind and bank, and the angle sensor's offset (the EPS follows
+// the command less the offset); and the firmware's angle limit at that speed. No law can hold such a road within the
+// limits when the command lies beyond the limit, or when an axle needs more than its peak force (beyond friction: no
+// command at all). Suite roads and lane changes have no single steady state: `constant_road` false, the rest NaN.
+struct SteadyDemand {
+  bool constant_road = false;
+  bool beyond_friction = false;
+  double swa_cmd_deg = std::numeric_limits<double>::quiet_NaN();  // signed, + left
+  double vy_mps = std::numeric_limits<double>::quiet_NaN();       // the body's lateral velocity there
+  double angle_limit_deg = std::numeric_limits<double>::quiet_NaN();
+  [[nodiscard]] bool beyond_limits() const noexcept {
+    return constant_road && (beyond_friction || std::fabs(swa_cmd_deg) > angle_limit_deg);
+  }
+};
+[[nodiscard]] SteadyDemand steady_demand(const SimSetup& nominal, const CampaignCase& c);
+
 // What a case changes: the plant's car and its parameters, and the one configured number the integrator measures
 // on the car (the camera's latency); everything else the controller gets is the nominal vehicle file's.
 [[nodiscard]] SimSetup case_setup(const SimSetup& nominal, const CampaignCase& c, bool with_disturbances = true);
@@ -168,6 +188,7 @@ struct CampaignResult {
   std::vector<CampaignCase> cases;
   std::vector<ControllerKind> controllers;
   std::vector<CampaignMetrics> metrics;  // case-major: metrics[case * controllers.size() + controller]
+  std::vector<SteadyDemand> demand;      // per case
   double simulated_s = 0.0;
   double wall_time_s = 0.0;
 
