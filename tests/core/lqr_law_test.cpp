@@ -21,6 +21,7 @@ ControllerParams plain_params() {
   ControllerParams p;
   p.return_path_enabled = false;
   p.integral_time_s = 0.0;
+  p.reference_filter_time_s = 0.0;  // the reference's low-pass has a test of its own
   return p;
 }
 
@@ -174,6 +175,41 @@ TEST(LqrLaw, AngleLoopIntegratesOnlyWhenTheLimiterLetsTheCommandThrough) {
   standby.mode = Mode::kStandby;
   law.after_limit(standby, d);
   EXPECT_NEAR(law.compute(in).swa_cmd_rad, ref + 0.1 * (ref - meas), 1e-12);
+}
+
+// The reference's low-pass: on the engage cycle the command is the unfiltered reference (bumpless); after a step
+// of the reference, n cycles later it has moved by 1 - e^(-n dt / tau) of the step; a cycle without a centre, or with
+// a non-finite reference, leaves the filter where it was.
+TEST(LqrLaw, TheReferenceFilterIsAFirstOrderLagStartedAtTheEngageCyclesReference) {
+  ControllerParams p = plain_params();
+  p.reference_filter_time_s = 0.05;
+  p.angle_loop_kp = 0.0;  // u = the reference itself
+  p.angle_loop_ki_per_s = 0.0;
+  LqrLaw law;
+  ASSERT_EQ(law.configure(mkz(), p, constant_table(kK)), ConfigureStatus::kOk);
+  const LanePolynomial far{-0.3, 0.0, 0.0, 0.0};
+  const LanePolynomial near{-0.1, 0.0, 0.0, 0.0};
+  const double ref_far = -0.1 * 0.3 * 16.0;  // -k1 e_d through the ratio
+  const double ref_near = -0.1 * 0.1 * 16.0;
+  const LawReference engage = law.compute(input(&far, 20.0, 0.0, 0.0, Mode::kStandby));
+  ASSERT_TRUE(engage.valid);
+  EXPECT_NEAR(engage.swa_cmd_rad, ref_far, 1e-12);
+  double u = 0.0;
+  for (int n = 1; n <= 20; ++n) {
+    u = law.compute(input(&near, 20.0, 0.0, 0.0, Mode::kActive)).swa_cmd_rad;
+    const double expected = ref_near + (ref_far - ref_near) * std::exp(-n * kDt / 0.05);
+    EXPECT_NEAR(u, expected, 1e-12) << "cycle " << n;
+  }
+  EXPECT_FALSE(law.compute(input(nullptr, 20.0, 0.0, 0.0, Mode::kActive)).valid);
+  // A non-finite reference (here an estimated sensor offset) goes through as it is, and the state stays.
+  LawInput bad = input(&near, 20.0, 0.0, 0.0, Mode::kActive);
+  bad.estimated = true;
+  bad.swa_offset_rad = std::nan("");
+  EXPECT_TRUE(std::isnan(law.compute(bad).swa_cmd_rad));
+  const double next = law.compute(input(&near, 20.0, 0.0, 0.0, Mode::kActive)).swa_cmd_rad;
+  EXPECT_NEAR(next, ref_near + (u - ref_near) * std::exp(-kDt / 0.05), 1e-12);
+  // Re-engaging starts from the reference again.
+  EXPECT_NEAR(law.compute(input(&far, 20.0, 0.0, 0.0, Mode::kStandby)).swa_cmd_rad, ref_far, 1e-12);
 }
 
 TEST(LqrLaw, NoCentreNoReference) {

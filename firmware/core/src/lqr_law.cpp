@@ -36,6 +36,7 @@ void LqrLaw::reset() noexcept {
   return_path_.start(0.0, 0.0, 0.0);
   angle_loop_.reset();
   integral_rad_ = 0.0;
+  swa_ref_filtered_rad_ = 0.0;
   err_ = LaneError{};
   k_ = Gain::Zero();
   target_valid_ = false;
@@ -99,8 +100,26 @@ LawReference LqrLaw::compute(const LawInput& in) noexcept {
     swa_ref_rad_ +=
         std::clamp(in.swa_offset_rad, -params_.estimator_offset_limit_rad, params_.estimator_offset_limit_rad);
   }
+  filter_reference(in);
   swa_meas_rad_ = in.swa_meas_rad;
   return LawReference{target_valid_, finite_, angle_loop_.command(swa_ref_rad_, swa_meas_rad_)};
+}
+
+// The reference through a first-order low-pass, exact for a reference held over the step:
+// y += (u - y)(1 - e^(-dt/tau)). The filter starts at the reference on the engage cycle, so the command starts where
+// it would without it and the engagement stays bumpless. A cycle without a target, or with a non-finite reference
+// (the limiter keeps it non-finite and the controller faults on it), passes the reference through and leaves the
+// state alone.
+void LqrLaw::filter_reference(const LawInput& in) noexcept {
+  const double tau = params_.reference_filter_time_s;
+  if (!(tau > 0.0) || !target_valid_ || !std::isfinite(swa_ref_rad_)) return;
+  if (in.previous_mode != Mode::kActive) {
+    swa_ref_filtered_rad_ = swa_ref_rad_;
+    return;
+  }
+  const double dt = std::max(in.dt_s, 0.0);
+  swa_ref_filtered_rad_ += (swa_ref_rad_ - swa_ref_filtered_rad_) * -std::expm1(-dt / tau);
+  swa_ref_rad_ = swa_ref_filtered_rad_;
 }
 
 // Integral action: only while tracking (inside the band, so transients and return paths are the LQR's own) and

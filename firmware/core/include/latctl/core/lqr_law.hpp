@@ -31,6 +31,7 @@ class LqrLaw final : public LateralLaw {
  private:
   bool preview_error(const LawInput& in, LaneError& err) const noexcept;
   void follow_return_path(const LawInput& in) noexcept;
+  void filter_reference(const LawInput& in) noexcept;
   void integrate(const LawFeedback& feedback) noexcept;
 
   VehicleParams vehicle_{};
@@ -40,7 +41,8 @@ class LqrLaw final : public LateralLaw {
   // State across cycles (reset() clears it).
   ReturnPath return_path_;
   AngleLoop angle_loop_;
-  double integral_rad_ = 0.0;  // integral action, front-wheel angle (ControllerParams::integral_time_s)
+  double integral_rad_ = 0.0;          // integral action, front-wheel angle (ControllerParams::integral_time_s)
+  double swa_ref_filtered_rad_ = 0.0;  // the low-pass's state (ControllerParams::reference_filter_time_s)
 
   // This cycle's values, from compute() to after_limit().
   LaneError err_{};
