@@ -576,31 +576,29 @@ std::uint64_t violations(const CampaignResult& r, std::size_t k, std::size_t* ca
   return total;
 }
 
-std::size_t angle_limited_cases(const CampaignResult& r, std::size_t k) {
+// The cases in which controller k's metrics satisfy `pred`.
+template <class Pred>
+std::size_t cases_where(const CampaignResult& r, std::size_t k, Pred pred) {
   std::size_t n = 0;
   for (std::size_t c = 0; c < r.cases.size(); ++c) {
-    if (r.at(c, k).angle_limited_share > kAngleLimitedShare) ++n;
+    if (pred(r.at(c, k))) ++n;
   }
   return n;
 }
 
+std::size_t angle_limited_cases(const CampaignResult& r, std::size_t k) {
+  return cases_where(r, k, [](const CampaignMetrics& m) { return m.angle_limited_share > kAngleLimitedShare; });
+}
+
 std::size_t not_steering_cases(const CampaignResult& r, std::size_t k) {
-  std::size_t n = 0;
-  for (std::size_t c = 0; c < r.cases.size(); ++c) {
-    if (r.at(c, k).steering_share < kAngleLimitedShare) ++n;
-  }
-  return n;
+  return cases_where(r, k, [](const CampaignMetrics& m) { return m.steering_share < kAngleLimitedShare; });
 }
 
 constexpr CaseOutcome kOutcomes[] = {CaseOutcome::kHeld, CaseOutcome::kNotSteering, CaseOutcome::kAtAngleLimit,
                                      CaseOutcome::kOversteer, CaseOutcome::kUndersteer};
 
 std::size_t outcome_cases(const CampaignResult& r, std::size_t k, CaseOutcome o) {
-  std::size_t n = 0;
-  for (std::size_t c = 0; c < r.cases.size(); ++c) {
-    if (r.at(c, k).outcome == o) ++n;
-  }
-  return n;
+  return cases_where(r, k, [o](const CampaignMetrics& m) { return m.outcome == o; });
 }
 
 const char* outcome_title(CaseOutcome o) {
