@@ -177,29 +177,37 @@ std::optional<double> case_critical_speed_mps(const core::VehicleParams& nominal
 
 namespace {
 
-// The slip angle at which the tyre gives `force_n`, on the curve's rising side; empty beyond its peak force.
-std::optional<double> slip_for_force(const plant::AxleTyre& tyre, double force_n) {
-  const double f = std::fabs(force_n);
-  // The peak, to the scan's 0.5 mrad: the force rises monotonically up to it, so a bisection below it is exact.
-  double peak_slip = 0.0;
-  double peak_force = 0.0;
-  for (int i = 1; i <= 2000; ++i) {
-    const double a = 1e-3 * i * 0.5;  // up to 1 rad
-    const double fa = tyre.force_n(a);
-    if (fa > peak_force) {
-      peak_force = fa;
-      peak_slip = a;
+// One axle's tyre on the rising side of its curve, found once: the force rises monotonically up to the peak, which
+// a scan to 1 rad places to 0.5 mrad.
+struct RisingSide {
+  explicit RisingSide(const plant::AxleTyre& t) : tyre(t) {
+    for (int i = 1; i <= 2000; ++i) {
+      const double a = 1e-3 * i * 0.5;
+      const double fa = tyre.force_n(a);
+      if (fa > peak_force) {
+        peak_force = fa;
+        peak_slip = a;
+      }
     }
   }
-  if (!(f <= peak_force)) return std::nullopt;
-  double lo = 0.0;
-  double hi = peak_slip;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (tyre.force_n(mid) < f ? lo : hi) = mid;
+
+  // The slip angle at which the tyre gives `force_n` (bisection below the peak); empty beyond the peak force.
+  [[nodiscard]] std::optional<double> slip_for(double force_n) const {
+    const double f = std::fabs(force_n);
+    if (!(f <= peak_force)) return std::nullopt;
+    double lo = 0.0;
+    double hi = peak_slip;
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (tyre.force_n(mid) < f ? lo : hi) = mid;
+    }
+    return std::copysign(0.5 * (lo + hi), force_n);
   }
-  return std::copysign(0.5 * (lo + hi), force_n);
-}
+
+  plant::AxleTyre tyre;
+  double peak_slip = 0.0;
+  double peak_force = 0.0;
+};
 
 }  // namespace
 
@@ -214,15 +222,15 @@ SteadyDemand steady_demand(const SimSetup& nominal, const CampaignCase& c) {
   const double r = v * kappa;
   const double l = car.wheelbase_m();
   const double weight = car.mass_kg * core::kGravity_mps2;
-  const plant::AxleTyre front(car.cf_axle_n_per_rad, weight * car.lr_m / l, c.friction, s.plant.tyre);
-  const plant::AxleTyre rear(car.cr_axle_n_per_rad, weight * car.lf_m / l, c.friction, s.plant.tyre);
+  const RisingSide front(plant::AxleTyre(car.cf_axle_n_per_rad, weight * car.lr_m / l, c.friction, s.plant.tyre));
+  const RisingSide rear(plant::AxleTyre(car.cr_axle_n_per_rad, weight * car.lf_m / l, c.friction, s.plant.tyre));
   // Steady state of the plant's equations (single_track.cpp) with vy' = r' = 0: the axle forces that balance the
   // centripetal force, the side wind and the bank's gravity, and the yaw moments.
   const plant::SideLoad& load = s.plant.side_load;
   const double lateral_n = car.mass_kg * (v * r - load.gravity_lateral_mps2()) - load.crosswind_force_n;
   const double front_lateral_n = (car.lr_m * lateral_n - load.crosswind_arm_m * load.crosswind_force_n) / l;
   const double rear_n = (car.lf_m * lateral_n + load.crosswind_arm_m * load.crosswind_force_n) / l;
-  const std::optional<double> rear_slip = slip_for_force(rear, rear_n);
+  const std::optional<double> rear_slip = rear.slip_for(rear_n);
   if (!rear_slip) {
     d.beyond_friction = true;
   } else {
@@ -232,7 +240,7 @@ SteadyDemand steady_demand(const SimSetup& nominal, const CampaignCase& c) {
     d.vy_mps = vy;
     double delta = 0.0;
     for (int pass = 0; pass < 3 && !d.beyond_friction; ++pass) {
-      const std::optional<double> front_slip = slip_for_force(front, front_lateral_n / std::cos(delta));
+      const std::optional<double> front_slip = front.slip_for(front_lateral_n / std::cos(delta));
       if (!front_slip) {
         d.beyond_friction = true;
       } else {
